@@ -1,0 +1,3 @@
+//! Time integration: Newmark-family schemes and the gear-system run-up.
+pub mod newmark;
+pub mod runup;

@@ -1,0 +1,547 @@
+//! Run-up of a gear system: small vibration about the prescribed rigid rotation.
+//!
+//! The mesh position of each pair advances with the nominal pinion angle
+//! `theta(t) = w0 t + (w1 - w0) t^2 / (2 T)` (constant acceleration); the DOFs are
+//! elastic deviations. The stiffness is `K(t) = K_s + sum_j s_j k_j(t) g_j g_j^T`, one
+//! rank-one term per loaded flank (drive, and coast once the backlash closes), with
+//! `s_j` the contact state (no tension) and `k_j` from the TVMS table at the current
+//! mesh position and the previous step's mesh torque (seed 004, Sec. 2.1.1).
+//!
+//! **Solver ([`run_modal`]).** The structural matrices are diagonalised once:
+//! `Phi^T M Phi = I`, `Phi^T K_s Phi = diag(w_i^2)`, and Rayleigh damping is diagonal,
+//! `c_i = alpha + beta w_i^2`. The generalised-alpha effective matrix is then
+//! `S = D + sum_j w_j psi_j psi_j^T` with `D` diagonal and constant and `psi_j = Phi^T g_j`,
+//! solved by Sherman-Morrison-Woodbury: `S^{-1} r = y - Z_A (W_A^{-1} + G_AA)^{-1} Psi_A^T y`,
+//! `y = D^{-1} r`, `Z = D^{-1} Psi`, `G = Psi^T Z` precomputed. A step costs O(n) and
+//! nothing is refactorised. With all modes kept this is algebraically identical to
+//! Newmark in physical coordinates ([`run_reference`], which refactorises every step);
+//! a cut-off drops modes above `modal_cutoff_hz`.
+//!
+//! Contact states are found inside each step: the step is solved with a guessed active
+//! set, the flank deflections are checked, and the set is corrected until consistent.
+
+use super::newmark::Scheme;
+use crate::error::{Error, Result};
+use crate::linalg::{dot, generalized_eigen, lu_solve, matvec, matvec_t, Matrix};
+use crate::system::builder::{GearSystem, ProbeKind};
+use std::f64::consts::PI;
+
+/// Settings of one run-up.
+#[derive(Debug, Clone)]
+pub struct RunConfig {
+    /// Reference (first pinion) speed at t = 0 [rpm].
+    pub speed_start_rpm: f64,
+    /// Reference speed at the end [rpm].
+    pub speed_end_rpm: f64,
+    /// Duration [s].
+    pub duration_s: f64,
+    /// Time step [s].
+    pub dt_s: f64,
+    /// Integration scheme.
+    pub scheme: Scheme,
+    /// Keep modes up to this frequency [Hz]; `<= 0` keeps all.
+    pub modal_cutoff_hz: f64,
+}
+
+impl RunConfig {
+    /// Validate.
+    pub fn validate(&self) -> Result<()> {
+        if !(self.dt_s > 0.0 && self.dt_s.is_finite()) {
+            return Err(Error::param("run.dt_s", format!("must be positive, got {}", self.dt_s)));
+        }
+        if !(self.duration_s > 0.0 && self.duration_s.is_finite()) {
+            return Err(Error::param("run.duration_s", format!("must be positive, got {}", self.duration_s)));
+        }
+        if self.dt_s > self.duration_s {
+            return Err(Error::param("run.dt_s", "is longer than the run"));
+        }
+        for (n, v) in [("run.speed_start_rpm", self.speed_start_rpm), ("run.speed_end_rpm", self.speed_end_rpm)] {
+            if !(v >= 0.0 && v.is_finite()) {
+                return Err(Error::param(n, format!("must be >= 0 and finite, got {v}")));
+            }
+        }
+        Ok(())
+    }
+    /// Number of steps.
+    pub fn steps(&self) -> usize {
+        (self.duration_s / self.dt_s).round() as usize
+    }
+    /// Reference speed [rad/s] at time t.
+    pub fn speed_rad_s(&self, t: f64) -> f64 {
+        let w0 = self.speed_start_rpm * PI / 30.0;
+        let w1 = self.speed_end_rpm * PI / 30.0;
+        w0 + (w1 - w0) * t / self.duration_s
+    }
+    /// Reference angle [rad] at time t.
+    pub fn angle_rad(&self, t: f64) -> f64 {
+        let w0 = self.speed_start_rpm * PI / 30.0;
+        let w1 = self.speed_end_rpm * PI / 30.0;
+        w0 * t + 0.5 * (w1 - w0) * t * t / self.duration_s
+    }
+}
+
+/// Time histories of a run (one sample per step, including t = 0).
+#[derive(Debug, Clone, Default)]
+pub struct RunOutput {
+    /// Time [s].
+    pub time_s: Vec<f64>,
+    /// Reference speed [rpm].
+    pub speed_rpm: Vec<f64>,
+    /// Per mesh: mesh position [cycles] (unwrapped).
+    pub mesh_position: Vec<Vec<f64>>,
+    /// Per mesh: drive-flank force [N] (>= 0).
+    pub drive_force_n: Vec<Vec<f64>>,
+    /// Per mesh: coast-flank force [N] (>= 0).
+    pub coast_force_n: Vec<Vec<f64>>,
+    /// Per mesh: the mesh stiffness used [N/m].
+    pub stiffness_n_per_m: Vec<Vec<f64>>,
+    /// Per probe: values.
+    pub probes: Vec<Vec<f64>>,
+    /// Per mesh: static drive-flank force at t = 0 [N].
+    pub static_force_n: Vec<f64>,
+    /// Steps whose contact state needed more than 20 corrections (accepted as is).
+    pub unconverged_steps: usize,
+    /// Steps in which some mesh was fully separated.
+    pub separated_steps: usize,
+    /// Modes used.
+    pub modes_used: usize,
+    /// Free DOFs of the system.
+    pub dofs: usize,
+}
+
+struct Flank {
+    mesh: usize,
+    coast: bool,
+    gap: f64,
+}
+
+fn flanks(sys: &GearSystem) -> Vec<Flank> {
+    let mut f = Vec::new();
+    for (j, m) in sys.meshes.iter().enumerate() {
+        f.push(Flank { mesh: j, coast: false, gap: 0.0 });
+        f.push(Flank { mesh: j, coast: true, gap: m.backlash_m });
+    }
+    f
+}
+
+/// Static equilibrium at t = 0 with the drive flanks loaded (fixed point on the
+/// torque-dependent stiffness). Returns displacements on the free DOFs.
+pub fn static_solution(sys: &GearSystem, cfg: &RunConfig) -> Result<Vec<f64>> {
+    let n = sys.ndof();
+    let mut torque: Vec<f64> = vec![0.0; sys.meshes.len()];
+    let mut u = vec![0.0; n];
+    for _ in 0..8 {
+        let mut k = sys.stiffness.clone();
+        for (j, m) in sys.meshes.iter().enumerate() {
+            let p = mesh_position(sys, cfg, j, 0.0);
+            let kj = m.tvms.stiffness(p, torque[j]);
+            add_rank1(&mut k, kj, &m.g_drive);
+        }
+        u = lu_solve(&k, &sys.load);
+        if u.iter().any(|x| !x.is_finite()) {
+            return Err(Error::Numerical("static solution is singular (unrestrained system?)".into()));
+        }
+        for (j, m) in sys.meshes.iter().enumerate() {
+            let p = mesh_position(sys, cfg, j, 0.0);
+            let kj = m.tvms.stiffness(p, torque[j]);
+            torque[j] = kj * dot(&m.g_drive, &u).max(0.0) * m.geometry.base_radii_m()[0];
+        }
+    }
+    Ok(u)
+}
+
+fn add_rank1(k: &mut Matrix, w: f64, g: &[f64]) {
+    for i in 0..g.len() {
+        if g[i] != 0.0 {
+            for jj in 0..g.len() {
+                k[(i, jj)] += w * g[i] * g[jj];
+            }
+        }
+    }
+}
+
+fn mesh_position(sys: &GearSystem, cfg: &RunConfig, j: usize, t: f64) -> f64 {
+    let m = &sys.meshes[j];
+    m.geometry.z1 as f64 * m.speed_ratio * cfg.angle_rad(t) / (2.0 * PI)
+}
+
+/// Progress callback: called with (steps done, total).
+pub type Progress<'a> = &'a mut dyn FnMut(usize, usize);
+
+struct Recorder {
+    out: RunOutput,
+}
+
+impl Recorder {
+    fn new(sys: &GearSystem, steps: usize) -> Self {
+        let nm = sys.meshes.len();
+        let cap = steps + 1;
+        let v = || Vec::with_capacity(cap);
+        Recorder {
+            out: RunOutput {
+                time_s: v(),
+                speed_rpm: v(),
+                mesh_position: (0..nm).map(|_| v()).collect(),
+                drive_force_n: (0..nm).map(|_| v()).collect(),
+                coast_force_n: (0..nm).map(|_| v()).collect(),
+                stiffness_n_per_m: (0..nm).map(|_| v()).collect(),
+                probes: (0..sys.probes.len()).map(|_| v()).collect(),
+                ..Default::default()
+            },
+        }
+    }
+}
+
+/// Modal quantities of the probes: rows in modal coordinates.
+enum ModalProbe {
+    Lin(Vec<f64>),
+    Radial { kx: Vec<f64>, ky: Vec<f64>, mx: Vec<f64>, my: Vec<f64> },
+}
+
+/// Run the model with the modal Sherman-Morrison-Woodbury solver (see module docs).
+pub fn run_modal(sys: &GearSystem, cfg: &RunConfig, mut progress: Option<Progress>) -> Result<RunOutput> {
+    cfg.validate()?;
+    let steps = cfg.steps();
+    let n = sys.ndof();
+    let basis = generalized_eigen(&sys.stiffness, &sys.mass)?;
+    let cut = if cfg.modal_cutoff_hz > 0.0 { (2.0 * PI * cfg.modal_cutoff_hz).powi(2) } else { f64::INFINITY };
+    let keep: Vec<usize> = (0..n).filter(|&i| basis.eigenvalues[i] <= cut).collect();
+    let nm = keep.len();
+    let phi = Matrix::from_fn(n, nm, |i, j| basis.shapes[(i, keep[j])]);
+    let w2: Vec<f64> = keep.iter().map(|&i| basis.eigenvalues[i].max(0.0)).collect();
+    let (al, be) = (sys.rayleigh_alpha_per_s, sys.rayleigh_beta_s);
+    let cm: Vec<f64> = w2.iter().map(|&l| al + be * l).collect();
+    let fl = flanks(sys);
+    let psi: Vec<Vec<f64>> = fl
+        .iter()
+        .map(|f| {
+            let m = &sys.meshes[f.mesh];
+            matvec_t(&phi, if f.coast { &m.g_coast } else { &m.g_drive })
+        })
+        .collect();
+    let fmod = matvec_t(&phi, &sys.load);
+    let probes: Vec<ModalProbe> = sys
+        .probes
+        .iter()
+        .map(|p| match &p.kind {
+            ProbeKind::Displacement(r) => ModalProbe::Lin(matvec_t(&phi, r)),
+            ProbeKind::Radial { k_rows, m_rows } => ModalProbe::Radial {
+                kx: matvec_t(&phi, &k_rows[0]),
+                ky: matvec_t(&phi, &k_rows[1]),
+                mx: matvec_t(&phi, &m_rows[0]),
+                my: matvec_t(&phi, &m_rows[1]),
+            },
+        })
+        .collect();
+
+    let Scheme { beta, gamma, alpha_m: am, alpha_f: af, .. } = cfg.scheme;
+    let dt = cfg.dt_s;
+    let dinv: Vec<f64> =
+        (0..nm).map(|i| 1.0 / ((1.0 - am) + (1.0 - af) * (gamma * dt * cm[i] + beta * dt * dt * w2[i]))).collect();
+    let z: Vec<Vec<f64>> = psi.iter().map(|p| p.iter().zip(&dinv).map(|(a, b)| a * b).collect()).collect();
+    let nf = fl.len();
+    let g: Vec<Vec<f64>> = (0..nf).map(|i| (0..nf).map(|j| dot(&psi[i], &z[j])).collect()).collect();
+
+    // initial state: static equilibrium, projected (exact when all modes are kept)
+    let u0 = static_solution(sys, cfg)?;
+    let mu0 = matvec(&sys.mass, &u0);
+    let mut q = matvec_t(&phi, &mu0);
+    let mut qd = vec![0.0; nm];
+    // initial acceleration from the equation of motion at t = 0
+    let mut kvals: Vec<f64> = vec![0.0; sys.meshes.len()];
+    let mut torque: Vec<f64> = vec![0.0; sys.meshes.len()];
+    let mut force: Vec<f64> = vec![0.0; nf];
+    let mut active: Vec<bool> = vec![false; nf];
+    let rb1: Vec<f64> = sys.meshes.iter().map(|m| m.geometry.base_radii_m()[0]).collect();
+    for (j, m) in sys.meshes.iter().enumerate() {
+        let d = dot(&m.g_drive, &u0);
+        torque[j] = m.tvms.stiffness(mesh_position(sys, cfg, j, 0.0), 0.0) * d * rb1[j];
+    }
+    for (j, m) in sys.meshes.iter().enumerate() {
+        kvals[j] = m.tvms.stiffness(mesh_position(sys, cfg, j, 0.0), torque[j]);
+    }
+    for (fi, f) in fl.iter().enumerate() {
+        let d = dot(&psi[fi], &q) - f.gap;
+        active[fi] = d > 0.0;
+        force[fi] = if active[fi] { kvals[f.mesh] * d } else { 0.0 };
+    }
+    let mut qdd: Vec<f64> = (0..nm)
+        .map(|i| fmod[i] - w2[i] * q[i] - (0..nf).map(|k| force[k] * psi[k][i]).sum::<f64>())
+        .collect();
+
+    let mut rec = Recorder::new(sys, steps);
+    let record = |rec: &mut Recorder, t: f64, q: &[f64], qd: &[f64], qdd: &[f64], force: &[f64], kvals: &[f64]| {
+        let o = &mut rec.out;
+        o.time_s.push(t);
+        o.speed_rpm.push(cfg.speed_rad_s(t) * 30.0 / PI);
+        for j in 0..sys.meshes.len() {
+            o.mesh_position[j].push(mesh_position(sys, cfg, j, t));
+            o.drive_force_n[j].push(force[2 * j]);
+            o.coast_force_n[j].push(force[2 * j + 1]);
+            o.stiffness_n_per_m[j].push(kvals[j]);
+        }
+        for (pi, p) in probes.iter().enumerate() {
+            let v = match p {
+                ModalProbe::Lin(r) => dot(r, q),
+                ModalProbe::Radial { kx, ky, mx, my } => {
+                    let mut rx = 0.0;
+                    let mut ry = 0.0;
+                    for i in 0..q.len() {
+                        let ue = q[i] + be * qd[i];
+                        let ae = qdd[i] + al * qd[i];
+                        rx += kx[i] * ue + mx[i] * ae;
+                        ry += ky[i] * ue + my[i] * ae;
+                    }
+                    (rx * rx + ry * ry).sqrt()
+                }
+            };
+            o.probes[pi].push(v);
+        }
+    };
+    rec.out.static_force_n = sys.meshes.iter().enumerate().map(|(j, m)| kvals[j] * dot(&m.g_drive, &u0)).collect();
+    record(&mut rec, 0.0, &q, &qd, &qdd, &force, &kvals);
+
+    let mut us = vec![0.0; nm];
+    let mut vs = vec![0.0; nm];
+    let mut y = vec![0.0; nm];
+    let mut psi_us = vec![0.0; nf];
+    let mut psi_y = vec![0.0; nf];
+    let mut unconverged = 0usize;
+    let mut separated = 0usize;
+    let report_every = (steps / 200).max(1);
+    for step in 1..=steps {
+        let t1 = step as f64 * dt;
+        for (j, m) in sys.meshes.iter().enumerate() {
+            kvals[j] = m.tvms.stiffness(mesh_position(sys, cfg, j, t1), torque[j]);
+        }
+        for i in 0..nm {
+            us[i] = q[i] + dt * qd[i] + dt * dt * (0.5 - beta) * qdd[i];
+            vs[i] = qd[i] + dt * (1.0 - gamma) * qdd[i];
+        }
+        for k in 0..nf {
+            psi_us[k] = dot(&psi[k], &us);
+        }
+        // rhs without the mesh terms at n+1 (those are handled per active set)
+        for i in 0..nm {
+            let mut fmesh_n = 0.0;
+            for k in 0..nf {
+                fmesh_n += force[k] * psi[k][i];
+            }
+            let r = fmod[i]
+                - am * qdd[i]
+                - cm[i] * ((1.0 - af) * vs[i] + af * qd[i])
+                - (1.0 - af) * w2[i] * us[i]
+                - af * (w2[i] * q[i] + fmesh_n);
+            y[i] = dinv[i] * r;
+        }
+        for k in 0..nf {
+            psi_y[k] = dot(&psi[k], &y);
+        }
+        // active-set loop on the small system. With mesh terms at n+1:
+        // S a = r - (1-af) sum_A k psi (psi.us - gap)
+        // a = y - sum_A coef_k z_k, where coef solves (W^-1 + G) ... see module docs.
+        let mut act = active.clone();
+        let mut sol = vec![0.0; nf];
+        let mut iters = 0;
+        loop {
+            iters += 1;
+            let ids: Vec<usize> = (0..nf).filter(|&k| act[k]).collect();
+            // unknowns x_k = (1-af) k_k (psi_k . u_{n+1} - gap_k) for active k;
+            // psi_k.u_{n+1} = psi_us_k + beta dt^2 psi_k.a, a = y - sum_l x_l z_l
+            // => x_k / ((1-af) k_k) + gap_k - psi_us_k - beta dt^2 psi_y_k + beta dt^2 sum_l G_kl x_l = 0
+            let na = ids.len();
+            for v in sol.iter_mut() {
+                *v = 0.0;
+            }
+            if na > 0 {
+                let mut amat = Matrix::zeros(na, na);
+                let mut b = vec![0.0; na];
+                for (r, &k) in ids.iter().enumerate() {
+                    let kk = kvals[fl[k].mesh];
+                    for (c, &l) in ids.iter().enumerate() {
+                        amat[(r, c)] = beta * dt * dt * g[k][l];
+                    }
+                    amat[(r, r)] += 1.0 / ((1.0 - af) * kk);
+                    b[r] = psi_us[k] + beta * dt * dt * psi_y[k] - fl[k].gap;
+                }
+                let x = if na == 1 { vec![b[0] / amat[(0, 0)]] } else { lu_solve(&amat, &b) };
+                for (r, &k) in ids.iter().enumerate() {
+                    sol[k] = x[r];
+                }
+            }
+            // check consistency
+            let mut changed = false;
+            for k in 0..nf {
+                let psi_a = psi_y[k] - (0..nf).map(|l| g[k][l] * sol[l]).sum::<f64>();
+                let d = psi_us[k] + beta * dt * dt * psi_a - fl[k].gap;
+                let want = d > 0.0;
+                if want != act[k] {
+                    act[k] = want;
+                    changed = true;
+                }
+            }
+            if !changed {
+                break;
+            }
+            if iters > 20 {
+                unconverged += 1;
+                break;
+            }
+        }
+        active = act;
+        // a = y - sum x_k z_k
+        for i in 0..nm {
+            let mut a = y[i];
+            for k in 0..nf {
+                if sol[k] != 0.0 {
+                    a -= sol[k] * z[k][i];
+                }
+            }
+            qdd[i] = a;
+            q[i] = us[i] + beta * dt * dt * a;
+            qd[i] = vs[i] + gamma * dt * a;
+        }
+        let mut any_sep = false;
+        for k in 0..nf {
+            let d = dot(&psi[k], &q) - fl[k].gap;
+            force[k] = if active[k] { kvals[fl[k].mesh] * d.max(0.0) } else { 0.0 };
+        }
+        for j in 0..sys.meshes.len() {
+            torque[j] = force[2 * j] * rb1[j];
+            if force[2 * j] == 0.0 && force[2 * j + 1] == 0.0 {
+                any_sep = true;
+            }
+        }
+        if any_sep {
+            separated += 1;
+        }
+        if !q.iter().all(|x| x.is_finite()) {
+            return Err(Error::Diverged { time_s: t1, step, reason: "non-finite modal coordinates".into() });
+        }
+        record(&mut rec, t1, &q, &qd, &qdd, &force, &kvals);
+        if let Some(p) = progress.as_mut() {
+            if step % report_every == 0 || step == steps {
+                p(step, steps);
+            }
+        }
+    }
+    rec.out.unconverged_steps = unconverged;
+    rec.out.separated_steps = separated;
+    rec.out.modes_used = nm;
+    rec.out.dofs = n;
+    Ok(rec.out)
+}
+
+/// Reference solver in physical coordinates that builds and factorises the effective
+/// matrix at every step (the naive approach), for `steps` steps. Same contact logic.
+/// Returns the drive-flank force history of every mesh (one per step incl. t = 0).
+pub fn run_reference(sys: &GearSystem, cfg: &RunConfig, steps: usize) -> Result<Vec<Vec<f64>>> {
+    cfg.validate()?;
+    let n = sys.ndof();
+    let Scheme { beta, gamma, alpha_m: am, alpha_f: af, .. } = cfg.scheme;
+    let dt = cfg.dt_s;
+    let (al, be) = (sys.rayleigh_alpha_per_s, sys.rayleigh_beta_s);
+    let m = &sys.mass;
+    let ks = &sys.stiffness;
+    let c = Matrix::from_fn(n, n, |i, j| al * m[(i, j)] + be * ks[(i, j)]);
+    let fl = flanks(sys);
+    let gs: Vec<&Vec<f64>> =
+        fl.iter().map(|f| if f.coast { &sys.meshes[f.mesh].g_coast } else { &sys.meshes[f.mesh].g_drive }).collect();
+    let rb1: Vec<f64> = sys.meshes.iter().map(|m| m.geometry.base_radii_m()[0]).collect();
+    let mut u = static_solution(sys, cfg)?;
+    let mut v = vec![0.0; n];
+    let mut torque = vec![0.0; sys.meshes.len()];
+    for (j, me) in sys.meshes.iter().enumerate() {
+        torque[j] = me.tvms.stiffness(mesh_position(sys, cfg, j, 0.0), 0.0) * dot(&me.g_drive, &u) * rb1[j];
+    }
+    let mut kvals: Vec<f64> =
+        sys.meshes.iter().enumerate().map(|(j, me)| me.tvms.stiffness(mesh_position(sys, cfg, j, 0.0), torque[j])).collect();
+    let mesh_force = |u: &[f64], act: &[bool], kv: &[f64]| -> Vec<f64> {
+        fl.iter()
+            .enumerate()
+            .map(|(k, f)| if act[k] { kv[f.mesh] * (dot(gs[k], u) - f.gap).max(0.0) } else { 0.0 })
+            .collect()
+    };
+    let mut active: Vec<bool> = fl.iter().enumerate().map(|(k, f)| dot(gs[k], &u) - f.gap > 0.0).collect();
+    let mut force = mesh_force(&u, &active, &kvals);
+    let fvec = |force: &[f64]| -> Vec<f64> {
+        let mut r = vec![0.0; n];
+        for (k, g) in gs.iter().enumerate() {
+            for i in 0..n {
+                r[i] += force[k] * g[i];
+            }
+        }
+        r
+    };
+    let a0rhs: Vec<f64> = {
+        let ku = matvec(ks, &u);
+        let fm = fvec(&force);
+        (0..n).map(|i| sys.load[i] - ku[i] - fm[i]).collect()
+    };
+    let mut a = lu_solve(m, &a0rhs);
+    let mut hist: Vec<Vec<f64>> = (0..sys.meshes.len()).map(|j| vec![force[2 * j]]).collect();
+    for step in 1..=steps {
+        let t1 = step as f64 * dt;
+        for (j, me) in sys.meshes.iter().enumerate() {
+            kvals[j] = me.tvms.stiffness(mesh_position(sys, cfg, j, t1), torque[j]);
+        }
+        let us: Vec<f64> = (0..n).map(|i| u[i] + dt * v[i] + dt * dt * (0.5 - beta) * a[i]).collect();
+        let vs: Vec<f64> = (0..n).map(|i| v[i] + dt * (1.0 - gamma) * a[i]).collect();
+        let fm_n = fvec(&force);
+        let mut act = active.clone();
+        let mut iters = 0;
+        let (mut unew, mut anew);
+        loop {
+            iters += 1;
+            let mut s = Matrix::from_fn(n, n, |i, j| {
+                (1.0 - am) * m[(i, j)] + (1.0 - af) * (gamma * dt * c[(i, j)] + beta * dt * dt * ks[(i, j)])
+            });
+            let mut rhs = vec![0.0; n];
+            let ku = matvec(ks, &us);
+            let kun = matvec(ks, &u);
+            let cv: Vec<f64> = {
+                let vd: Vec<f64> = (0..n).map(|i| (1.0 - af) * vs[i] + af * v[i]).collect();
+                matvec(&c, &vd)
+            };
+            let ma = matvec(m, &a);
+            for i in 0..n {
+                rhs[i] = sys.load[i] - am * ma[i] - cv[i] - (1.0 - af) * ku[i] - af * (kun[i] + fm_n[i]);
+            }
+            for (k, f) in fl.iter().enumerate() {
+                if act[k] {
+                    let w = (1.0 - af) * kvals[f.mesh];
+                    add_rank1(&mut s, w * beta * dt * dt, gs[k]);
+                    let d = dot(gs[k], &us) - f.gap;
+                    for i in 0..n {
+                        rhs[i] -= w * d * gs[k][i];
+                    }
+                }
+            }
+            anew = lu_solve(&s, &rhs);
+            unew = (0..n).map(|i| us[i] + beta * dt * dt * anew[i]).collect::<Vec<f64>>();
+            let mut changed = false;
+            for (k, f) in fl.iter().enumerate() {
+                let want = dot(gs[k], &unew) - f.gap > 0.0;
+                if want != act[k] {
+                    act[k] = want;
+                    changed = true;
+                }
+            }
+            if !changed || iters > 20 {
+                break;
+            }
+        }
+        active = act;
+        for i in 0..n {
+            v[i] = vs[i] + gamma * dt * anew[i];
+        }
+        u = unew;
+        a = anew;
+        force = mesh_force(&u, &active, &kvals);
+        for j in 0..sys.meshes.len() {
+            torque[j] = force[2 * j] * rb1[j];
+            hist[j].push(force[2 * j]);
+        }
+    }
+    Ok(hist)
+}

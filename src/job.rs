@@ -1,0 +1,284 @@
+//! The run-up job: model file -> assembled system -> modal SMW integration -> CSV,
+//! dynamic factor, PNG plots, spectrogram, and a one-line summary.
+//!
+//! Files are written under a temporary name and renamed when complete, so a file that
+//! exists under its final name is whole.
+
+use crate::error::{Error, Result};
+use crate::integrate::newmark::Scheme;
+use crate::integrate::runup::{run_modal, RunConfig, RunOutput};
+use crate::signal::dynamic_factor::{per_cycle, CycleDf};
+use crate::signal::plot::{line_plot, spectrogram_plot, Overlay, Series};
+use crate::signal::stft::stft;
+use crate::system::builder::GearSystem;
+use crate::system::model::ModelFile;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// What a finished job reports.
+#[derive(Debug, Clone)]
+pub struct JobSummary {
+    /// Case name.
+    pub case: String,
+    /// Steps integrated.
+    pub steps: usize,
+    /// Wall time of the integration [s].
+    pub wall_s: f64,
+    /// Largest dynamic factor of the first mesh [-].
+    pub df_max: f64,
+    /// Speed at which it occurs [rpm].
+    pub df_max_rpm: f64,
+    /// Fraction of steps with a mesh fully separated [-].
+    pub separated_fraction: f64,
+    /// Modes used / free DOFs.
+    pub modes: (usize, usize),
+    /// TVMS labels.
+    pub tvms_labels: Vec<String>,
+    /// Files written.
+    pub files: Vec<PathBuf>,
+}
+
+impl JobSummary {
+    /// `summary: case=<name> steps=<n> wall_s=<s> df_max=<x> ...`
+    pub fn line(&self) -> String {
+        format!(
+            "summary: case={} steps={} wall_s={:.3} steps_per_s={:.0} df_max={:.4} df_max_rpm={:.0} separated_fraction={:.4} modes={}/{} tvms={}",
+            self.case,
+            self.steps,
+            self.wall_s,
+            self.steps as f64 / self.wall_s.max(1e-12),
+            self.df_max,
+            self.df_max_rpm,
+            self.separated_fraction,
+            self.modes.0,
+            self.modes.1,
+            if self.tvms_labels.iter().any(|l| l.contains("STAND-IN")) { "stand-in(ISO6336)" } else { "table" }
+        )
+    }
+}
+
+/// Run configuration from a model's `[run]` table.
+pub fn run_config(model: &ModelFile) -> Result<(RunConfig, usize)> {
+    let r = model.run.as_ref().ok_or_else(|| Error::param("run", "the model has no [run] table"))?;
+    let scheme = Scheme::from_name(&r.integrator, r.hht_alpha, r.rho_infinity)?;
+    if r.csv_every == 0 {
+        return Err(Error::param("run.csv_every", "must be >= 1"));
+    }
+    let cfg = RunConfig {
+        speed_start_rpm: r.speed_start_rpm,
+        speed_end_rpm: r.speed_end_rpm,
+        duration_s: r.duration_s,
+        dt_s: r.dt_s,
+        scheme,
+        modal_cutoff_hz: r.modal_cutoff_hz,
+    };
+    cfg.validate()?;
+    Ok((cfg, r.csv_every))
+}
+
+fn write_atomic(path: &Path, f: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> Result<()> {
+    let tmp = path.with_extension("partial");
+    let io = |e| Error::Io { path: path.display().to_string(), source: e };
+    {
+        let file = std::fs::File::create(&tmp).map_err(io)?;
+        let mut w = std::io::BufWriter::new(file);
+        f(&mut w).map_err(io)?;
+        w.flush().map_err(io)?;
+    }
+    std::fs::rename(&tmp, path).map_err(io)
+}
+
+fn plot_atomic(path: &Path, f: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
+    let tmp = path.with_extension("partial.png");
+    f(&tmp)?;
+    std::fs::rename(&tmp, path).map_err(|e| Error::Io { path: path.display().to_string(), source: e })
+}
+
+/// Run a model and write all outputs to `out_dir`. `progress` shows a bar on stderr.
+pub fn run_job(model: &ModelFile, out_dir: &Path, progress: bool) -> Result<JobSummary> {
+    let sys = GearSystem::build(model)?;
+    let (cfg, csv_every) = run_config(model)?;
+    std::fs::create_dir_all(out_dir).map_err(|e| Error::Io { path: out_dir.display().to_string(), source: e })?;
+    let steps = cfg.steps();
+    let bar = if progress {
+        let b = indicatif::ProgressBar::new(steps as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} steps, {per_sec}, ETA {eta}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b.set_message(model.name.clone());
+        Some(b)
+    } else {
+        None
+    };
+    let t0 = std::time::Instant::now();
+    let mut cb = |done: usize, _total: usize| {
+        if let Some(b) = &bar {
+            b.set_position(done as u64);
+        }
+    };
+    let out = run_modal(&sys, &cfg, Some(&mut cb))?;
+    let wall = t0.elapsed().as_secs_f64();
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let mut files = Vec::new();
+    let tvms_labels: Vec<String> = sys.meshes.iter().map(|m| m.tvms.label.clone()).collect();
+    let header_note: String = tvms_labels.iter().map(|l| format!("# mesh stiffness: {l}\n")).collect();
+
+    // time histories
+    let th = out_dir.join("time_history.csv");
+    write_atomic(&th, |w| {
+        write!(w, "{header_note}")?;
+        write!(w, "time_s,speed_rpm")?;
+        for m in &sys.meshes {
+            write!(w, ",{0}_mesh_force_N,{0}_drive_force_N,{0}_coast_force_N,{0}_stiffness_N_per_m", m.name)?;
+        }
+        for p in &sys.probes {
+            write!(w, ",{}", p.name)?;
+        }
+        writeln!(w)?;
+        for i in (0..out.time_s.len()).step_by(csv_every) {
+            write!(w, "{:.7e},{:.3}", out.time_s[i], out.speed_rpm[i])?;
+            for j in 0..sys.meshes.len() {
+                let d = out.drive_force_n[j][i];
+                let c = out.coast_force_n[j][i];
+                write!(w, ",{:.6e},{:.6e},{:.6e},{:.6e}", d - c, d, c, out.stiffness_n_per_m[j][i])?;
+            }
+            for p in &out.probes {
+                write!(w, ",{:.6e}", p[i])?;
+            }
+            writeln!(w)?;
+        }
+        Ok(())
+    })?;
+    files.push(th);
+
+    // dynamic factor of each mesh
+    let mut df_first: Vec<CycleDf> = Vec::new();
+    for (j, m) in sys.meshes.iter().enumerate() {
+        let net: Vec<f64> = out.drive_force_n[j].iter().zip(&out.coast_force_n[j]).map(|(d, c)| d - c).collect();
+        let df = per_cycle(&out.mesh_position[j], &out.speed_rpm, &net, out.static_force_n[j]);
+        let p = out_dir.join(format!("dynamic_factor_{}.csv", m.name));
+        write_atomic(&p, |w| {
+            write!(w, "{header_note}")?;
+            writeln!(w, "# static mesh force {:.6e} N", out.static_force_n[j])?;
+            writeln!(w, "speed_rpm,dynamic_factor,min_force_ratio")?;
+            for c in &df {
+                writeln!(w, "{:.3},{:.6},{:.6}", c.speed_rpm, c.dynamic_factor, c.min_factor)?;
+            }
+            Ok(())
+        })?;
+        files.push(p);
+        let pp = out_dir.join(format!("dynamic_factor_{}.png", m.name));
+        let xs: Vec<f64> = df.iter().map(|c| c.speed_rpm).collect();
+        let ys: Vec<f64> = df.iter().map(|c| c.dynamic_factor).collect();
+        plot_atomic(&pp, |tmp| {
+            line_plot(
+                tmp,
+                &format!("{}: dynamic factor per mesh cycle, {} [{}]", model.name, m.name, short_label(&m.tvms.label)),
+                "pinion speed [rpm]",
+                "DF = max F / F_static [-]",
+                &[Series { label: "DF", x: &xs, y: &ys }],
+            )
+        })?;
+        files.push(pp);
+        if j == 0 {
+            df_first = df;
+        }
+    }
+    // time-history plots against speed
+    for j in 0..sys.meshes.len() {
+        let net: Vec<f64> = out.drive_force_n[j].iter().zip(&out.coast_force_n[j]).map(|(d, c)| d - c).collect();
+        let pp = out_dir.join(format!("mesh_force_{}.png", sys.meshes[j].name));
+        plot_atomic(&pp, |tmp| {
+            line_plot(
+                tmp,
+                &format!("{}: dynamic mesh force {} [{}]", model.name, sys.meshes[j].name, short_label(&sys.meshes[j].tvms.label)),
+                "pinion speed [rpm]",
+                "mesh force [N]",
+                &[Series { label: "mesh force", x: &out.speed_rpm, y: &net }],
+            )
+        })?;
+        files.push(pp);
+    }
+    for (pi, p) in sys.probes.iter().enumerate() {
+        let pp = out_dir.join(format!("{}.png", p.name));
+        plot_atomic(&pp, |tmp| {
+            line_plot(tmp, &format!("{}: {}", model.name, p.name), "pinion speed [rpm]", &p.name, &[Series { label: &p.name, x: &out.speed_rpm, y: &out.probes[pi] }])
+        })?;
+        files.push(pp);
+    }
+    // spectrogram
+    if let Some(name) = &model.report.spectrogram_probe {
+        let pi = sys
+            .probes
+            .iter()
+            .position(|p| &p.name == name)
+            .ok_or_else(|| Error::UnknownName { kind: "probe", name: name.clone(), by: "report.spectrogram_probe".into() })?;
+        let pp = out_dir.join(format!("spectrogram_{name}.png"));
+        spectrogram_file(&pp, model, &sys, &cfg, &out, pi)?;
+        files.push(pp);
+    }
+    let (df_max, df_max_rpm) =
+        df_first.iter().fold((0.0f64, 0.0), |(m, r), c| if c.dynamic_factor > m { (c.dynamic_factor, c.speed_rpm) } else { (m, r) });
+    Ok(JobSummary {
+        case: model.name.clone(),
+        steps,
+        wall_s: wall,
+        df_max,
+        df_max_rpm,
+        separated_fraction: out.separated_steps as f64 / steps as f64,
+        modes: (out.modes_used, out.dofs),
+        tvms_labels,
+        files,
+    })
+}
+
+fn short_label(l: &str) -> &str {
+    if l.contains("STAND-IN") {
+        "STAND-IN TVMS"
+    } else {
+        "TVMS table"
+    }
+}
+
+/// Draw the spectrogram of probe `pi` with mesh-harmonic lines 1..4 and the natural
+/// frequencies (mean mesh stiffness) as horizontal lines.
+pub fn spectrogram_file(path: &Path, model: &ModelFile, sys: &GearSystem, cfg: &RunConfig, out: &RunOutput, pi: usize) -> Result<()> {
+    let dt = cfg.dt_s;
+    let nwin = ((0.04 / dt) as usize).next_power_of_two().clamp(256, 1 << 16);
+    let spec = stft(&out.probes[pi], dt, nwin, (nwin / 4).max(1));
+    let m0 = &sys.meshes[0];
+    let z1 = m0.geometry.z1 as f64 * m0.speed_ratio;
+    let fmesh_max = z1 * cfg.speed_end_rpm.max(cfg.speed_start_rpm) / 60.0;
+    let fmax = (4.5 * fmesh_max).min(0.5 / dt);
+    let times: Vec<f64> = (0..=100).map(|i| cfg.duration_s * i as f64 / 100.0).collect();
+    let mut overlays: Vec<Overlay> = (1..=4)
+        .map(|h| Overlay {
+            label: format!("{h} x mesh"),
+            points: times.iter().map(|&t| (t, h as f64 * z1 * cfg.speed_rad_s(t) / (2.0 * std::f64::consts::PI))).collect(),
+            color: 0,
+        })
+        .collect();
+    let nat = sys.natural_frequencies_hz()?;
+    for (i, f) in nat.iter().filter(|&&f| f > 1.0 && f < fmax).enumerate() {
+        overlays.push(Overlay {
+            label: if i == 0 { "natural freq. (mean k)".into() } else { String::new() },
+            points: vec![(0.0, *f), (cfg.duration_s, *f)],
+            color: 1,
+        });
+    }
+    let to_rpm = |t: f64| cfg.speed_rad_s(t) * 30.0 / std::f64::consts::PI;
+    plot_atomic(path, |tmp| {
+        spectrogram_plot(
+            tmp,
+            &format!("{}: STFT of {} (dB re max) [{}]", model.name, sys.probes[pi].name, short_label(&m0.tvms.label)),
+            &spec,
+            fmax,
+            "pinion speed [rpm]",
+            &to_rpm,
+            &overlays,
+        )
+    })
+}

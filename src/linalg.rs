@@ -1,0 +1,110 @@
+//! Thin wrappers over faer for the dense problems of a reduced gear system:
+//! the generalised symmetric eigenproblem `K phi = omega^2 M phi` and LU solves.
+//!
+//! Everything here is `f64` and dense: assembled gear systems have tens to a few
+//! hundred DOFs, where dense factorisations are fastest.
+
+use crate::error::{Error, Result};
+use faer::linalg::solvers::{DenseSolveCore, Solve};
+use faer::{Mat, Side};
+
+/// Dense column-major matrix type used across the crate.
+pub type Matrix = Mat<f64>;
+
+/// Result of [`generalized_eigen`]: eigenvalues `lambda_i = omega_i^2` [rad^2/s^2],
+/// ascending, and M-orthonormal eigenvectors as columns (`Phi^T M Phi = I`).
+pub struct ModalBasis {
+    /// `omega_i^2` [rad^2/s^2], ascending.
+    pub eigenvalues: Vec<f64>,
+    /// Mass-normalised mode shapes, one column per mode.
+    pub shapes: Matrix,
+}
+
+impl ModalBasis {
+    /// Natural frequencies [Hz]; negative round-off eigenvalues are reported as 0.
+    pub fn frequencies_hz(&self) -> Vec<f64> {
+        self.eigenvalues
+            .iter()
+            .map(|&l| l.max(0.0).sqrt() / (2.0 * std::f64::consts::PI))
+            .collect()
+    }
+}
+
+/// Solve `K phi = lambda M phi` for symmetric `K` and symmetric positive definite `M`.
+///
+/// Method: `M = L L^T` (Cholesky), `A = L^{-1} K L^{-T}`, `A v = lambda v`, `phi = L^{-T} v`.
+pub fn generalized_eigen(k: &Matrix, m: &Matrix) -> Result<ModalBasis> {
+    let n = k.nrows();
+    if n == 0 {
+        return Ok(ModalBasis { eigenvalues: vec![], shapes: Matrix::zeros(0, 0) });
+    }
+    let llt = m
+        .llt(Side::Lower)
+        .map_err(|_| Error::Numerical("mass matrix is not positive definite (a DOF without mass?)".into()))?;
+    let l = llt.L().to_owned();
+    // A = L^{-1} K L^{-T}
+    let mut x = k.clone();
+    l.solve_lower_triangular_in_place(x.as_mut());
+    let mut a = x.transpose().to_owned();
+    l.solve_lower_triangular_in_place(a.as_mut());
+    // symmetrise against round-off
+    let a = Matrix::from_fn(n, n, |i, j| 0.5 * (a[(i, j)] + a[(j, i)]));
+    let evd = a
+        .self_adjoint_eigen(Side::Lower)
+        .map_err(|e| Error::Numerical(format!("eigen-solver failed: {e:?}")))?;
+    let s = evd.S();
+    let eigenvalues: Vec<f64> = (0..n).map(|i| s[i]).collect();
+    let mut shapes = evd.U().to_owned();
+    l.transpose().solve_upper_triangular_in_place(shapes.as_mut());
+    Ok(ModalBasis { eigenvalues, shapes })
+}
+
+/// Solve `A x = b` by LU with partial pivoting (used by the naive reference integrator
+/// and static solves).
+pub fn lu_solve(a: &Matrix, b: &[f64]) -> Vec<f64> {
+    let lu = a.partial_piv_lu();
+    let rhs = Mat::from_fn(b.len(), 1, |i, _| b[i]);
+    let x = lu.solve(&rhs);
+    (0..b.len()).map(|i| x[(i, 0)]).collect()
+}
+
+/// Inverse via LU (small matrices only).
+pub fn inverse(a: &Matrix) -> Matrix {
+    a.partial_piv_lu().inverse()
+}
+
+/// `y = A x`.
+pub fn matvec(a: &Matrix, x: &[f64]) -> Vec<f64> {
+    let mut y = vec![0.0; a.nrows()];
+    for j in 0..a.ncols() {
+        let xj = x[j];
+        if xj != 0.0 {
+            let col = a.col(j);
+            for i in 0..a.nrows() {
+                y[i] += col[i] * xj;
+            }
+        }
+    }
+    y
+}
+
+/// `y = A^T x`.
+pub fn matvec_t(a: &Matrix, x: &[f64]) -> Vec<f64> {
+    (0..a.ncols())
+        .map(|j| {
+            let col = a.col(j);
+            (0..a.nrows()).map(|i| col[i] * x[i]).sum()
+        })
+        .collect()
+}
+
+/// `T^T A T`: the one place where a transformation is applied to a matrix
+/// (seed 004, Eq. 3: `M_i = T^T M_s T`, `K_i = T^T K_s T`).
+pub fn congruence(t: &Matrix, a: &Matrix) -> Matrix {
+    t.transpose() * (a * t)
+}
+
+/// Dot product.
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}

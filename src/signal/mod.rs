@@ -1,0 +1,4 @@
+//! Signals: dynamic factor per mesh cycle, short-time Fourier transform, plots.
+pub mod dynamic_factor;
+pub mod plot;
+pub mod stft;

@@ -1,0 +1,162 @@
+//! PNG plots with plotters: line plots (min/max envelope for long series) and
+//! spectrograms with overlaid lines (mesh harmonics, natural frequencies).
+
+use super::stft::Spectrogram;
+use crate::error::{Error, Result};
+use plotters::prelude::*;
+use std::path::Path;
+
+fn perr(path: &Path, e: impl std::fmt::Display) -> Error {
+    Error::Plot { path: path.display().to_string(), reason: e.to_string() }
+}
+
+/// Reduce a long series to at most `2 * bins` points keeping each bin's min and max.
+pub fn envelope(x: &[f64], y: &[f64], bins: usize) -> Vec<(f64, f64)> {
+    if x.len() <= 2 * bins {
+        return x.iter().copied().zip(y.iter().copied()).collect();
+    }
+    let per = x.len().div_ceil(bins);
+    let mut out = Vec::with_capacity(2 * bins);
+    for c in x.chunks(per).zip(y.chunks(per)) {
+        let (xs, ys) = c;
+        let (mut imin, mut imax) = (0, 0);
+        for i in 0..ys.len() {
+            if ys[i] < ys[imin] {
+                imin = i;
+            }
+            if ys[i] > ys[imax] {
+                imax = i;
+            }
+        }
+        let (a, b) = if imin < imax { (imin, imax) } else { (imax, imin) };
+        out.push((xs[a], ys[a]));
+        out.push((xs[b], ys[b]));
+    }
+    out
+}
+
+/// A named series.
+pub struct Series<'a> {
+    /// Legend label.
+    pub label: &'a str,
+    /// x values.
+    pub x: &'a [f64],
+    /// y values.
+    pub y: &'a [f64],
+}
+
+/// Line plot of one or more series.
+pub fn line_plot(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &[Series]) -> Result<()> {
+    let root = BitMapBackend::new(path, (1200, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| perr(path, e))?;
+    let pts: Vec<Vec<(f64, f64)>> = series.iter().map(|s| envelope(s.x, s.y, 2000)).collect();
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for p in pts.iter().flatten() {
+        if p.0.is_finite() && p.1.is_finite() {
+            x0 = x0.min(p.0);
+            x1 = x1.max(p.0);
+            y0 = y0.min(p.1);
+            y1 = y1.max(p.1);
+        }
+    }
+    if !(x1 > x0) {
+        x1 = x0 + 1.0;
+    }
+    if !(y1 > y0) {
+        y1 = y0 + 1.0;
+    }
+    let pad = 0.05 * (y1 - y0);
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(90)
+        .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))
+        .map_err(|e| perr(path, e))?;
+    chart.configure_mesh().x_desc(xlabel).y_desc(ylabel).draw().map_err(|e| perr(path, e))?;
+    let colors = [BLUE, RED, GREEN, MAGENTA, BLACK, CYAN];
+    for (i, (s, p)) in series.iter().zip(pts).enumerate() {
+        let c = colors[i % colors.len()];
+        chart
+            .draw_series(LineSeries::new(p, c.stroke_width(1)))
+            .map_err(|e| perr(path, e))?
+            .label(s.label)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
+    }
+    if series.len() > 1 {
+        chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(|e| perr(path, e))?;
+    }
+    root.present().map_err(|e| perr(path, e))?;
+    Ok(())
+}
+
+/// A line over a spectrogram: frequency [Hz] as a function of time [s].
+pub struct Overlay {
+    /// Label.
+    pub label: String,
+    /// Points (t [s], f [Hz]).
+    pub points: Vec<(f64, f64)>,
+    /// Colour index (0 red, 1 white, 2 cyan).
+    pub color: usize,
+}
+
+/// Spectrogram in dB (re max) up to `fmax_hz`, with overlays. `time_to_x` maps frame
+/// times to the x axis (for example speed in rpm).
+pub fn spectrogram_plot(
+    path: &Path,
+    title: &str,
+    spec: &Spectrogram,
+    fmax_hz: f64,
+    xlabel: &str,
+    time_to_x: &dyn Fn(f64) -> f64,
+    overlays: &[Overlay],
+) -> Result<()> {
+    let root = BitMapBackend::new(path, (1200, 700)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| perr(path, e))?;
+    if spec.times_s.is_empty() {
+        return Err(perr(path, "signal shorter than one STFT window"));
+    }
+    let nb = spec.freqs_hz.iter().take_while(|&&f| f <= fmax_hz).count().max(2);
+    let amax = spec.amplitude.iter().flat_map(|r| r[..nb].iter()).fold(0.0f64, |a, &b| a.max(b)).max(1e-300);
+    let x0 = time_to_x(spec.times_s[0]);
+    let x1 = time_to_x(*spec.times_s.last().unwrap()).max(x0 + 1e-9);
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(80)
+        .build_cartesian_2d(x0..x1, 0.0..spec.freqs_hz[nb - 1])
+        .map_err(|e| perr(path, e))?;
+    chart.configure_mesh().x_desc(xlabel).y_desc("frequency [Hz]").disable_mesh().draw().map_err(|e| perr(path, e))?;
+    let nf = spec.times_s.len();
+    let df = spec.freqs_hz[1] - spec.freqs_hz[0];
+    let db_floor = -80.0;
+    let mut rects = Vec::with_capacity(nf * nb);
+    for (fi, t) in spec.times_s.iter().enumerate() {
+        let xa = time_to_x(*t);
+        let xb = if fi + 1 < nf { time_to_x(spec.times_s[fi + 1]) } else { x1 };
+        for k in 0..nb {
+            let db = (20.0 * (spec.amplitude[fi][k] / amax).max(1e-12).log10()).max(db_floor);
+            let v = 1.0 - db / db_floor; // 0..1
+            let c = ViridisRGB::get_color(v);
+            rects.push(Rectangle::new([(xa, spec.freqs_hz[k] - 0.5 * df), (xb, spec.freqs_hz[k] + 0.5 * df)], c.filled()));
+        }
+    }
+    chart.draw_series(rects).map_err(|e| perr(path, e))?;
+    let cols = [RED, WHITE, CYAN];
+    for o in overlays {
+        let c = cols[o.color % 3];
+        let pts: Vec<(f64, f64)> = o.points.iter().filter(|p| p.1 <= spec.freqs_hz[nb - 1]).map(|&(t, f)| (time_to_x(t), f)).collect();
+        if pts.len() < 2 {
+            continue;
+        }
+        chart
+            .draw_series(LineSeries::new(pts, c.stroke_width(1)))
+            .map_err(|e| perr(path, e))?
+            .label(o.label.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
+    }
+    chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(|e| perr(path, e))?;
+    root.present().map_err(|e| perr(path, e))?;
+    Ok(())
+}

@@ -1,0 +1,507 @@
+//! From a [`ModelFile`] to an assembled [`GearSystem`]: shafts, discs, RBE arms to the
+//! contact points, rigid joints, supports, loads, mesh springs and output probes,
+//! all expressed on the free DOFs.
+
+use super::mesh_spring::{line_of_action, Flank, LineOfAction};
+use super::model::{GearPairSpec, ModelFile, TvmsSpec};
+use super::rbe::DofTransform;
+use super::shaft::{Segment, ShaftSpec};
+use super::structure::{dof_index, Structure, DOF_NAMES};
+use super::timoshenko::{CircularSection, Material, ShearModel};
+use crate::error::{Error, Result};
+use crate::linalg::{congruence, Matrix};
+use crate::tooth::geometry::PairGeometry;
+use crate::tooth::iso6336;
+use crate::tooth::tvms::TvmsTable;
+use std::collections::BTreeMap;
+
+/// One mesh of the assembled system.
+#[derive(Debug, Clone)]
+pub struct Mesh {
+    /// Pair name.
+    pub name: String,
+    /// Geometry.
+    pub geometry: PairGeometry,
+    /// Drive-flank line of action.
+    pub drive: LineOfAction,
+    /// Coast-flank line of action.
+    pub coast: LineOfAction,
+    /// Drive-flank deflection functional on free DOFs: `delta_d = g_drive . u` [m].
+    pub g_drive: Vec<f64>,
+    /// Coast-flank deflection functional: `delta_c = g_coast . u` [m]; loaded when `delta_c > backlash`.
+    pub g_coast: Vec<f64>,
+    /// Normal backlash [m].
+    pub backlash_m: f64,
+    /// Mesh stiffness table.
+    pub tvms: TvmsTable,
+    /// Pinion speed / reference speed [-] (signless kinematic ratio).
+    pub speed_ratio: f64,
+}
+
+/// Kind of an output probe.
+#[derive(Debug, Clone)]
+pub enum ProbeKind {
+    /// A linear functional of the displacements [m, rad or N m].
+    Displacement(Vec<f64>),
+    /// Support reaction in x and y: `R = K_cf (u + beta v) + M_cf (a + alpha v)`; output `|R|` [N].
+    Radial {
+        /// Rows of `K` for the x and y reactions.
+        k_rows: [Vec<f64>; 2],
+        /// Rows of `M`.
+        m_rows: [Vec<f64>; 2],
+    },
+}
+
+/// An output probe.
+#[derive(Debug, Clone)]
+pub struct Probe {
+    /// Column name.
+    pub name: String,
+    /// What it measures.
+    pub kind: ProbeKind,
+}
+
+/// An assembled system on its free DOFs.
+#[derive(Debug, Clone)]
+pub struct GearSystem {
+    /// Case name.
+    pub name: String,
+    /// Mass matrix on free DOFs [kg, kg m, kg m^2].
+    pub mass: Matrix,
+    /// Structural stiffness (shafts, no mesh springs) on free DOFs.
+    pub stiffness: Matrix,
+    /// Rayleigh alpha [1/s].
+    pub rayleigh_alpha_per_s: f64,
+    /// Rayleigh beta [s].
+    pub rayleigh_beta_s: f64,
+    /// Constant external load on free DOFs [N, N m].
+    pub load: Vec<f64>,
+    /// Meshes.
+    pub meshes: Vec<Mesh>,
+    /// Probes.
+    pub probes: Vec<Probe>,
+    /// Labels `node.dof` of the free DOFs.
+    pub dof_labels: Vec<String>,
+    /// The structure (nodes, beams) it was built from.
+    pub structure: Structure,
+    /// Transformation from independent DOFs to all structure DOFs.
+    pub transform: DofTransform,
+    /// For each free DOF, its column in `transform`.
+    pub free_columns: Vec<usize>,
+}
+
+fn material(m: &BTreeMap<String, Material>, name: &str, by: &str) -> Result<Material> {
+    m.get(name).copied().ok_or_else(|| Error::UnknownName { kind: "material", name: name.into(), by: by.into() })
+}
+
+/// Build the mesh stiffness table of a pair.
+pub fn build_tvms(spec: &TvmsSpec, geom: &PairGeometry, what: &str) -> Result<TvmsTable> {
+    let need = |v: &Option<Vec<f64>>, f: &str| {
+        v.clone().ok_or_else(|| Error::param(format!("{what}.tvms.{f}"), format!("required for kind `{}`", spec.kind)))
+    };
+    match spec.kind.as_str() {
+        "iso6336_standin" => Ok(iso6336::standin_table(geom, spec.samples.unwrap_or(200).max(4))),
+        "constant" => {
+            let k = spec
+                .stiffness_n_per_m
+                .as_ref()
+                .and_then(|v| v.as_float().or(v.as_integer().map(|i| i as f64)))
+                .ok_or_else(|| Error::param(format!("{what}.tvms.stiffness_n_per_m"), "a number [N/m] is required"))?;
+            if !(k > 0.0 && k.is_finite()) {
+                return Err(Error::param(format!("{what}.tvms.stiffness_n_per_m"), "must be positive"));
+            }
+            Ok(TvmsTable::constant(k))
+        }
+        "table" => {
+            let rows: Vec<Vec<f64>> = spec
+                .stiffness_n_per_m
+                .as_ref()
+                .and_then(|v| v.clone().try_into().ok())
+                .ok_or_else(|| Error::param(format!("{what}.tvms.stiffness_n_per_m"), "an array of rows [N/m] is required"))?;
+            TvmsTable::new(need(&spec.positions, "positions")?, need(&spec.torques_nm, "torques_nm")?, rows, format!("table ({what})"))
+        }
+        "ste_table" => {
+            let ste = spec.ste_m.clone().ok_or_else(|| Error::param(format!("{what}.tvms.ste_m"), "required for kind `ste_table`"))?;
+            TvmsTable::from_ste(
+                need(&spec.positions, "positions")?,
+                need(&spec.torques_nm, "torques_nm")?,
+                &ste,
+                geom.base_radii_m()[0],
+                format!("STE table via Eq. 6 ({what})"),
+            )
+        }
+        other => Err(Error::param(
+            format!("{what}.tvms.kind"),
+            format!("unknown kind `{other}` (iso6336_standin, constant, table, ste_table)"),
+        )),
+    }
+}
+
+fn pair_geometry(p: &GearPairSpec) -> PairGeometry {
+    PairGeometry {
+        z1: p.pinion_teeth,
+        z2: p.gear_teeth,
+        module_m: p.module_m,
+        pressure_angle_rad: p.pressure_angle_deg.to_radians(),
+        helix_angle_rad: p.helix_angle_deg.to_radians(),
+        face_width_m: p.face_width_m,
+    }
+}
+
+impl GearSystem {
+    /// Assemble a model.
+    pub fn build(model: &ModelFile) -> Result<Self> {
+        let mut mats = BTreeMap::new();
+        for (name, m) in &model.materials {
+            let mat = Material {
+                youngs_modulus_pa: m.youngs_modulus_pa,
+                poisson_ratio: m.poisson_ratio,
+                density_kg_m3: m.density_kg_m3,
+            };
+            mat.validate(&format!("materials.{name}"))?;
+            mats.insert(name.clone(), mat);
+        }
+        let mut st = Structure::new();
+        let mut node_shaft: Vec<usize> = Vec::new();
+        if model.shafts.is_empty() {
+            return Err(Error::param("shafts", "a model needs at least one shaft"));
+        }
+        for (si, s) in model.shafts.iter().enumerate() {
+            let what = format!("shafts[{si}] `{}`", s.name);
+            let shear = match s.shear.as_str() {
+                "timoshenko" => ShearModel::Timoshenko,
+                "euler_bernoulli" => ShearModel::EulerBernoulli,
+                o => return Err(Error::param(format!("{what}.shear"), format!("unknown `{o}` (timoshenko, euler_bernoulli)"))),
+            };
+            let mut segs = Vec::new();
+            for (k, g) in s.segments.iter().enumerate() {
+                segs.push(Segment {
+                    length_m: g.length_m,
+                    section: CircularSection { outer_diameter_m: g.outer_diameter_m, inner_diameter_m: g.inner_diameter_m },
+                    material: material(&mats, &g.material, &format!("{what}.segments[{k}]"))?,
+                });
+            }
+            let spec = ShaftSpec {
+                name: s.name.clone(),
+                axis_xy_m: s.axis_xy_m,
+                z_start_m: s.z_start_m,
+                segments: segs,
+                named_nodes: s.nodes.iter().map(|(n, z)| (n.clone(), *z)).collect(),
+                max_element_length_m: s.max_element_length_m,
+            };
+            let d = spec.discretise()?;
+            for (n, _) in &d.node_names {
+                if st.node_index(n).is_some() {
+                    return Err(Error::param(format!("{what}.nodes.{n}"), "node name used twice"));
+                }
+            }
+            let ids = st.add_shaft(&d, shear);
+            node_shaft.extend(std::iter::repeat(si).take(ids.len()));
+        }
+        let node = |st: &Structure, name: &str, by: &str| {
+            st.node_index(name).ok_or_else(|| Error::UnknownName { kind: "node", name: name.into(), by: by.into() })
+        };
+        for (i, d) in model.discs.iter().enumerate() {
+            let what = format!("discs[{i}]");
+            let n = node(&st, &d.node, &what)?;
+            let mat = material(&mats, &d.material, &what)?;
+            if !(d.outer_radius_m > 0.0 && d.inner_radius_m >= 0.0 && d.inner_radius_m < d.outer_radius_m) {
+                return Err(Error::param(format!("{what}.outer_radius_m/inner_radius_m"), "need 0 <= inner < outer"));
+            }
+            if !(d.width_m > 0.0) {
+                return Err(Error::param(format!("{what}.width_m"), "must be positive"));
+            }
+            let (ro2, ri2) = (d.outer_radius_m.powi(2), d.inner_radius_m.powi(2));
+            let m = mat.density_kg_m3 * std::f64::consts::PI * (ro2 - ri2) * d.width_m;
+            let jz = 0.5 * m * (ro2 + ri2);
+            let jd = m * (3.0 * (ro2 + ri2) + d.width_m.powi(2)) / 12.0;
+            st.add_lumped_mass(n, m, [jd, jd, jz]);
+        }
+
+        // gear pairs: contact nodes slaved to the gear nodes by RBE arms
+        let mut rbe_links = Vec::new();
+        let mut pair_data = Vec::new();
+        for (i, p) in model.gear_pairs.iter().enumerate() {
+            let what = format!("gear_pairs[{i}] `{}`", p.name);
+            let geom = pair_geometry(p);
+            geom.validate(&what)?;
+            if !(p.backlash_m >= 0.0 && p.backlash_m.is_finite()) {
+                return Err(Error::param(format!("{what}.backlash_m"), "must be >= 0"));
+            }
+            let n1 = node(&st, &p.pinion_node, &what)?;
+            let n2 = node(&st, &p.gear_node, &what)?;
+            if node_shaft[n1] == node_shaft[n2] {
+                return Err(Error::param(format!("{what}.gear_node"), "pinion and gear sit on the same shaft"));
+            }
+            let x1 = st.nodes[n1].position_m;
+            let x2 = st.nodes[n2].position_m;
+            let d = ((x2[0] - x1[0]).powi(2) + (x2[1] - x1[1]).powi(2)).sqrt();
+            let a = geom.centre_distance_m();
+            if (d - a).abs() > 1e-6 * a.max(1e-3) {
+                return Err(Error::param(
+                    format!("{what}"),
+                    format!("shaft axes are {d:.7} m apart but the pair needs centre distance m_n (z1+z2)/(2 cos beta) = {a:.7} m"),
+                ));
+            }
+            let drive = line_of_action(x1, x2, &geom, p.pinion_rotation, Flank::Drive, p.right_hand);
+            let coast = line_of_action(x1, x2, &geom, p.pinion_rotation, Flank::Coast, p.right_hand);
+            let c = drive.contact_point_m;
+            let c1 = st.add_node(format!("{}.C1", p.name), c);
+            let c2 = st.add_node(format!("{}.C2", p.name), c);
+            node_shaft.push(node_shaft[n1]);
+            node_shaft.push(node_shaft[n2]);
+            rbe_links.push((n1, c1, [c[0] - x1[0], c[1] - x1[1], c[2] - x1[2]]));
+            rbe_links.push((n2, c2, [c[0] - x2[0], c[1] - x2[1], c[2] - x2[2]]));
+            let tvms = build_tvms(&p.tvms, &geom, &what)?;
+            pair_data.push((p.name.clone(), geom, drive, coast, c1, c2, p.backlash_m, tvms, n1, n2));
+        }
+
+        let nn = st.nodes.len();
+        let t_rbe = DofTransform::rbe(nn, &rbe_links)?;
+        let mut joints = Vec::new();
+        for (i, j) in model.rigid_joints.iter().enumerate() {
+            let what = format!("rigid_joints[{i}]");
+            joints.push((node(&st, &j.master, &what)?, node(&st, &j.slave, &what)?));
+        }
+        let t_rj = DofTransform::rigid_joint(&t_rbe.kept, &joints)?;
+        let transform = t_rbe.then(&t_rj);
+
+        let (k_full, m_full) = st.assemble();
+        let k_ind = congruence(&transform.t, &k_full);
+        let m_ind = congruence(&transform.t, &m_full);
+        let nind = transform.n_independent();
+
+        // supports
+        let mut fixed = vec![false; nind];
+        let col_of = |g: usize| transform.kept.iter().position(|&k| k == g);
+        for (i, s) in model.supports.iter().enumerate() {
+            let what = format!("supports[{i}]");
+            let n = node(&st, &s.node, &what)?;
+            for d in &s.fixed {
+                let di = dof_index(d).ok_or_else(|| Error::param(format!("{what}.fixed"), format!("unknown DOF `{d}` (ux uy uz rx ry rz)")))?;
+                let c = col_of(6 * n + di).ok_or_else(|| {
+                    Error::param(format!("{what}.fixed"), format!("{}.{d} is a slave DOF of an RBE or rigid joint; fix its master", s.node))
+                })?;
+                fixed[c] = true;
+            }
+        }
+        let free: Vec<usize> = (0..nind).filter(|&c| !fixed[c]).collect();
+        let fixed_cols: Vec<usize> = (0..nind).filter(|&c| fixed[c]).collect();
+        let nf = free.len();
+        let sub = |a: &Matrix, rows: &[usize], cols: &[usize]| Matrix::from_fn(rows.len(), cols.len(), |i, j| a[(rows[i], cols[j])]);
+        let mass = sub(&m_ind, &free, &free);
+        let stiffness = sub(&k_ind, &free, &free);
+        let dof_labels: Vec<String> = free.iter().map(|&c| st.dof_label(transform.kept[c])).collect();
+        for i in 0..nf {
+            if !(mass[(i, i)] > 0.0) {
+                return Err(Error::Mechanism { dof: format!("{} (it carries no mass)", dof_labels[i]) });
+            }
+        }
+        // functional on all structure DOFs -> free DOFs: (T^T r) restricted to free
+        let to_free = |r: &[f64]| -> Vec<f64> {
+            let tr = crate::linalg::matvec_t(&transform.t, r);
+            free.iter().map(|&c| tr[c]).collect()
+        };
+
+        let mut load_full = vec![0.0; st.ndof()];
+        for (i, l) in model.loads.iter().enumerate() {
+            let what = format!("loads[{i}]");
+            let n = node(&st, &l.node, &what)?;
+            let di = dof_index(&l.dof).ok_or_else(|| Error::param(format!("{what}.dof"), format!("unknown DOF `{}`", l.dof)))?;
+            if !l.value.is_finite() {
+                return Err(Error::param(format!("{what}.value"), "must be finite"));
+            }
+            load_full[6 * n + di] += l.value;
+        }
+        let load = to_free(&load_full);
+
+        // meshes
+        let mut meshes = Vec::new();
+        for (name, geom, drive, coast, c1, c2, backlash, tvms, _n1, _n2) in &pair_data {
+            let g = |loa: &LineOfAction| {
+                let mut r = vec![0.0; st.ndof()];
+                for i in 0..3 {
+                    r[6 * c1 + i] += loa.normal[i];
+                    r[6 * c2 + i] -= loa.normal[i];
+                }
+                to_free(&r)
+            };
+            meshes.push(Mesh {
+                name: name.clone(),
+                geometry: *geom,
+                drive: *drive,
+                coast: *coast,
+                g_drive: g(drive),
+                g_coast: g(coast),
+                backlash_m: *backlash,
+                tvms: tvms.clone(),
+                speed_ratio: 1.0,
+            });
+        }
+        // kinematic speed ratios: breadth-first from the first pair's pinion shaft
+        if !meshes.is_empty() {
+            let mut shaft_speed: BTreeMap<usize, f64> = BTreeMap::new();
+            shaft_speed.insert(node_shaft[pair_data[0].8], 1.0);
+            for _ in 0..pair_data.len() {
+                for pd in &pair_data {
+                    let (s1, s2) = (node_shaft[pd.8], node_shaft[pd.9]);
+                    let r = pd.1.ratio();
+                    if let Some(&w) = shaft_speed.get(&s1) {
+                        shaft_speed.entry(s2).or_insert(w / r);
+                    } else if let Some(&w) = shaft_speed.get(&s2) {
+                        shaft_speed.entry(s1).or_insert(w * r);
+                    }
+                }
+            }
+            for (m, pd) in meshes.iter_mut().zip(&pair_data) {
+                m.speed_ratio = *shaft_speed.get(&node_shaft[pd.8]).ok_or_else(|| {
+                    Error::param(format!("gear_pairs `{}`", pd.0), "not connected by gears to the first pair: its speed is unknown")
+                })?;
+            }
+        }
+
+        // probes
+        let mut probes = Vec::new();
+        for (i, p) in model.probes.iter().enumerate() {
+            let what = format!("probes[{i}] `{}`", p.name);
+            let n = node(&st, &p.node, &what)?;
+            let kind = match p.kind.as_str() {
+                "displacement" => {
+                    let d = p.dof.as_deref().ok_or_else(|| Error::param(format!("{what}.dof"), "required for `displacement`"))?;
+                    let di = dof_index(d).ok_or_else(|| Error::param(format!("{what}.dof"), format!("unknown DOF `{d}`")))?;
+                    let mut r = vec![0.0; st.ndof()];
+                    r[6 * n + di] = 1.0;
+                    ProbeKind::Displacement(to_free(&r))
+                }
+                "shaft_torque" => {
+                    let b = st
+                        .beams
+                        .iter()
+                        .find(|b| b.nodes[0] == n)
+                        .or_else(|| st.beams.iter().find(|b| b.nodes[1] == n))
+                        .ok_or_else(|| Error::param(format!("{what}.node"), "no shaft element at this node"))?;
+                    let mut r = vec![0.0; st.ndof()];
+                    r[6 * b.nodes[1] + 5] += b.torsional_stiffness_nm_per_rad;
+                    r[6 * b.nodes[0] + 5] -= b.torsional_stiffness_nm_per_rad;
+                    // torque transmitted from the -z side to the +z side: T = -GJ/L (rz_b - rz_a)
+                    for v in r.iter_mut() {
+                        *v = -*v;
+                    }
+                    ProbeKind::Displacement(to_free(&r))
+                }
+                "tangential_displacement" => {
+                    let pname = p.pair.as_deref().ok_or_else(|| Error::param(format!("{what}.pair"), "required"))?;
+                    let pi = model
+                        .gear_pairs
+                        .iter()
+                        .position(|g| g.name == pname)
+                        .ok_or_else(|| Error::UnknownName { kind: "gear pair", name: pname.into(), by: what.clone() })?;
+                    let pd = &pair_data[pi];
+                    let on_gear = node_shaft[n] == node_shaft[pd.9];
+                    let radius = pd.1.pitch_radii_m()[if on_gear { 1 } else { 0 }];
+                    let t = pd.2.frame[1];
+                    let mut r = vec![0.0; st.ndof()];
+                    r[6 * n] = t[0];
+                    r[6 * n + 1] = t[1];
+                    r[6 * n + 5] = radius;
+                    ProbeKind::Displacement(to_free(&r))
+                }
+                "bearing_radial_force" => {
+                    let mut k_rows: [Vec<f64>; 2] = [vec![], vec![]];
+                    let mut m_rows: [Vec<f64>; 2] = [vec![], vec![]];
+                    for d in 0..2 {
+                        let c = col_of(6 * n + d).filter(|c| fixed_cols.contains(c)).ok_or_else(|| {
+                            Error::param(format!("{what}.node"), format!("{}.{} is not a fixed DOF: no reaction to report", p.node, DOF_NAMES[d]))
+                        })?;
+                        k_rows[d] = free.iter().map(|&j| k_ind[(c, j)]).collect();
+                        m_rows[d] = free.iter().map(|&j| m_ind[(c, j)]).collect();
+                    }
+                    ProbeKind::Radial { k_rows, m_rows }
+                }
+                o => {
+                    return Err(Error::param(
+                        format!("{what}.kind"),
+                        format!("unknown `{o}` (displacement, shaft_torque, tangential_displacement, bearing_radial_force)"),
+                    ))
+                }
+            };
+            probes.push(Probe { name: p.name.clone(), kind });
+        }
+
+        let sys = GearSystem {
+            name: model.name.clone(),
+            mass,
+            stiffness,
+            rayleigh_alpha_per_s: model.damping.rayleigh_alpha_per_s,
+            rayleigh_beta_s: model.damping.rayleigh_beta_s,
+            load,
+            meshes,
+            probes,
+            dof_labels,
+            structure: st,
+            transform,
+            free_columns: free,
+        };
+        sys.check_restrained()?;
+        Ok(sys)
+    }
+
+    /// Stiffness with every mesh at its mean stiffness (drive flank) [N/m].
+    pub fn mean_stiffness(&self) -> Matrix {
+        let mut k = self.stiffness.clone();
+        for m in &self.meshes {
+            let km = m.tvms.mean_stiffness(0.0);
+            let g = &m.g_drive;
+            for i in 0..g.len() {
+                if g[i] == 0.0 {
+                    continue;
+                }
+                for j in 0..g.len() {
+                    k[(i, j)] += km * g[i] * g[j];
+                }
+            }
+        }
+        k
+    }
+
+    /// Fail with [`Error::Mechanism`] naming the free DOF if the mean-stiffness system
+    /// has a zero-stiffness mode. Uses the diagonally scaled stiffness
+    /// `D^{-1/2} K D^{-1/2}`, whose rigid modes have eigenvalues at round-off level.
+    pub fn check_restrained(&self) -> Result<()> {
+        let k = self.mean_stiffness();
+        let n = k.nrows();
+        for i in 0..n {
+            if !(k[(i, i)] > 0.0) {
+                return Err(Error::Mechanism { dof: self.dof_labels[i].clone() });
+            }
+        }
+        let s: Vec<f64> = (0..n).map(|i| 1.0 / k[(i, i)].sqrt()).collect();
+        let ks = Matrix::from_fn(n, n, |i, j| k[(i, j)] * s[i] * s[j]);
+        let evd = ks
+            .self_adjoint_eigen(faer::Side::Lower)
+            .map_err(|e| Error::Numerical(format!("eigen-solver failed: {e:?}")))?;
+        let lam = evd.S();
+        if lam[0] < 1e-11 {
+            let u = evd.U();
+            let (mut best, mut bi) = (0.0, 0);
+            for i in 0..n {
+                if u[(i, 0)].abs() > best {
+                    best = u[(i, 0)].abs();
+                    bi = i;
+                }
+            }
+            return Err(Error::Mechanism { dof: self.dof_labels[bi].clone() });
+        }
+        Ok(())
+    }
+
+    /// Natural frequencies [Hz] of the system with mean mesh stiffness.
+    pub fn natural_frequencies_hz(&self) -> Result<Vec<f64>> {
+        Ok(crate::linalg::generalized_eigen(&self.mean_stiffness(), &self.mass)?.frequencies_hz())
+    }
+
+    /// Number of free DOFs.
+    pub fn ndof(&self) -> usize {
+        self.mass.nrows()
+    }
+}

@@ -1,0 +1,9 @@
+//! System assembly: Timoshenko shafts, rigid discs, RBE and rigid-joint transforms,
+//! mesh springs along the line of action, supports and loads.
+pub mod builder;
+pub mod mesh_spring;
+pub mod model;
+pub mod rbe;
+pub mod shaft;
+pub mod structure;
+pub mod timoshenko;

@@ -1,0 +1,294 @@
+//! Model files (TOML) and their schema. Unknown keys are rejected; every value is SI
+//! and its unit is in its name. See the README for the full schema and
+//! `models/seed004.toml` for a complete example.
+
+use crate::error::{Error, Result};
+use serde::Deserialize;
+use std::collections::BTreeMap;
+
+/// Top level of a model file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelFile {
+    /// Case name, used in outputs and the summary line.
+    pub name: String,
+    /// Free text.
+    #[serde(default)]
+    pub description: String,
+    /// Materials by name.
+    pub materials: BTreeMap<String, MaterialSpec>,
+    /// Shafts (Timoshenko beams).
+    pub shafts: Vec<ShaftFileSpec>,
+    /// Rigid discs lumped at nodes.
+    #[serde(default)]
+    pub discs: Vec<DiscSpec>,
+    /// Supports (DOFs fixed to ground).
+    #[serde(default)]
+    pub supports: Vec<SupportSpec>,
+    /// Rigid joints (Eq. 2 of seed 004): slave translations follow the master.
+    #[serde(default)]
+    pub rigid_joints: Vec<RigidJointSpec>,
+    /// Constant external loads.
+    #[serde(default)]
+    pub loads: Vec<LoadSpec>,
+    /// Gear pairs (mesh springs).
+    #[serde(default)]
+    pub gear_pairs: Vec<GearPairSpec>,
+    /// Rayleigh damping.
+    #[serde(default)]
+    pub damping: DampingSpec,
+    /// Run-up settings.
+    pub run: Option<RunSpec>,
+    /// Output probes.
+    #[serde(default)]
+    pub probes: Vec<ProbeSpec>,
+    /// Report settings.
+    #[serde(default)]
+    pub report: ReportSpec,
+}
+
+/// Material.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialSpec {
+    /// E [Pa].
+    pub youngs_modulus_pa: f64,
+    /// nu [-].
+    pub poisson_ratio: f64,
+    /// rho [kg/m^3].
+    pub density_kg_m3: f64,
+}
+
+/// Shaft segment.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SegmentSpec {
+    /// Length [m].
+    pub length_m: f64,
+    /// Outer diameter [m].
+    pub outer_diameter_m: f64,
+    /// Inner diameter [m] (0 = solid).
+    #[serde(default)]
+    pub inner_diameter_m: f64,
+    /// Material name.
+    pub material: String,
+}
+
+/// Shaft.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShaftFileSpec {
+    /// Name.
+    pub name: String,
+    /// Axis position in the x-y plane [m].
+    #[serde(default)]
+    pub axis_xy_m: [f64; 2],
+    /// z of the first end [m].
+    pub z_start_m: f64,
+    /// Largest element length [m].
+    pub max_element_length_m: f64,
+    /// `timoshenko` (default) or `euler_bernoulli`.
+    #[serde(default = "default_shear")]
+    pub shear: String,
+    /// Segments from `z_start_m` towards +z.
+    pub segments: Vec<SegmentSpec>,
+    /// Named nodes: name -> absolute z [m].
+    #[serde(default)]
+    pub nodes: BTreeMap<String, f64>,
+}
+
+fn default_shear() -> String {
+    "timoshenko".into()
+}
+
+/// Rigid disc (gear body as a rigid body) lumped at a node.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DiscSpec {
+    /// Node name.
+    pub node: String,
+    /// Outer radius [m].
+    pub outer_radius_m: f64,
+    /// Inner radius [m].
+    pub inner_radius_m: f64,
+    /// Axial width [m].
+    pub width_m: f64,
+    /// Material name.
+    pub material: String,
+}
+
+/// Support.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SupportSpec {
+    /// Node name.
+    pub node: String,
+    /// Fixed DOFs: any of `ux uy uz rx ry rz`.
+    pub fixed: Vec<String>,
+}
+
+/// Rigid joint.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RigidJointSpec {
+    /// Master node.
+    pub master: String,
+    /// Slave node.
+    pub slave: String,
+}
+
+/// Load.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LoadSpec {
+    /// Node name.
+    pub node: String,
+    /// DOF name.
+    pub dof: String,
+    /// Value [N] on translations, [N m] on rotations.
+    pub value: f64,
+}
+
+/// Mesh stiffness source.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TvmsSpec {
+    /// `iso6336_standin`, `constant`, `table` (stiffness) or `ste_table` (Eq. 6).
+    pub kind: String,
+    /// `constant`: k [N/m].
+    pub stiffness_n_per_m: Option<toml::Value>,
+    /// `table`/`ste_table`: mesh positions (fractions of a cycle, 0..1).
+    pub positions: Option<Vec<f64>>,
+    /// `table`/`ste_table`: pinion torques [N m].
+    pub torques_nm: Option<Vec<f64>>,
+    /// `ste_table`: STE along the line of action [m], one row per torque.
+    pub ste_m: Option<Vec<Vec<f64>>>,
+    /// `iso6336_standin`: samples per mesh cycle (default 200).
+    pub samples: Option<usize>,
+}
+
+/// Gear pair.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GearPairSpec {
+    /// Name.
+    pub name: String,
+    /// Node of the pinion (driver) gear.
+    pub pinion_node: String,
+    /// Node of the driven gear.
+    pub gear_node: String,
+    /// Pinion teeth.
+    pub pinion_teeth: u32,
+    /// Gear teeth.
+    pub gear_teeth: u32,
+    /// Normal module [m].
+    pub module_m: f64,
+    /// Normal pressure angle [deg].
+    pub pressure_angle_deg: f64,
+    /// Helix angle [deg].
+    #[serde(default)]
+    pub helix_angle_deg: f64,
+    /// Pinion helix right-handed (ignored for spur).
+    #[serde(default = "yes")]
+    pub right_hand: bool,
+    /// Face width [m].
+    pub face_width_m: f64,
+    /// Pinion sense of rotation about +z: `ccw` or `cw`.
+    pub pinion_rotation: crate::system::mesh_spring::Rotation,
+    /// Normal backlash [m] (gap that must close before the back flank is loaded).
+    pub backlash_m: f64,
+    /// Mesh stiffness.
+    pub tvms: TvmsSpec,
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// Rayleigh damping `C = alpha M + beta K` (seed 004, Eq. 7), K the structural stiffness.
+#[derive(Debug, Clone, Copy, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct DampingSpec {
+    /// alpha [1/s].
+    #[serde(default)]
+    pub rayleigh_alpha_per_s: f64,
+    /// beta [s].
+    #[serde(default)]
+    pub rayleigh_beta_s: f64,
+}
+
+/// Run-up.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunSpec {
+    /// Pinion speed of the first pair at t = 0 [rpm].
+    pub speed_start_rpm: f64,
+    /// Pinion speed at the end [rpm] (constant acceleration).
+    pub speed_end_rpm: f64,
+    /// Duration [s].
+    pub duration_s: f64,
+    /// Time step [s].
+    pub dt_s: f64,
+    /// `average_acceleration` (default), `linear_acceleration`, `hht`, `generalized_alpha`.
+    #[serde(default = "default_integrator")]
+    pub integrator: String,
+    /// HHT alpha in [-1/3, 0] (for `hht`).
+    pub hht_alpha: Option<f64>,
+    /// Spectral radius at infinity in [0, 1] (for `generalized_alpha`).
+    pub rho_infinity: Option<f64>,
+    /// Keep modes up to this frequency [Hz]; 0 or absent keeps all (exact).
+    #[serde(default)]
+    pub modal_cutoff_hz: f64,
+    /// Write every n-th step to the CSV (default 5).
+    #[serde(default = "default_csv_every")]
+    pub csv_every: usize,
+}
+
+fn default_integrator() -> String {
+    "average_acceleration".into()
+}
+fn default_csv_every() -> usize {
+    5
+}
+
+/// Output probe.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProbeSpec {
+    /// Column name in the outputs.
+    pub name: String,
+    /// `shaft_torque` [N m], `bearing_radial_force` [N], `tangential_displacement` [m],
+    /// or `displacement` [m or rad] (with `dof`).
+    pub kind: String,
+    /// Node name.
+    pub node: String,
+    /// Gear pair (for `tangential_displacement`).
+    pub pair: Option<String>,
+    /// DOF (for `displacement`).
+    pub dof: Option<String>,
+}
+
+/// Report settings.
+#[derive(Debug, Clone, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct ReportSpec {
+    /// Probe whose spectrogram is drawn.
+    pub spectrogram_probe: Option<String>,
+}
+
+impl ModelFile {
+    /// Parse TOML text; `file` names the source in errors (line and column included).
+    pub fn parse(text: &str, file: &str) -> Result<Self> {
+        toml::from_str(text).map_err(|e| Error::ModelFile { file: file.to_string(), reason: e.to_string() })
+    }
+
+    /// Read and parse a model file.
+    pub fn load(path: &std::path::Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| Error::Io { path: path.display().to_string(), source: e })?;
+        Self::parse(&text, &path.display().to_string())
+    }
+}
+
+/// The built-in default model: the seed-004 pair (thick web as rigid discs).
+pub const SEED004_TOML: &str = include_str!("../../models/seed004.toml");
