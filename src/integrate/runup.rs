@@ -124,27 +124,50 @@ fn flanks(sys: &GearSystem) -> Vec<Flank> {
     f
 }
 
-/// Static equilibrium at t = 0 with the drive flanks loaded (fixed point on the
-/// torque-dependent stiffness). Returns displacements on the free DOFs.
+/// Static equilibrium at t = 0: the contact state of every flank (drive, coast after
+/// the backlash) and the torque-dependent stiffness are iterated to a fixed point.
+/// Returns displacements on the free DOFs.
 pub fn static_solution(sys: &GearSystem, cfg: &RunConfig) -> Result<Vec<f64>> {
-    let n = sys.ndof();
+    let fl = flanks(sys);
+    let gs: Vec<&Vec<f64>> =
+        fl.iter().map(|f| if f.coast { &sys.meshes[f.mesh].g_coast } else { &sys.meshes[f.mesh].g_drive }).collect();
     let mut torque: Vec<f64> = vec![0.0; sys.meshes.len()];
-    let mut u = vec![0.0; n];
-    for _ in 0..8 {
+    let mut active: Vec<bool> = fl.iter().map(|f| !f.coast).collect();
+    let mut u = vec![0.0; sys.ndof()];
+    for _ in 0..30 {
         let mut k = sys.stiffness.clone();
-        for (j, m) in sys.meshes.iter().enumerate() {
-            let p = mesh_position(sys, cfg, j, 0.0);
-            let kj = m.tvms.stiffness(p, torque[j]);
-            add_rank1(&mut k, kj, &m.g_drive);
+        let mut rhs = sys.load.clone();
+        for (i, f) in fl.iter().enumerate() {
+            if active[i] {
+                let kj = sys.meshes[f.mesh].tvms.stiffness(mesh_position(sys, cfg, f.mesh, 0.0), torque[f.mesh]);
+                add_rank1(&mut k, kj, gs[i]);
+                for r in 0..rhs.len() {
+                    rhs[r] += kj * f.gap * gs[i][r];
+                }
+            }
         }
-        u = lu_solve(&k, &sys.load);
+        u = lu_solve(&k, &rhs);
         if u.iter().any(|x| !x.is_finite()) {
             return Err(Error::Numerical("static solution is singular (unrestrained system?)".into()));
         }
-        for (j, m) in sys.meshes.iter().enumerate() {
-            let p = mesh_position(sys, cfg, j, 0.0);
-            let kj = m.tvms.stiffness(p, torque[j]);
-            torque[j] = kj * dot(&m.g_drive, &u).max(0.0) * m.geometry.base_radii_m()[0];
+        let mut changed = false;
+        let mut new_torque = vec![0.0; sys.meshes.len()];
+        for (i, f) in fl.iter().enumerate() {
+            let d = dot(gs[i], &u) - f.gap;
+            let want = d > 0.0;
+            if want != active[i] {
+                active[i] = want;
+                changed = true;
+            }
+            if active[i] {
+                let kj = sys.meshes[f.mesh].tvms.stiffness(mesh_position(sys, cfg, f.mesh, 0.0), torque[f.mesh]);
+                new_torque[f.mesh] += kj * d.max(0.0) * sys.meshes[f.mesh].geometry.base_radii_m()[0];
+            }
+        }
+        let dt: f64 = new_torque.iter().zip(&torque).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        torque = new_torque;
+        if !changed && dt <= 1e-10 * torque.iter().fold(1.0f64, |m, t| m.max(t.abs())) {
+            break;
         }
     }
     Ok(u)
@@ -255,7 +278,7 @@ pub fn run_modal(sys: &GearSystem, cfg: &RunConfig, mut progress: Option<Progres
     let rb1: Vec<f64> = sys.meshes.iter().map(|m| m.geometry.base_radii_m()[0]).collect();
     for (j, m) in sys.meshes.iter().enumerate() {
         let d = dot(&m.g_drive, &u0);
-        torque[j] = m.tvms.stiffness(mesh_position(sys, cfg, j, 0.0), 0.0) * d * rb1[j];
+        torque[j] = m.tvms.stiffness(mesh_position(sys, cfg, j, 0.0), 0.0) * d.max(0.0) * rb1[j];
     }
     for (j, m) in sys.meshes.iter().enumerate() {
         kvals[j] = m.tvms.stiffness(mesh_position(sys, cfg, j, 0.0), torque[j]);
@@ -298,7 +321,7 @@ pub fn run_modal(sys: &GearSystem, cfg: &RunConfig, mut progress: Option<Progres
             o.probes[pi].push(v);
         }
     };
-    rec.out.static_force_n = sys.meshes.iter().enumerate().map(|(j, m)| kvals[j] * dot(&m.g_drive, &u0)).collect();
+    rec.out.static_force_n = (0..sys.meshes.len()).map(|j| force[2 * j] - force[2 * j + 1]).collect();
     record(&mut rec, 0.0, &q, &qd, &qdd, &force, &kvals);
 
     let mut us = vec![0.0; nm];
@@ -452,7 +475,7 @@ pub fn run_reference(sys: &GearSystem, cfg: &RunConfig, steps: usize) -> Result<
     let mut v = vec![0.0; n];
     let mut torque = vec![0.0; sys.meshes.len()];
     for (j, me) in sys.meshes.iter().enumerate() {
-        torque[j] = me.tvms.stiffness(mesh_position(sys, cfg, j, 0.0), 0.0) * dot(&me.g_drive, &u) * rb1[j];
+        torque[j] = me.tvms.stiffness(mesh_position(sys, cfg, j, 0.0), 0.0) * dot(&me.g_drive, &u).max(0.0) * rb1[j];
     }
     let mut kvals: Vec<f64> =
         sys.meshes.iter().enumerate().map(|(j, me)| me.tvms.stiffness(mesh_position(sys, cfg, j, 0.0), torque[j])).collect();

@@ -218,6 +218,15 @@ impl GearSystem {
             st.add_lumped_mass(n, m, [jd, jd, jz]);
         }
 
+        for (i, sp) in model.springs.iter().enumerate() {
+            let what = format!("springs[{i}]");
+            let n = node(&st, &sp.node, &what)?;
+            let di = dof_index(&sp.dof).ok_or_else(|| Error::param(format!("{what}.dof"), format!("unknown DOF `{}`", sp.dof)))?;
+            if !(sp.stiffness > 0.0 && sp.stiffness.is_finite()) {
+                return Err(Error::param(format!("{what}.stiffness"), "must be positive and finite"));
+            }
+            st.add_grounded_spring(6 * n + di, sp.stiffness);
+        }
         // gear pairs: contact nodes slaved to the gear nodes by RBE arms
         let mut rbe_links = Vec::new();
         let mut pair_data = Vec::new();

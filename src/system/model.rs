@@ -25,6 +25,9 @@ pub struct ModelFile {
     /// Supports (DOFs fixed to ground).
     #[serde(default)]
     pub supports: Vec<SupportSpec>,
+    /// Grounded springs (for example bearing stiffness) on single DOFs.
+    #[serde(default)]
+    pub springs: Vec<SpringSpec>,
     /// Rigid joints (Eq. 2 of seed 004): slave translations follow the master.
     #[serde(default)]
     pub rigid_joints: Vec<RigidJointSpec>,
@@ -125,6 +128,18 @@ pub struct SupportSpec {
     pub node: String,
     /// Fixed DOFs: any of `ux uy uz rx ry rz`.
     pub fixed: Vec<String>,
+}
+
+/// Grounded spring on one DOF.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpringSpec {
+    /// Node name.
+    pub node: String,
+    /// DOF name.
+    pub dof: String,
+    /// Stiffness [N/m] on translations, [N m/rad] on rotations.
+    pub stiffness: f64,
 }
 
 /// Rigid joint.
