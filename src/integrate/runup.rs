@@ -150,15 +150,28 @@ pub fn static_solution(sys: &GearSystem, cfg: &RunConfig) -> Result<Vec<f64>> {
         if u.iter().any(|x| !x.is_finite()) {
             return Err(Error::Numerical("static solution is singular (unrestrained system?)".into()));
         }
+        // under a constant load a mesh that carries torque touches on one flank: a loaded
+        // flank that opens hands over to the other one (never both open, which would
+        // leave the static problem singular)
         let mut changed = false;
         let mut new_torque = vec![0.0; sys.meshes.len()];
+        for j in 0..sys.meshes.len() {
+            let (id, ic) = (2 * j, 2 * j + 1);
+            let dd = dot(gs[id], &u) - fl[id].gap;
+            let dc = dot(gs[ic], &u) - fl[ic].gap;
+            let (want_d, want_c) = match (active[id], active[ic]) {
+                (true, _) if dd <= 0.0 => (false, true),
+                (_, true) if dc <= 0.0 => (true, false),
+                (a, b) => (a || dd > 0.0, b || dc > 0.0),
+            };
+            if want_d != active[id] || want_c != active[ic] {
+                changed = true;
+                active[id] = want_d;
+                active[ic] = want_c;
+            }
+        }
         for (i, f) in fl.iter().enumerate() {
             let d = dot(gs[i], &u) - f.gap;
-            let want = d > 0.0;
-            if want != active[i] {
-                active[i] = want;
-                changed = true;
-            }
             if active[i] {
                 let kj = sys.meshes[f.mesh].tvms.stiffness(mesh_position(sys, cfg, f.mesh, 0.0), torque[f.mesh]);
                 new_torque[f.mesh] += kj * d.max(0.0) * sys.meshes[f.mesh].geometry.base_radii_m()[0];
