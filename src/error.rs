@@ -72,6 +72,9 @@ pub type Result<T> = std::result::Result<T, Error>;
 impl Error {
     /// Shorthand for [`Error::Parameter`].
     pub fn param(name: impl Into<String>, reason: impl Into<String>) -> Self {
-        Error::Parameter { name: name.into(), reason: reason.into() }
+        Error::Parameter {
+            name: name.into(),
+            reason: reason.into(),
+        }
     }
 }

@@ -28,6 +28,9 @@ pub struct JobSummary {
     pub df_max: f64,
     /// Speed at which it occurs [rpm].
     pub df_max_rpm: f64,
+    /// Speed [rpm] of the first mesh cycle whose DF exceeds 10, if any: a sign that the
+    /// response has become parametrically unstable and is held only by contact loss.
+    pub df_over_10_from_rpm: Option<f64>,
     /// Fraction of steps with a mesh fully separated [-].
     pub separated_fraction: f64,
     /// Modes used / free DOFs.
@@ -42,13 +45,14 @@ impl JobSummary {
     /// `summary: case=<name> steps=<n> wall_s=<s> df_max=<x> ...`
     pub fn line(&self) -> String {
         format!(
-            "summary: case={} steps={} wall_s={:.3} steps_per_s={:.0} df_max={:.4} df_max_rpm={:.0} separated_fraction={:.4} modes={}/{} tvms={}",
+            "summary: case={} steps={} wall_s={:.3} steps_per_s={:.0} df_max={:.4} df_max_rpm={:.0} df_over_10_from_rpm={} separated_fraction={:.4} modes={}/{} tvms={}",
             self.case,
             self.steps,
             self.wall_s,
             self.steps as f64 / self.wall_s.max(1e-12),
             self.df_max,
             self.df_max_rpm,
+            self.df_over_10_from_rpm.map(|r| format!("{r:.0}")).unwrap_or_else(|| "none".into()),
             self.separated_fraction,
             self.modes.0,
             self.modes.1,
@@ -59,7 +63,10 @@ impl JobSummary {
 
 /// Run configuration from a model's `[run]` table.
 pub fn run_config(model: &ModelFile) -> Result<(RunConfig, usize)> {
-    let r = model.run.as_ref().ok_or_else(|| Error::param("run", "the model has no [run] table"))?;
+    let r = model
+        .run
+        .as_ref()
+        .ok_or_else(|| Error::param("run", "the model has no [run] table"))?;
     let scheme = Scheme::from_name(&r.integrator, r.hht_alpha, r.rho_infinity)?;
     if r.csv_every == 0 {
         return Err(Error::param("run.csv_every", "must be >= 1"));
@@ -78,7 +85,10 @@ pub fn run_config(model: &ModelFile) -> Result<(RunConfig, usize)> {
 
 fn write_atomic(path: &Path, f: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> Result<()> {
     let tmp = path.with_extension("partial");
-    let io = |e| Error::Io { path: path.display().to_string(), source: e };
+    let io = |e| Error::Io {
+        path: path.display().to_string(),
+        source: e,
+    };
     {
         let file = std::fs::File::create(&tmp).map_err(io)?;
         let mut w = std::io::BufWriter::new(file);
@@ -91,20 +101,28 @@ fn write_atomic(path: &Path, f: impl FnOnce(&mut dyn Write) -> std::io::Result<(
 fn plot_atomic(path: &Path, f: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
     let tmp = path.with_extension("partial.png");
     f(&tmp)?;
-    std::fs::rename(&tmp, path).map_err(|e| Error::Io { path: path.display().to_string(), source: e })
+    std::fs::rename(&tmp, path).map_err(|e| Error::Io {
+        path: path.display().to_string(),
+        source: e,
+    })
 }
 
 /// Run a model and write all outputs to `out_dir`. `progress` shows a bar on stderr.
 pub fn run_job(model: &ModelFile, out_dir: &Path, progress: bool) -> Result<JobSummary> {
     let sys = GearSystem::build(model)?;
     let (cfg, csv_every) = run_config(model)?;
-    std::fs::create_dir_all(out_dir).map_err(|e| Error::Io { path: out_dir.display().to_string(), source: e })?;
+    std::fs::create_dir_all(out_dir).map_err(|e| Error::Io {
+        path: out_dir.display().to_string(),
+        source: e,
+    })?;
     let steps = cfg.steps();
     let bar = if progress {
         let b = indicatif::ProgressBar::new(steps as u64);
         b.set_style(
-            indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} steps, {per_sec}, ETA {eta}")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            indicatif::ProgressStyle::with_template(
+                "{msg} [{bar:40}] {pos}/{len} steps, {per_sec}, ETA {eta}",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
         );
         b.set_message(model.name.clone());
         Some(b)
@@ -124,7 +142,10 @@ pub fn run_job(model: &ModelFile, out_dir: &Path, progress: bool) -> Result<JobS
     }
     let mut files = Vec::new();
     let tvms_labels: Vec<String> = sys.meshes.iter().map(|m| m.tvms.label.clone()).collect();
-    let header_note: String = tvms_labels.iter().map(|l| format!("# mesh stiffness: {l}\n")).collect();
+    let header_note: String = tvms_labels
+        .iter()
+        .map(|l| format!("# mesh stiffness: {l}\n"))
+        .collect();
 
     // time histories
     let th = out_dir.join("time_history.csv");
@@ -132,7 +153,11 @@ pub fn run_job(model: &ModelFile, out_dir: &Path, progress: bool) -> Result<JobS
         write!(w, "{header_note}")?;
         write!(w, "time_s,speed_rpm")?;
         for m in &sys.meshes {
-            write!(w, ",{0}_mesh_force_N,{0}_drive_force_N,{0}_coast_force_N,{0}_stiffness_N_per_m", m.name)?;
+            write!(
+                w,
+                ",{0}_mesh_force_N,{0}_drive_force_N,{0}_coast_force_N,{0}_stiffness_N_per_m",
+                m.name
+            )?;
         }
         for p in &sys.probes {
             write!(w, ",{}", p.name)?;
@@ -143,7 +168,14 @@ pub fn run_job(model: &ModelFile, out_dir: &Path, progress: bool) -> Result<JobS
             for j in 0..sys.meshes.len() {
                 let d = out.drive_force_n[j][i];
                 let c = out.coast_force_n[j][i];
-                write!(w, ",{:.6e},{:.6e},{:.6e},{:.6e}", d - c, d, c, out.stiffness_n_per_m[j][i])?;
+                write!(
+                    w,
+                    ",{:.6e},{:.6e},{:.6e},{:.6e}",
+                    d - c,
+                    d,
+                    c,
+                    out.stiffness_n_per_m[j][i]
+                )?;
             }
             for p in &out.probes {
                 write!(w, ",{:.6e}", p[i])?;
@@ -157,15 +189,28 @@ pub fn run_job(model: &ModelFile, out_dir: &Path, progress: bool) -> Result<JobS
     // dynamic factor of each mesh
     let mut df_first: Vec<CycleDf> = Vec::new();
     for (j, m) in sys.meshes.iter().enumerate() {
-        let net: Vec<f64> = out.drive_force_n[j].iter().zip(&out.coast_force_n[j]).map(|(d, c)| d - c).collect();
-        let df = per_cycle(&out.mesh_position[j], &out.speed_rpm, &net, out.static_force_n[j]);
+        let net: Vec<f64> = out.drive_force_n[j]
+            .iter()
+            .zip(&out.coast_force_n[j])
+            .map(|(d, c)| d - c)
+            .collect();
+        let df = per_cycle(
+            &out.mesh_position[j],
+            &out.speed_rpm,
+            &net,
+            out.static_force_n[j],
+        );
         let p = out_dir.join(format!("dynamic_factor_{}.csv", m.name));
         write_atomic(&p, |w| {
             write!(w, "{header_note}")?;
             writeln!(w, "# static mesh force {:.6e} N", out.static_force_n[j])?;
             writeln!(w, "speed_rpm,dynamic_factor,min_force_ratio")?;
             for c in &df {
-                writeln!(w, "{:.3},{:.6},{:.6}", c.speed_rpm, c.dynamic_factor, c.min_factor)?;
+                writeln!(
+                    w,
+                    "{:.3},{:.6},{:.6}",
+                    c.speed_rpm, c.dynamic_factor, c.min_factor
+                )?;
             }
             Ok(())
         })?;
@@ -176,10 +221,19 @@ pub fn run_job(model: &ModelFile, out_dir: &Path, progress: bool) -> Result<JobS
         plot_atomic(&pp, |tmp| {
             line_plot(
                 tmp,
-                &format!("{}: dynamic factor per mesh cycle, {} [{}]", model.name, m.name, short_label(&m.tvms.label)),
+                &format!(
+                    "{}: dynamic factor per mesh cycle, {} [{}]",
+                    model.name,
+                    m.name,
+                    short_label(&m.tvms.label)
+                ),
                 "pinion speed [rpm]",
                 "DF = max F / F_static [-]",
-                &[Series { label: "DF", x: &xs, y: &ys }],
+                &[Series {
+                    label: "DF",
+                    x: &xs,
+                    y: &ys,
+                }],
             )
         })?;
         files.push(pp);
@@ -189,15 +243,28 @@ pub fn run_job(model: &ModelFile, out_dir: &Path, progress: bool) -> Result<JobS
     }
     // time-history plots against speed
     for j in 0..sys.meshes.len() {
-        let net: Vec<f64> = out.drive_force_n[j].iter().zip(&out.coast_force_n[j]).map(|(d, c)| d - c).collect();
+        let net: Vec<f64> = out.drive_force_n[j]
+            .iter()
+            .zip(&out.coast_force_n[j])
+            .map(|(d, c)| d - c)
+            .collect();
         let pp = out_dir.join(format!("mesh_force_{}.png", sys.meshes[j].name));
         plot_atomic(&pp, |tmp| {
             line_plot(
                 tmp,
-                &format!("{}: dynamic mesh force {} [{}]", model.name, sys.meshes[j].name, short_label(&sys.meshes[j].tvms.label)),
+                &format!(
+                    "{}: dynamic mesh force {} [{}]",
+                    model.name,
+                    sys.meshes[j].name,
+                    short_label(&sys.meshes[j].tvms.label)
+                ),
                 "pinion speed [rpm]",
                 "mesh force [N]",
-                &[Series { label: "mesh force", x: &out.speed_rpm, y: &net }],
+                &[Series {
+                    label: "mesh force",
+                    x: &out.speed_rpm,
+                    y: &net,
+                }],
             )
         })?;
         files.push(pp);
@@ -205,7 +272,17 @@ pub fn run_job(model: &ModelFile, out_dir: &Path, progress: bool) -> Result<JobS
     for (pi, p) in sys.probes.iter().enumerate() {
         let pp = out_dir.join(format!("{}.png", p.name));
         plot_atomic(&pp, |tmp| {
-            line_plot(tmp, &format!("{}: {}", model.name, p.name), "pinion speed [rpm]", &p.name, &[Series { label: &p.name, x: &out.speed_rpm, y: &out.probes[pi] }])
+            line_plot(
+                tmp,
+                &format!("{}: {}", model.name, p.name),
+                "pinion speed [rpm]",
+                &p.name,
+                &[Series {
+                    label: &p.name,
+                    x: &out.speed_rpm,
+                    y: &out.probes[pi],
+                }],
+            )
         })?;
         files.push(pp);
     }
@@ -215,19 +292,32 @@ pub fn run_job(model: &ModelFile, out_dir: &Path, progress: bool) -> Result<JobS
             .probes
             .iter()
             .position(|p| &p.name == name)
-            .ok_or_else(|| Error::UnknownName { kind: "probe", name: name.clone(), by: "report.spectrogram_probe".into() })?;
+            .ok_or_else(|| Error::UnknownName {
+                kind: "probe",
+                name: name.clone(),
+                by: "report.spectrogram_probe".into(),
+            })?;
         let pp = out_dir.join(format!("spectrogram_{name}.png"));
         spectrogram_file(&pp, model, &sys, &cfg, &out, pi)?;
         files.push(pp);
     }
-    let (df_max, df_max_rpm) =
-        df_first.iter().fold((0.0f64, 0.0), |(m, r), c| if c.dynamic_factor > m { (c.dynamic_factor, c.speed_rpm) } else { (m, r) });
+    let (df_max, df_max_rpm) = df_first.iter().fold((0.0f64, 0.0), |(m, r), c| {
+        if c.dynamic_factor > m {
+            (c.dynamic_factor, c.speed_rpm)
+        } else {
+            (m, r)
+        }
+    });
     Ok(JobSummary {
         case: model.name.clone(),
         steps,
         wall_s: wall,
         df_max,
         df_max_rpm,
+        df_over_10_from_rpm: df_first
+            .iter()
+            .find(|c| c.dynamic_factor > 10.0)
+            .map(|c| c.speed_rpm),
         separated_fraction: out.separated_steps as f64 / steps as f64,
         modes: (out.modes_used, out.dofs),
         tvms_labels,
@@ -245,26 +335,49 @@ fn short_label(l: &str) -> &str {
 
 /// Draw the spectrogram of probe `pi` with mesh-harmonic lines 1..4 and the natural
 /// frequencies (mean mesh stiffness) as horizontal lines.
-pub fn spectrogram_file(path: &Path, model: &ModelFile, sys: &GearSystem, cfg: &RunConfig, out: &RunOutput, pi: usize) -> Result<()> {
+pub fn spectrogram_file(
+    path: &Path,
+    model: &ModelFile,
+    sys: &GearSystem,
+    cfg: &RunConfig,
+    out: &RunOutput,
+    pi: usize,
+) -> Result<()> {
     let dt = cfg.dt_s;
-    let nwin = ((0.04 / dt) as usize).next_power_of_two().clamp(256, 1 << 16);
+    let nwin = ((0.04 / dt) as usize)
+        .next_power_of_two()
+        .clamp(256, 1 << 16);
     let spec = stft(&out.probes[pi], dt, nwin, (nwin / 4).max(1));
     let m0 = &sys.meshes[0];
     let z1 = m0.geometry.z1 as f64 * m0.speed_ratio;
     let fmesh_max = z1 * cfg.speed_end_rpm.max(cfg.speed_start_rpm) / 60.0;
     let fmax = (4.5 * fmesh_max).min(0.5 / dt);
-    let times: Vec<f64> = (0..=100).map(|i| cfg.duration_s * i as f64 / 100.0).collect();
+    let times: Vec<f64> = (0..=100)
+        .map(|i| cfg.duration_s * i as f64 / 100.0)
+        .collect();
     let mut overlays: Vec<Overlay> = (1..=4)
         .map(|h| Overlay {
             label: format!("{h} x mesh"),
-            points: times.iter().map(|&t| (t, h as f64 * z1 * cfg.speed_rad_s(t) / (2.0 * std::f64::consts::PI))).collect(),
+            points: times
+                .iter()
+                .map(|&t| {
+                    (
+                        t,
+                        h as f64 * z1 * cfg.speed_rad_s(t) / (2.0 * std::f64::consts::PI),
+                    )
+                })
+                .collect(),
             color: 0,
         })
         .collect();
     let nat = sys.natural_frequencies_hz()?;
     for (i, f) in nat.iter().filter(|&&f| f > 1.0 && f < fmax).enumerate() {
         overlays.push(Overlay {
-            label: if i == 0 { "natural freq. (mean k)".into() } else { String::new() },
+            label: if i == 0 {
+                "natural freq. (mean k)".into()
+            } else {
+                String::new()
+            },
             points: vec![(0.0, *f), (cfg.duration_s, *f)],
             color: 1,
         });
@@ -273,7 +386,12 @@ pub fn spectrogram_file(path: &Path, model: &ModelFile, sys: &GearSystem, cfg: &
     plot_atomic(path, |tmp| {
         spectrogram_plot(
             tmp,
-            &format!("{}: STFT of {} (dB re max) [{}]", model.name, sys.probes[pi].name, short_label(&m0.tvms.label)),
+            &format!(
+                "{}: STFT of {} (dB re max) [{}]",
+                model.name,
+                sys.probes[pi].name,
+                short_label(&m0.tvms.label)
+            ),
             &spec,
             fmax,
             "pinion speed [rpm]",

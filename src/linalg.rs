@@ -36,11 +36,14 @@ impl ModalBasis {
 pub fn generalized_eigen(k: &Matrix, m: &Matrix) -> Result<ModalBasis> {
     let n = k.nrows();
     if n == 0 {
-        return Ok(ModalBasis { eigenvalues: vec![], shapes: Matrix::zeros(0, 0) });
+        return Ok(ModalBasis {
+            eigenvalues: vec![],
+            shapes: Matrix::zeros(0, 0),
+        });
     }
-    let llt = m
-        .llt(Side::Lower)
-        .map_err(|_| Error::Numerical("mass matrix is not positive definite (a DOF without mass?)".into()))?;
+    let llt = m.llt(Side::Lower).map_err(|_| {
+        Error::Numerical("mass matrix is not positive definite (a DOF without mass?)".into())
+    })?;
     let l = llt.L().to_owned();
     // A = L^{-1} K L^{-T}
     let mut x = k.clone();
@@ -55,8 +58,12 @@ pub fn generalized_eigen(k: &Matrix, m: &Matrix) -> Result<ModalBasis> {
     let s = evd.S();
     let eigenvalues: Vec<f64> = (0..n).map(|i| s[i]).collect();
     let mut shapes = evd.U().to_owned();
-    l.transpose().solve_upper_triangular_in_place(shapes.as_mut());
-    Ok(ModalBasis { eigenvalues, shapes })
+    l.transpose()
+        .solve_upper_triangular_in_place(shapes.as_mut());
+    Ok(ModalBasis {
+        eigenvalues,
+        shapes,
+    })
 }
 
 /// Solve `A x = b` by LU with partial pivoting (used by the naive reference integrator

@@ -18,15 +18,25 @@ fn err_of(text: &str) -> String {
 
 #[test]
 fn unknown_key_is_rejected_with_its_line() {
-    let e = err_of(&SEED004_TOML.replace("backlash_m = 1.0e-4", "backlash_m = 1.0e-4\nbacklsh = 2"));
-    assert!(e.contains("bad.toml") && e.contains("backlsh") && e.contains("line"), "{e}");
+    let e =
+        err_of(&SEED004_TOML.replace("backlash_m = 1.0e-4", "backlash_m = 1.0e-4\nbacklsh = 2"));
+    assert!(
+        e.contains("bad.toml") && e.contains("backlsh") && e.contains("line"),
+        "{e}"
+    );
 }
 
 #[test]
 fn zero_or_negative_dimensions() {
     let e = err_of(&SEED004_TOML.replace("outer_diameter_m = 0.036", "outer_diameter_m = 0.0"));
-    assert!(e.contains("outer_diameter_m") && e.contains("pinion_shaft"), "{e}");
-    let e = err_of(&SEED004_TOML.replace("length_m = 0.2, outer_diameter_m = 0.060", "length_m = -0.2, outer_diameter_m = 0.060"));
+    assert!(
+        e.contains("outer_diameter_m") && e.contains("pinion_shaft"),
+        "{e}"
+    );
+    let e = err_of(&SEED004_TOML.replace(
+        "length_m = 0.2, outer_diameter_m = 0.060",
+        "length_m = -0.2, outer_diameter_m = 0.060",
+    ));
     assert!(e.contains("length_m") && e.contains("gear_shaft"), "{e}");
     let e = err_of(&SEED004_TOML.replace("inner_diameter_m = 0.040", "inner_diameter_m = 0.070"));
     assert!(e.contains("inner_diameter_m"), "{e}");
@@ -51,21 +61,44 @@ fn gear_seat_outside_its_shaft() {
 #[test]
 fn unrestrained_mechanism_names_the_free_dof() {
     // drop the rotation lock of the driven shaft: the whole train can spin
-    let e = err_of(&SEED004_TOML.replace("fixed = [\"ux\", \"uy\", \"uz\", \"rz\"]", "fixed = [\"ux\", \"uy\", \"uz\"]"));
-    assert!(e.contains("unrestrained mechanism") && e.contains(".rz"), "{e}");
+    let e = err_of(&SEED004_TOML.replace(
+        "fixed = [\"ux\", \"uy\", \"uz\", \"rz\"]",
+        "fixed = [\"ux\", \"uy\", \"uz\"]",
+    ));
+    assert!(
+        e.contains("unrestrained mechanism") && e.contains(".rz"),
+        "{e}"
+    );
     // drop every axial support: the gear shaft slides along z
-    let e = err_of(&SEED004_TOML.replace("fixed = [\"ux\", \"uy\", \"uz\"]", "fixed = [\"ux\", \"uy\"]").replace("fixed = [\"ux\", \"uy\", \"uz\", \"rz\"]", "fixed = [\"ux\", \"uy\", \"rz\"]"));
-    assert!(e.contains("unrestrained mechanism") && e.contains(".uz"), "{e}");
+    let e = err_of(
+        &SEED004_TOML
+            .replace(
+                "fixed = [\"ux\", \"uy\", \"uz\"]",
+                "fixed = [\"ux\", \"uy\"]",
+            )
+            .replace(
+                "fixed = [\"ux\", \"uy\", \"uz\", \"rz\"]",
+                "fixed = [\"ux\", \"uy\", \"rz\"]",
+            ),
+    );
+    assert!(
+        e.contains("unrestrained mechanism") && e.contains(".uz"),
+        "{e}"
+    );
 }
 
 #[test]
 fn wrong_centre_distance_and_unknown_names() {
-    let e = err_of(&SEED004_TOML.replace("axis_xy_m = [0.1561875, 0.0]", "axis_xy_m = [0.16, 0.0]"));
+    let e =
+        err_of(&SEED004_TOML.replace("axis_xy_m = [0.1561875, 0.0]", "axis_xy_m = [0.16, 0.0]"));
     assert!(e.contains("centre distance"), "{e}");
     let e = err_of(&SEED004_TOML.replace("pinion_node = \"O1\"", "pinion_node = \"Q1\""));
     assert!(e.contains("unknown node `Q1`"), "{e}");
     let e = err_of(&SEED004_TOML.replace("dof = \"rz\"", "dof = \"rq\""));
     assert!(e.contains("rq"), "{e}");
-    let e = err_of(&SEED004_TOML.replace("integrator = \"average_acceleration\"", "integrator = \"euler\""));
+    let e = err_of(&SEED004_TOML.replace(
+        "integrator = \"average_acceleration\"",
+        "integrator = \"euler\"",
+    ));
     assert!(e.contains("run.integrator"), "{e}");
 }

@@ -14,18 +14,43 @@ fn average_acceleration_conserves_energy_of_an_undamped_system() {
     let energy = |u: &[f64], v: &[f64]| 0.5 * dot(v, &matvec(&m, v)) + 0.5 * dot(u, &matvec(&k, u));
     let e0 = energy(&[0.01, -0.02], &[0.3, 0.0]);
     let mut worst: f64 = 0.0;
-    integrate_linear(&m, &c, &k, |_| vec![0.0; 2], vec![0.01, -0.02], vec![0.3, 0.0], 2e-3, 20_000, Scheme::average_acceleration(), |_, _, s| {
-        worst = worst.max((energy(&s.u, &s.v) - e0).abs() / e0);
-    })
+    integrate_linear(
+        &m,
+        &c,
+        &k,
+        |_| vec![0.0; 2],
+        vec![0.01, -0.02],
+        vec![0.3, 0.0],
+        2e-3,
+        20_000,
+        Scheme::average_acceleration(),
+        |_, _, s| {
+            worst = worst.max((energy(&s.u, &s.v) - e0).abs() / e0);
+        },
+    )
     .unwrap();
     assert!(worst < 1e-10, "energy drift {worst:e}");
     // HHT dissipates: energy must decrease
     let mut last = e0;
-    integrate_linear(&m, &c, &k, |_| vec![0.0; 2], vec![0.01, -0.02], vec![0.3, 0.0], 0.05, 200, Scheme::hht(-0.3).unwrap(), |_, _, s| {
-        last = energy(&s.u, &s.v);
-    })
+    integrate_linear(
+        &m,
+        &c,
+        &k,
+        |_| vec![0.0; 2],
+        vec![0.01, -0.02],
+        vec![0.3, 0.0],
+        0.05,
+        200,
+        Scheme::hht(-0.3).unwrap(),
+        |_, _, s| {
+            last = energy(&s.u, &s.v);
+        },
+    )
     .unwrap();
-    assert!(last < 0.99 * e0, "HHT-alpha should damp the high mode: {last} vs {e0}");
+    assert!(
+        last < 0.99 * e0,
+        "HHT-alpha should damp the high mode: {last} vs {e0}"
+    );
 }
 
 fn sdof_error(dt: f64, scheme: Scheme) -> f64 {
@@ -36,7 +61,19 @@ fn sdof_error(dt: f64, scheme: Scheme) -> f64 {
     let k = Matrix::from_fn(1, 1, |_, _| w * w);
     let tend = 1.0;
     let steps = (tend / dt).round() as usize;
-    let s = integrate_linear(&m, &c, &k, |_| vec![0.0], vec![1.0], vec![0.0], dt, steps, scheme, |_, _, _| {}).unwrap();
+    let s = integrate_linear(
+        &m,
+        &c,
+        &k,
+        |_| vec![0.0],
+        vec![1.0],
+        vec![0.0],
+        dt,
+        steps,
+        scheme,
+        |_, _, _| {},
+    )
+    .unwrap();
     let wd = w * (1.0 - z * z).sqrt();
     let exact = (-z * w * tend).exp() * ((wd * tend).cos() + z * w / wd * (wd * tend).sin());
     (s.u[0] - exact).abs()
@@ -44,11 +81,19 @@ fn sdof_error(dt: f64, scheme: Scheme) -> f64 {
 
 #[test]
 fn second_order_accuracy_when_dt_is_halved() {
-    for scheme in [Scheme::average_acceleration(), Scheme::hht(-0.1).unwrap(), Scheme::generalized_alpha(0.8).unwrap()] {
+    for scheme in [
+        Scheme::average_acceleration(),
+        Scheme::hht(-0.1).unwrap(),
+        Scheme::generalized_alpha(0.8).unwrap(),
+    ] {
         let e1 = sdof_error(1e-3, scheme);
         let e2 = sdof_error(5e-4, scheme);
         let order = (e1 / e2).log2();
-        assert!((order - 2.0).abs() < 0.15, "{}: observed order {order}", scheme.name);
+        assert!(
+            (order - 2.0).abs() < 0.15,
+            "{}: observed order {order}",
+            scheme.name
+        );
     }
 }
 
@@ -66,12 +111,25 @@ fn forced_response_from_rest_matches_the_closed_form() {
     let wd = w * (1.0 - z * z).sqrt();
     let a = x * phi.sin(); // u(0) = -X sin(-phi) + A = 0
     let b = (z * w * a - x * ww * phi.cos()) / wd;
-    let exact = |t: f64| x * (ww * t - phi).sin() + (-z * w * t).exp() * (a * (wd * t).cos() + b * (wd * t).sin());
+    let exact = |t: f64| {
+        x * (ww * t - phi).sin() + (-z * w * t).exp() * (a * (wd * t).cos() + b * (wd * t).sin())
+    };
     let dt = 1e-4;
     let mut worst: f64 = 0.0;
-    integrate_linear(&m, &c, &k, |t| vec![f0 * (ww * t).sin()], vec![0.0], vec![0.0], dt, 20_000, Scheme::average_acceleration(), |_, t, s| {
-        worst = worst.max((s.u[0] - exact(t)).abs());
-    })
+    integrate_linear(
+        &m,
+        &c,
+        &k,
+        |t| vec![f0 * (ww * t).sin()],
+        vec![0.0],
+        vec![0.0],
+        dt,
+        20_000,
+        Scheme::average_acceleration(),
+        |_, t, s| {
+            worst = worst.max((s.u[0] - exact(t)).abs());
+        },
+    )
     .unwrap();
     assert!(worst < 1e-3 * x, "max error {worst:e} vs amplitude {x:e}");
 }
@@ -80,7 +138,18 @@ fn forced_response_from_rest_matches_the_closed_form() {
 fn non_positive_dt_is_rejected() {
     let (m, c, k) = two_dof();
     for dt in [0.0, -1e-3, f64::NAN] {
-        let r = integrate_linear(&m, &c, &k, |_| vec![0.0; 2], vec![0.0; 2], vec![0.0; 2], dt, 10, Scheme::average_acceleration(), |_, _, _| {});
+        let r = integrate_linear(
+            &m,
+            &c,
+            &k,
+            |_| vec![0.0; 2],
+            vec![0.0; 2],
+            vec![0.0; 2],
+            dt,
+            10,
+            Scheme::average_acceleration(),
+            |_, _, _| {},
+        );
         assert!(r.is_err());
     }
 }

@@ -6,7 +6,11 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "gearflex", version, about = "Dynamics of gear transmissions: Timoshenko shafts, mesh springs, Newmark run-ups")]
+#[command(
+    name = "gearflex",
+    version,
+    about = "Dynamics of gear transmissions: Timoshenko shafts, mesh springs, Newmark run-ups"
+)]
 struct Cli {
     #[command(subcommand)]
     cmd: Cmd,
@@ -50,17 +54,51 @@ fn load(model: &Option<PathBuf>) -> gearflex::error::Result<ModelFile> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let r = match cli.cmd {
-        Cmd::Run { model, out, quiet } => load(&model).and_then(|m| {
-            let s = gearflex::job::run_job(&m, &out, !quiet)?;
-            for l in &s.tvms_labels {
-                println!("mesh stiffness: {l}");
-            }
-            for f in &s.files {
-                println!("wrote {}", f.display());
-            }
-            println!("{}", s.line());
-            Ok(())
-        }),
+        Cmd::Run { model, out, quiet } => {
+            // the built-in job runs two cases: seed 004's damping, and beta = 5e-6 s
+            let cases: gearflex::error::Result<Vec<(ModelFile, PathBuf)>> = match &model {
+                Some(_) => load(&model).map(|m| vec![(m, out.clone())]),
+                None => load(&None).and_then(|m| {
+                    let text = SEED004_TOML
+                        .replace("rayleigh_beta_s = 1.5e-8", "rayleigh_beta_s = 5e-6")
+                        .replace(
+                            "name = \"seed004_rigid_discs\"",
+                            "name = \"seed004_rigid_discs_beta5e-6\"",
+                        );
+                    let m2 = ModelFile::parse(&text, "<built-in seed004.toml, beta = 5e-6 s>")?;
+                    Ok(vec![
+                        (m.clone(), out.join(&m.name)),
+                        (m2.clone(), out.join(&m2.name)),
+                    ])
+                }),
+            };
+            cases.and_then(|cases| {
+                let mut lines = Vec::new();
+                for (m, dir) in &cases {
+                    let s = gearflex::job::run_job(m, dir, !quiet)?;
+                    for l in &s.tvms_labels {
+                        println!("mesh stiffness: {l}");
+                    }
+                    for f in &s.files {
+                        println!("wrote {}", f.display());
+                    }
+                    if let Some(r) = s.df_over_10_from_rpm {
+                        println!(
+                            "warning: case {}: the dynamic factor exceeds 10 from {r:.0} rpm: the mesh-stiffness variation \
+                             drives a parametric instability at this damping. The refactorising reference solver agrees \
+                             with the modal solver step by step, so this is the model, not the low-rank update; the onset \
+                             speed is not converged in dt there. Add damping or a measured TVMS before reading DF there.",
+                            s.case
+                        );
+                    }
+                    lines.push(s.line());
+                }
+                for l in lines {
+                    println!("{l}");
+                }
+                Ok(())
+            })
+        }
         Cmd::Modes { model, json, count } => load(&model).and_then(|m| {
             let sys = GearSystem::build(&m)?;
             let mut f = sys.natural_frequencies_hz()?;

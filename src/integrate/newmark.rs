@@ -34,28 +34,58 @@ pub struct Scheme {
 impl Scheme {
     /// Constant average acceleration (trapezoidal): beta = 1/4, gamma = 1/2. No numerical damping.
     pub fn average_acceleration() -> Self {
-        Scheme { beta: 0.25, gamma: 0.5, alpha_m: 0.0, alpha_f: 0.0, name: "average_acceleration" }
+        Scheme {
+            beta: 0.25,
+            gamma: 0.5,
+            alpha_m: 0.0,
+            alpha_f: 0.0,
+            name: "average_acceleration",
+        }
     }
     /// Linear acceleration: beta = 1/6, gamma = 1/2 (conditionally stable, dt < 0.55 T_min).
     pub fn linear_acceleration() -> Self {
-        Scheme { beta: 1.0 / 6.0, gamma: 0.5, alpha_m: 0.0, alpha_f: 0.0, name: "linear_acceleration" }
+        Scheme {
+            beta: 1.0 / 6.0,
+            gamma: 0.5,
+            alpha_m: 0.0,
+            alpha_f: 0.0,
+            name: "linear_acceleration",
+        }
     }
     /// HHT-alpha with `alpha` in [-1/3, 0].
     pub fn hht(alpha: f64) -> Result<Self> {
         if !(-1.0 / 3.0..=0.0).contains(&alpha) {
-            return Err(Error::param("run.hht_alpha", format!("must lie in [-1/3, 0], got {alpha}")));
+            return Err(Error::param(
+                "run.hht_alpha",
+                format!("must lie in [-1/3, 0], got {alpha}"),
+            ));
         }
-        Ok(Scheme { beta: (1.0 - alpha).powi(2) / 4.0, gamma: 0.5 - alpha, alpha_m: 0.0, alpha_f: -alpha, name: "hht" })
+        Ok(Scheme {
+            beta: (1.0 - alpha).powi(2) / 4.0,
+            gamma: 0.5 - alpha,
+            alpha_m: 0.0,
+            alpha_f: -alpha,
+            name: "hht",
+        })
     }
     /// Generalised-alpha with spectral radius at infinity `rho` in [0, 1].
     pub fn generalized_alpha(rho: f64) -> Result<Self> {
         if !(0.0..=1.0).contains(&rho) {
-            return Err(Error::param("run.rho_infinity", format!("must lie in [0, 1], got {rho}")));
+            return Err(Error::param(
+                "run.rho_infinity",
+                format!("must lie in [0, 1], got {rho}"),
+            ));
         }
         let am = (2.0 * rho - 1.0) / (rho + 1.0);
         let af = rho / (rho + 1.0);
         let gamma = 0.5 - am + af;
-        Ok(Scheme { beta: 0.25 * (1.0 - am + af).powi(2), gamma, alpha_m: am, alpha_f: af, name: "generalized_alpha" })
+        Ok(Scheme {
+            beta: 0.25 * (1.0 - am + af).powi(2),
+            gamma,
+            alpha_m: am,
+            alpha_f: af,
+            name: "generalized_alpha",
+        })
     }
     /// From a model-file name.
     pub fn from_name(name: &str, hht_alpha: Option<f64>, rho_inf: Option<f64>) -> Result<Self> {
@@ -103,7 +133,13 @@ pub fn integrate_linear(
         return Err(Error::param("dt_s", format!("must be positive, got {dt}")));
     }
     let n = m.nrows();
-    let Scheme { beta, gamma, alpha_m: am, alpha_f: af, .. } = scheme;
+    let Scheme {
+        beta,
+        gamma,
+        alpha_m: am,
+        alpha_f: af,
+        ..
+    } = scheme;
     let f0 = f(0.0);
     let r0: Vec<f64> = {
         let cu = matvec(c, &v0);
@@ -111,16 +147,26 @@ pub fn integrate_linear(
         (0..n).map(|i| f0[i] - cu[i] - ku[i]).collect()
     };
     let a0 = lu_solve(m, &r0);
-    let mut s = State { u: u0, v: v0, a: a0 };
+    let mut s = State {
+        u: u0,
+        v: v0,
+        a: a0,
+    };
     observe(0, 0.0, &s);
-    let eff = Matrix::from_fn(n, n, |i, j| (1.0 - am) * m[(i, j)] + (1.0 - af) * (gamma * dt * c[(i, j)] + beta * dt * dt * k[(i, j)]));
+    let eff = Matrix::from_fn(n, n, |i, j| {
+        (1.0 - am) * m[(i, j)] + (1.0 - af) * (gamma * dt * c[(i, j)] + beta * dt * dt * k[(i, j)])
+    });
     let lu = eff.partial_piv_lu();
     use faer::linalg::solvers::Solve;
     for step in 1..=steps {
         let t1 = step as f64 * dt;
         let tf = t1 - af * dt;
-        let us: Vec<f64> = (0..n).map(|i| s.u[i] + dt * s.v[i] + dt * dt * (0.5 - beta) * s.a[i]).collect();
-        let vs: Vec<f64> = (0..n).map(|i| s.v[i] + dt * (1.0 - gamma) * s.a[i]).collect();
+        let us: Vec<f64> = (0..n)
+            .map(|i| s.u[i] + dt * s.v[i] + dt * dt * (0.5 - beta) * s.a[i])
+            .collect();
+        let vs: Vec<f64> = (0..n)
+            .map(|i| s.v[i] + dt * (1.0 - gamma) * s.a[i])
+            .collect();
         let ff = f(tf);
         let ud: Vec<f64> = (0..n).map(|i| (1.0 - af) * us[i] + af * s.u[i]).collect();
         let vd: Vec<f64> = (0..n).map(|i| (1.0 - af) * vs[i] + af * s.v[i]).collect();
@@ -136,7 +182,11 @@ pub fn integrate_linear(
             s.a[i] = a;
         }
         if s.u.iter().any(|x| !x.is_finite()) {
-            return Err(Error::Diverged { time_s: t1, step, reason: "non-finite displacement".into() });
+            return Err(Error::Diverged {
+                time_s: t1,
+                step,
+                reason: "non-finite displacement".into(),
+            });
         }
         observe(step, t1, &s);
     }

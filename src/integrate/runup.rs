@@ -47,15 +47,24 @@ impl RunConfig {
     /// Validate.
     pub fn validate(&self) -> Result<()> {
         if !(self.dt_s > 0.0 && self.dt_s.is_finite()) {
-            return Err(Error::param("run.dt_s", format!("must be positive, got {}", self.dt_s)));
+            return Err(Error::param(
+                "run.dt_s",
+                format!("must be positive, got {}", self.dt_s),
+            ));
         }
         if !(self.duration_s > 0.0 && self.duration_s.is_finite()) {
-            return Err(Error::param("run.duration_s", format!("must be positive, got {}", self.duration_s)));
+            return Err(Error::param(
+                "run.duration_s",
+                format!("must be positive, got {}", self.duration_s),
+            ));
         }
         if self.dt_s > self.duration_s {
             return Err(Error::param("run.dt_s", "is longer than the run"));
         }
-        for (n, v) in [("run.speed_start_rpm", self.speed_start_rpm), ("run.speed_end_rpm", self.speed_end_rpm)] {
+        for (n, v) in [
+            ("run.speed_start_rpm", self.speed_start_rpm),
+            ("run.speed_end_rpm", self.speed_end_rpm),
+        ] {
             if !(v >= 0.0 && v.is_finite()) {
                 return Err(Error::param(n, format!("must be >= 0 and finite, got {v}")));
             }
@@ -118,8 +127,16 @@ struct Flank {
 fn flanks(sys: &GearSystem) -> Vec<Flank> {
     let mut f = Vec::new();
     for (j, m) in sys.meshes.iter().enumerate() {
-        f.push(Flank { mesh: j, coast: false, gap: 0.0 });
-        f.push(Flank { mesh: j, coast: true, gap: m.backlash_m });
+        f.push(Flank {
+            mesh: j,
+            coast: false,
+            gap: 0.0,
+        });
+        f.push(Flank {
+            mesh: j,
+            coast: true,
+            gap: m.backlash_m,
+        });
     }
     f
 }
@@ -129,8 +146,16 @@ fn flanks(sys: &GearSystem) -> Vec<Flank> {
 /// Returns displacements on the free DOFs.
 pub fn static_solution(sys: &GearSystem, cfg: &RunConfig) -> Result<Vec<f64>> {
     let fl = flanks(sys);
-    let gs: Vec<&Vec<f64>> =
-        fl.iter().map(|f| if f.coast { &sys.meshes[f.mesh].g_coast } else { &sys.meshes[f.mesh].g_drive }).collect();
+    let gs: Vec<&Vec<f64>> = fl
+        .iter()
+        .map(|f| {
+            if f.coast {
+                &sys.meshes[f.mesh].g_coast
+            } else {
+                &sys.meshes[f.mesh].g_drive
+            }
+        })
+        .collect();
     let mut torque: Vec<f64> = vec![0.0; sys.meshes.len()];
     let mut active: Vec<bool> = fl.iter().map(|f| !f.coast).collect();
     let mut u = vec![0.0; sys.ndof()];
@@ -139,7 +164,9 @@ pub fn static_solution(sys: &GearSystem, cfg: &RunConfig) -> Result<Vec<f64>> {
         let mut rhs = sys.load.clone();
         for (i, f) in fl.iter().enumerate() {
             if active[i] {
-                let kj = sys.meshes[f.mesh].tvms.stiffness(mesh_position(sys, cfg, f.mesh, 0.0), torque[f.mesh]);
+                let kj = sys.meshes[f.mesh]
+                    .tvms
+                    .stiffness(mesh_position(sys, cfg, f.mesh, 0.0), torque[f.mesh]);
                 add_rank1(&mut k, kj, gs[i]);
                 for r in 0..rhs.len() {
                     rhs[r] += kj * f.gap * gs[i][r];
@@ -148,7 +175,9 @@ pub fn static_solution(sys: &GearSystem, cfg: &RunConfig) -> Result<Vec<f64>> {
         }
         u = lu_solve(&k, &rhs);
         if u.iter().any(|x| !x.is_finite()) {
-            return Err(Error::Numerical("static solution is singular (unrestrained system?)".into()));
+            return Err(Error::Numerical(
+                "static solution is singular (unrestrained system?)".into(),
+            ));
         }
         // under a constant load a mesh that carries torque touches on one flank: a loaded
         // flank that opens hands over to the other one (never both open, which would
@@ -173,11 +202,18 @@ pub fn static_solution(sys: &GearSystem, cfg: &RunConfig) -> Result<Vec<f64>> {
         for (i, f) in fl.iter().enumerate() {
             let d = dot(gs[i], &u) - f.gap;
             if active[i] {
-                let kj = sys.meshes[f.mesh].tvms.stiffness(mesh_position(sys, cfg, f.mesh, 0.0), torque[f.mesh]);
-                new_torque[f.mesh] += kj * d.max(0.0) * sys.meshes[f.mesh].geometry.base_radii_m()[0];
+                let kj = sys.meshes[f.mesh]
+                    .tvms
+                    .stiffness(mesh_position(sys, cfg, f.mesh, 0.0), torque[f.mesh]);
+                new_torque[f.mesh] +=
+                    kj * d.max(0.0) * sys.meshes[f.mesh].geometry.base_radii_m()[0];
             }
         }
-        let dt: f64 = new_torque.iter().zip(&torque).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        let dt: f64 = new_torque
+            .iter()
+            .zip(&torque)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
         torque = new_torque;
         if !changed && dt <= 1e-10 * torque.iter().fold(1.0f64, |m, t| m.max(t.abs())) {
             break;
@@ -231,20 +267,36 @@ impl Recorder {
 /// Modal quantities of the probes: rows in modal coordinates.
 enum ModalProbe {
     Lin(Vec<f64>),
-    Radial { kx: Vec<f64>, ky: Vec<f64>, mx: Vec<f64>, my: Vec<f64> },
+    Radial {
+        kx: Vec<f64>,
+        ky: Vec<f64>,
+        mx: Vec<f64>,
+        my: Vec<f64>,
+    },
 }
 
 /// Run the model with the modal Sherman-Morrison-Woodbury solver (see module docs).
-pub fn run_modal(sys: &GearSystem, cfg: &RunConfig, mut progress: Option<Progress>) -> Result<RunOutput> {
+pub fn run_modal(
+    sys: &GearSystem,
+    cfg: &RunConfig,
+    mut progress: Option<Progress>,
+) -> Result<RunOutput> {
     cfg.validate()?;
     let steps = cfg.steps();
     let n = sys.ndof();
     let basis = generalized_eigen(&sys.stiffness, &sys.mass)?;
-    let cut = if cfg.modal_cutoff_hz > 0.0 { (2.0 * PI * cfg.modal_cutoff_hz).powi(2) } else { f64::INFINITY };
+    let cut = if cfg.modal_cutoff_hz > 0.0 {
+        (2.0 * PI * cfg.modal_cutoff_hz).powi(2)
+    } else {
+        f64::INFINITY
+    };
     let keep: Vec<usize> = (0..n).filter(|&i| basis.eigenvalues[i] <= cut).collect();
     let nm = keep.len();
     let phi = Matrix::from_fn(n, nm, |i, j| basis.shapes[(i, keep[j])]);
-    let w2: Vec<f64> = keep.iter().map(|&i| basis.eigenvalues[i].max(0.0)).collect();
+    let w2: Vec<f64> = keep
+        .iter()
+        .map(|&i| basis.eigenvalues[i].max(0.0))
+        .collect();
     let (al, be) = (sys.rayleigh_alpha_per_s, sys.rayleigh_beta_s);
     let cm: Vec<f64> = w2.iter().map(|&l| al + be * l).collect();
     let fl = flanks(sys);
@@ -270,13 +322,25 @@ pub fn run_modal(sys: &GearSystem, cfg: &RunConfig, mut progress: Option<Progres
         })
         .collect();
 
-    let Scheme { beta, gamma, alpha_m: am, alpha_f: af, .. } = cfg.scheme;
+    let Scheme {
+        beta,
+        gamma,
+        alpha_m: am,
+        alpha_f: af,
+        ..
+    } = cfg.scheme;
     let dt = cfg.dt_s;
-    let dinv: Vec<f64> =
-        (0..nm).map(|i| 1.0 / ((1.0 - am) + (1.0 - af) * (gamma * dt * cm[i] + beta * dt * dt * w2[i]))).collect();
-    let z: Vec<Vec<f64>> = psi.iter().map(|p| p.iter().zip(&dinv).map(|(a, b)| a * b).collect()).collect();
+    let dinv: Vec<f64> = (0..nm)
+        .map(|i| 1.0 / ((1.0 - am) + (1.0 - af) * (gamma * dt * cm[i] + beta * dt * dt * w2[i])))
+        .collect();
+    let z: Vec<Vec<f64>> = psi
+        .iter()
+        .map(|p| p.iter().zip(&dinv).map(|(a, b)| a * b).collect())
+        .collect();
     let nf = fl.len();
-    let g: Vec<Vec<f64>> = (0..nf).map(|i| (0..nf).map(|j| dot(&psi[i], &z[j])).collect()).collect();
+    let g: Vec<Vec<f64>> = (0..nf)
+        .map(|i| (0..nf).map(|j| dot(&psi[i], &z[j])).collect())
+        .collect();
 
     // initial state: static equilibrium, projected (exact when all modes are kept)
     let u0 = static_solution(sys, cfg)?;
@@ -288,7 +352,11 @@ pub fn run_modal(sys: &GearSystem, cfg: &RunConfig, mut progress: Option<Progres
     let mut torque: Vec<f64> = vec![0.0; sys.meshes.len()];
     let mut force: Vec<f64> = vec![0.0; nf];
     let mut active: Vec<bool> = vec![false; nf];
-    let rb1: Vec<f64> = sys.meshes.iter().map(|m| m.geometry.base_radii_m()[0]).collect();
+    let rb1: Vec<f64> = sys
+        .meshes
+        .iter()
+        .map(|m| m.geometry.base_radii_m()[0])
+        .collect();
     for (j, m) in sys.meshes.iter().enumerate() {
         let d = dot(&m.g_drive, &u0);
         torque[j] = m.tvms.stiffness(mesh_position(sys, cfg, j, 0.0), 0.0) * d.max(0.0) * rb1[j];
@@ -306,7 +374,13 @@ pub fn run_modal(sys: &GearSystem, cfg: &RunConfig, mut progress: Option<Progres
         .collect();
 
     let mut rec = Recorder::new(sys, steps);
-    let record = |rec: &mut Recorder, t: f64, q: &[f64], qd: &[f64], qdd: &[f64], force: &[f64], kvals: &[f64]| {
+    let record = |rec: &mut Recorder,
+                  t: f64,
+                  q: &[f64],
+                  qd: &[f64],
+                  qdd: &[f64],
+                  force: &[f64],
+                  kvals: &[f64]| {
         let o = &mut rec.out;
         o.time_s.push(t);
         o.speed_rpm.push(cfg.speed_rad_s(t) * 30.0 / PI);
@@ -334,7 +408,9 @@ pub fn run_modal(sys: &GearSystem, cfg: &RunConfig, mut progress: Option<Progres
             o.probes[pi].push(v);
         }
     };
-    rec.out.static_force_n = (0..sys.meshes.len()).map(|j| force[2 * j] - force[2 * j + 1]).collect();
+    rec.out.static_force_n = (0..sys.meshes.len())
+        .map(|j| force[2 * j] - force[2 * j + 1])
+        .collect();
     record(&mut rec, 0.0, &q, &qd, &qdd, &force, &kvals);
 
     let mut us = vec![0.0; nm];
@@ -400,7 +476,11 @@ pub fn run_modal(sys: &GearSystem, cfg: &RunConfig, mut progress: Option<Progres
                     amat[(r, r)] += 1.0 / ((1.0 - af) * kk);
                     b[r] = psi_us[k] + beta * dt * dt * psi_y[k] - fl[k].gap;
                 }
-                let x = if na == 1 { vec![b[0] / amat[(0, 0)]] } else { lu_solve(&amat, &b) };
+                let x = if na == 1 {
+                    vec![b[0] / amat[(0, 0)]]
+                } else {
+                    lu_solve(&amat, &b)
+                };
                 for (r, &k) in ids.iter().enumerate() {
                     sol[k] = x[r];
                 }
@@ -440,7 +520,11 @@ pub fn run_modal(sys: &GearSystem, cfg: &RunConfig, mut progress: Option<Progres
         let mut any_sep = false;
         for k in 0..nf {
             let d = dot(&psi[k], &q) - fl[k].gap;
-            force[k] = if active[k] { kvals[fl[k].mesh] * d.max(0.0) } else { 0.0 };
+            force[k] = if active[k] {
+                kvals[fl[k].mesh] * d.max(0.0)
+            } else {
+                0.0
+            };
         }
         for j in 0..sys.meshes.len() {
             torque[j] = force[2 * j] * rb1[j];
@@ -452,7 +536,11 @@ pub fn run_modal(sys: &GearSystem, cfg: &RunConfig, mut progress: Option<Progres
             separated += 1;
         }
         if !q.iter().all(|x| x.is_finite()) {
-            return Err(Error::Diverged { time_s: t1, step, reason: "non-finite modal coordinates".into() });
+            return Err(Error::Diverged {
+                time_s: t1,
+                step,
+                reason: "non-finite modal coordinates".into(),
+            });
         }
         record(&mut rec, t1, &q, &qd, &qdd, &force, &kvals);
         if let Some(p) = progress.as_mut() {
@@ -474,31 +562,68 @@ pub fn run_modal(sys: &GearSystem, cfg: &RunConfig, mut progress: Option<Progres
 pub fn run_reference(sys: &GearSystem, cfg: &RunConfig, steps: usize) -> Result<Vec<Vec<f64>>> {
     cfg.validate()?;
     let n = sys.ndof();
-    let Scheme { beta, gamma, alpha_m: am, alpha_f: af, .. } = cfg.scheme;
+    let Scheme {
+        beta,
+        gamma,
+        alpha_m: am,
+        alpha_f: af,
+        ..
+    } = cfg.scheme;
     let dt = cfg.dt_s;
     let (al, be) = (sys.rayleigh_alpha_per_s, sys.rayleigh_beta_s);
     let m = &sys.mass;
     let ks = &sys.stiffness;
     let c = Matrix::from_fn(n, n, |i, j| al * m[(i, j)] + be * ks[(i, j)]);
     let fl = flanks(sys);
-    let gs: Vec<&Vec<f64>> =
-        fl.iter().map(|f| if f.coast { &sys.meshes[f.mesh].g_coast } else { &sys.meshes[f.mesh].g_drive }).collect();
-    let rb1: Vec<f64> = sys.meshes.iter().map(|m| m.geometry.base_radii_m()[0]).collect();
+    let gs: Vec<&Vec<f64>> = fl
+        .iter()
+        .map(|f| {
+            if f.coast {
+                &sys.meshes[f.mesh].g_coast
+            } else {
+                &sys.meshes[f.mesh].g_drive
+            }
+        })
+        .collect();
+    let rb1: Vec<f64> = sys
+        .meshes
+        .iter()
+        .map(|m| m.geometry.base_radii_m()[0])
+        .collect();
     let mut u = static_solution(sys, cfg)?;
     let mut v = vec![0.0; n];
     let mut torque = vec![0.0; sys.meshes.len()];
     for (j, me) in sys.meshes.iter().enumerate() {
-        torque[j] = me.tvms.stiffness(mesh_position(sys, cfg, j, 0.0), 0.0) * dot(&me.g_drive, &u).max(0.0) * rb1[j];
+        torque[j] = me.tvms.stiffness(mesh_position(sys, cfg, j, 0.0), 0.0)
+            * dot(&me.g_drive, &u).max(0.0)
+            * rb1[j];
     }
-    let mut kvals: Vec<f64> =
-        sys.meshes.iter().enumerate().map(|(j, me)| me.tvms.stiffness(mesh_position(sys, cfg, j, 0.0), torque[j])).collect();
+    let mut kvals: Vec<f64> = sys
+        .meshes
+        .iter()
+        .enumerate()
+        .map(|(j, me)| {
+            me.tvms
+                .stiffness(mesh_position(sys, cfg, j, 0.0), torque[j])
+        })
+        .collect();
     let mesh_force = |u: &[f64], act: &[bool], kv: &[f64]| -> Vec<f64> {
         fl.iter()
             .enumerate()
-            .map(|(k, f)| if act[k] { kv[f.mesh] * (dot(gs[k], u) - f.gap).max(0.0) } else { 0.0 })
+            .map(|(k, f)| {
+                if act[k] {
+                    kv[f.mesh] * (dot(gs[k], u) - f.gap).max(0.0)
+                } else {
+                    0.0
+                }
+            })
             .collect()
     };
-    let mut active: Vec<bool> = fl.iter().enumerate().map(|(k, f)| dot(gs[k], &u) - f.gap > 0.0).collect();
+    let mut active: Vec<bool> = fl
+        .iter()
+        .enumerate()
+        .map(|(k, f)| dot(gs[k], &u) - f.gap > 0.0)
+        .collect();
     let mut force = mesh_force(&u, &active, &kvals);
     let fvec = |force: &[f64]| -> Vec<f64> {
         let mut r = vec![0.0; n];
@@ -521,7 +646,9 @@ pub fn run_reference(sys: &GearSystem, cfg: &RunConfig, steps: usize) -> Result<
         for (j, me) in sys.meshes.iter().enumerate() {
             kvals[j] = me.tvms.stiffness(mesh_position(sys, cfg, j, t1), torque[j]);
         }
-        let us: Vec<f64> = (0..n).map(|i| u[i] + dt * v[i] + dt * dt * (0.5 - beta) * a[i]).collect();
+        let us: Vec<f64> = (0..n)
+            .map(|i| u[i] + dt * v[i] + dt * dt * (0.5 - beta) * a[i])
+            .collect();
         let vs: Vec<f64> = (0..n).map(|i| v[i] + dt * (1.0 - gamma) * a[i]).collect();
         let fm_n = fvec(&force);
         let mut act = active.clone();
@@ -530,7 +657,8 @@ pub fn run_reference(sys: &GearSystem, cfg: &RunConfig, steps: usize) -> Result<
         loop {
             iters += 1;
             let mut s = Matrix::from_fn(n, n, |i, j| {
-                (1.0 - am) * m[(i, j)] + (1.0 - af) * (gamma * dt * c[(i, j)] + beta * dt * dt * ks[(i, j)])
+                (1.0 - am) * m[(i, j)]
+                    + (1.0 - af) * (gamma * dt * c[(i, j)] + beta * dt * dt * ks[(i, j)])
             });
             let mut rhs = vec![0.0; n];
             let ku = matvec(ks, &us);
@@ -541,7 +669,8 @@ pub fn run_reference(sys: &GearSystem, cfg: &RunConfig, steps: usize) -> Result<
             };
             let ma = matvec(m, &a);
             for i in 0..n {
-                rhs[i] = sys.load[i] - am * ma[i] - cv[i] - (1.0 - af) * ku[i] - af * (kun[i] + fm_n[i]);
+                rhs[i] =
+                    sys.load[i] - am * ma[i] - cv[i] - (1.0 - af) * ku[i] - af * (kun[i] + fm_n[i]);
             }
             for (k, f) in fl.iter().enumerate() {
                 if act[k] {
@@ -554,7 +683,9 @@ pub fn run_reference(sys: &GearSystem, cfg: &RunConfig, steps: usize) -> Result<
                 }
             }
             anew = lu_solve(&s, &rhs);
-            unew = (0..n).map(|i| us[i] + beta * dt * dt * anew[i]).collect::<Vec<f64>>();
+            unew = (0..n)
+                .map(|i| us[i] + beta * dt * dt * anew[i])
+                .collect::<Vec<f64>>();
             let mut changed = false;
             for (k, f) in fl.iter().enumerate() {
                 let want = dot(gs[k], &unew) - f.gap > 0.0;

@@ -12,7 +12,12 @@ pub struct CycleDf {
 }
 
 /// Split by whole mesh cycles (`mesh_position` in cycles, increasing) and compute the DF.
-pub fn per_cycle(mesh_position: &[f64], speed_rpm: &[f64], force_n: &[f64], static_force_n: f64) -> Vec<CycleDf> {
+pub fn per_cycle(
+    mesh_position: &[f64],
+    speed_rpm: &[f64],
+    force_n: &[f64],
+    static_force_n: f64,
+) -> Vec<CycleDf> {
     let mut out = Vec::new();
     if mesh_position.is_empty() || static_force_n == 0.0 {
         return out;
@@ -22,7 +27,11 @@ pub fn per_cycle(mesh_position: &[f64], speed_rpm: &[f64], force_n: &[f64], stat
     for i in 0..mesh_position.len() {
         let c = mesh_position[i].floor();
         if c != cur && cnt > 0 {
-            out.push(CycleDf { speed_rpm: ssum / cnt as f64, dynamic_factor: fmax / static_force_n, min_factor: fmin / static_force_n });
+            out.push(CycleDf {
+                speed_rpm: ssum / cnt as f64,
+                dynamic_factor: fmax / static_force_n,
+                min_factor: fmin / static_force_n,
+            });
             fmax = f64::MIN;
             fmin = f64::MAX;
             ssum = 0.0;

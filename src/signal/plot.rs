@@ -7,7 +7,10 @@ use plotters::prelude::*;
 use std::path::Path;
 
 fn perr(path: &Path, e: impl std::fmt::Display) -> Error {
-    Error::Plot { path: path.display().to_string(), reason: e.to_string() }
+    Error::Plot {
+        path: path.display().to_string(),
+        reason: e.to_string(),
+    }
 }
 
 /// Reduce a long series to at most `2 * bins` points keeping each bin's min and max.
@@ -28,7 +31,11 @@ pub fn envelope(x: &[f64], y: &[f64], bins: usize) -> Vec<(f64, f64)> {
                 imax = i;
             }
         }
-        let (a, b) = if imin < imax { (imin, imax) } else { (imax, imin) };
+        let (a, b) = if imin < imax {
+            (imin, imax)
+        } else {
+            (imax, imin)
+        };
         out.push((xs[a], ys[a]));
         out.push((xs[b], ys[b]));
     }
@@ -46,7 +53,13 @@ pub struct Series<'a> {
 }
 
 /// Line plot of one or more series.
-pub fn line_plot(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &[Series]) -> Result<()> {
+pub fn line_plot(
+    path: &Path,
+    title: &str,
+    xlabel: &str,
+    ylabel: &str,
+    series: &[Series],
+) -> Result<()> {
     let root = BitMapBackend::new(path, (1200, 600)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| perr(path, e))?;
     let pts: Vec<Vec<(f64, f64)>> = series.iter().map(|s| envelope(s.x, s.y, 2000)).collect();
@@ -73,7 +86,12 @@ pub fn line_plot(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &
         .y_label_area_size(90)
         .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))
         .map_err(|e| perr(path, e))?;
-    chart.configure_mesh().x_desc(xlabel).y_desc(ylabel).draw().map_err(|e| perr(path, e))?;
+    chart
+        .configure_mesh()
+        .x_desc(xlabel)
+        .y_desc(ylabel)
+        .draw()
+        .map_err(|e| perr(path, e))?;
     let colors = [BLUE, RED, GREEN, MAGENTA, BLACK, CYAN];
     for (i, (s, p)) in series.iter().zip(pts).enumerate() {
         let c = colors[i % colors.len()];
@@ -84,7 +102,12 @@ pub fn line_plot(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
     }
     if series.len() > 1 {
-        chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(|e| perr(path, e))?;
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| perr(path, e))?;
     }
     root.present().map_err(|e| perr(path, e))?;
     Ok(())
@@ -116,8 +139,18 @@ pub fn spectrogram_plot(
     if spec.times_s.is_empty() {
         return Err(perr(path, "signal shorter than one STFT window"));
     }
-    let nb = spec.freqs_hz.iter().take_while(|&&f| f <= fmax_hz).count().max(2);
-    let amax = spec.amplitude.iter().flat_map(|r| r[..nb].iter()).fold(0.0f64, |a, &b| a.max(b)).max(1e-300);
+    let nb = spec
+        .freqs_hz
+        .iter()
+        .take_while(|&&f| f <= fmax_hz)
+        .count()
+        .max(2);
+    let amax = spec
+        .amplitude
+        .iter()
+        .flat_map(|r| r[..nb].iter())
+        .fold(0.0f64, |a, &b| a.max(b))
+        .max(1e-300);
     let x0 = time_to_x(spec.times_s[0]);
     let x1 = time_to_x(*spec.times_s.last().unwrap()).max(x0 + 1e-9);
     let mut chart = ChartBuilder::on(&root)
@@ -127,26 +160,47 @@ pub fn spectrogram_plot(
         .y_label_area_size(80)
         .build_cartesian_2d(x0..x1, 0.0..spec.freqs_hz[nb - 1])
         .map_err(|e| perr(path, e))?;
-    chart.configure_mesh().x_desc(xlabel).y_desc("frequency [Hz]").disable_mesh().draw().map_err(|e| perr(path, e))?;
+    chart
+        .configure_mesh()
+        .x_desc(xlabel)
+        .y_desc("frequency [Hz]")
+        .disable_mesh()
+        .draw()
+        .map_err(|e| perr(path, e))?;
     let nf = spec.times_s.len();
     let df = spec.freqs_hz[1] - spec.freqs_hz[0];
     let db_floor = -80.0;
     let mut rects = Vec::with_capacity(nf * nb);
     for (fi, t) in spec.times_s.iter().enumerate() {
         let xa = time_to_x(*t);
-        let xb = if fi + 1 < nf { time_to_x(spec.times_s[fi + 1]) } else { x1 };
+        let xb = if fi + 1 < nf {
+            time_to_x(spec.times_s[fi + 1])
+        } else {
+            x1
+        };
         for k in 0..nb {
             let db = (20.0 * (spec.amplitude[fi][k] / amax).max(1e-12).log10()).max(db_floor);
             let v = 1.0 - db / db_floor; // 0..1
             let c = ViridisRGB::get_color(v);
-            rects.push(Rectangle::new([(xa, spec.freqs_hz[k] - 0.5 * df), (xb, spec.freqs_hz[k] + 0.5 * df)], c.filled()));
+            rects.push(Rectangle::new(
+                [
+                    (xa, spec.freqs_hz[k] - 0.5 * df),
+                    (xb, spec.freqs_hz[k] + 0.5 * df),
+                ],
+                c.filled(),
+            ));
         }
     }
     chart.draw_series(rects).map_err(|e| perr(path, e))?;
     let cols = [RED, WHITE, CYAN];
     for o in overlays {
         let c = cols[o.color % 3];
-        let pts: Vec<(f64, f64)> = o.points.iter().filter(|p| p.1 <= spec.freqs_hz[nb - 1]).map(|&(t, f)| (time_to_x(t), f)).collect();
+        let pts: Vec<(f64, f64)> = o
+            .points
+            .iter()
+            .filter(|p| p.1 <= spec.freqs_hz[nb - 1])
+            .map(|&(t, f)| (time_to_x(t), f))
+            .collect();
         if pts.len() < 2 {
             continue;
         }
@@ -156,7 +210,12 @@ pub fn spectrogram_plot(
             .label(o.label.clone())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
     }
-    chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(|e| perr(path, e))?;
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| perr(path, e))?;
     root.present().map_err(|e| perr(path, e))?;
     Ok(())
 }

@@ -19,7 +19,9 @@ pub struct Spectrogram {
 pub fn stft(x: &[f64], dt_s: f64, nwin: usize, hop: usize) -> Spectrogram {
     let mut planner = FftPlanner::<f64>::new();
     let fft = planner.plan_fft_forward(nwin);
-    let win: Vec<f64> = (0..nwin).map(|i| 0.5 - 0.5 * (2.0 * std::f64::consts::PI * i as f64 / nwin as f64).cos()).collect();
+    let win: Vec<f64> = (0..nwin)
+        .map(|i| 0.5 - 0.5 * (2.0 * std::f64::consts::PI * i as f64 / nwin as f64).cos())
+        .collect();
     let gain: f64 = win.iter().sum::<f64>() / 2.0;
     let nb = nwin / 2 + 1;
     let freqs_hz = (0..nb).map(|k| k as f64 / (nwin as f64 * dt_s)).collect();
@@ -38,5 +40,9 @@ pub fn stft(x: &[f64], dt_s: f64, nwin: usize, hop: usize) -> Spectrogram {
         times_s.push((start as f64 + nwin as f64 / 2.0) * dt_s);
         start += hop;
     }
-    Spectrogram { times_s, freqs_hz, amplitude }
+    Spectrogram {
+        times_s,
+        freqs_hz,
+        amplitude,
+    }
 }

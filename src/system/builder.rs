@@ -91,24 +91,44 @@ pub struct GearSystem {
 }
 
 fn material(m: &BTreeMap<String, Material>, name: &str, by: &str) -> Result<Material> {
-    m.get(name).copied().ok_or_else(|| Error::UnknownName { kind: "material", name: name.into(), by: by.into() })
+    m.get(name).copied().ok_or_else(|| Error::UnknownName {
+        kind: "material",
+        name: name.into(),
+        by: by.into(),
+    })
 }
 
 /// Build the mesh stiffness table of a pair.
 pub fn build_tvms(spec: &TvmsSpec, geom: &PairGeometry, what: &str) -> Result<TvmsTable> {
     let need = |v: &Option<Vec<f64>>, f: &str| {
-        v.clone().ok_or_else(|| Error::param(format!("{what}.tvms.{f}"), format!("required for kind `{}`", spec.kind)))
+        v.clone().ok_or_else(|| {
+            Error::param(
+                format!("{what}.tvms.{f}"),
+                format!("required for kind `{}`", spec.kind),
+            )
+        })
     };
     match spec.kind.as_str() {
-        "iso6336_standin" => Ok(iso6336::standin_table(geom, spec.samples.unwrap_or(200).max(4))),
+        "iso6336_standin" => Ok(iso6336::standin_table(
+            geom,
+            spec.samples.unwrap_or(200).max(4),
+        )),
         "constant" => {
             let k = spec
                 .stiffness_n_per_m
                 .as_ref()
                 .and_then(|v| v.as_float().or(v.as_integer().map(|i| i as f64)))
-                .ok_or_else(|| Error::param(format!("{what}.tvms.stiffness_n_per_m"), "a number [N/m] is required"))?;
+                .ok_or_else(|| {
+                    Error::param(
+                        format!("{what}.tvms.stiffness_n_per_m"),
+                        "a number [N/m] is required",
+                    )
+                })?;
             if !(k > 0.0 && k.is_finite()) {
-                return Err(Error::param(format!("{what}.tvms.stiffness_n_per_m"), "must be positive"));
+                return Err(Error::param(
+                    format!("{what}.tvms.stiffness_n_per_m"),
+                    "must be positive",
+                ));
             }
             Ok(TvmsTable::constant(k))
         }
@@ -117,11 +137,26 @@ pub fn build_tvms(spec: &TvmsSpec, geom: &PairGeometry, what: &str) -> Result<Tv
                 .stiffness_n_per_m
                 .as_ref()
                 .and_then(|v| v.clone().try_into().ok())
-                .ok_or_else(|| Error::param(format!("{what}.tvms.stiffness_n_per_m"), "an array of rows [N/m] is required"))?;
-            TvmsTable::new(need(&spec.positions, "positions")?, need(&spec.torques_nm, "torques_nm")?, rows, format!("table ({what})"))
+                .ok_or_else(|| {
+                    Error::param(
+                        format!("{what}.tvms.stiffness_n_per_m"),
+                        "an array of rows [N/m] is required",
+                    )
+                })?;
+            TvmsTable::new(
+                need(&spec.positions, "positions")?,
+                need(&spec.torques_nm, "torques_nm")?,
+                rows,
+                format!("table ({what})"),
+            )
         }
         "ste_table" => {
-            let ste = spec.ste_m.clone().ok_or_else(|| Error::param(format!("{what}.tvms.ste_m"), "required for kind `ste_table`"))?;
+            let ste = spec.ste_m.clone().ok_or_else(|| {
+                Error::param(
+                    format!("{what}.tvms.ste_m"),
+                    "required for kind `ste_table`",
+                )
+            })?;
             TvmsTable::from_ste(
                 need(&spec.positions, "positions")?,
                 need(&spec.torques_nm, "torques_nm")?,
@@ -171,13 +206,21 @@ impl GearSystem {
             let shear = match s.shear.as_str() {
                 "timoshenko" => ShearModel::Timoshenko,
                 "euler_bernoulli" => ShearModel::EulerBernoulli,
-                o => return Err(Error::param(format!("{what}.shear"), format!("unknown `{o}` (timoshenko, euler_bernoulli)"))),
+                o => {
+                    return Err(Error::param(
+                        format!("{what}.shear"),
+                        format!("unknown `{o}` (timoshenko, euler_bernoulli)"),
+                    ))
+                }
             };
             let mut segs = Vec::new();
             for (k, g) in s.segments.iter().enumerate() {
                 segs.push(Segment {
                     length_m: g.length_m,
-                    section: CircularSection { outer_diameter_m: g.outer_diameter_m, inner_diameter_m: g.inner_diameter_m },
+                    section: CircularSection {
+                        outer_diameter_m: g.outer_diameter_m,
+                        inner_diameter_m: g.inner_diameter_m,
+                    },
                     material: material(&mats, &g.material, &format!("{what}.segments[{k}]"))?,
                 });
             }
@@ -192,21 +235,34 @@ impl GearSystem {
             let d = spec.discretise()?;
             for (n, _) in &d.node_names {
                 if st.node_index(n).is_some() {
-                    return Err(Error::param(format!("{what}.nodes.{n}"), "node name used twice"));
+                    return Err(Error::param(
+                        format!("{what}.nodes.{n}"),
+                        "node name used twice",
+                    ));
                 }
             }
             let ids = st.add_shaft(&d, shear);
             node_shaft.extend(std::iter::repeat(si).take(ids.len()));
         }
         let node = |st: &Structure, name: &str, by: &str| {
-            st.node_index(name).ok_or_else(|| Error::UnknownName { kind: "node", name: name.into(), by: by.into() })
+            st.node_index(name).ok_or_else(|| Error::UnknownName {
+                kind: "node",
+                name: name.into(),
+                by: by.into(),
+            })
         };
         for (i, d) in model.discs.iter().enumerate() {
             let what = format!("discs[{i}]");
             let n = node(&st, &d.node, &what)?;
             let mat = material(&mats, &d.material, &what)?;
-            if !(d.outer_radius_m > 0.0 && d.inner_radius_m >= 0.0 && d.inner_radius_m < d.outer_radius_m) {
-                return Err(Error::param(format!("{what}.outer_radius_m/inner_radius_m"), "need 0 <= inner < outer"));
+            if !(d.outer_radius_m > 0.0
+                && d.inner_radius_m >= 0.0
+                && d.inner_radius_m < d.outer_radius_m)
+            {
+                return Err(Error::param(
+                    format!("{what}.outer_radius_m/inner_radius_m"),
+                    "need 0 <= inner < outer",
+                ));
             }
             if !(d.width_m > 0.0) {
                 return Err(Error::param(format!("{what}.width_m"), "must be positive"));
@@ -221,9 +277,14 @@ impl GearSystem {
         for (i, sp) in model.springs.iter().enumerate() {
             let what = format!("springs[{i}]");
             let n = node(&st, &sp.node, &what)?;
-            let di = dof_index(&sp.dof).ok_or_else(|| Error::param(format!("{what}.dof"), format!("unknown DOF `{}`", sp.dof)))?;
+            let di = dof_index(&sp.dof).ok_or_else(|| {
+                Error::param(format!("{what}.dof"), format!("unknown DOF `{}`", sp.dof))
+            })?;
             if !(sp.stiffness > 0.0 && sp.stiffness.is_finite()) {
-                return Err(Error::param(format!("{what}.stiffness"), "must be positive and finite"));
+                return Err(Error::param(
+                    format!("{what}.stiffness"),
+                    "must be positive and finite",
+                ));
             }
             st.add_grounded_spring(6 * n + di, sp.stiffness);
         }
@@ -240,7 +301,10 @@ impl GearSystem {
             let n1 = node(&st, &p.pinion_node, &what)?;
             let n2 = node(&st, &p.gear_node, &what)?;
             if node_shaft[n1] == node_shaft[n2] {
-                return Err(Error::param(format!("{what}.gear_node"), "pinion and gear sit on the same shaft"));
+                return Err(Error::param(
+                    format!("{what}.gear_node"),
+                    "pinion and gear sit on the same shaft",
+                ));
             }
             let x1 = st.nodes[n1].position_m;
             let x2 = st.nodes[n2].position_m;
@@ -252,8 +316,10 @@ impl GearSystem {
                     format!("shaft axes are {d:.7} m apart but the pair needs centre distance m_n (z1+z2)/(2 cos beta) = {a:.7} m"),
                 ));
             }
-            let drive = line_of_action(x1, x2, &geom, p.pinion_rotation, Flank::Drive, p.right_hand);
-            let coast = line_of_action(x1, x2, &geom, p.pinion_rotation, Flank::Coast, p.right_hand);
+            let drive =
+                line_of_action(x1, x2, &geom, p.pinion_rotation, Flank::Drive, p.right_hand);
+            let coast =
+                line_of_action(x1, x2, &geom, p.pinion_rotation, Flank::Coast, p.right_hand);
             let c = drive.contact_point_m;
             let c1 = st.add_node(format!("{}.C1", p.name), c);
             let c2 = st.add_node(format!("{}.C2", p.name), c);
@@ -262,7 +328,18 @@ impl GearSystem {
             rbe_links.push((n1, c1, [c[0] - x1[0], c[1] - x1[1], c[2] - x1[2]]));
             rbe_links.push((n2, c2, [c[0] - x2[0], c[1] - x2[1], c[2] - x2[2]]));
             let tvms = build_tvms(&p.tvms, &geom, &what)?;
-            pair_data.push((p.name.clone(), geom, drive, coast, c1, c2, p.backlash_m, tvms, n1, n2));
+            pair_data.push((
+                p.name.clone(),
+                geom,
+                drive,
+                coast,
+                c1,
+                c2,
+                p.backlash_m,
+                tvms,
+                n1,
+                n2,
+            ));
         }
 
         let nn = st.nodes.len();
@@ -287,9 +364,20 @@ impl GearSystem {
             let what = format!("supports[{i}]");
             let n = node(&st, &s.node, &what)?;
             for d in &s.fixed {
-                let di = dof_index(d).ok_or_else(|| Error::param(format!("{what}.fixed"), format!("unknown DOF `{d}` (ux uy uz rx ry rz)")))?;
+                let di = dof_index(d).ok_or_else(|| {
+                    Error::param(
+                        format!("{what}.fixed"),
+                        format!("unknown DOF `{d}` (ux uy uz rx ry rz)"),
+                    )
+                })?;
                 let c = col_of(6 * n + di).ok_or_else(|| {
-                    Error::param(format!("{what}.fixed"), format!("{}.{d} is a slave DOF of an RBE or rigid joint; fix its master", s.node))
+                    Error::param(
+                        format!("{what}.fixed"),
+                        format!(
+                            "{}.{d} is a slave DOF of an RBE or rigid joint; fix its master",
+                            s.node
+                        ),
+                    )
                 })?;
                 fixed[c] = true;
             }
@@ -297,13 +385,20 @@ impl GearSystem {
         let free: Vec<usize> = (0..nind).filter(|&c| !fixed[c]).collect();
         let fixed_cols: Vec<usize> = (0..nind).filter(|&c| fixed[c]).collect();
         let nf = free.len();
-        let sub = |a: &Matrix, rows: &[usize], cols: &[usize]| Matrix::from_fn(rows.len(), cols.len(), |i, j| a[(rows[i], cols[j])]);
+        let sub = |a: &Matrix, rows: &[usize], cols: &[usize]| {
+            Matrix::from_fn(rows.len(), cols.len(), |i, j| a[(rows[i], cols[j])])
+        };
         let mass = sub(&m_ind, &free, &free);
         let stiffness = sub(&k_ind, &free, &free);
-        let dof_labels: Vec<String> = free.iter().map(|&c| st.dof_label(transform.kept[c])).collect();
+        let dof_labels: Vec<String> = free
+            .iter()
+            .map(|&c| st.dof_label(transform.kept[c]))
+            .collect();
         for i in 0..nf {
             if !(mass[(i, i)] > 0.0) {
-                return Err(Error::Mechanism { dof: format!("{} (it carries no mass)", dof_labels[i]) });
+                return Err(Error::Mechanism {
+                    dof: format!("{} (it carries no mass)", dof_labels[i]),
+                });
             }
         }
         // functional on all structure DOFs -> free DOFs: (T^T r) restricted to free
@@ -316,7 +411,9 @@ impl GearSystem {
         for (i, l) in model.loads.iter().enumerate() {
             let what = format!("loads[{i}]");
             let n = node(&st, &l.node, &what)?;
-            let di = dof_index(&l.dof).ok_or_else(|| Error::param(format!("{what}.dof"), format!("unknown DOF `{}`", l.dof)))?;
+            let di = dof_index(&l.dof).ok_or_else(|| {
+                Error::param(format!("{what}.dof"), format!("unknown DOF `{}`", l.dof))
+            })?;
             if !l.value.is_finite() {
                 return Err(Error::param(format!("{what}.value"), "must be finite"));
             }
@@ -364,7 +461,10 @@ impl GearSystem {
             }
             for (m, pd) in meshes.iter_mut().zip(&pair_data) {
                 m.speed_ratio = *shaft_speed.get(&node_shaft[pd.8]).ok_or_else(|| {
-                    Error::param(format!("gear_pairs `{}`", pd.0), "not connected by gears to the first pair: its speed is unknown")
+                    Error::param(
+                        format!("gear_pairs `{}`", pd.0),
+                        "not connected by gears to the first pair: its speed is unknown",
+                    )
                 })?;
             }
         }
@@ -434,7 +534,10 @@ impl GearSystem {
                     ))
                 }
             };
-            probes.push(Probe { name: p.name.clone(), kind });
+            probes.push(Probe {
+                name: p.name.clone(),
+                kind,
+            });
         }
 
         let sys = GearSystem {
@@ -481,7 +584,9 @@ impl GearSystem {
         let n = k.nrows();
         for i in 0..n {
             if !(k[(i, i)] > 0.0) {
-                return Err(Error::Mechanism { dof: self.dof_labels[i].clone() });
+                return Err(Error::Mechanism {
+                    dof: self.dof_labels[i].clone(),
+                });
             }
         }
         let s: Vec<f64> = (0..n).map(|i| 1.0 / k[(i, i)].sqrt()).collect();
@@ -499,7 +604,9 @@ impl GearSystem {
                     bi = i;
                 }
             }
-            return Err(Error::Mechanism { dof: self.dof_labels[bi].clone() });
+            return Err(Error::Mechanism {
+                dof: self.dof_labels[bi].clone(),
+            });
         }
         Ok(())
     }

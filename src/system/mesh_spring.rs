@@ -85,8 +85,16 @@ pub fn line_of_action(
         n[i] = bb.cos() * (at.sin() * e[i] + s * at.cos() * t[i]) + s * h * bb.sin() * z[i];
     }
     let r1 = geom.pitch_radii_m()[0];
-    let c = [pinion_m[0] + r1 * e[0], pinion_m[1] + r1 * e[1], 0.5 * (pinion_m[2] + gear_m[2])];
-    LineOfAction { normal: n, contact_point_m: c, frame: [e, t, z] }
+    let c = [
+        pinion_m[0] + r1 * e[0],
+        pinion_m[1] + r1 * e[1],
+        0.5 * (pinion_m[2] + gear_m[2]),
+    ];
+    LineOfAction {
+        normal: n,
+        contact_point_m: c,
+        frame: [e, t, z],
+    }
 }
 
 /// Exact 3x3 translational block `k n n^T` [N/m].

@@ -294,13 +294,18 @@ pub struct ReportSpec {
 impl ModelFile {
     /// Parse TOML text; `file` names the source in errors (line and column included).
     pub fn parse(text: &str, file: &str) -> Result<Self> {
-        toml::from_str(text).map_err(|e| Error::ModelFile { file: file.to_string(), reason: e.to_string() })
+        toml::from_str(text).map_err(|e| Error::ModelFile {
+            file: file.to_string(),
+            reason: e.to_string(),
+        })
     }
 
     /// Read and parse a model file.
     pub fn load(path: &std::path::Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| Error::Io { path: path.display().to_string(), source: e })?;
+        let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
+            path: path.display().to_string(),
+            source: e,
+        })?;
         Self::parse(&text, &path.display().to_string())
     }
 }

@@ -46,7 +46,10 @@ pub struct DofTransform {
 impl DofTransform {
     /// Identity on `n` DOFs.
     pub fn identity(n: usize) -> Self {
-        DofTransform { t: Matrix::from_fn(n, n, |i, j| if i == j { 1.0 } else { 0.0 }), kept: (0..n).collect() }
+        DofTransform {
+            t: Matrix::from_fn(n, n, |i, j| if i == j { 1.0 } else { 0.0 }),
+            kept: (0..n).collect(),
+        }
     }
 
     /// Build from slave definitions over `n` DOFs: each slave DOF is a linear
@@ -88,7 +91,10 @@ impl DofTransform {
         for &(m, s, arm) in links {
             let b = rbe_block(arm);
             for i in 0..6 {
-                let combo = (0..6).filter(|&j| b[i][j] != 0.0).map(|j| (6 * m + j, b[i][j])).collect();
+                let combo = (0..6)
+                    .filter(|&j| b[i][j] != 0.0)
+                    .map(|j| (6 * m + j, b[i][j]))
+                    .collect();
                 slaves.push((6 * s + i, combo));
             }
         }
@@ -121,7 +127,10 @@ impl DofTransform {
     /// Compose: `self` maps set B to A, `next` maps C to B; the result maps C to A
     /// (`T = T_RBE T_RJ`). `kept` indices are translated back to set A.
     pub fn then(&self, next: &DofTransform) -> DofTransform {
-        DofTransform { t: &self.t * &next.t, kept: next.kept.iter().map(|&k| self.kept[k]).collect() }
+        DofTransform {
+            t: &self.t * &next.t,
+            kept: next.kept.iter().map(|&k| self.kept[k]).collect(),
+        }
     }
 
     /// Number of independent DOFs.

@@ -60,15 +60,24 @@ impl ShaftSpec {
     pub fn discretise(&self) -> Result<DiscreteShaft> {
         let p = format!("shaft `{}`", self.name);
         if self.segments.is_empty() {
-            return Err(Error::param(format!("{p}.segments"), "a shaft needs at least one segment"));
+            return Err(Error::param(
+                format!("{p}.segments"),
+                "a shaft needs at least one segment",
+            ));
         }
         if !(self.max_element_length_m > 0.0 && self.max_element_length_m.is_finite()) {
-            return Err(Error::param(format!("{p}.max_element_length_m"), "must be positive"));
+            return Err(Error::param(
+                format!("{p}.max_element_length_m"),
+                "must be positive",
+            ));
         }
         for (i, s) in self.segments.iter().enumerate() {
             let sp = format!("{p}.segments[{i}]");
             if !(s.length_m > 0.0 && s.length_m.is_finite()) {
-                return Err(Error::param(format!("{sp}.length_m"), format!("must be positive, got {}", s.length_m)));
+                return Err(Error::param(
+                    format!("{sp}.length_m"),
+                    format!("must be positive, got {}", s.length_m),
+                ));
             }
             if !(s.section.outer_diameter_m > 0.0 && s.section.outer_diameter_m.is_finite()) {
                 return Err(Error::param(
@@ -76,7 +85,9 @@ impl ShaftSpec {
                     format!("must be positive, got {}", s.section.outer_diameter_m),
                 ));
             }
-            if !(s.section.inner_diameter_m >= 0.0 && s.section.inner_diameter_m < s.section.outer_diameter_m) {
+            if !(s.section.inner_diameter_m >= 0.0
+                && s.section.inner_diameter_m < s.section.outer_diameter_m)
+            {
                 return Err(Error::param(
                     format!("{sp}.inner_diameter_m"),
                     format!(
@@ -117,7 +128,10 @@ impl ShaftSpec {
         let mut elements = Vec::with_capacity(zs.len() - 1);
         for e in 0..zs.len() - 1 {
             let mid = 0.5 * (zs[e] + zs[e + 1]);
-            let seg = bounds.windows(2).position(|b| mid >= b[0] && mid <= b[1]).unwrap();
+            let seg = bounds
+                .windows(2)
+                .position(|b| mid >= b[0] && mid <= b[1])
+                .unwrap();
             elements.push((e, e + 1, seg));
         }
         let node_names = self

@@ -63,7 +63,10 @@ impl Structure {
 
     /// Add a node; returns its index.
     pub fn add_node(&mut self, name: impl Into<String>, position_m: [f64; 3]) -> usize {
-        self.nodes.push(Node { name: name.into(), position_m });
+        self.nodes.push(Node {
+            name: name.into(),
+            position_m,
+        });
         self.nodes.len() - 1
     }
 
@@ -84,11 +87,16 @@ impl Structure {
             let seg = &shaft.segments[s];
             let l = shaft.node_z_m[b] - shaft.node_z_m[a];
             let em = beam_matrices(l, &seg.section, &seg.material, shear);
-            let dofs: Vec<usize> = (0..6).map(|d| 6 * ids[a] + d).chain((0..6).map(|d| 6 * ids[b] + d)).collect();
+            let dofs: Vec<usize> = (0..6)
+                .map(|d| 6 * ids[a] + d)
+                .chain((0..6).map(|d| 6 * ids[b] + d))
+                .collect();
             self.add_element(&dofs, &em.stiffness, &em.mass);
             self.beams.push(BeamRecord {
                 nodes: [ids[a], ids[b]],
-                torsional_stiffness_nm_per_rad: seg.material.shear_modulus_pa() * seg.section.polar_moment_m4() / l,
+                torsional_stiffness_nm_per_rad: seg.material.shear_modulus_pa()
+                    * seg.section.polar_moment_m4()
+                    / l,
             });
         }
         ids
@@ -112,7 +120,8 @@ impl Structure {
     pub fn add_lumped_mass(&mut self, node: usize, mass_kg: f64, inertia_kgm2: [f64; 3]) {
         for d in 0..3 {
             self.m.push((6 * node + d, 6 * node + d, mass_kg));
-            self.m.push((6 * node + 3 + d, 6 * node + 3 + d, inertia_kgm2[d]));
+            self.m
+                .push((6 * node + 3 + d, 6 * node + 3 + d, inertia_kgm2[d]));
         }
     }
 

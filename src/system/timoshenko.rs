@@ -35,8 +35,11 @@ pub struct Material {
 
 impl Material {
     /// Steel as in seed 004 Table 1: E = 200 GPa, nu = 0.3, rho = 7800 kg/m^3.
-    pub const STEEL: Material =
-        Material { youngs_modulus_pa: 200e9, poisson_ratio: 0.3, density_kg_m3: 7800.0 };
+    pub const STEEL: Material = Material {
+        youngs_modulus_pa: 200e9,
+        poisson_ratio: 0.3,
+        density_kg_m3: 7800.0,
+    };
 
     /// Shear modulus G = E / (2 (1 + nu)) [Pa].
     pub fn shear_modulus_pa(&self) -> f64 {
@@ -46,13 +49,22 @@ impl Material {
     /// Check ranges; `what` names the material in the error.
     pub fn validate(&self, what: &str) -> Result<()> {
         if !(self.youngs_modulus_pa > 0.0 && self.youngs_modulus_pa.is_finite()) {
-            return Err(Error::param(format!("{what}.youngs_modulus_pa"), "must be positive and finite"));
+            return Err(Error::param(
+                format!("{what}.youngs_modulus_pa"),
+                "must be positive and finite",
+            ));
         }
         if !(self.poisson_ratio > -1.0 && self.poisson_ratio < 0.5) {
-            return Err(Error::param(format!("{what}.poisson_ratio"), "must lie in (-1, 0.5)"));
+            return Err(Error::param(
+                format!("{what}.poisson_ratio"),
+                "must lie in (-1, 0.5)",
+            ));
         }
         if !(self.density_kg_m3 > 0.0 && self.density_kg_m3.is_finite()) {
-            return Err(Error::param(format!("{what}.density_kg_m3"), "must be positive and finite"));
+            return Err(Error::param(
+                format!("{what}.density_kg_m3"),
+                "must be positive and finite",
+            ));
         }
         Ok(())
     }
@@ -74,7 +86,8 @@ impl CircularSection {
     }
     /// Second moment of area about a diameter, I [m^4].
     pub fn second_moment_m4(&self) -> f64 {
-        std::f64::consts::PI / 64.0 * (self.outer_diameter_m.powi(4) - self.inner_diameter_m.powi(4))
+        std::f64::consts::PI / 64.0
+            * (self.outer_diameter_m.powi(4) - self.inner_diameter_m.powi(4))
     }
     /// Polar moment J = 2 I [m^4] (torsion constant of a circular section).
     pub fn polar_moment_m4(&self) -> f64 {
@@ -197,5 +210,8 @@ pub fn beam_matrices(
         m[d][d + 6] += mm;
         m[d + 6][d] += mm;
     }
-    BeamMatrices { stiffness: k, mass: m }
+    BeamMatrices {
+        stiffness: k,
+        mass: m,
+    }
 }

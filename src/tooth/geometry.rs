@@ -25,19 +25,31 @@ impl PairGeometry {
     /// Check ranges; `what` prefixes parameter names in errors.
     pub fn validate(&self, what: &str) -> Result<()> {
         if self.z1 < 5 || self.z2 < 5 {
-            return Err(Error::param(format!("{what}.pinion_teeth/gear_teeth"), "tooth counts must be at least 5"));
+            return Err(Error::param(
+                format!("{what}.pinion_teeth/gear_teeth"),
+                "tooth counts must be at least 5",
+            ));
         }
         if !(self.module_m > 0.0 && self.module_m.is_finite()) {
             return Err(Error::param(format!("{what}.module_m"), "must be positive"));
         }
         if !(self.pressure_angle_rad > 0.0 && self.pressure_angle_rad < 45f64.to_radians()) {
-            return Err(Error::param(format!("{what}.pressure_angle_deg"), "must lie in (0, 45) deg"));
+            return Err(Error::param(
+                format!("{what}.pressure_angle_deg"),
+                "must lie in (0, 45) deg",
+            ));
         }
         if !(self.helix_angle_rad >= 0.0 && self.helix_angle_rad < 45f64.to_radians()) {
-            return Err(Error::param(format!("{what}.helix_angle_deg"), "must lie in [0, 45) deg"));
+            return Err(Error::param(
+                format!("{what}.helix_angle_deg"),
+                "must lie in [0, 45) deg",
+            ));
         }
         if !(self.face_width_m > 0.0 && self.face_width_m.is_finite()) {
-            return Err(Error::param(format!("{what}.face_width_m"), "must be positive"));
+            return Err(Error::param(
+                format!("{what}.face_width_m"),
+                "must be positive",
+            ));
         }
         Ok(())
     }
@@ -52,7 +64,10 @@ impl PairGeometry {
     /// Pitch radii r = m_n z / (2 cos beta) [m].
     pub fn pitch_radii_m(&self) -> [f64; 2] {
         let c = 2.0 * self.helix_angle_rad.cos();
-        [self.module_m * self.z1 as f64 / c, self.module_m * self.z2 as f64 / c]
+        [
+            self.module_m * self.z1 as f64 / c,
+            self.module_m * self.z2 as f64 / c,
+        ]
     }
     /// Base radii r_b = r cos alpha_t [m].
     pub fn base_radii_m(&self) -> [f64; 2] {

@@ -23,14 +23,17 @@ pub fn single_pair_stiffness_per_width(g: &PairGeometry) -> f64 {
     let zn = |z: u32| z as f64 / (beta.cos().powi(2) * beta.cos()); // virtual tooth number (approx. z / cos^3 beta)
     let q = 0.04723 + 0.15551 / zn(g.z1) + 0.25791 / zn(g.z2);
     let c_th = 1.0 / q; // N/(mm um)
-    let c_b = (1.0 + 0.5 * (1.2 - 1.25)) * (1.0 - 0.02 * (20.0 - g.pressure_angle_rad.to_degrees()));
+    let c_b =
+        (1.0 + 0.5 * (1.2 - 1.25)) * (1.0 - 0.02 * (20.0 - g.pressure_angle_rad.to_degrees()));
     let c = c_th * 0.8 * 1.0 * c_b * beta.cos();
     c * 1e9 // N/(mm um) -> N/m per m of face width
 }
 
 /// Mean mesh stiffness `c_gamma_alpha b` [N/m].
 pub fn mean_mesh_stiffness(g: &PairGeometry) -> f64 {
-    single_pair_stiffness_per_width(g) * (0.75 * g.transverse_contact_ratio() + 0.25) * g.face_width_m
+    single_pair_stiffness_per_width(g)
+        * (0.75 * g.transverse_contact_ratio() + 0.25)
+        * g.face_width_m
 }
 
 /// Width of the linear ramps between single and double contact [fraction of a mesh

@@ -34,12 +34,18 @@ impl TvmsTable {
         let mut k = Vec::with_capacity(torques_nm.len());
         for (i, (t, row)) in torques_nm.iter().zip(ste_m).enumerate() {
             if !(*t > 0.0) {
-                return Err(Error::param(format!("ste.torques_nm[{i}]"), "torques for an STE table must be > 0"));
+                return Err(Error::param(
+                    format!("ste.torques_nm[{i}]"),
+                    "torques for an STE table must be > 0",
+                ));
             }
             let mut kr = Vec::with_capacity(row.len());
             for (j, s) in row.iter().enumerate() {
                 if !(*s > 0.0 && s.is_finite()) {
-                    return Err(Error::param(format!("ste.ste_m[{i}][{j}]"), "must be positive and finite"));
+                    return Err(Error::param(
+                        format!("ste.ste_m[{i}][{j}]"),
+                        "must be positive and finite",
+                    ));
                 }
                 kr.push(t / (rb1_m * s));
             }
@@ -49,43 +55,76 @@ impl TvmsTable {
     }
 
     /// Validate and build.
-    pub fn new(positions: Vec<f64>, torques_nm: Vec<f64>, stiffness: Vec<Vec<f64>>, label: String) -> Result<Self> {
+    pub fn new(
+        positions: Vec<f64>,
+        torques_nm: Vec<f64>,
+        stiffness: Vec<Vec<f64>>,
+        label: String,
+    ) -> Result<Self> {
         if positions.is_empty() || torques_nm.is_empty() {
-            return Err(Error::param("tvms", "table needs at least one position and one torque"));
+            return Err(Error::param(
+                "tvms",
+                "table needs at least one position and one torque",
+            ));
         }
         for (i, w) in positions.windows(2).enumerate() {
             if !(w[1] > w[0]) {
-                return Err(Error::param(format!("tvms.positions[{}]", i + 1), "positions must ascend strictly"));
+                return Err(Error::param(
+                    format!("tvms.positions[{}]", i + 1),
+                    "positions must ascend strictly",
+                ));
             }
         }
         if positions[0] < 0.0 || *positions.last().unwrap() >= 1.0 {
-            return Err(Error::param("tvms.positions", "positions are fractions of a mesh cycle in [0, 1)"));
+            return Err(Error::param(
+                "tvms.positions",
+                "positions are fractions of a mesh cycle in [0, 1)",
+            ));
         }
         for (i, w) in torques_nm.windows(2).enumerate() {
             if !(w[1] > w[0]) {
-                return Err(Error::param(format!("tvms.torques_nm[{}]", i + 1), "torques must ascend strictly"));
+                return Err(Error::param(
+                    format!("tvms.torques_nm[{}]", i + 1),
+                    "torques must ascend strictly",
+                ));
             }
         }
         if stiffness.len() != torques_nm.len() {
             return Err(Error::param(
                 "tvms.stiffness_n_per_m",
-                format!("has {} rows, expected one per torque ({})", stiffness.len(), torques_nm.len()),
+                format!(
+                    "has {} rows, expected one per torque ({})",
+                    stiffness.len(),
+                    torques_nm.len()
+                ),
             ));
         }
         for (i, row) in stiffness.iter().enumerate() {
             if row.len() != positions.len() {
                 return Err(Error::param(
                     format!("tvms.stiffness_n_per_m[{i}]"),
-                    format!("has {} values, expected one per position ({})", row.len(), positions.len()),
+                    format!(
+                        "has {} values, expected one per position ({})",
+                        row.len(),
+                        positions.len()
+                    ),
                 ));
             }
             for (j, v) in row.iter().enumerate() {
                 if !(*v > 0.0 && v.is_finite()) {
-                    return Err(Error::param(format!("tvms.stiffness_n_per_m[{i}][{j}]"), "must be positive and finite"));
+                    return Err(Error::param(
+                        format!("tvms.stiffness_n_per_m[{i}][{j}]"),
+                        "must be positive and finite",
+                    ));
                 }
             }
         }
-        Ok(TvmsTable { positions, torques_nm, stiffness_n_per_m: stiffness, label })
+        Ok(TvmsTable {
+            positions,
+            torques_nm,
+            stiffness_n_per_m: stiffness,
+            label,
+        })
     }
 
     /// A constant stiffness `k` [N/m].
@@ -110,7 +149,11 @@ impl TvmsTable {
             None => n - 1, // p below the first point: wrap from the last
         };
         let (p0, k0) = (self.positions[i], row[i]);
-        let (p1, k1) = if i + 1 < n { (self.positions[i + 1], row[i + 1]) } else { (self.positions[0] + 1.0, row[0]) };
+        let (p1, k1) = if i + 1 < n {
+            (self.positions[i + 1], row[i + 1])
+        } else {
+            (self.positions[0] + 1.0, row[0])
+        };
         let pp = if p < p0 { p + 1.0 } else { p };
         k0 + (k1 - k0) * (pp - p0) / (p1 - p0)
     }
@@ -121,8 +164,15 @@ impl TvmsTable {
         if nt == 1 {
             return self.row_at(&self.stiffness_n_per_m[0], pos);
         }
-        let t = torque_nm.abs().clamp(self.torques_nm[0], self.torques_nm[nt - 1]);
-        let j = self.torques_nm.iter().rposition(|&x| x <= t).unwrap().min(nt - 2);
+        let t = torque_nm
+            .abs()
+            .clamp(self.torques_nm[0], self.torques_nm[nt - 1]);
+        let j = self
+            .torques_nm
+            .iter()
+            .rposition(|&x| x <= t)
+            .unwrap()
+            .min(nt - 2);
         let w = (t - self.torques_nm[j]) / (self.torques_nm[j + 1] - self.torques_nm[j]);
         let a = self.row_at(&self.stiffness_n_per_m[j], pos);
         let b = self.row_at(&self.stiffness_n_per_m[j + 1], pos);
@@ -133,6 +183,9 @@ impl TvmsTable {
     /// of the piecewise-linear interpolant, exact for it).
     pub fn mean_stiffness(&self, torque_nm: f64) -> f64 {
         let n = 2000;
-        (0..n).map(|i| self.stiffness((i as f64 + 0.5) / n as f64, torque_nm)).sum::<f64>() / n as f64
+        (0..n)
+            .map(|i| self.stiffness((i as f64 + 0.5) / n as f64, torque_nm))
+            .sum::<f64>()
+            / n as f64
     }
 }
