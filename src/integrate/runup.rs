@@ -124,6 +124,19 @@ struct Flank {
     gap: f64,
 }
 
+/// Deflection functional `g` (on free DOFs) of each flank.
+fn flank_functionals<'a>(sys: &'a GearSystem, fl: &[Flank]) -> Vec<&'a Vec<f64>> {
+    fl.iter()
+        .map(|f| {
+            if f.coast {
+                &sys.meshes[f.mesh].g_coast
+            } else {
+                &sys.meshes[f.mesh].g_drive
+            }
+        })
+        .collect()
+}
+
 fn flanks(sys: &GearSystem) -> Vec<Flank> {
     let mut f = Vec::new();
     for (j, m) in sys.meshes.iter().enumerate() {
@@ -146,16 +159,7 @@ fn flanks(sys: &GearSystem) -> Vec<Flank> {
 /// Returns displacements on the free DOFs.
 pub fn static_solution(sys: &GearSystem, cfg: &RunConfig) -> Result<Vec<f64>> {
     let fl = flanks(sys);
-    let gs: Vec<&Vec<f64>> = fl
-        .iter()
-        .map(|f| {
-            if f.coast {
-                &sys.meshes[f.mesh].g_coast
-            } else {
-                &sys.meshes[f.mesh].g_drive
-            }
-        })
-        .collect();
+    let gs = flank_functionals(sys, &fl);
     let mut torque: Vec<f64> = vec![0.0; sys.meshes.len()];
     let mut active: Vec<bool> = fl.iter().map(|f| !f.coast).collect();
     let mut u = vec![0.0; sys.ndof()];
@@ -300,12 +304,9 @@ pub fn run_modal(
     let (al, be) = (sys.rayleigh_alpha_per_s, sys.rayleigh_beta_s);
     let cm: Vec<f64> = w2.iter().map(|&l| al + be * l).collect();
     let fl = flanks(sys);
-    let psi: Vec<Vec<f64>> = fl
+    let psi: Vec<Vec<f64>> = flank_functionals(sys, &fl)
         .iter()
-        .map(|f| {
-            let m = &sys.meshes[f.mesh];
-            matvec_t(&phi, if f.coast { &m.g_coast } else { &m.g_drive })
-        })
+        .map(|g| matvec_t(&phi, g))
         .collect();
     let fmod = matvec_t(&phi, &sys.load);
     let probes: Vec<ModalProbe> = sys
@@ -575,16 +576,7 @@ pub fn run_reference(sys: &GearSystem, cfg: &RunConfig, steps: usize) -> Result<
     let ks = &sys.stiffness;
     let c = Matrix::from_fn(n, n, |i, j| al * m[(i, j)] + be * ks[(i, j)]);
     let fl = flanks(sys);
-    let gs: Vec<&Vec<f64>> = fl
-        .iter()
-        .map(|f| {
-            if f.coast {
-                &sys.meshes[f.mesh].g_coast
-            } else {
-                &sys.meshes[f.mesh].g_drive
-            }
-        })
-        .collect();
+    let gs = flank_functionals(sys, &fl);
     let rb1: Vec<f64> = sys
         .meshes
         .iter()

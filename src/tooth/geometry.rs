@@ -5,6 +5,20 @@ use crate::error::{Error, Result};
 use std::f64::consts::PI;
 
 /// Geometry of an external spur or helical pair.
+///
+/// The seed-004 pair (Table 1; the digest gives pitch radii 24.94 / 131.25 mm and
+/// base radii 23.43 / 123.33 mm):
+///
+/// ```
+/// use gearflex::tooth::geometry::PairGeometry;
+/// let g = PairGeometry { z1: 19, z2: 100, module_m: 2.625e-3,
+///     pressure_angle_rad: 20f64.to_radians(), helix_angle_rad: 0.0, face_width_m: 0.025 };
+/// let [r1, r2] = g.pitch_radii_m();
+/// let [rb1, rb2] = g.base_radii_m();
+/// assert!((r1 - 24.94e-3).abs() < 1e-5 && (r2 - 131.25e-3).abs() < 1e-5);
+/// assert!((rb1 - 23.43e-3).abs() < 1e-5 && (rb2 - 123.33e-3).abs() < 1e-5);
+/// assert!((g.transverse_contact_ratio() - 1.698).abs() < 1e-3);
+/// ```
 #[derive(Debug, Clone, Copy)]
 pub struct PairGeometry {
     /// Pinion (driver) tooth count.
