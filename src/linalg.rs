@@ -5,7 +5,7 @@
 //! hundred DOFs, where dense factorisations are fastest.
 
 use crate::error::{Error, Result};
-use faer::linalg::solvers::{DenseSolveCore, Solve};
+use faer::linalg::solvers::Solve;
 use faer::{Mat, Side};
 
 /// Dense column-major matrix type used across the crate.
@@ -73,11 +73,6 @@ pub fn lu_solve(a: &Matrix, b: &[f64]) -> Vec<f64> {
     let rhs = Mat::from_fn(b.len(), 1, |i, _| b[i]);
     let x = lu.solve(&rhs);
     (0..b.len()).map(|i| x[(i, 0)]).collect()
-}
-
-/// Inverse via LU (small matrices only).
-pub fn inverse(a: &Matrix) -> Matrix {
-    a.partial_piv_lu().inverse()
 }
 
 /// `y = A x`.

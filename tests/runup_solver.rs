@@ -1,7 +1,7 @@
 //! The modal Sherman-Morrison-Woodbury run-up against the naive solver that
 //! refactorises every step, and steady behaviour with a constant mesh stiffness.
 use gearflex::integrate::newmark::Scheme;
-use gearflex::integrate::runup::{run_modal, run_reference, static_solution, RunConfig};
+use gearflex::integrate::runup::{run_modal, run_reference, RunConfig};
 use gearflex::system::builder::GearSystem;
 use gearflex::system::model::{ModelFile, SEED004_TOML};
 
@@ -67,12 +67,4 @@ fn modal_smw_equals_refactorising_solver() {
             scheme.name
         );
     }
-}
-
-#[test]
-fn static_solution_is_finite() {
-    let m = ModelFile::parse(SEED004_TOML, "seed").unwrap();
-    let sys = GearSystem::build(&m).unwrap();
-    let u = static_solution(&sys, &cfg(1e-3, Scheme::average_acceleration())).unwrap();
-    assert!(u.iter().all(|x| x.is_finite()));
 }

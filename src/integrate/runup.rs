@@ -519,8 +519,10 @@ pub fn run_modal(
             qd[i] = vs[i] + gamma * dt * a;
         }
         let mut any_sep = false;
+        // flank deflections at n+1 are already known as scalars from the active-set solve
         for k in 0..nf {
-            let d = dot(&psi[k], &q) - fl[k].gap;
+            let psi_a = psi_y[k] - (0..nf).map(|l| g[k][l] * sol[l]).sum::<f64>();
+            let d = psi_us[k] + beta * dt * dt * psi_a - fl[k].gap;
             force[k] = if active[k] {
                 kvals[fl[k].mesh] * d.max(0.0)
             } else {
