@@ -56,6 +56,14 @@ pub enum Error {
         /// Underlying error.
         source: std::io::Error,
     },
+    /// A mesh file or mesh entity is malformed (file and line, or element id).
+    #[error("{location}: {reason}")]
+    Mesh {
+        /// `file:line`, `element <id>`, `node set <name>`, ...
+        location: String,
+        /// What is wrong.
+        reason: String,
+    },
     /// A plot could not be drawn.
     #[error("plot {path}: {reason}")]
     Plot {
@@ -70,6 +78,14 @@ pub enum Error {
 pub type Result<T> = std::result::Result<T, Error>;
 
 impl Error {
+    /// Shorthand for [`Error::Mesh`].
+    pub fn mesh(location: impl Into<String>, reason: impl Into<String>) -> Self {
+        Error::Mesh {
+            location: location.into(),
+            reason: reason.into(),
+        }
+    }
+
     /// Shorthand for [`Error::Parameter`].
     pub fn param(name: impl Into<String>, reason: impl Into<String>) -> Self {
         Error::Parameter {

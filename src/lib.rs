@@ -1,9 +1,12 @@
 //! gearflex: dynamics of gear transmissions.
 #![warn(missing_docs)]
 pub mod error;
+pub mod fe;
 pub mod integrate;
 pub mod job;
 pub mod linalg;
+pub mod mesh;
+pub mod reduction;
 pub mod signal;
 pub mod system;
 pub mod tooth;

@@ -1,0 +1,9 @@
+//! Solid finite elements: [`element`] (tet4, tet10, hex8, hex20), [`quadrature`],
+//! [`material`], sparse [`assembly`] (pattern once, values on update) and
+//! [`modal`] analysis of a mesh (free or with bearing seats).
+
+pub mod assembly;
+pub mod element;
+pub mod material;
+pub mod modal;
+pub mod quadrature;

@@ -1,0 +1,264 @@
+//! Abaqus / CalculiX `.inp` mesh reader (and a writer for CalculiX reference runs).
+//!
+//! Read: `*NODE`, `*ELEMENT` (TYPE = C3D4, C3D10, C3D8, C3D20 and their `R`
+//! variants, read as geometry), `*NSET` and `*ELSET` (with `GENERATE`). Surface
+//! and line elements that Gmsh adds for physical groups (CPS3/4/6/8, S3/4/6/8,
+//! T3D2/3) are not solid elements: their `ELSET` becomes a node set. Every other
+//! keyword is skipped. Errors name the file and line.
+
+use super::{Element, FacetKind, FacetSet, Mesh};
+use crate::error::{Error, Result};
+use crate::fe::element::ElementKind;
+use std::collections::{BTreeMap, HashMap};
+use std::fmt::Write as _;
+
+enum Block {
+    None,
+    Node(Option<String>),
+    Element { kind: Kind, elset: Option<String>, type_name: String },
+    Nset { name: String, generate: bool },
+    Elset { name: String, generate: bool },
+}
+
+#[derive(Clone, Copy)]
+enum Kind {
+    Solid(ElementKind),
+    Facet(FacetKind),
+}
+
+fn kind_of(t: &str) -> Option<Kind> {
+    Some(match t {
+        "C3D4" => Kind::Solid(ElementKind::Tet4),
+        "C3D10" | "C3D10R" => Kind::Solid(ElementKind::Tet10),
+        "C3D8" | "C3D8R" => Kind::Solid(ElementKind::Hex8),
+        "C3D20" | "C3D20R" => Kind::Solid(ElementKind::Hex20),
+        "CPS3" | "CPE3" | "S3" | "M3D3" => Kind::Facet(FacetKind::Tri3),
+        "CPS6" | "CPE6" | "S6" | "STRI65" | "M3D6" => Kind::Facet(FacetKind::Tri6),
+        "CPS4" | "CPE4" | "S4" | "S4R" | "M3D4" => Kind::Facet(FacetKind::Quad4),
+        "CPS8" | "CPE8" | "S8" | "S8R" | "M3D8" => Kind::Facet(FacetKind::Quad8),
+        "T3D2" | "B31" => Kind::Facet(FacetKind::Line2),
+        "T3D3" | "B32" => Kind::Facet(FacetKind::Line3),
+        _ => return None,
+    })
+}
+
+fn params(line: &str) -> (String, HashMap<String, String>) {
+    let mut parts = line[1..].split(',');
+    let key = parts.next().unwrap_or("").trim().to_ascii_uppercase();
+    let mut map = HashMap::new();
+    for p in parts {
+        let mut kv = p.splitn(2, '=');
+        let k = kv.next().unwrap_or("").trim().to_ascii_uppercase();
+        let v = kv.next().unwrap_or("").trim().to_string();
+        if !k.is_empty() {
+            map.insert(k, v);
+        }
+    }
+    (key, map)
+}
+
+/// Parse `.inp` text. `file` is used in error messages.
+pub fn parse(text: &str, file: &str) -> Result<Mesh> {
+    let mut mesh = Mesh::default();
+    let mut node_of: HashMap<u64, usize> = HashMap::new();
+    let mut elem_of: HashMap<u64, (bool, usize)> = HashMap::new(); // (solid?, index)
+    let mut facets: Vec<(FacetKind, Vec<usize>)> = vec![];
+    let mut facet_sets: BTreeMap<String, Vec<usize>> = BTreeMap::new();
+    let mut nset_ids: Vec<(String, u64, usize)> = vec![]; // (set, node id, line)
+    let mut elset_ids: Vec<(String, u64, usize)> = vec![];
+    let mut block = Block::None;
+    let mut pending: Vec<u64> = vec![]; // element data across continuation lines
+    let mut pending_line = 0;
+    let err = |line: usize, r: String| Error::mesh(format!("{file}:{line}"), r);
+    for (i, raw) in text.lines().enumerate() {
+        let ln = i + 1;
+        let line = raw.trim();
+        if line.is_empty() || line.starts_with("**") {
+            continue;
+        }
+        if line.starts_with('*') {
+            if !pending.is_empty() {
+                return Err(err(pending_line, "element definition ends before all its nodes are given".into()));
+            }
+            let (key, p) = params(line);
+            block = match key.as_str() {
+                "NODE" => Block::Node(p.get("NSET").cloned()),
+                "ELEMENT" => {
+                    let t = p.get("TYPE").cloned().unwrap_or_default().to_ascii_uppercase();
+                    match kind_of(&t) {
+                        Some(kind) => Block::Element { kind, elset: p.get("ELSET").cloned(), type_name: t },
+                        None => {
+                            return Err(err(ln, format!(
+                                "element type `{t}` is not supported; solid types: C3D4, C3D10, C3D8, C3D20 (R variants read as geometry)"
+                            )))
+                        }
+                    }
+                }
+                "NSET" => match p.get("NSET") {
+                    Some(n) => Block::Nset { name: n.clone(), generate: p.contains_key("GENERATE") },
+                    None => return Err(err(ln, "*NSET without NSET=name".into())),
+                },
+                "ELSET" => match p.get("ELSET") {
+                    Some(n) => Block::Elset { name: n.clone(), generate: p.contains_key("GENERATE") },
+                    None => return Err(err(ln, "*ELSET without ELSET=name".into())),
+                },
+                _ => Block::None,
+            };
+            continue;
+        }
+        let fields: Vec<&str> = line.split(',').map(|s| s.trim()).filter(|s| !s.is_empty()).collect();
+        match &block {
+            Block::None => {}
+            Block::Node(set) => {
+                if fields.len() < 4 {
+                    return Err(err(ln, format!("node line needs `id, x, y, z`, found `{line}`")));
+                }
+                let id: u64 = fields[0].parse().map_err(|_| err(ln, format!("bad node id `{}`", fields[0])))?;
+                let mut x = [0.0f64; 3];
+                for d in 0..3 {
+                    x[d] = fields[1 + d].parse().map_err(|_| err(ln, format!("node {id}: bad coordinate `{}`", fields[1 + d])))?;
+                    if !x[d].is_finite() {
+                        return Err(err(ln, format!("node {id}: non-finite coordinate")));
+                    }
+                }
+                if node_of.insert(id, mesh.nodes.len()).is_some() {
+                    return Err(err(ln, format!("node {id} defined twice")));
+                }
+                if let Some(s) = set {
+                    nset_ids.push((s.clone(), id, ln));
+                }
+                mesh.nodes.push(x);
+                mesh.node_ids.push(id);
+            }
+            Block::Element { kind, elset, type_name } => {
+                if pending.is_empty() {
+                    pending_line = ln;
+                }
+                for f in &fields {
+                    pending.push(f.parse().map_err(|_| err(ln, format!("bad integer `{f}` in {type_name} element")))?);
+                }
+                let nn = match kind {
+                    Kind::Solid(k) => k.n_nodes(),
+                    Kind::Facet(k) => k.n_nodes(),
+                };
+                if pending.len() < 1 + nn {
+                    continue; // continuation line follows
+                }
+                if pending.len() > 1 + nn {
+                    return Err(err(ln, format!("{type_name} element {}: {} node ids, expected {nn}", pending[0], pending.len() - 1)));
+                }
+                let id = pending[0];
+                let mut idx = Vec::with_capacity(nn);
+                for &n in &pending[1..] {
+                    idx.push(*node_of.get(&n).ok_or_else(|| err(ln, format!("{type_name} element {id}: node {n} is not defined (nodes must come first)")))?);
+                }
+                pending.clear();
+                match kind {
+                    Kind::Solid(k) => {
+                        elem_of.insert(id, (true, mesh.elements.len()));
+                        if let Some(s) = elset {
+                            mesh.element_sets.entry(s.clone()).or_default().push(mesh.elements.len());
+                        }
+                        mesh.elements.push(Element { kind: *k, nodes: idx, id });
+                    }
+                    Kind::Facet(k) => {
+                        elem_of.insert(id, (false, facets.len()));
+                        if let Some(s) = elset {
+                            facet_sets.entry(s.clone()).or_default().push(facets.len());
+                        }
+                        facets.push((*k, idx));
+                    }
+                }
+            }
+            Block::Nset { name, generate } | Block::Elset { name, generate } => {
+                let ids: std::result::Result<Vec<u64>, _> = fields.iter().map(|f| f.parse::<u64>()).collect();
+                let ids = ids.map_err(|_| err(ln, format!("set `{name}`: expected integer ids, found `{line}`")))?;
+                let ids: Vec<u64> = if *generate {
+                    if ids.len() < 2 || ids.len() > 3 || ids.get(2) == Some(&0) {
+                        return Err(err(ln, format!("set `{name}` GENERATE needs `first, last[, step > 0]`")));
+                    }
+                    (ids[0]..=ids[1]).step_by(*ids.get(2).unwrap_or(&1) as usize).collect()
+                } else {
+                    ids
+                };
+                let is_node = matches!(block, Block::Nset { .. });
+                for id in ids {
+                    if is_node {
+                        nset_ids.push((name.clone(), id, ln));
+                    } else {
+                        elset_ids.push((name.clone(), id, ln));
+                    }
+                }
+            }
+        }
+    }
+    if !pending.is_empty() {
+        return Err(err(pending_line, "file ends inside an element definition".into()));
+    }
+    for (set, id, ln) in nset_ids {
+        let n = *node_of.get(&id).ok_or_else(|| err(ln, format!("node set `{set}`: node {id} is not defined")))?;
+        mesh.node_sets.entry(set).or_default().push(n);
+    }
+    for (set, id, ln) in elset_ids {
+        match elem_of.get(&id) {
+            Some((true, e)) => mesh.element_sets.entry(set).or_default().push(*e),
+            Some((false, f)) => facet_sets.entry(set).or_default().push(*f),
+            None => return Err(err(ln, format!("element set `{set}`: element {id} is not defined"))),
+        }
+    }
+    for (name, list) in facet_sets {
+        let kind = facets[list[0]].0;
+        let fs = FacetSet { kind, facets: list.iter().map(|&f| facets[f].1.clone()).collect() };
+        mesh.facet_sets.insert(name, fs);
+    }
+    let esets = mesh.element_sets.clone();
+    for (name, els) in &esets {
+        mesh.node_sets
+            .entry(name.clone())
+            .or_default()
+            .extend(els.iter().flat_map(|&e| mesh.elements[e].nodes.iter().copied()));
+    }
+    mesh.node_sets_from_facets();
+    for v in mesh.node_sets.values_mut() {
+        v.sort_unstable();
+        v.dedup();
+    }
+    Ok(mesh)
+}
+
+/// Write nodes, solid elements (one `*ELEMENT` block per type, ELSET `EALL`) and
+/// node sets as `.inp` text, for CalculiX reference runs. Ids are 1-based indices.
+pub fn write(mesh: &Mesh) -> String {
+    let mut s = String::from("*NODE\n");
+    for (i, p) in mesh.nodes.iter().enumerate() {
+        let _ = writeln!(s, "{}, {:.17e}, {:.17e}, {:.17e}", i + 1, p[0], p[1], p[2]);
+    }
+    for kind in [ElementKind::Tet4, ElementKind::Tet10, ElementKind::Hex8, ElementKind::Hex20] {
+        let els: Vec<(usize, &Element)> = mesh.elements.iter().enumerate().filter(|(_, e)| e.kind == kind).collect();
+        if els.is_empty() {
+            continue;
+        }
+        let _ = writeln!(s, "*ELEMENT, TYPE={}, ELSET=EALL", kind.abaqus_name());
+        for (i, e) in els {
+            let _ = write!(s, "{}", i + 1);
+            for (k, n) in e.nodes.iter().enumerate() {
+                // at most 16 entries per line
+                if k == 15 {
+                    s.push_str(",\n");
+                    let _ = write!(s, "{}", n + 1);
+                } else {
+                    let _ = write!(s, ", {}", n + 1);
+                }
+            }
+            s.push('\n');
+        }
+    }
+    for (name, set) in &mesh.node_sets {
+        let _ = writeln!(s, "*NSET, NSET={name}");
+        for chunk in set.chunks(8) {
+            let v: Vec<String> = chunk.iter().map(|n| (n + 1).to_string()).collect();
+            let _ = writeln!(s, "{}", v.join(", "));
+        }
+    }
+    s
+}
