@@ -16,6 +16,66 @@ struct Cli {
     cmd: Cmd,
 }
 
+#[derive(clap::Args, Clone)]
+struct SolidArgs {
+    /// Unit of the mesh coordinates: m or mm.
+    #[arg(long, default_value = "m")]
+    mesh_unit: String,
+    /// Young's modulus [Pa].
+    #[arg(long, default_value_t = 200e9)]
+    youngs_modulus_pa: f64,
+    /// Poisson ratio [-].
+    #[arg(long, default_value_t = 0.3)]
+    poisson_ratio: f64,
+    /// Density [kg/m^3].
+    #[arg(long, default_value_t = 7800.0)]
+    density_kg_m3: f64,
+}
+
+impl SolidArgs {
+    fn load(&self, path: &std::path::Path) -> gearflex::error::Result<(gearflex::mesh::Mesh, gearflex::fe::material::Isotropic)> {
+        let scale = match self.mesh_unit.as_str() {
+            "m" => 1.0,
+            "mm" => 1e-3,
+            u => return Err(gearflex::error::Error::param("--mesh-unit", format!("`{u}`: use m or mm"))),
+        };
+        let mat = gearflex::fe::material::Isotropic::new(self.youngs_modulus_pa, self.poisson_ratio, self.density_kg_m3)?;
+        Ok((gearflex::mesh::Mesh::load(path, scale)?, mat))
+    }
+}
+
+fn is_mesh(p: &Option<PathBuf>) -> bool {
+    p.as_ref().and_then(|p| p.extension()).and_then(|e| e.to_str()).map(|e| e == "msh" || e == "inp").unwrap_or(false)
+}
+
+fn print_freqs(f: &[f64], json: bool) {
+    if json {
+        println!("{}", serde_json::json!({ "frequencies_hz": f }));
+    } else {
+        for (i, x) in f.iter().enumerate() {
+            println!("{:4} {:14.4} Hz", i + 1, x);
+        }
+    }
+}
+
+fn mesh_modes(path: &std::path::Path, solid: &SolidArgs, bearings: bool, seats: &[String], count: usize) -> gearflex::error::Result<Vec<f64>> {
+    use gearflex::fe::{assembly::SolidAssembly, modal};
+    use gearflex::reduction::{CouplingKind, Master};
+    let (mesh, mat) = solid.load(path)?;
+    let asm = SolidAssembly::new(&mesh, &mat)?;
+    let pairs = if bearings {
+        let masters = seats
+            .iter()
+            .map(|s| Master::on_set(&mesh, s, s, CouplingKind::Rbe2))
+            .collect::<gearflex::error::Result<Vec<_>>>()?;
+        let (k, m) = modal::rigidly_constrained(&asm, &mesh, &masters, &vec![[false, false, false, true, true, true]; masters.len()])?;
+        modal::lowest_modes(&k, &m, count)?
+    } else {
+        modal::lowest_modes(&asm.stiffness, &asm.mass, count)?
+    };
+    Ok(modal::to_hz(&pairs.eigenvalues))
+}
+
 #[derive(Subcommand)]
 enum Cmd {
     /// Run the run-up of a model file (default: the built-in seed-004 pair) and write CSV and PNG outputs.
@@ -29,16 +89,71 @@ enum Cmd {
         #[arg(long)]
         quiet: bool,
     },
-    /// Print the natural frequencies [Hz] of the assembled system (mean mesh stiffness).
+    /// Print natural frequencies [Hz]: of a model file's assembled system (mean mesh
+    /// stiffness), or of a solid mesh (.msh / .inp) with --free or --bearings.
     Modes {
-        /// Model file (TOML). Omit for the built-in seed-004 model.
+        /// Model file (TOML) or mesh (.msh, .inp). Omit for the built-in seed-004 model.
         model: Option<PathBuf>,
         /// Print JSON: {"frequencies_hz": [...]}.
         #[arg(long)]
         json: bool,
-        /// Print only the lowest N.
+        /// Print only the lowest N (meshes: default 12).
         #[arg(long)]
         count: Option<usize>,
+        /// Mesh: free-free (six ~0 Hz rigid-body modes first).
+        #[arg(long, conflicts_with = "bearings")]
+        free: bool,
+        /// Mesh: each bearing seat tied rigidly to a node on the axis at its centre,
+        /// translations fixed, rotations free.
+        #[arg(long)]
+        bearings: bool,
+        /// Mesh: node sets of the bearing seats for --bearings.
+        #[arg(long, default_value = "seat_1,seat_2", value_delimiter = ',')]
+        seats: Vec<String>,
+        #[command(flatten)]
+        solid: SolidArgs,
+    },
+    /// Reduce a solid mesh to master nodes and write K.mtx, M.mtx, dofs.json, body.dmig.
+    Reduce {
+        /// Mesh file (.msh Gmsh 4.1 ASCII, or .inp Abaqus/CalculiX).
+        mesh: PathBuf,
+        /// Masters: NAME:rbe2|rbe3:SET[@x,y,z],... (position [m] defaults to the set centroid).
+        #[arg(long)]
+        masters: String,
+        /// `guyan` or `cb:N` (Craig-Bampton with N fixed-interface modes).
+        #[arg(long, default_value = "guyan")]
+        method: String,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+        #[command(flatten)]
+        solid: SolidArgs,
+    },
+    /// Write a built-in parametric gear-body mesh (.msh or .inp by extension).
+    Mesh {
+        /// `seed004-gear-thick`, `seed004-gear-thin`, or `block` (a box for checks).
+        body: String,
+        /// block: lengths [m] `lx,ly,lz`.
+        #[arg(long, value_delimiter = ',', default_value = "0.2,0.02,0.03")]
+        lengths_m: Vec<f64>,
+        /// block: divisions `nx,ny,nz`.
+        #[arg(long, value_delimiter = ',', default_value = "10,2,2")]
+        divisions: Vec<usize>,
+        /// block: element type tet4, tet10, hex8 or hex20.
+        #[arg(long, default_value = "hex20")]
+        element: String,
+        /// Output file (.msh or .inp).
+        #[arg(long)]
+        out: PathBuf,
+        /// Elements around the circumference.
+        #[arg(long, default_value_t = 36)]
+        n_theta: usize,
+        /// Multiplier of radial/axial divisions.
+        #[arg(long, default_value_t = 1)]
+        refine: usize,
+        /// Use hex8 instead of hex20.
+        #[arg(long)]
+        linear: bool,
     },
     /// Print the built-in seed-004 model file.
     Example,
@@ -49,6 +164,16 @@ fn load(model: &Option<PathBuf>) -> gearflex::error::Result<ModelFile> {
         Some(p) => ModelFile::load(p),
         None => ModelFile::parse(SEED004_TOML, "<built-in seed004.toml>"),
     }
+}
+
+fn spinner(msg: &'static str, quiet: bool) -> indicatif::ProgressBar {
+    if quiet {
+        return indicatif::ProgressBar::hidden();
+    }
+    let b = indicatif::ProgressBar::new_spinner();
+    b.set_message(msg);
+    b.enable_steady_tick(std::time::Duration::from_millis(120));
+    b
 }
 
 fn main() -> ExitCode {
@@ -99,7 +224,17 @@ fn main() -> ExitCode {
                 Ok(())
             })
         }
-        Cmd::Modes { model, json, count } => load(&model).and_then(|m| {
+        Cmd::Modes { model, json, count, free, bearings, seats, solid } if is_mesh(&model) => {
+            if !free && !bearings {
+                Err(gearflex::error::Error::param("modes", "for a mesh, say --free or --bearings"))
+            } else {
+                let bar = spinner("assembling and solving the eigenproblem", json);
+                let r = mesh_modes(model.as_ref().unwrap(), &solid, bearings, &seats, count.unwrap_or(12));
+                bar.finish_and_clear();
+                r.map(|f| print_freqs(&f, json))
+            }
+        }
+        Cmd::Modes { model, json, count, .. } => load(&model).and_then(|m| {
             let sys = GearSystem::build(&m)?;
             let mut f = sys.natural_frequencies_hz()?;
             if let Some(c) = count {
@@ -114,6 +249,59 @@ fn main() -> ExitCode {
             }
             Ok(())
         }),
+        Cmd::Reduce { mesh, masters, method, out, solid } => (|| {
+            use gearflex::reduction::{coupling::parse_masters, export::write_reduced, reduce, Method};
+            let method = Method::from_name(&method)?;
+            let (m, mat) = solid.load(&mesh)?;
+            let masters = parse_masters(&m, &masters)?;
+            let bar = spinner("reducing", false);
+            let asm = gearflex::fe::assembly::SolidAssembly::new(&m, &mat)?;
+            let body = reduce(&asm, &m, &masters, method);
+            bar.finish_and_clear();
+            let body = body?;
+            write_reduced(&body, &out)?;
+            println!("reduced {} ({} DOF) to {} DOF: {}", mesh.display(), m.ndof(), body.ndof(), body.dof_labels().join(" "));
+            for f in ["K.mtx", "M.mtx", "dofs.json", "body.dmig"] {
+                println!("wrote {}", out.join(f).display());
+            }
+            let hz = body.frequencies_hz()?;
+            println!("free-free frequencies of the reduced body [Hz]: {}", hz.iter().map(|f| format!("{f:.1}")).collect::<Vec<_>>().join(" "));
+            Ok(())
+        })(),
+        Cmd::Mesh { body, out, n_theta, refine, linear, lengths_m, divisions, element } => (|| {
+            use gearflex::fe::element::ElementKind;
+            use gearflex::mesh::generate::{block, seed004_gear_body, Resolution, Web};
+            let web = match body.as_str() {
+                "seed004-gear-thick" => Some(Web::Thick),
+                "seed004-gear-thin" => Some(Web::Thin),
+                "block" => None,
+                b => return Err(gearflex::error::Error::param("body", format!("`{b}`: use seed004-gear-thick, seed004-gear-thin or block"))),
+            };
+            let m = match web {
+                Some(web) => seed004_gear_body(web, Resolution { n_theta, refine, quadratic: !linear })?,
+                None => {
+                    let kind = match element.as_str() {
+                        "tet4" => ElementKind::Tet4,
+                        "tet10" => ElementKind::Tet10,
+                        "hex8" => ElementKind::Hex8,
+                        "hex20" => ElementKind::Hex20,
+                        e => return Err(gearflex::error::Error::param("--element", format!("`{e}`: tet4, tet10, hex8 or hex20"))),
+                    };
+                    if lengths_m.len() != 3 || divisions.len() != 3 {
+                        return Err(gearflex::error::Error::param("--lengths-m/--divisions", "give three values each"));
+                    }
+                    block([lengths_m[0], lengths_m[1], lengths_m[2]], [divisions[0], divisions[1], divisions[2]], kind)?
+                }
+            };
+            let text = match out.extension().and_then(|e| e.to_str()) {
+                Some("msh") => gearflex::mesh::gmsh::write(&m),
+                Some("inp") => gearflex::mesh::abaqus::write(&m),
+                _ => return Err(gearflex::error::Error::param("--out", "extension must be .msh or .inp")),
+            };
+            gearflex::reduction::export::write_atomic(&out, &text)?;
+            println!("wrote {} ({} nodes, {} elements, {} DOF, metres)", out.display(), m.nodes.len(), m.elements.len(), m.ndof());
+            Ok(())
+        })(),
         Cmd::Example => {
             print!("{SEED004_TOML}");
             Ok(())

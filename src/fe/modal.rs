@@ -108,11 +108,14 @@ fn from_sprs(a: &CsMat<f64>) -> SparseSym {
     SparseSym { pattern: std::sync::Arc::new(pattern), values: vals }
 }
 
-/// `(K_c, M_c) = T^T (K, M) T` where each master's slaves follow it rigidly and
-/// only the master components with `free[d]` remain as DOFs (the others are
-/// fixed to ground). New DOF order: remaining mesh DOFs, then the free master
-/// components master by master.
-pub fn rigidly_constrained(asm: &SolidAssembly, mesh: &Mesh, masters: &[Master], free: [bool; 6]) -> Result<(SparseSym, SparseSym)> {
+/// `(K_c, M_c) = T^T (K, M) T` where each master's slaves follow it rigidly
+/// (RBE2) and only the components of master `k` with `free[k][d]` remain as
+/// DOFs (the others are fixed to ground). New DOF order: remaining mesh DOFs,
+/// then the free master components master by master.
+pub fn rigidly_constrained(asm: &SolidAssembly, mesh: &Mesh, masters: &[Master], free: &[[bool; 6]]) -> Result<(SparseSym, SparseSym)> {
+    if free.len() != masters.len() {
+        return Err(Error::param("free", "one DOF mask per master"));
+    }
     let ndof = asm.ndof();
     let mut owner = vec![usize::MAX; mesh.nodes.len()];
     for (k, m) in masters.iter().enumerate() {
@@ -133,23 +136,28 @@ pub fn rigidly_constrained(asm: &SolidAssembly, mesh: &Mesh, masters: &[Master],
             }
         }
     }
-    let free_idx: Vec<usize> = (0..6).filter(|&d| free[d]).collect();
     let first_master = nc;
-    nc += free_idx.len() * masters.len();
+    let mut offset = vec![];
+    for f in free {
+        offset.push(nc);
+        nc += f.iter().filter(|&&b| b).count();
+    }
     let mut t = TriMat::new((ndof, nc));
     for dof in 0..ndof {
         if col[dof] != usize::MAX {
             t.add_triplet(dof, col[dof], 1.0);
         }
     }
+    let _ = first_master;
     for (k, m) in masters.iter().enumerate() {
+        let free_idx: Vec<usize> = (0..6).filter(|&d| free[k][d]).collect();
         let r = rbe2_rows(mesh, m);
         for (s, &n) in m.nodes.iter().enumerate() {
             for d in 0..3 {
                 for (c, &fd) in free_idx.iter().enumerate() {
                     let v = r[(3 * s + d, fd)];
                     if v != 0.0 {
-                        t.add_triplet(3 * n + d, first_master + k * free_idx.len() + c, v);
+                        t.add_triplet(3 * n + d, offset[k] + c, v);
                     }
                 }
             }

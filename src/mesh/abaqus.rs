@@ -231,7 +231,7 @@ pub fn parse(text: &str, file: &str) -> Result<Mesh> {
 pub fn write(mesh: &Mesh) -> String {
     let mut s = String::from("*NODE\n");
     for (i, p) in mesh.nodes.iter().enumerate() {
-        let _ = writeln!(s, "{}, {:.17e}, {:.17e}, {:.17e}", i + 1, p[0], p[1], p[2]);
+        let _ = writeln!(s, "{}, {:.13e}, {:.13e}, {:.13e}", i + 1, p[0], p[1], p[2]);
     }
     for kind in [ElementKind::Tet4, ElementKind::Tet10, ElementKind::Hex8, ElementKind::Hex20] {
         let els: Vec<(usize, &Element)> = mesh.elements.iter().enumerate().filter(|(_, e)| e.kind == kind).collect();

@@ -134,3 +134,49 @@ pub fn rbe3_weights(mesh: &Mesh, m: &Master) -> Result<Matrix> {
     }
     Ok(out)
 }
+
+/// Parse a master list `NAME:KIND:SET[@x,y,z],...` (KIND `rbe2` or `rbe3`;
+/// position [m] defaults to the centroid of the node set).
+pub fn parse_masters(mesh: &Mesh, spec: &str) -> Result<Vec<Master>> {
+    let mut out = vec![];
+    // split on commas that are not inside an @x,y,z position
+    let mut items: Vec<String> = vec![];
+    for part in spec.split(',') {
+        let part = part.trim();
+        if part.is_empty() {
+            continue;
+        }
+        let numeric = part.parse::<f64>().is_ok();
+        match items.last_mut() {
+            Some(last) if numeric && last.contains('@') && last.split('@').nth(1).map(|p| p.split(',').count() < 3).unwrap_or(false) => {
+                last.push(',');
+                last.push_str(part);
+            }
+            _ => items.push(part.to_string()),
+        }
+    }
+    if items.is_empty() {
+        return Err(Error::param("masters", "the master set is empty: give NAME:rbe2|rbe3:SET[,...]"));
+    }
+    for it in items {
+        let (main, pos) = match it.split_once('@') {
+            Some((a, b)) => (a.to_string(), Some(b.to_string())),
+            None => (it.clone(), None),
+        };
+        let f: Vec<&str> = main.split(':').collect();
+        if f.len() != 3 {
+            return Err(Error::param("masters", format!("`{it}`: expected NAME:rbe2|rbe3:SET[@x,y,z]")));
+        }
+        let kind = CouplingKind::from_name(f[1]).ok_or_else(|| Error::param("masters", format!("`{it}`: coupling `{}` is not rbe2 or rbe3", f[1])))?;
+        let mut m = Master::on_set(mesh, f[0], f[2], kind)?;
+        if let Some(p) = pos {
+            let v: std::result::Result<Vec<f64>, _> = p.split(',').map(|x| x.trim().parse::<f64>()).collect();
+            match v {
+                Ok(v) if v.len() == 3 && v.iter().all(|x| x.is_finite()) => m.position_m = [v[0], v[1], v[2]],
+                _ => return Err(Error::param("masters", format!("`{it}`: position must be @x,y,z in metres"))),
+            }
+        }
+        out.push(m);
+    }
+    Ok(out)
+}

@@ -6,7 +6,7 @@
 //! - **Nastran DMIG** punch cards (`body.dmig`), large-field format: matrices
 //!   `KAAX` and `MAAX`, symmetric (IFO = 6), real double (TIN = 2), upper
 //!   triangle. Master `k` is GRID `k + 1` with components 1-6; modal
-//!   coordinate `q_j` is SPOINT `1000 + j`, component 0. Values carry 10
+//!   coordinate `q_j` is SPOINT `1000 + j`, component 0. Values carry 9
 //!   significant digits (a 16-character field).
 //!
 //! Units are SI (N, m, kg, s): set Nastran/Adams/Simpack units accordingly.
@@ -166,11 +166,11 @@ fn fmt_d(v: f64) -> String {
     let mut mant = v / 10f64.powi(e);
     let mut e = e;
     // guard against 9.9999999995 rounding to 10
-    if format!("{:.9}", mant.abs()).starts_with("10") {
+    if format!("{:.8}", mant.abs()).starts_with("10") {
         mant /= 10.0;
         e += 1;
     }
-    let s = format!("{:.9}D{}{:02}", mant, if e < 0 { '-' } else { '+' }, e.abs());
+    let s = format!("{:.8}D{}{:02}", mant, if e < 0 { '-' } else { '+' }, e.abs());
     format!("{s:>16}")
 }
 
