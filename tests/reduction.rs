@@ -1,0 +1,294 @@
+//! Guyan and Craig-Bampton reductions, RBE2/RBE3 couplings, export/import.
+
+use gearflex::fe::assembly::SolidAssembly;
+use gearflex::fe::material::Isotropic;
+use gearflex::fe::modal::{lowest_modes, rigidly_constrained, to_hz};
+use gearflex::linalg::{generalized_eigen, Matrix};
+use gearflex::mesh::generate::{block, seed004_gear_body, Resolution, Web};
+use gearflex::mesh::Mesh;
+use gearflex::reduction::coupling::{rbe3_weights, CouplingKind, Master};
+use gearflex::reduction::export::{parse_dmig, read_reduced, to_dmig, write_reduced};
+use gearflex::reduction::guyan::SparseCholesky;
+use gearflex::reduction::{craig_bampton, guyan};
+use faer::linalg::solvers::Solve;
+use std::sync::OnceLock;
+
+fn thin() -> &'static (Mesh, SolidAssembly) {
+    static T: OnceLock<(Mesh, SolidAssembly)> = OnceLock::new();
+    T.get_or_init(|| {
+        let m = seed004_gear_body(Web::Thin, Resolution::default()).unwrap();
+        let a = SolidAssembly::new(&m, &Isotropic::STEEL).unwrap();
+        (m, a)
+    })
+}
+
+fn masters(mesh: &Mesh, o2: CouplingKind, o2_set: &str) -> Vec<Master> {
+    vec![
+        Master::on_set(mesh, "B2_1", "seat_1", CouplingKind::Rbe2).unwrap(),
+        Master::on_set(mesh, "B2_2", "seat_2", CouplingKind::Rbe2).unwrap(),
+        Master::on_set(mesh, "O2", o2_set, o2).unwrap(),
+    ]
+}
+
+/// Drop the first `k` rows/columns (a clamped master) and invert.
+fn flexibility_without_first(k: &Matrix, drop: usize) -> Matrix {
+    let n = k.nrows() - drop;
+    let sub = Matrix::from_fn(n, n, |i, j| k[(i + drop, j + drop)]);
+    sub.partial_piv_lu().solve(Matrix::identity(n, n))
+}
+
+fn rel_err(a: &Matrix, b: &Matrix) -> f64 {
+    // entry-wise error scaled by sqrt(|b_ii b_jj|)
+    let mut worst = 0.0f64;
+    for i in 0..a.nrows() {
+        for j in 0..a.ncols() {
+            let s = (b[(i, i)].abs() * b[(j, j)].abs()).sqrt();
+            worst = worst.max((a[(i, j)] - b[(i, j)]).abs() / s);
+        }
+    }
+    worst
+}
+
+/// Full-model compliance at RBE2 masters: the sparse constrained model
+/// (slaves tied rigidly, B2_1 clamped), unit loads at the other masters' DOFs.
+fn full_compliance_rbe2(mesh: &Mesh, asm: &SolidAssembly, ms: &[Master]) -> Matrix {
+    let mut free = vec![[true; 6]; ms.len()];
+    free[0] = [false; 6];
+    let (k, _m) = rigidly_constrained(asm, mesh, ms, &free).unwrap();
+    let n = k.n();
+    let r = 6 * (ms.len() - 1);
+    let chol = SparseCholesky::new(&k, "full").unwrap();
+    let mut b = Matrix::zeros(n, r);
+    for c in 0..r {
+        b[(n - r + c, c)] = 1.0;
+    }
+    chol.solve(&mut b);
+    Matrix::from_fn(r, r, |i, j| b[(n - r + i, j)])
+}
+
+#[test]
+fn guyan_reproduces_the_full_static_compliance_at_the_masters() {
+    let (mesh, asm) = thin();
+    // all-RBE2
+    let ms = masters(mesh, CouplingKind::Rbe2, "base_circle");
+    let red = guyan(asm, mesh, &ms).unwrap();
+    let f_red = flexibility_without_first(&red.stiffness, 6);
+    let f_full = full_compliance_rbe2(mesh, asm, &ms);
+    let e = rel_err(&f_red, &f_full);
+    assert!(e < 1e-8, "RBE2 Guyan vs full compliance: {e:.2e}");
+
+    // RBE3 at O2: full model loaded by the distributed forces C^T F, O2 motion C u
+    let ms3 = masters(mesh, CouplingKind::Rbe3, "base_circle");
+    let red3 = guyan(asm, mesh, &ms3).unwrap();
+    let f_red3 = flexibility_without_first(&red3.stiffness, 6);
+    let (k, _) = rigidly_constrained(asm, mesh, &ms3[..2], &[[false; 6], [true; 6]]).unwrap();
+    let n = k.n();
+    let chol = SparseCholesky::new(&k, "full").unwrap();
+    // map of mesh DOF -> constrained DOF (untied nodes keep their order)
+    let mut tied = vec![false; mesh.nodes.len()];
+    for m in &ms3[..2] {
+        for &q in &m.nodes {
+            tied[q] = true;
+        }
+    }
+    let mut col = vec![usize::MAX; mesh.ndof()];
+    let mut c = 0;
+    for q in 0..mesh.nodes.len() {
+        if !tied[q] {
+            for d in 0..3 {
+                col[3 * q + d] = c;
+                c += 1;
+            }
+        }
+    }
+    let w = rbe3_weights(mesh, &ms3[2]).unwrap();
+    let o2_nodes = &ms3[2].nodes;
+    assert!(o2_nodes.iter().all(|&q| !tied[q]));
+    let mut b = Matrix::zeros(n, 12);
+    for j in 0..6 {
+        b[(n - 6 + j, j)] = 1.0; // unit load at B2_2
+        for (s, &q) in o2_nodes.iter().enumerate() {
+            for d in 0..3 {
+                b[(col[3 * q + d], 6 + j)] = w[(j, 3 * s + d)]; // C^T e_j
+            }
+        }
+    }
+    chol.solve(&mut b);
+    let mut f_full3 = Matrix::zeros(12, 12);
+    for j in 0..12 {
+        for i in 0..6 {
+            f_full3[(i, j)] = b[(n - 6 + i, j)];
+            let mut u = 0.0;
+            for (s, &q) in o2_nodes.iter().enumerate() {
+                for d in 0..3 {
+                    u += w[(i, 3 * s + d)] * b[(col[3 * q + d], j)];
+                }
+            }
+            f_full3[(6 + i, j)] = u;
+        }
+    }
+    let e3 = rel_err(&f_red3, &f_full3);
+    assert!(e3 < 1e-8, "RBE3 Guyan vs full compliance: {e3:.2e}");
+}
+
+/// CalculiX static flexibilities at *RIGID BODY reference nodes (same mesh):
+/// their inverse is the RBE2 Guyan stiffness.
+#[test]
+fn guyan_stiffness_matches_inverse_calculix_flexibility() {
+    let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string("tests/reference/calculix/ccx_guyan_flexibility.json").unwrap()).unwrap();
+    for (name, web) in [("thick", Web::Thick), ("thin", Web::Thin)] {
+        let mesh = seed004_gear_body(web, Resolution::default()).unwrap();
+        let asm = SolidAssembly::new(&mesh, &Isotropic::STEEL).unwrap();
+        let ms = masters(&mesh, CouplingKind::Rbe2, "base_circle");
+        let red = guyan(&asm, &mesh, &ms).unwrap();
+        let flex = &r["flexibility"][name];
+        // flexibility[j][i] = displacement i under load j
+        let f_ccx = Matrix::from_fn(12, 12, |i, j| flex[j][i].as_f64().unwrap());
+        let f_ours = flexibility_without_first(&red.stiffness, 6);
+        // ccx prints 7 significant digits
+        let e = rel_err(&f_ours, &f_ccx);
+        assert!(e < 2e-5, "{name}: flexibility differs from CalculiX by {e:.2e}");
+        let k_ccx = f_ccx.partial_piv_lu().solve(Matrix::identity(12, 12));
+        let k_ours = Matrix::from_fn(12, 12, |i, j| red.stiffness[(i + 6, j + 6)]);
+        let ek = rel_err(&k_ours, &k_ccx);
+        assert!(ek < 1e-3, "{name}: stiffness differs from inverse CalculiX flexibility by {ek:.2e}");
+    }
+}
+
+#[test]
+fn free_reduced_body_has_exactly_six_zero_modes() {
+    let (mesh, asm) = thin();
+    for red in [
+        guyan(asm, mesh, &masters(mesh, CouplingKind::Rbe3, "base_circle")).unwrap(),
+        craig_bampton(asm, mesh, &masters(mesh, CouplingKind::Rbe3, "base_circle"), 8).unwrap(),
+        guyan(asm, mesh, &masters(mesh, CouplingKind::Rbe2, "rim")).unwrap(),
+    ] {
+        let f = red.frequencies_hz().unwrap();
+        let zeros = f.iter().filter(|&&x| x < 1e-3 * f[6]).count();
+        assert_eq!(zeros, 6, "frequencies {:?}", &f[..8]);
+        assert!(f[6] > 100.0);
+    }
+}
+
+/// The rim coupled rigidly (RBE2) is stiffer than the load-distributing RBE3;
+/// the torsional stiffness of the gear node against the clamped bearings shows it.
+#[test]
+fn rbe2_rim_is_stiffer_than_rbe3() {
+    let (mesh, asm) = thin();
+    let k_of = |kind| {
+        let red = guyan(asm, mesh, &masters(mesh, kind, "rim")).unwrap();
+        // O2 block with both bearings clamped
+        Matrix::from_fn(6, 6, |i, j| red.stiffness[(12 + i, 12 + j)])
+    };
+    let (k2, k3) = (k_of(CouplingKind::Rbe2), k_of(CouplingKind::Rbe3));
+    for d in 0..6 {
+        assert!(k2[(d, d)] > k3[(d, d)], "dof {d}: RBE2 {} <= RBE3 {}", k2[(d, d)], k3[(d, d)]);
+    }
+    eprintln!("O2 diagonal stiffness, rim RBE2: {:?}", (0..6).map(|d| k2[(d, d)]).collect::<Vec<_>>());
+    eprintln!("O2 diagonal stiffness, rim RBE3: {:?}", (0..6).map(|d| k3[(d, d)]).collect::<Vec<_>>());
+    // RBE3 vs RBE2 difference must come from the ring, so K_RBE2 - K_RBE3 is
+    // positive semi-definite
+    let d = &k2 - &k3;
+    let ev = d.self_adjoint_eigen(faer::Side::Lower).unwrap();
+    let smin = (0..6).map(|i| ev.S()[i]).fold(f64::INFINITY, f64::min);
+    assert!(smin > -1e-9 * k2[(2, 2)], "K_RBE2 - K_RBE3 has eigenvalue {smin}");
+}
+
+#[test]
+fn rbe3_recovers_a_rigid_motion_of_its_slaves() {
+    let (mesh, _) = thin();
+    let mut m = Master::on_set(mesh, "O2", "base_circle", CouplingKind::Rbe3).unwrap();
+    m.position_m = [0.01, -0.02, 0.005]; // off the centroid on purpose
+    let w = rbe3_weights(mesh, &m).unwrap();
+    let a = [1e-4, -2e-4, 3e-4];
+    let th = [2e-3, -1e-3, 5e-4];
+    // u_i = a + th x (x_i - x_m): master motion must be (a, th)
+    let mut q = [0.0; 6];
+    for (s, &n) in m.nodes.iter().enumerate() {
+        let r = [mesh.nodes[n][0] - m.position_m[0], mesh.nodes[n][1] - m.position_m[1], mesh.nodes[n][2] - m.position_m[2]];
+        let u = [a[0] + th[1] * r[2] - th[2] * r[1], a[1] + th[2] * r[0] - th[0] * r[2], a[2] + th[0] * r[1] - th[1] * r[0]];
+        for (i, qi) in q.iter_mut().enumerate() {
+            for d in 0..3 {
+                *qi += w[(i, 3 * s + d)] * u[d];
+            }
+        }
+    }
+    let exact = [a[0], a[1], a[2], th[0], th[1], th[2]];
+    for i in 0..6 {
+        assert!((q[i] - exact[i]).abs() < 1e-12, "component {i}: {} vs {}", q[i], exact[i]);
+    }
+    // a ring of collinear nodes is refused
+    let mut bad = m.clone();
+    bad.nodes.truncate(2);
+    assert!(rbe3_weights(mesh, &bad).is_err());
+}
+
+/// Guyan loses the thin web's ring/umbrella modes near 843 Hz; Craig-Bampton with
+/// fixed-interface modes recovers the full model's free frequencies (upper bounds).
+#[test]
+fn craig_bampton_recovers_the_modes_guyan_loses() {
+    let (mesh, asm) = thin();
+    let ms = masters(mesh, CouplingKind::Rbe3, "base_circle");
+    let full = to_hz(&lowest_modes(&asm.stiffness, &asm.mass, 16).unwrap().eigenvalues);
+    let g = guyan(asm, mesh, &ms).unwrap().frequencies_hz().unwrap();
+    let cb = craig_bampton(asm, mesh, &ms, 20).unwrap().frequencies_hz().unwrap();
+    // first elastic full-model mode (the 843 Hz web pair) is missing in Guyan
+    let f7 = full[6];
+    let nearest_g = g[6..].iter().map(|x| ((x - f7) / f7).abs()).fold(f64::INFINITY, f64::min);
+    assert!(nearest_g > 0.01, "Guyan should miss {f7} Hz (nearest {nearest_g})");
+    for k in 6..16 {
+        assert!(cb[k] >= full[k] * (1.0 - 1e-9), "mode {k}: CB {} below full {} (not an upper bound)", cb[k], full[k]);
+        // modes that move the RBE3 master need the static interface shapes only
+        // approximately; up to 2.3 kHz < 0.5 %, the 4.2 kHz group < 1 %
+        let tol = if full[k] < 3000.0 { 5e-3 } else { 1e-2 };
+        assert!((cb[k] - full[k]) / full[k] < tol, "mode {k}: CB {} vs full {}", cb[k], full[k]);
+    }
+}
+
+#[test]
+fn lanczos_matches_dense_eigen_on_a_small_body() {
+    let mesh = block([0.05, 0.02, 0.01], [3, 2, 1], gearflex::fe::element::ElementKind::Hex20).unwrap();
+    let asm = SolidAssembly::new(&mesh, &Isotropic::STEEL).unwrap();
+    let n = mesh.ndof();
+    let dense = |a: &gearflex::fe::assembly::SparseSym| Matrix::from_fn(n, n, |i, j| a.get(i, j));
+    let ev = generalized_eigen(&dense(&asm.stiffness), &dense(&asm.mass)).unwrap().frequencies_hz();
+    let lz = to_hz(&lowest_modes(&asm.stiffness, &asm.mass, 15).unwrap().eigenvalues);
+    for k in 6..15 {
+        assert!(((lz[k] - ev[k]) / ev[k]).abs() < 1e-9, "mode {k}: {} vs {}", lz[k], ev[k]);
+    }
+}
+
+#[test]
+fn reduced_matrices_round_trip_through_matrix_market_and_dmig() {
+    let (mesh, asm) = thin();
+    let red = craig_bampton(asm, mesh, &masters(mesh, CouplingKind::Rbe3, "base_circle"), 4).unwrap();
+    let dir = std::env::temp_dir().join(format!("gearflex_rt_{}", std::process::id()));
+    write_reduced(&red, &dir).unwrap();
+    let back = read_reduced(&dir).unwrap();
+    assert_eq!(back.dof_labels(), red.dof_labels());
+    let n = red.ndof();
+    for i in 0..n {
+        for j in 0..n {
+            assert_eq!(back.stiffness[(i, j)], red.stiffness[(i, j)]);
+            assert_eq!(back.mass[(i, j)], red.mass[(i, j)]);
+        }
+    }
+    let mats = parse_dmig(&std::fs::read_to_string(dir.join("body.dmig")).unwrap(), "body.dmig").unwrap();
+    assert_eq!(mats.len(), 2);
+    for (name, dofs, m) in mats {
+        let src = if name == "KAAX" { &red.stiffness } else { &red.mass };
+        assert_eq!(dofs.len(), n);
+        // GRID 1..3 components 1..6, then SPOINTs 1001.. component 0
+        assert_eq!(dofs[0], (1, 1));
+        assert_eq!(dofs[n - 1], (1004, 0));
+        let scale = (0..n).map(|i| src[(i, i)].abs()).fold(0.0, f64::max);
+        for i in 0..n {
+            for j in 0..n {
+                let e = (m[(i, j)] - src[(i, j)]).abs();
+                assert!(e <= 1e-8 * (src[(i, i)].abs() * src[(j, j)].abs()).sqrt() + 1e-15 * scale, "{name}[{i},{j}]: {} vs {}", m[(i, j)], src[(i, j)]);
+            }
+        }
+    }
+    let _ = to_dmig(&red);
+    std::fs::remove_dir_all(&dir).ok();
+}
