@@ -129,7 +129,17 @@ def main():
         extra += f"*BOUNDARY\n{n + 1}, 1, 3\n{n + 3}, 1, 3\n"
         gears["thin"]["bearings_hz"] = run_freq(tmp, args, 10, "thin bearings", extra)
         flex = {web: flexibility(tmp, f"seed004-gear-{web}") for web in ["thick", "thin"]}
+        # a Gmsh-made tet10 mesh: Gmsh writes the .inp itself (its own C3D10 node
+        # order), gearflex reads the committed .msh (its own permutation)
+        inp = os.path.join(tmp, "pinion.inp")
+        sh([sys.executable, os.path.join(ROOT, "meshes", "seed004_pinion_tet10_h4mm.py"), "--inp", inp], tmp)
+        with open(os.path.join(tmp, "p.inp"), "w") as fh:
+            fh.write("*INCLUDE, INPUT=pinion.inp\n" + MAT.replace("ELSET=EALL", "ELSET=body") + "*STEP\n*FREQUENCY\n14\n*END STEP\n")
+        sh(["ccx", "-i", "p"], tmp)
+        pin = frequencies(os.path.join(tmp, "p.dat"))
+        print("gmsh pinion", ["%.2f" % x for x in pin])
     meta = {"producer": ver, "material": {"E_pa": 200e9, "nu": 0.3, "rho_kg_m3": 7800.0}, "script": "tests/reference/calculix/make_reference.py"}
+    json.dump({**meta, "mesh": "meshes/seed004_pinion_tet10_h4mm.msh", "free_hz": pin}, open(os.path.join(OUT, "ccx_gmsh_pinion.json"), "w"), indent=1)
     json.dump({**meta, "blocks": blocks, "gears": gears}, open(os.path.join(OUT, "ccx_frequencies.json"), "w"), indent=1)
     json.dump({**meta, "load_dofs": ["B2_2.ux", "B2_2.uy", "B2_2.uz", "B2_2.rx", "B2_2.ry", "B2_2.rz", "O2.ux", "O2.uy", "O2.uz", "O2.rx", "O2.ry", "O2.rz"],
                "note": "B2_1 (seat_1, RBE2) clamped; RBE2 couplings seat_2 -> B2_2 at z = +0.095 m, base_circle -> O2 at the origin; flexibility[j][i] = displacement i under unit load j [m/N, rad/(N m), ...]",
