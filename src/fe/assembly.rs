@@ -44,6 +44,26 @@ impl SparseSym {
             }
         }
     }
+    /// `Y = A X` for a block of columns.
+    pub fn mul_mat(&self, x: &crate::linalg::Matrix) -> crate::linalg::Matrix {
+        let mut y = crate::linalg::Matrix::zeros(self.n(), x.ncols());
+        let cp = self.pattern.col_ptr();
+        let ri = self.pattern.row_idx();
+        for c in 0..x.ncols() {
+            let xc = x.col(c);
+            let mut yc = y.col_mut(c);
+            for j in 0..self.n() {
+                let xj = xc[j];
+                if xj == 0.0 {
+                    continue;
+                }
+                for p in cp[j]..cp[j + 1] {
+                    yc[ri[p]] += self.values[p] * xj;
+                }
+            }
+        }
+        y
+    }
     /// Entry `(i, j)` (0 if outside the pattern).
     pub fn get(&self, i: usize, j: usize) -> f64 {
         let cp = self.pattern.col_ptr();

@@ -65,18 +65,17 @@ pub fn lowest_modes(k: &SparseSym, m: &SparseSym, count: usize) -> Result<Eigenp
     let ks = shifted(k, m, s);
     let chol = SparseCholesky::new(&ks, "K + s M")?;
     let n = k.n();
-    let mut tmp = vec![0.0; n];
     lowest_eigenpairs(
         n,
         count,
         -s,
-        |x, y| {
-            m.mul_vec(x, &mut tmp);
-            y.copy_from_slice(&tmp);
-            chol.solve_vec(y);
+        |x| {
+            let mut y = m.mul_mat(x);
+            chol.solve(&mut y);
+            y
         },
         |x, y| m.mul_vec(x, y),
-        1e-10,
+        1e-8,
     )
 }
 

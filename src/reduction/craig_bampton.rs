@@ -25,19 +25,24 @@ pub fn craig_bampton(asm: &SolidAssembly, mesh: &Mesh, masters: &[Master], n_mod
         return Err(Error::param("cb:N", "Craig-Bampton needs N >= 1 modes (use guyan for none)"));
     }
     let n = c.n_int;
-    let mut tmp = vec![0.0; n];
     let pairs = lowest_eigenpairs(
         n,
         n_modes,
         0.0,
-        |x, y| {
-            c.mii_mat.mul_vec(x, &mut tmp);
-            y.copy_from_slice(&tmp);
-            c.kii.solve_vec(y);
-            c.project(y);
+        |x| {
+            let mut y = c.mii_mat.mul_mat(x);
+            c.kii.solve(&mut y);
+            for j in 0..y.ncols() {
+                let mut col: Vec<f64> = (0..n).map(|i| y[(i, j)]).collect();
+                c.project(&mut col);
+                for i in 0..n {
+                    y[(i, j)] = col[i];
+                }
+            }
+            y
         },
         |x, y| c.mii_mat.mul_vec(x, y),
-        1e-10,
+        1e-8,
     )?;
     let ndof = asm.ndof();
     let ns = c.t.ncols();

@@ -1,14 +1,16 @@
-//! Shift-invert Lanczos for the lowest eigenpairs of `K phi = lambda M phi`
+//! Shift-invert block Lanczos for the lowest eigenpairs of `K phi = lambda M phi`
 //! with sparse `K`, `M`.
 //!
 //! The operator `Op = (K - sigma M)^-1 M` (optionally followed by a projector
 //! onto a constraint space) is self-adjoint in the `M` inner product; its largest
 //! eigenvalues `nu = 1 / (lambda - sigma)` belong to the `lambda` nearest above
-//! `sigma`. Lanczos with full re-orthogonalisation (twice, classical Gram-Schmidt)
-//! builds the tridiagonal `T_m`; Ritz pairs are accepted when the residual
-//! estimate `|beta_m s_mi| <= tol |theta_i|` (Parlett, *The Symmetric Eigenvalue
-//! Problem*, ch. 13). The Krylov space is extended until the wanted count has
-//! converged.
+//! `sigma`. A block Krylov space `span{X, Op X, Op^2 X, ...}` (block size up to 8,
+//! so that multiple eigenvalues such as the six rigid-body modes of a free body
+//! or the double modes of an axisymmetric gear are all found) is built with full
+//! M-orthogonalisation (classical Gram-Schmidt, twice). Ritz pairs come from the
+//! projected matrix `H = V^T M Op V` and are accepted on their explicit residual
+//! `||Op y - theta y||_M <= tol |theta|` (Parlett, *The Symmetric Eigenvalue
+//! Problem*, ch. 13; Golub & Van Loan, section 10.3.6 on the block form).
 
 use crate::error::{Error, Result};
 use crate::linalg::Matrix;
@@ -22,13 +24,18 @@ pub struct Eigenpairs {
     pub vectors: Matrix,
 }
 
-/// Lowest `count` eigenpairs. `op(x, y)` must set `y = Op x` (shift-inverted,
-/// projected), `m_mul(x, y)` `y = M x`; `sigma` is the shift used inside `op`.
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// Lowest `count` eigenpairs. `op(X)` must return `Op X` column by column
+/// (shift-inverted, projected; one multi-RHS solve), `m_mul(x, y)` set `y = M x`;
+/// `sigma` is the shift used inside `op`.
 pub fn lowest_eigenpairs(
     n: usize,
     count: usize,
     sigma: f64,
-    mut op: impl FnMut(&[f64], &mut [f64]),
+    mut op_block: impl FnMut(&Matrix) -> Matrix,
     mut m_mul: impl FnMut(&[f64], &mut [f64]),
     tol: f64,
 ) -> Result<Eigenpairs> {
@@ -38,12 +45,8 @@ pub fn lowest_eigenpairs(
     if count >= n {
         return Err(Error::param("mode count", format!("{count} modes asked of a problem with {n} DOFs")));
     }
-    let max_m = n.min((4 * count + 60).max(2 * count + 40));
-    let mut v: Vec<Vec<f64>> = Vec::with_capacity(max_m + 1);
-    let mut mv: Vec<Vec<f64>> = Vec::with_capacity(max_m + 1);
-    let mut alpha: Vec<f64> = vec![];
-    let mut beta: Vec<f64> = vec![];
-    // deterministic start vector in the range of Op
+    let b = count.clamp(1, 8).min(n);
+    let max_dim = n.min(3 * count + 10 * b + 40);
     let mut seed = 0x9E37_79B9_7F4A_7C15u64;
     let mut rnd = move || {
         seed ^= seed << 13;
@@ -51,129 +54,121 @@ pub fn lowest_eigenpairs(
         seed ^= seed << 17;
         (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
     };
-    let x0: Vec<f64> = (0..n).map(|_| rnd()).collect();
-    let mut w = vec![0.0; n];
-    op(&x0, &mut w);
+    let mut op_cols = |xs: &[Vec<f64>]| -> Vec<Vec<f64>> {
+        if xs.is_empty() {
+            return vec![];
+        }
+        let x = Matrix::from_fn(n, xs.len(), |i, j| xs[j][i]);
+        let y = op_block(&x);
+        (0..xs.len()).map(|j| (0..n).map(|i| y[(i, j)]).collect()).collect()
+    };
+    let mut v: Vec<Vec<f64>> = vec![]; // M-orthonormal basis
+    let mut mv: Vec<Vec<f64>> = vec![]; // M v
+    let mut w: Vec<Vec<f64>> = vec![]; // Op v
+    let start: Vec<Vec<f64>> = (0..b).map(|_| (0..n).map(|_| rnd()).collect()).collect();
+    let mut block: Vec<Vec<f64>> = op_cols(&start);
     let mut tmp = vec![0.0; n];
-    let mnorm = |x: &[f64], mx: &[f64]| x.iter().zip(mx).map(|(a, b)| a * b).sum::<f64>();
-    let mut check_at = (2 * count + 10).min(max_m);
+    let mut next_check = (2 * count + 2 * b).min(max_dim);
     loop {
-        // normalise w into v_j (after re-orthogonalisation)
-        for _pass in 0..2 {
-            for (vi, mvi) in v.iter().zip(&mv) {
-                let c = mnorm(&w, mvi);
-                w.iter_mut().zip(vi).for_each(|(a, b)| *a -= c * b);
-            }
-        }
-        m_mul(&w, &mut tmp);
-        let b = mnorm(&w, &tmp).max(0.0).sqrt();
-        if !b.is_finite() {
-            return Err(Error::Numerical("Lanczos: non-finite vector (singular shifted matrix?)".into()));
-        }
-        let scale = alpha.iter().fold(0.0f64, |a, x| a.max(x.abs())).max(1e-300);
-        if !v.is_empty() {
-            beta.push(b);
-        }
-        if b <= 1e-13 * scale || (v.is_empty() && b == 0.0) {
-            // invariant subspace: restart with a fresh random vector
-            if v.len() >= n {
-                break;
-            }
-            let x: Vec<f64> = (0..n).map(|_| rnd()).collect();
-            op(&x, &mut w);
-            if let Some(last) = beta.last_mut() {
-                *last = 0.0;
-            }
-            // re-orthogonalise and normalise in the next pass; avoid infinite loop
+        // orthonormalise the new block against the basis and itself
+        let mut accepted: Vec<Vec<f64>> = vec![];
+        let mut attempts = 0;
+        let mut k = 0;
+        while k < block.len() {
+            let mut x = std::mem::take(&mut block[k]);
+            let norm0 = dot(&x, &x).sqrt();
             for _pass in 0..2 {
                 for (vi, mvi) in v.iter().zip(&mv) {
-                    let c = mnorm(&w, mvi);
-                    w.iter_mut().zip(vi).for_each(|(a, b)| *a -= c * b);
+                    let c = dot(&x, mvi);
+                    x.iter_mut().zip(vi).for_each(|(a, q)| *a -= c * q);
                 }
             }
-            m_mul(&w, &mut tmp);
-            let b2 = mnorm(&w, &tmp).max(0.0).sqrt();
-            if b2 <= 1e-13 * scale {
-                break;
+            m_mul(&x, &mut tmp);
+            let nrm = dot(&x, &tmp).max(0.0).sqrt();
+            let nrm_e = dot(&x, &x).sqrt();
+            if !nrm.is_finite() {
+                return Err(Error::Numerical("Lanczos: non-finite vector (singular shifted matrix?)".into()));
             }
-            w.iter_mut().for_each(|a| *a /= b2);
-            tmp.iter_mut().for_each(|a| *a /= b2);
-        } else {
-            w.iter_mut().for_each(|a| *a /= b);
-            tmp.iter_mut().for_each(|a| *a /= b);
+            if nrm_e <= 1e-10 * norm0 || nrm == 0.0 {
+                // deflated direction: replace by a fresh random one in the range of Op
+                attempts += 1;
+                if attempts > 4 * b || v.len() >= n {
+                    k += 1;
+                    continue;
+                }
+                let r: Vec<f64> = (0..n).map(|_| rnd()).collect();
+                block[k] = op_cols(&[r]).pop().unwrap();
+                continue;
+            }
+            x.iter_mut().for_each(|a| *a /= nrm);
+            tmp.iter_mut().for_each(|a| *a /= nrm);
+            v.push(x.clone());
+            mv.push(tmp.clone());
+            accepted.push(x);
+            k += 1;
         }
-        v.push(w.clone());
-        mv.push(tmp.clone());
-        // next Krylov vector
-        let j = v.len() - 1;
-        op(&v[j], &mut w);
-        let a = mnorm(&w, &mv[j]);
-        alpha.push(a);
-        let m = v.len();
-        if m >= check_at || m >= max_m {
-            // Ritz values of T_m
-            let mut t = Matrix::zeros(m, m);
-            for i in 0..m {
-                t[(i, i)] = alpha[i];
-                if i + 1 < m {
-                    t[(i, i + 1)] = beta[i];
-                    t[(i + 1, i)] = beta[i];
-                }
-            }
-            // residual norm of the next vector: (w - a v_j - b v_{j-1}) after orthogonalisation
-            let mut r = w.clone();
-            for _pass in 0..2 {
-                for (vi, mvi) in v.iter().zip(&mv) {
-                    let c = mnorm(&r, mvi);
-                    r.iter_mut().zip(vi).for_each(|(x, y)| *x -= c * y);
-                }
-            }
-            let mut mr = vec![0.0; n];
-            m_mul(&r, &mut mr);
-            let bm = mnorm(&r, &mr).max(0.0).sqrt();
-            let evd = t.self_adjoint_eigen(Side::Lower).map_err(|e| Error::Numerical(format!("Lanczos tridiagonal: {e:?}")))?;
+        let added = accepted.len();
+        w.extend(op_cols(&accepted));
+        let dim = v.len();
+        let exhausted = added == 0 || dim >= max_dim;
+        if dim >= next_check || exhausted {
+            // Rayleigh-Ritz on H = V^T M Op V
+            let h = Matrix::from_fn(dim, dim, |i, j| 0.5 * (dot(&mv[i], &w[j]) + dot(&mv[j], &w[i])));
+            let evd = h.self_adjoint_eigen(Side::Lower).map_err(|e| Error::Numerical(format!("Lanczos projected problem: {e:?}")))?;
             let s = evd.S();
             let u = evd.U();
-            // largest theta first
-            let mut idx: Vec<usize> = (0..m).collect();
-            idx.sort_by(|&a, &b| s[b].partial_cmp(&s[a]).unwrap_or(std::cmp::Ordering::Equal));
-            let converged = idx.iter().take(count).all(|&i| (bm * u[(m - 1, i)]).abs() <= tol * s[i].abs());
-            if (converged && m >= count) || m >= max_m {
-                if !converged {
-                    return Err(Error::Numerical(format!(
-                        "Lanczos did not converge {count} modes in {m} steps; ask for fewer modes"
-                    )));
-                }
-                let mut vectors = Matrix::zeros(n, count);
-                let mut eigenvalues = Vec::with_capacity(count);
-                for (c, &i) in idx.iter().take(count).enumerate() {
-                    eigenvalues.push(sigma + 1.0 / s[i]);
-                    for (k, vk) in v.iter().enumerate() {
-                        let coef = u[(k, i)];
-                        for p in 0..n {
-                            vectors[(p, c)] += coef * vk[p];
+            let mut idx: Vec<usize> = (0..dim).collect();
+            idx.sort_by(|&a, &c| s[c].partial_cmp(&s[a]).unwrap_or(std::cmp::Ordering::Equal));
+            let mut ys = Vec::with_capacity(count);
+            let mut ok = dim >= count;
+            if ok {
+                for &i in idx.iter().take(count) {
+                    let theta = s[i];
+                    let mut y = vec![0.0; n];
+                    let mut oy = vec![0.0; n];
+                    for kk in 0..dim {
+                        let c = u[(kk, i)];
+                        if c != 0.0 {
+                            y.iter_mut().zip(&v[kk]).for_each(|(a, q)| *a += c * q);
+                            oy.iter_mut().zip(&w[kk]).for_each(|(a, q)| *a += c * q);
                         }
                     }
-                    // M-normalise
-                    let col: Vec<f64> = (0..n).map(|p| vectors[(p, c)]).collect();
-                    m_mul(&col, &mut tmp);
-                    let nn = mnorm(&col, &tmp).sqrt();
-                    for p in 0..n {
-                        vectors[(p, c)] /= nn;
+                    let r: Vec<f64> = oy.iter().zip(&y).map(|(a, q)| a - theta * q).collect();
+                    m_mul(&r, &mut tmp);
+                    let res = dot(&r, &tmp).max(0.0).sqrt();
+                    if !(res <= tol * theta.abs()) {
+                        ok = false;
+                        break;
                     }
+                    ys.push((theta, y));
                 }
-                // ascending lambda
-                let mut order: Vec<usize> = (0..count).collect();
-                order.sort_by(|&a, &b| eigenvalues[a].partial_cmp(&eigenvalues[b]).unwrap());
-                let ev: Vec<f64> = order.iter().map(|&i| eigenvalues[i]).collect();
-                let vecs = Matrix::from_fn(n, count, |p, c| vectors[(p, order[c])]);
-                return Ok(Eigenpairs { eigenvalues: ev, vectors: vecs });
             }
-            check_at = (m + 10).min(max_m);
+            if std::env::var_os("GEARFLEX_DEBUG_LANCZOS").is_some() {
+                eprintln!("lanczos: dim {dim}, converged {ok}");
+            }
+            if ok {
+                let mut pairs: Vec<(f64, Vec<f64>)> = ys.into_iter().map(|(t, y)| (sigma + 1.0 / t, y)).collect();
+                pairs.sort_by(|a, c| a.0.partial_cmp(&c.0).unwrap());
+                let mut vectors = Matrix::zeros(n, count);
+                let mut eigenvalues = Vec::with_capacity(count);
+                for (c, (l, y)) in pairs.into_iter().enumerate() {
+                    m_mul(&y, &mut tmp);
+                    let nn = dot(&y, &tmp).sqrt();
+                    for p in 0..n {
+                        vectors[(p, c)] = y[p] / nn;
+                    }
+                    eigenvalues.push(l);
+                }
+                return Ok(Eigenpairs { eigenvalues, vectors });
+            }
+            if exhausted {
+                return Err(Error::Numerical(format!(
+                    "Lanczos did not converge {count} modes in a Krylov space of dimension {dim}; ask for fewer modes"
+                )));
+            }
+            next_check = (dim + 2 * b).min(max_dim);
         }
-        // three-term recurrence part (full re-orthogonalisation does the rest)
-        let j = v.len() - 1;
-        w.iter_mut().zip(&v[j]).for_each(|(x, y)| *x -= a * y);
+        // next block: Op applied to the block just added
+        block = w[dim - added..].to_vec();
     }
-    Err(Error::Numerical("Lanczos: Krylov space exhausted before convergence".into()))
 }
