@@ -161,7 +161,7 @@ fn free_reduced_body_has_exactly_six_zero_modes() {
     for red in [
         guyan(asm, mesh, &masters(mesh, CouplingKind::Rbe3, "base_circle")).unwrap(),
         craig_bampton(asm, mesh, &masters(mesh, CouplingKind::Rbe3, "base_circle"), 8).unwrap(),
-        guyan(asm, mesh, &masters(mesh, CouplingKind::Rbe2, "rim")).unwrap(),
+        guyan(asm, mesh, &masters(mesh, CouplingKind::Rbe2, "rim_outer")).unwrap(),
     ] {
         let f = red.frequencies_hz().unwrap();
         let zeros = f.iter().filter(|&&x| x < 1e-3 * f[6]).count();
@@ -176,7 +176,7 @@ fn free_reduced_body_has_exactly_six_zero_modes() {
 fn rbe2_rim_is_stiffer_than_rbe3() {
     let (mesh, asm) = thin();
     let k_of = |kind| {
-        let red = guyan(asm, mesh, &masters(mesh, kind, "rim")).unwrap();
+        let red = guyan(asm, mesh, &masters(mesh, kind, "rim_outer")).unwrap();
         // O2 block with both bearings clamped
         Matrix::from_fn(6, 6, |i, j| red.stiffness[(12 + i, 12 + j)])
     };

@@ -270,7 +270,7 @@ fn merge(parts: &[Vec<f64>]) -> Vec<f64> {
 /// rim up to the pitch circle), z +-12.5. A node line lies on the base circle.
 ///
 /// Node sets: `seat_1` (r = 30 mm, z -100..-90), `seat_2` (z 90..100),
-/// `base_circle` (r = r_b, across the rim width), `rim` (r = 131.25 mm).
+/// `base_circle` (r = r_b, across the rim width), `rim_outer` (r = 131.25 mm).
 /// Element sets: `shaft`, `hub`, `web`, `rim`, `body`.
 pub fn seed004_gear_body(web: Web, res: Resolution) -> Result<Mesh> {
     if res.refine == 0 {
@@ -310,7 +310,7 @@ pub fn seed004_gear_body(web: Web, res: Resolution) -> Result<Mesh> {
             SurfaceSet::Cylinder { name: "seat_1".into(), r_m: 30.0 * mm, z_range_m: [-100.0 * mm, -90.0 * mm] },
             SurfaceSet::Cylinder { name: "seat_2".into(), r_m: 30.0 * mm, z_range_m: [90.0 * mm, 100.0 * mm] },
             SurfaceSet::Cylinder { name: "base_circle".into(), r_m: rb, z_range_m: [-12.5 * mm, 12.5 * mm] },
-            SurfaceSet::Cylinder { name: "rim".into(), r_m: 131.25 * mm, z_range_m: [-12.5 * mm, 12.5 * mm] },
+            SurfaceSet::Cylinder { name: "rim_outer".into(), r_m: 131.25 * mm, z_range_m: [-12.5 * mm, 12.5 * mm] },
         ],
     };
     body.mesh()

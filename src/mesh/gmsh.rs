@@ -267,6 +267,24 @@ pub fn parse(text: &str, file: &str) -> Result<Mesh> {
     if !seen_format {
         return Err(Error::mesh(format!("{file}:1"), "not a Gmsh file: no $MeshFormat section"));
     }
+    // element order by id (Gmsh writes elements entity by entity)
+    let mut order: Vec<usize> = (0..mesh.elements.len()).collect();
+    order.sort_by_key(|&e| mesh.elements[e].id);
+    if order.windows(2).any(|w| w[0] > w[1]) {
+        let mut new_of_old = vec![0; order.len()];
+        for (new, &old) in order.iter().enumerate() {
+            new_of_old[old] = new;
+        }
+        let old = std::mem::take(&mut mesh.elements);
+        let mut slots: Vec<Option<Element>> = old.into_iter().map(Some).collect();
+        mesh.elements = order.iter().map(|&o| slots[o].take().unwrap()).collect();
+        for v in mesh.element_sets.values_mut() {
+            for e in v.iter_mut() {
+                *e = new_of_old[*e];
+            }
+            v.sort_unstable();
+        }
+    }
     // element sets also define node sets
     for (name, els) in &mesh.element_sets {
         let mut v: Vec<usize> = els.iter().flat_map(|&e| mesh.elements[e].nodes.iter().copied()).collect();
@@ -386,8 +404,9 @@ pub fn write(mesh: &Mesh) -> String {
         kinds.dedup();
         kinds.len()
     }).sum::<usize>();
-    let _ = writeln!(s, "$Elements\n{nblocks} {total} 1 {total}");
-    let mut tag = 1u64;
+    let max_id = mesh.elements.iter().map(|e| e.id).max().unwrap_or(0);
+    let _ = writeln!(s, "$Elements\n{nblocks} {total} 1 {}", max_id + n_facets as u64);
+    let mut tag = max_id + 1;
     for (k, (_, set)) in nsets.iter().enumerate() {
         let _ = writeln!(s, "0 {} 15 {}", k + 1, set.len());
         for &n in set.iter() {
@@ -422,12 +441,11 @@ pub fn write(mesh: &Mesh) -> String {
                     ElementKind::Hex20 => invert(&HEX20_FROM_GMSH).iter().map(|&k| el.nodes[k]).collect(),
                     _ => el.nodes.clone(),
                 };
-                let _ = write!(s, "{tag}");
+                let _ = write!(s, "{}", el.id);
                 for n in gmsh_order {
                     let _ = write!(s, " {}", tag_of(n));
                 }
                 s.push('\n');
-                tag += 1;
             }
         }
     }
