@@ -107,8 +107,25 @@ fn plot_atomic(path: &Path, f: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
     })
 }
 
+/// Everything a run produced, for studies that compare cases.
+pub struct JobResult {
+    /// The summary line and written files.
+    pub summary: JobSummary,
+    /// The assembled system.
+    pub system: GearSystem,
+    /// The run settings.
+    pub config: RunConfig,
+    /// Time histories.
+    pub output: crate::integrate::runup::RunOutput,
+}
+
 /// Run a model and write all outputs to `out_dir`. `progress` shows a bar on stderr.
 pub fn run_job(model: &ModelFile, out_dir: &Path, progress: bool) -> Result<JobSummary> {
+    Ok(run_job_full(model, out_dir, progress)?.summary)
+}
+
+/// [`run_job`], also returning the system and the time histories.
+pub fn run_job_full(model: &ModelFile, out_dir: &Path, progress: bool) -> Result<JobResult> {
     let sys = GearSystem::build(model)?;
     let (cfg, csv_every) = run_config(model)?;
     std::fs::create_dir_all(out_dir).map_err(|e| Error::Io {
@@ -308,7 +325,7 @@ pub fn run_job(model: &ModelFile, out_dir: &Path, progress: bool) -> Result<JobS
             (m, r)
         }
     });
-    Ok(JobSummary {
+    let summary = JobSummary {
         case: model.name.clone(),
         steps,
         wall_s: wall,
@@ -322,7 +339,8 @@ pub fn run_job(model: &ModelFile, out_dir: &Path, progress: bool) -> Result<JobS
         modes: (out.modes_used, out.dofs),
         tvms_labels,
         files,
-    })
+    };
+    Ok(JobResult { summary, system: sys, config: cfg, output: out })
 }
 
 fn short_label(l: &str) -> &str {

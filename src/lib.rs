@@ -8,5 +8,6 @@ pub mod linalg;
 pub mod mesh;
 pub mod reduction;
 pub mod signal;
+pub mod study;
 pub mod system;
 pub mod tooth;

@@ -2,3 +2,4 @@
 pub mod dynamic_factor;
 pub mod plot;
 pub mod stft;
+pub mod orders;

@@ -219,3 +219,89 @@ pub fn spectrogram_plot(
     root.present().map_err(|e| perr(path, e))?;
     Ok(())
 }
+
+/// A set of natural frequencies drawn as horizontal lines in a Campbell diagram.
+pub struct NaturalSet<'a> {
+    /// Legend label.
+    pub label: &'a str,
+    /// Frequencies [Hz].
+    pub freqs_hz: &'a [f64],
+    /// Colour index (0 blue, 1 red, 2 green).
+    pub color: usize,
+}
+
+/// Campbell-style diagram of a run-up: excitation orders `f = slope * rpm` (one
+/// line per harmonic, `(label, Hz per rpm)`) against natural frequencies
+/// (horizontal lines); every crossing inside the speed range is circled.
+pub fn campbell_plot(
+    path: &Path,
+    title: &str,
+    rpm_range: (f64, f64),
+    fmax_hz: f64,
+    harmonics: &[(String, f64)],
+    naturals: &[NaturalSet],
+) -> Result<()> {
+    let root = BitMapBackend::new(path, (1200, 800)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| perr(path, e))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(80)
+        .build_cartesian_2d(rpm_range.0..rpm_range.1, 0.0..fmax_hz)
+        .map_err(|e| perr(path, e))?;
+    chart
+        .configure_mesh()
+        .x_desc("pinion speed [rpm]")
+        .y_desc("frequency [Hz]")
+        .draw()
+        .map_err(|e| perr(path, e))?;
+    let cols = [BLUE, RED, GREEN];
+    for (k, (label, slope)) in harmonics.iter().enumerate() {
+        let c = BLACK.mix(0.4 + 0.15 * (k % 4) as f64);
+        chart
+            .draw_series(LineSeries::new(vec![(rpm_range.0, slope * rpm_range.0), (rpm_range.1, slope * rpm_range.1)], c.stroke_width(2)))
+            .map_err(|e| perr(path, e))?
+            .label(label.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
+    }
+    for ns in naturals {
+        let c = cols[ns.color % 3];
+        let mut first = true;
+        for &f in ns.freqs_hz.iter().filter(|&&f| f > 1.0 && f < fmax_hz) {
+            let s = chart
+                .draw_series(LineSeries::new(vec![(rpm_range.0, f), (rpm_range.1, f)], c.mix(0.6).stroke_width(1)))
+                .map_err(|e| perr(path, e))?;
+            if first {
+                s.label(ns.label).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
+                first = false;
+            }
+            let pts: Vec<(f64, f64)> = harmonics
+                .iter()
+                .map(|(_, slope)| f / slope)
+                .filter(|&r| r >= rpm_range.0 && r <= rpm_range.1)
+                .map(|r| (r, f))
+                .collect();
+            chart
+                .draw_series(pts.into_iter().map(|p| Circle::new(p, 5, c.stroke_width(2))))
+                .map_err(|e| perr(path, e))?;
+        }
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| perr(path, e))?;
+    root.present().map_err(|e| perr(path, e))?;
+    Ok(())
+}
+
+/// Line plot of point series `(x, y)` (no envelope), for binned quantities.
+pub fn points_plot(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &[(&str, &[(f64, f64)])]) -> Result<()> {
+    let xs: Vec<Vec<f64>> = series.iter().map(|s| s.1.iter().map(|p| p.0).collect()).collect();
+    let ys: Vec<Vec<f64>> = series.iter().map(|s| s.1.iter().map(|p| p.1).collect()).collect();
+    let ser: Vec<Series> = series.iter().enumerate().map(|(i, s)| Series { label: s.0, x: &xs[i], y: &ys[i] }).collect();
+    line_plot(path, title, xlabel, ylabel, &ser)
+}

@@ -88,6 +88,8 @@ pub struct GearSystem {
     pub transform: DofTransform,
     /// For each free DOF, its column in `transform`.
     pub free_columns: Vec<usize>,
+    /// Reduced solid FE bodies in the system.
+    pub fe_bodies: Vec<super::fe_body::FeBodySummary>,
 }
 
 fn material(m: &BTreeMap<String, Material>, name: &str, by: &str) -> Result<Material> {
@@ -198,8 +200,8 @@ impl GearSystem {
         }
         let mut st = Structure::new();
         let mut node_shaft: Vec<usize> = Vec::new();
-        if model.shafts.is_empty() {
-            return Err(Error::param("shafts", "a model needs at least one shaft"));
+        if model.shafts.is_empty() && model.fe_bodies.is_empty() {
+            return Err(Error::param("shafts", "a model needs at least one shaft or FE body"));
         }
         for (si, s) in model.shafts.iter().enumerate() {
             let what = format!("shafts[{si}] `{}`", s.name);
@@ -243,6 +245,41 @@ impl GearSystem {
             }
             let ids = st.add_shaft(&d, shear);
             node_shaft.extend(std::iter::repeat(si).take(ids.len()));
+        }
+        // solid FE bodies, reduced to their masters
+        let mut auto_fixed: Vec<usize> = Vec::new();
+        let mut fe_bodies = Vec::new();
+        for (bi, b) in model.fe_bodies.iter().enumerate() {
+            let what = format!("fe_bodies[{bi}] `{}`", b.name);
+            let mat = material(&mats, &b.material, &what)?;
+            let iso = crate::fe::material::Isotropic::new(mat.youngs_modulus_pa, mat.poisson_ratio, mat.density_kg_m3)?;
+            let (red, summary) = super::fe_body::reduce_body(b, iso, model.base_dir.as_deref(), &what)?;
+            let si = model.shafts.len() + bi;
+            let mut dofs = Vec::new();
+            for m in &red.masters {
+                if st.node_index(&m.name).is_some() {
+                    return Err(Error::param(format!("{what}.masters `{}`", m.name), "node name used twice"));
+                }
+                let p = [m.position_m[0] + b.origin_m[0], m.position_m[1] + b.origin_m[1], m.position_m[2] + b.origin_m[2]];
+                let id = st.add_node(m.name.clone(), p);
+                node_shaft.push(si);
+                dofs.extend((0..6).map(|d| 6 * id + d));
+            }
+            let nq = red.n_modes;
+            for k in 0..nq.div_ceil(6) {
+                let id = st.add_node(format!("{}~{k}", b.name), b.origin_m);
+                st.nodes[id].modal_first = Some(6 * k + 1);
+                node_shaft.push(si);
+                for d in 0..6 {
+                    if 6 * k + d < nq {
+                        dofs.push(6 * id + d);
+                    } else {
+                        auto_fixed.push(6 * id + d);
+                    }
+                }
+            }
+            st.add_matrix(&dofs, &red.stiffness, &red.mass);
+            fe_bodies.push(summary);
         }
         let node = |st: &Structure, name: &str, by: &str| {
             st.node_index(name).ok_or_else(|| Error::UnknownName {
@@ -360,6 +397,11 @@ impl GearSystem {
         // supports
         let mut fixed = vec![false; nind];
         let col_of = |g: usize| transform.kept.iter().position(|&k| k == g);
+        for &g in &auto_fixed {
+            if let Some(c) = col_of(g) {
+                fixed[c] = true;
+            }
+        }
         for (i, s) in model.supports.iter().enumerate() {
             let what = format!("supports[{i}]");
             let n = node(&st, &s.node, &what)?;
@@ -553,6 +595,7 @@ impl GearSystem {
             structure: st,
             transform,
             free_columns: free,
+            fe_bodies,
         };
         sys.check_restrained()?;
         Ok(sys)

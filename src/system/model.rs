@@ -18,10 +18,14 @@ pub struct ModelFile {
     /// Materials by name.
     pub materials: BTreeMap<String, MaterialSpec>,
     /// Shafts (Timoshenko beams).
+    #[serde(default)]
     pub shafts: Vec<ShaftFileSpec>,
     /// Rigid discs lumped at nodes.
     #[serde(default)]
     pub discs: Vec<DiscSpec>,
+    /// Solid FE bodies (gear bodies, housings), reduced to master nodes.
+    #[serde(default)]
+    pub fe_bodies: Vec<FeBodySpec>,
     /// Supports (DOFs fixed to ground).
     #[serde(default)]
     pub supports: Vec<SupportSpec>,
@@ -48,6 +52,60 @@ pub struct ModelFile {
     /// Report settings.
     #[serde(default)]
     pub report: ReportSpec,
+    /// Directory of the model file (relative mesh paths are resolved against it).
+    #[serde(skip)]
+    pub base_dir: Option<std::path::PathBuf>,
+}
+
+/// A solid FE body reduced to master nodes (Guyan or Craig-Bampton) and put
+/// into the system as a super-element (seed 004 section 2.1.2).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FeBodySpec {
+    /// Body name (Craig-Bampton modal coordinates are labelled `<name>.q<k>`).
+    pub name: String,
+    /// Mesh: a `.msh` / `.inp` path (relative to the model file), or
+    /// `builtin:seed004-gear-thick` / `builtin:seed004-gear-thin` (the generator).
+    pub mesh: String,
+    /// Unit of the mesh coordinates: `m` (default) or `mm`.
+    #[serde(default = "default_mesh_unit")]
+    pub mesh_unit: String,
+    /// Material name (isotropic).
+    pub material: String,
+    /// Where the mesh origin sits in the system [m] (mesh axes = system axes).
+    #[serde(default)]
+    pub origin_m: [f64; 3],
+    /// `guyan` (default) or `cb:N`.
+    #[serde(default = "default_method")]
+    pub method: String,
+    /// Built-in meshes: elements around the circumference (default 36).
+    pub n_theta: Option<usize>,
+    /// Built-in meshes: refinement factor (default 1).
+    pub refine: Option<usize>,
+    /// Masters: each becomes a system node with 6 DOFs.
+    pub masters: Vec<FeMasterSpec>,
+}
+
+/// A master node of an FE body.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FeMasterSpec {
+    /// System node name (for example `B2_1`, `O2`).
+    pub name: String,
+    /// Node set (physical group) of the mesh it is coupled to.
+    pub set: String,
+    /// `rbe2` (rigid) or `rbe3` (load-distributing).
+    pub coupling: String,
+    /// Position in mesh coordinates [m]; default: centroid of the set.
+    pub position_m: Option<[f64; 3]>,
+}
+
+fn default_mesh_unit() -> String {
+    "m".into()
+}
+
+fn default_method() -> String {
+    "guyan".into()
 }
 
 /// Material.
@@ -306,9 +364,16 @@ impl ModelFile {
             path: path.display().to_string(),
             source: e,
         })?;
-        Self::parse(&text, &path.display().to_string())
+        let mut m = Self::parse(&text, &path.display().to_string())?;
+        m.base_dir = path.parent().map(|p| p.to_path_buf());
+        Ok(m)
     }
 }
+
+/// Built-in seed-004 model with the driven gear as a Guyan-reduced thick-web FE body.
+pub const SEED004_FE_THICK_TOML: &str = include_str!("../../models/seed004_fe_thick.toml");
+/// Built-in seed-004 model with the driven gear as a Guyan-reduced thin-web FE body.
+pub const SEED004_FE_THIN_TOML: &str = include_str!("../../models/seed004_fe_thin.toml");
 
 /// The built-in default model: the seed-004 pair (thick web as rigid discs).
 pub const SEED004_TOML: &str = include_str!("../../models/seed004.toml");

@@ -23,6 +23,9 @@ pub struct Node {
     pub name: String,
     /// Position [m].
     pub position_m: [f64; 3],
+    /// For a node that carries modal coordinates of a Craig-Bampton body: the
+    /// 1-based index of the modal coordinate on its `ux` slot.
+    pub modal_first: Option<usize>,
 }
 
 /// A beam element recorded for output recovery (internal torque, etc.).
@@ -66,6 +69,7 @@ impl Structure {
         self.nodes.push(Node {
             name: name.into(),
             position_m,
+            modal_first: None,
         });
         self.nodes.len() - 1
     }
@@ -116,6 +120,20 @@ impl Structure {
         }
     }
 
+    /// Scatter a dense super-element (reduced FE body) on global DOFs `dofs`.
+    pub fn add_matrix(&mut self, dofs: &[usize], k: &Matrix, m: &Matrix) {
+        for (i, &gi) in dofs.iter().enumerate() {
+            for (j, &gj) in dofs.iter().enumerate() {
+                if k[(i, j)] != 0.0 {
+                    self.k.push((gi, gj, k[(i, j)]));
+                }
+                if m[(i, j)] != 0.0 {
+                    self.m.push((gi, gj, m[(i, j)]));
+                }
+            }
+        }
+    }
+
     /// Lumped mass [kg] and principal inertias `[J_x, J_y, J_z]` [kg m^2] at a node.
     pub fn add_lumped_mass(&mut self, node: usize, mass_kg: f64, inertia_kgm2: [f64; 3]) {
         for d in 0..3 {
@@ -150,6 +168,11 @@ impl Structure {
 
     /// Label `node.dof` of a global DOF.
     pub fn dof_label(&self, dof: usize) -> String {
-        format!("{}.{}", self.nodes[dof / 6].name, DOF_NAMES[dof % 6])
+        let n = &self.nodes[dof / 6];
+        if let Some(q) = n.modal_first {
+            let base = n.name.split('~').next().unwrap_or(&n.name);
+            return format!("{}.q{}", base, q + dof % 6);
+        }
+        format!("{}.{}", n.name, DOF_NAMES[dof % 6])
     }
 }

@@ -1,0 +1,253 @@
+//! Studies that compare model variants. [`web_flexibility`]: the seed-004 pair
+//! with the driven gear as a Guyan-reduced solid body, thick web against thin
+//! web (Bruzzone & Rosso 2022, section 3, Figures 9-12).
+
+use crate::error::{Error, Result};
+use crate::job::{run_job_full, JobResult};
+use crate::signal::orders::{peak_to_peak_by_bin, track};
+use crate::signal::plot::{campbell_plot, points_plot, NaturalSet};
+use crate::signal::stft::stft;
+use crate::system::model::{ModelFile, SEED004_FE_THICK_TOML, SEED004_FE_THIN_TOML};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// One web variant's numbers.
+#[derive(Debug, Clone)]
+pub struct WebNumbers {
+    /// `thick` or `thin`.
+    pub web: String,
+    /// Natural frequencies of the assembled system (mean mesh stiffness) [Hz].
+    pub natural_hz: Vec<f64>,
+    /// Largest peak-to-peak of the pinion-shaft torque in a speed band [N m].
+    pub torque_ptp_max_nm: f64,
+    /// Mean over speed bands of that peak-to-peak [N m].
+    pub torque_ptp_mean_nm: f64,
+    /// Largest peak-to-peak of the B1_1 radial force in a speed band [N].
+    pub radial_ptp_max_n: f64,
+    /// Mean over speed bands [N].
+    pub radial_ptp_mean_n: f64,
+    /// Largest dynamic factor and its speed [rpm].
+    pub df_max: (f64, f64),
+    /// Peak amplitude of the k-th mesh harmonic (k = 1..4) in the pinion torque
+    /// [N m] and the speed where it occurs [rpm].
+    pub harmonic_peaks: Vec<(f64, f64)>,
+    /// Modes crossed by the 4th mesh harmonic inside the run-up: (Hz, rpm).
+    pub crossings_h4: Vec<(f64, f64)>,
+    /// Reduction: mesh DOFs, reduced DOFs, wall time [s].
+    pub reduction: (usize, usize, f64),
+    /// Run-up wall time [s] (500 000 steps).
+    pub runup_wall_s: f64,
+}
+
+/// Result of [`web_flexibility`].
+pub struct WebFlexibility {
+    /// Thick then thin.
+    pub cases: Vec<WebNumbers>,
+    /// Text report (also written to `report.txt`).
+    pub report: String,
+    /// Files written.
+    pub files: Vec<PathBuf>,
+}
+
+fn probe_index(r: &JobResult, name: &str) -> Result<usize> {
+    r.system
+        .probes
+        .iter()
+        .position(|p| p.name == name)
+        .ok_or_else(|| Error::UnknownName { kind: "probe", name: name.into(), by: "web_flexibility".into() })
+}
+
+/// Run thick and thin webs, write each case's outputs to `out/<case>/` and the
+/// side-by-side comparison to `out/`.
+pub fn web_flexibility(out: &Path, progress: bool) -> Result<WebFlexibility> {
+    std::fs::create_dir_all(out).map_err(|e| Error::Io { path: out.display().to_string(), source: e })?;
+    let mut results = Vec::new();
+    for (web, text) in [("thick", SEED004_FE_THICK_TOML), ("thin", SEED004_FE_THIN_TOML)] {
+        let model = ModelFile::parse(text, &format!("<built-in seed004_fe_{web}.toml>"))?;
+        let r = run_job_full(&model, &out.join(&model.name), progress)?;
+        results.push((web.to_string(), r));
+    }
+    let mut files: Vec<PathBuf> = results.iter().flat_map(|(_, r)| r.summary.files.clone()).collect();
+    let (r0, cfg) = (&results[0].1, results[0].1.config.clone());
+    let m0 = &r0.system.meshes[0];
+    let z1 = m0.geometry.z1 as f64 * m0.speed_ratio;
+    let rpm_range = (cfg.speed_start_rpm.min(cfg.speed_end_rpm), cfg.speed_start_rpm.max(cfg.speed_end_rpm));
+    let slope = z1 / 60.0; // mesh frequency per rpm [Hz/rpm]
+    let fmax = 4.2 * slope * rpm_range.1;
+    let bins = 90;
+    let mut cases = Vec::new();
+    let mut torque_ptp = Vec::new();
+    let mut radial_ptp = Vec::new();
+    let mut dfs = Vec::new();
+    let mut h4 = Vec::new();
+    for (web, r) in &results {
+        let ti = probe_index(r, "pinion_torque_Nm")?;
+        let bi = probe_index(r, "B1_1_radial_force_N")?;
+        let o = &r.output;
+        let tp = peak_to_peak_by_bin(&o.speed_rpm, &o.probes[ti], bins);
+        let rp = peak_to_peak_by_bin(&o.speed_rpm, &o.probes[bi], bins);
+        let stats = |v: &[(f64, f64)]| {
+            let mx = v.iter().fold(0.0f64, |m, p| m.max(p.1));
+            let mean = v.iter().map(|p| p.1).sum::<f64>() / v.len().max(1) as f64;
+            (mx, mean)
+        };
+        let (tmax, tmean) = stats(&tp);
+        let (rmax, rmean) = stats(&rp);
+        // order tracking of the torque
+        let dt = cfg.dt_s;
+        let nwin = ((0.04 / dt) as usize).next_power_of_two().clamp(256, 1 << 16);
+        let spec = stft(&o.probes[ti], dt, nwin, (nwin / 4).max(1));
+        let mut peaks = Vec::new();
+        let mut h4_track = Vec::new();
+        for k in 1..=4 {
+            let tr = track(&spec, |t| k as f64 * z1 * cfg.speed_rad_s(t) / (2.0 * std::f64::consts::PI), 2);
+            let pk = tr.iter().fold((0.0f64, 0.0f64), |(a, s), &(t, _, amp)| {
+                if amp > a {
+                    (amp, cfg.speed_rad_s(t) * 30.0 / std::f64::consts::PI)
+                } else {
+                    (a, s)
+                }
+            });
+            peaks.push(pk);
+            if k == 4 {
+                h4_track = tr.iter().map(|&(t, _, a)| (cfg.speed_rad_s(t) * 30.0 / std::f64::consts::PI, a)).collect();
+            }
+        }
+        let natural_hz = r.system.natural_frequencies_hz()?;
+        let crossings_h4: Vec<(f64, f64)> = natural_hz
+            .iter()
+            .filter(|&&f| f > 1.0)
+            .map(|&f| (f, f / (4.0 * slope)))
+            .filter(|&(_, n)| n >= rpm_range.0 && n <= rpm_range.1)
+            .collect();
+        let fe = r.system.fe_bodies.first();
+        cases.push(WebNumbers {
+            web: web.clone(),
+            natural_hz,
+            torque_ptp_max_nm: tmax,
+            torque_ptp_mean_nm: tmean,
+            radial_ptp_max_n: rmax,
+            radial_ptp_mean_n: rmean,
+            df_max: (r.summary.df_max, r.summary.df_max_rpm),
+            harmonic_peaks: peaks,
+            crossings_h4,
+            reduction: fe.map(|b| (b.mesh_dofs, b.reduced_dofs, b.reduce_wall_s)).unwrap_or((0, 0, 0.0)),
+            runup_wall_s: r.summary.wall_s,
+        });
+        torque_ptp.push(tp);
+        radial_ptp.push(rp);
+        dfs.push(
+            crate::signal::dynamic_factor::per_cycle(
+                &o.mesh_position[0],
+                &o.speed_rpm,
+                &o.drive_force_n[0].iter().zip(&o.coast_force_n[0]).map(|(d, c)| d - c).collect::<Vec<_>>(),
+                o.static_force_n[0],
+            )
+            .iter()
+            .map(|c| (c.speed_rpm, c.dynamic_factor))
+            .collect::<Vec<_>>(),
+        );
+        h4.push(h4_track);
+    }
+    // plots
+    let plot = |name: &str, f: &dyn Fn(&Path) -> Result<()>| -> Result<PathBuf> {
+        let p = out.join(name);
+        let tmp = p.with_extension("partial.png");
+        f(&tmp)?;
+        std::fs::rename(&tmp, &p).map_err(|e| Error::Io { path: p.display().to_string(), source: e })?;
+        Ok(p)
+    };
+    files.push(plot("compare_pinion_torque_ptp.png", &|p| {
+        points_plot(p, "Pinion-shaft torque: peak-to-peak per speed band, thick vs thin web [STAND-IN TVMS]", "pinion speed [rpm]", "torque peak-to-peak [N m]", &[("thick web", &torque_ptp[0]), ("thin web", &torque_ptp[1])])
+    })?);
+    files.push(plot("compare_B1_1_radial_force_ptp.png", &|p| {
+        points_plot(p, "Radial force on bearing B1,1: peak-to-peak per speed band [STAND-IN TVMS]", "pinion speed [rpm]", "force peak-to-peak [N]", &[("thick web", &radial_ptp[0]), ("thin web", &radial_ptp[1])])
+    })?);
+    files.push(plot("compare_dynamic_factor.png", &|p| {
+        points_plot(p, "Dynamic factor per mesh cycle, thick vs thin web [STAND-IN TVMS]", "pinion speed [rpm]", "DF [-]", &[("thick web", &dfs[0]), ("thin web", &dfs[1])])
+    })?);
+    files.push(plot("compare_4th_harmonic_torque.png", &|p| {
+        points_plot(p, "Order tracking: 4th mesh harmonic of the pinion torque (STFT amplitude)", "pinion speed [rpm]", "amplitude [N m]", &[("thick web", &h4[0]), ("thin web", &h4[1])])
+    })?);
+    let harmonics: Vec<(String, f64)> = (1..=4).map(|k| (format!("{k} x mesh"), k as f64 * slope)).collect();
+    files.push(plot("campbell.png", &|p| {
+        campbell_plot(
+            p,
+            "Campbell diagram: system modes (mean mesh stiffness) vs mesh harmonics; circles = crossings",
+            rpm_range,
+            fmax,
+            &harmonics,
+            &[
+                NaturalSet { label: "thick web modes", freqs_hz: &cases[0].natural_hz, color: 0 },
+                NaturalSet { label: "thin web modes", freqs_hz: &cases[1].natural_hz, color: 1 },
+            ],
+        )
+    })?);
+    // natural frequency table
+    let nf = out.join("natural_frequencies.csv");
+    {
+        let mut s = String::from("mode,thick_hz,thin_hz\n");
+        let n = cases[0].natural_hz.len().max(cases[1].natural_hz.len());
+        for i in 0..n {
+            let g = |c: &WebNumbers| c.natural_hz.get(i).map(|f| format!("{f:.3}")).unwrap_or_default();
+            let _ = writeln!(s, "{},{},{}", i + 1, g(&cases[0]), g(&cases[1]));
+        }
+        crate::reduction::export::write_atomic(&nf, &s)?;
+    }
+    files.push(nf);
+    let report = report_text(&cases, fmax, rpm_range);
+    let rp = out.join("report.txt");
+    crate::reduction::export::write_atomic(&rp, &report)?;
+    files.push(rp);
+    Ok(WebFlexibility { cases, report, files })
+}
+
+fn report_text(c: &[WebNumbers], fmax: f64, rpm: (f64, f64)) -> String {
+    let (a, b) = (&c[0], &c[1]);
+    let mut s = String::new();
+    let _ = writeln!(s, "Web flexibility, seed-004 pair (driven gear + shaft as one Guyan-reduced hex20 body).");
+    let _ = writeln!(s, "Mesh stiffness: ISO 6336 STAND-IN (not the paper's GeDy TrAss TVMS); Rayleigh beta = 5e-6 s.");
+    let _ = writeln!(s, "Run-up {:.0} -> {:.0} rpm of the pinion.\n", rpm.0, rpm.1);
+    let _ = writeln!(s, "reduction: thick {} -> {} DOF in {:.2} s, thin {} -> {} DOF in {:.2} s; run-up wall time thick {:.2} s, thin {:.2} s",
+        a.reduction.0, a.reduction.1, a.reduction.2, b.reduction.0, b.reduction.1, b.reduction.2, a.runup_wall_s, b.runup_wall_s);
+    let _ = writeln!(s, "\nnatural frequencies of the assembled systems below {:.0} Hz [Hz]:", fmax);
+    let _ = writeln!(s, "{:>5} {:>11} {:>11} {:>8}", "mode", "thick", "thin", "thin/thick");
+    let n = a.natural_hz.iter().filter(|&&f| f < fmax).count().max(b.natural_hz.iter().filter(|&&f| f < fmax).count());
+    for i in 0..n {
+        let (fa, fb) = (a.natural_hz.get(i).copied().unwrap_or(f64::NAN), b.natural_hz.get(i).copied().unwrap_or(f64::NAN));
+        let _ = writeln!(s, "{:>5} {:>11.1} {:>11.1} {:>8.3}", i + 1, fa, fb, fb / fa);
+    }
+    let ratio = |x: f64, y: f64| y / x;
+    let _ = writeln!(s, "\n{:<44} {:>12} {:>12} {:>10}", "quantity", "thick", "thin", "thin/thick");
+    let row = |s: &mut String, name: &str, x: f64, y: f64| {
+        let _ = writeln!(s, "{:<44} {:>12.3} {:>12.3} {:>10.3}", name, x, y, ratio(x, y));
+    };
+    row(&mut s, "pinion torque p-p, max over speed [N m]", a.torque_ptp_max_nm, b.torque_ptp_max_nm);
+    row(&mut s, "pinion torque p-p, mean over speed [N m]", a.torque_ptp_mean_nm, b.torque_ptp_mean_nm);
+    row(&mut s, "B1,1 radial force p-p, max [N]", a.radial_ptp_max_n, b.radial_ptp_max_n);
+    row(&mut s, "B1,1 radial force p-p, mean [N]", a.radial_ptp_mean_n, b.radial_ptp_mean_n);
+    row(&mut s, "dynamic factor, max [-]", a.df_max.0, b.df_max.0);
+    let _ = writeln!(s, "{:<44} {:>12.0} {:>12.0}", "  at pinion speed [rpm]", a.df_max.1, b.df_max.1);
+    for k in 0..4 {
+        row(&mut s, &format!("torque, {} x mesh harmonic peak [N m]", k + 1), a.harmonic_peaks[k].0, b.harmonic_peaks[k].0);
+        let _ = writeln!(s, "{:<44} {:>12.0} {:>12.0}", "  at pinion speed [rpm]", a.harmonic_peaks[k].1, b.harmonic_peaks[k].1);
+    }
+    let cross = |c: &WebNumbers| c.crossings_h4.iter().map(|(f, n)| format!("{f:.0} Hz @ {n:.0} rpm")).collect::<Vec<_>>().join(", ");
+    let _ = writeln!(s, "\nmodes crossed by the 4th mesh harmonic:\n  thick: {}\n  thin:  {}", cross(a), cross(b));
+    let _ = writeln!(s, "\nseed 004 expects the thin web to show higher oscillation of torque and bearing force and a mode crossing the 4th mesh harmonic more strongly:");
+    let verdict = |name: &str, x: f64, y: f64| {
+        let r = y / x;
+        let v = if r > 1.05 {
+            "thin higher, as seed 004 expects"
+        } else if r < 0.95 {
+            "thin LOWER: not what seed 004 reports"
+        } else {
+            "no clear difference (within 5 %): not the contrast seed 004 reports"
+        };
+        format!("  {name}: thin/thick = {r:.3} ({v})")
+    };
+    let _ = writeln!(s, "{}", verdict("torque p-p (mean)", a.torque_ptp_mean_nm, b.torque_ptp_mean_nm));
+    let _ = writeln!(s, "{}", verdict("radial force p-p (mean)", a.radial_ptp_mean_n, b.radial_ptp_mean_n));
+    let _ = writeln!(s, "{}", verdict("4th-harmonic torque peak", a.harmonic_peaks[3].0, b.harmonic_peaks[3].0));
+    s
+}

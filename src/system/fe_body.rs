@@ -1,0 +1,88 @@
+//! Solid FE bodies in a system model: mesh (file or built-in generator) ->
+//! sparse assembly -> Guyan or Craig-Bampton reduction to the named masters.
+
+use super::model::FeBodySpec;
+use crate::error::{Error, Result};
+use crate::fe::assembly::SolidAssembly;
+use crate::fe::material::Isotropic;
+use crate::mesh::generate::{seed004_gear_body, Resolution, Web};
+use crate::mesh::Mesh;
+use crate::reduction::{reduce, CouplingKind, Master, Method, ReducedBody};
+use std::path::Path;
+
+/// What a reduction produced, for reports.
+#[derive(Debug, Clone)]
+pub struct FeBodySummary {
+    /// Body name.
+    pub name: String,
+    /// Mesh description (path or built-in name).
+    pub mesh: String,
+    /// DOFs of the solid mesh.
+    pub mesh_dofs: usize,
+    /// DOFs after reduction.
+    pub reduced_dofs: usize,
+    /// `guyan` or `cb:N`.
+    pub method: String,
+    /// Fixed-interface frequencies kept [Hz] (Craig-Bampton).
+    pub fixed_interface_hz: Vec<f64>,
+    /// Wall time of assembly + reduction [s].
+    pub reduce_wall_s: f64,
+}
+
+/// Load or generate the mesh of `spec`.
+pub fn body_mesh(spec: &FeBodySpec, base_dir: Option<&Path>, what: &str) -> Result<Mesh> {
+    if let Some(b) = spec.mesh.strip_prefix("builtin:") {
+        let web = match b {
+            "seed004-gear-thick" => Web::Thick,
+            "seed004-gear-thin" => Web::Thin,
+            o => return Err(Error::param(format!("{what}.mesh"), format!("unknown built-in `{o}` (seed004-gear-thick, seed004-gear-thin)"))),
+        };
+        let d = Resolution::default();
+        return seed004_gear_body(web, Resolution { n_theta: spec.n_theta.unwrap_or(d.n_theta), refine: spec.refine.unwrap_or(d.refine), quadratic: true });
+    }
+    if spec.n_theta.is_some() || spec.refine.is_some() {
+        return Err(Error::param(format!("{what}.n_theta/refine"), "only for built-in meshes"));
+    }
+    let scale = match spec.mesh_unit.as_str() {
+        "m" => 1.0,
+        "mm" => 1e-3,
+        u => return Err(Error::param(format!("{what}.mesh_unit"), format!("`{u}`: use m or mm"))),
+    };
+    let p = Path::new(&spec.mesh);
+    let path = match base_dir {
+        Some(d) if p.is_relative() => d.join(p),
+        _ => p.to_path_buf(),
+    };
+    Mesh::load(&path, scale)
+}
+
+/// Mesh, assemble and reduce one body. Master positions are in mesh coordinates.
+pub fn reduce_body(spec: &FeBodySpec, material: Isotropic, base_dir: Option<&Path>, what: &str) -> Result<(ReducedBody, FeBodySummary)> {
+    let t0 = std::time::Instant::now();
+    let method = Method::from_name(&spec.method).map_err(|_| Error::param(format!("{what}.method"), format!("`{}`: expected guyan or cb:N", spec.method)))?;
+    let mesh = body_mesh(spec, base_dir, what)?;
+    if spec.masters.is_empty() {
+        return Err(Error::param(format!("{what}.masters"), "the master set is empty"));
+    }
+    let mut masters = Vec::new();
+    for (i, m) in spec.masters.iter().enumerate() {
+        let kind = CouplingKind::from_name(&m.coupling).ok_or_else(|| Error::param(format!("{what}.masters[{i}].coupling"), format!("`{}`: use rbe2 or rbe3", m.coupling)))?;
+        let mut ms = Master::on_set(&mesh, &m.name, &m.set, kind)?;
+        if let Some(p) = m.position_m {
+            ms.position_m = p;
+        }
+        masters.push(ms);
+    }
+    let asm = SolidAssembly::new(&mesh, &material)?;
+    let red = reduce(&asm, &mesh, &masters, method)?;
+    let summary = FeBodySummary {
+        name: spec.name.clone(),
+        mesh: spec.mesh.clone(),
+        mesh_dofs: mesh.ndof(),
+        reduced_dofs: red.ndof(),
+        method: spec.method.clone(),
+        fixed_interface_hz: red.fixed_interface_hz.clone(),
+        reduce_wall_s: t0.elapsed().as_secs_f64(),
+    };
+    Ok((red, summary))
+}
