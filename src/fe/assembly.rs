@@ -44,25 +44,31 @@ impl SparseSym {
             }
         }
     }
-    /// `Y = A X` for a block of columns.
+    /// `Y = A X` for a block of columns, in one pass over `A`.
     pub fn mul_mat(&self, x: &crate::linalg::Matrix) -> crate::linalg::Matrix {
-        let mut y = crate::linalg::Matrix::zeros(self.n(), x.ncols());
+        let (n, r) = (self.n(), x.ncols());
+        // row-major copies keep the r values of a row together
+        let mut xr = vec![0.0; n * r];
+        for c in 0..r {
+            let col = x.col(c);
+            for i in 0..n {
+                xr[i * r + c] = col[i];
+            }
+        }
+        let mut yr = vec![0.0; n * r];
         let cp = self.pattern.col_ptr();
         let ri = self.pattern.row_idx();
-        for c in 0..x.ncols() {
-            let xc = x.col(c);
-            let mut yc = y.col_mut(c);
-            for j in 0..self.n() {
-                let xj = xc[j];
-                if xj == 0.0 {
-                    continue;
-                }
-                for p in cp[j]..cp[j + 1] {
-                    yc[ri[p]] += self.values[p] * xj;
+        for j in 0..n {
+            let xj = &xr[j * r..(j + 1) * r];
+            for p in cp[j]..cp[j + 1] {
+                let v = self.values[p];
+                let yi = &mut yr[ri[p] * r..(ri[p] + 1) * r];
+                for (a, b) in yi.iter_mut().zip(xj) {
+                    *a += v * b;
                 }
             }
         }
-        y
+        crate::linalg::Matrix::from_fn(n, r, |i, c| yr[i * r + c])
     }
     /// Entry `(i, j)` (0 if outside the pattern).
     pub fn get(&self, i: usize, j: usize) -> f64 {

@@ -5,7 +5,10 @@ use super::stft::Spectrogram;
 
 /// For each frame, the largest amplitude within `half_width_bins` of the bin
 /// nearest `f_of_t(t)`: `(t [s], f [Hz], amplitude [signal unit])`. Frames whose
-/// track lies above the Nyquist frequency are skipped.
+/// track lies above the Nyquist frequency are skipped. When the track moves by
+/// more than a bin within one window (fast run-ups, high harmonics) the energy
+/// spreads over several bins and the amplitude is underestimated; compare such
+/// numbers between cases analysed alike, not with an absolute amplitude.
 pub fn track(spec: &Spectrogram, f_of_t: impl Fn(f64) -> f64, half_width_bins: usize) -> Vec<(f64, f64, f64)> {
     let mut out = Vec::with_capacity(spec.times_s.len());
     if spec.freqs_hz.len() < 2 {
@@ -55,15 +58,16 @@ mod tests {
     fn track_recovers_the_amplitude_of_a_chirp() {
         let dt = 1e-4;
         let n = 200_000;
-        let (f0, f1, t_end) = (50.0, 400.0, n as f64 * dt);
+        let (f0, f1, t_end) = (50.0, 100.0, n as f64 * dt); // sweeps < 1 bin per window
         let f = |t: f64| f0 + (f1 - f0) * t / t_end;
         let phase = |t: f64| 2.0 * std::f64::consts::PI * (f0 * t + 0.5 * (f1 - f0) * t * t / t_end);
         let x: Vec<f64> = (0..n).map(|i| 3.0 * phase(i as f64 * dt).sin()).collect();
         let spec = stft(&x, dt, 4096, 1024);
         let tr = track(&spec, f, 2);
         assert!(tr.len() > 100);
+        // between the Hann window's scalloping bound (-1.42 dB) and the true amplitude
         for (_, _, a) in &tr[5..tr.len() - 5] {
-            assert!((a - 3.0).abs() < 0.15, "{a}");
+            assert!(*a > 3.0 * 0.849 && *a < 3.0 * 1.01, "{a}");
         }
         let p = peak_to_peak_by_bin(&[0.0, 1.0, 2.0, 3.0], &[1.0, -1.0, 5.0, 2.0], 2);
         assert_eq!(p, vec![(0.75, 2.0), (2.25, 3.0)]);
