@@ -250,3 +250,22 @@ fn committed_gear_meshes_match_the_generator() {
         }
     }
 }
+
+/// Inputs the fuzzer found (tests/fuzz_regressions): they must parse or fail
+/// cleanly, and a mesh that parses and validates must survive a round trip.
+#[test]
+fn fuzz_regressions_round_trip() {
+    for entry in std::fs::read_dir("tests/fuzz_regressions").unwrap() {
+        let p = entry.unwrap().path();
+        let text = String::from_utf8_lossy(&std::fs::read(&p).unwrap()).to_string();
+        let name = p.display().to_string();
+        let parsed = if name.ends_with(".inp") { abaqus::parse(&text, &name) } else { gmsh::parse(&text, &name) };
+        if let Ok(m) = parsed {
+            if m.validate(&name).is_ok() && name.ends_with(".msh") {
+                let back = gmsh::parse(&gmsh::write(&m), "again.msh").unwrap();
+                assert_eq!(back.elements.len(), m.elements.len(), "{name}");
+                assert_eq!(back.node_sets.get("x0"), m.node_sets.get("x0"), "{name}");
+            }
+        }
+    }
+}

@@ -295,3 +295,22 @@ fn natural_frequencies_match_calculix_on_the_same_mesh() {
         compare(&ours, &theirs, 1e-5, name);
     }
 }
+
+/// Pattern once, values on update: a new material refills the same pattern; the
+/// stiffness scales with E, the mass with rho.
+#[test]
+fn assembly_updates_values_in_the_same_pattern() {
+    let mesh = block([0.02, 0.01, 0.01], [2, 1, 1], ElementKind::Hex20).unwrap();
+    let mut asm = SolidAssembly::new(&mesh, &Isotropic::STEEL).unwrap();
+    let (k1, m1) = (asm.stiffness.values.clone(), asm.mass.values.clone());
+    let pattern = asm.stiffness.pattern.clone();
+    let soft = Isotropic::new(50e9, 0.3, 2700.0).unwrap();
+    asm.update(&mesh, &soft).unwrap();
+    assert!(std::sync::Arc::ptr_eq(&pattern, &asm.stiffness.pattern));
+    for (a, b) in k1.iter().zip(&asm.stiffness.values) {
+        assert!((b - 0.25 * a).abs() <= 1e-12 * a.abs().max(1.0));
+    }
+    for (a, b) in m1.iter().zip(&asm.mass.values) {
+        assert!((b - a * 2700.0 / 7800.0).abs() <= 1e-12 * a.abs().max(1e-12));
+    }
+}

@@ -177,7 +177,12 @@ pub fn parse(text: &str, file: &str) -> Result<Mesh> {
                     if ids.len() < 2 || ids.len() > 3 || ids.get(2) == Some(&0) {
                         return Err(err(ln, format!("set `{name}` GENERATE needs `first, last[, step > 0]`")));
                     }
-                    (ids[0]..=ids[1]).step_by(*ids.get(2).unwrap_or(&1) as usize).collect()
+                    let step = *ids.get(2).unwrap_or(&1);
+                    // a file of this length cannot define more ids than it has bytes
+                    if ids[1] >= ids[0] && (ids[1] - ids[0]) / step > text.len() as u64 {
+                        return Err(err(ln, format!("set `{name}` GENERATE range {}..{} is larger than any mesh this file can define", ids[0], ids[1])));
+                    }
+                    (ids[0]..=ids[1]).step_by(step as usize).collect()
                 } else {
                     ids
                 };

@@ -101,6 +101,7 @@ pub fn parse(text: &str, file: &str) -> Result<Mesh> {
     let mut tag_to_index: HashMap<u64, usize> = HashMap::new();
     let mut seen_format = false;
     let mut raw_facets: BTreeMap<String, FacetSet> = BTreeMap::new();
+    let mut point_sets: BTreeMap<String, Vec<usize>> = BTreeMap::new();
     loop {
         let head = match l.it.next() {
             Some((i, s)) => {
@@ -153,7 +154,11 @@ pub fn parse(text: &str, file: &str) -> Result<Mesh> {
                         let v: Vec<f64> = l.nums(s, if dim == 0 { 5 } else { 8 }, "entity")?;
                         let tag = v[0] as i32;
                         let at = if dim == 0 { 4 } else { 7 };
-                        let np = v[at] as usize;
+                        let npf = v[at];
+                        if !(npf >= 0.0 && npf.fract() == 0.0 && npf <= (v.len() - at - 1) as f64) {
+                            return Err(l.err("entity: fewer physical tags than announced"));
+                        }
+                        let np = npf as usize;
                         if v.len() < at + 1 + np {
                             return Err(l.err("entity: fewer physical tags than announced"));
                         }
@@ -166,12 +171,12 @@ pub fn parse(text: &str, file: &str) -> Result<Mesh> {
             "$Nodes" => {
                 let h: Vec<u64> = l.next_nums(4, "$Nodes header")?;
                 let blocks = h[0];
-                mesh.nodes.reserve(h[1] as usize);
+                mesh.nodes.reserve((h[1] as usize).min(text.len() / 8));
                 for _ in 0..blocks {
                     let b: Vec<i64> = l.next_nums(4, "node block header")?;
                     let parametric = b[2] != 0;
                     let n = b[3] as usize;
-                    let mut tags = Vec::with_capacity(n);
+                    let mut tags = Vec::with_capacity(n.min(text.len() / 2));
                     for _ in 0..n {
                         let t: Vec<u64> = l.next_nums(1, "node tag")?;
                         tags.push(t[0]);
@@ -239,6 +244,10 @@ pub fn parse(text: &str, file: &str) -> Result<Mesh> {
                             for p in &pnames {
                                 mesh.element_sets.entry(p.clone()).or_default().push(e);
                             }
+                        } else if fk == Some(FacetKind::Point) {
+                            for p in &pnames {
+                                point_sets.entry(p.clone()).or_default().push(idx[0]);
+                            }
                         } else if let Some(kind) = fk {
                             for p in &pnames {
                                 let fs = raw_facets.entry(p.clone()).or_insert(FacetSet { kind, facets: vec![] });
@@ -294,6 +303,12 @@ pub fn parse(text: &str, file: &str) -> Result<Mesh> {
     }
     mesh.facet_sets = raw_facets;
     mesh.node_sets_from_facets();
+    for (name, mut v) in point_sets {
+        let e = mesh.node_sets.entry(name).or_default();
+        e.append(&mut v);
+        e.sort_unstable();
+        e.dedup();
+    }
     Ok(mesh)
 }
 
@@ -320,13 +335,16 @@ pub fn write(mesh: &Mesh) -> String {
         phys.push((3, next, (*n).clone()));
         next += 1;
     }
-    let fsets: Vec<(&String, &FacetSet)> = mesh.facet_sets.iter().collect();
+    let fsets: Vec<(&String, &FacetSet)> = mesh.facet_sets.iter().filter(|f| f.1.kind.dim() > 0).collect();
     for (n, f) in &fsets {
         phys.push((f.kind.dim(), next, (*n).clone()));
         next += 1;
     }
-    let nsets: Vec<(&String, &Vec<usize>)> =
-        mesh.node_sets.iter().filter(|(n, _)| !mesh.facet_sets.contains_key(*n) && !mesh.element_sets.contains_key(*n)).collect();
+    let nsets: Vec<(&String, &Vec<usize>)> = mesh
+        .node_sets
+        .iter()
+        .filter(|(n, v)| !v.is_empty() && !fsets.iter().any(|f| f.0 == *n) && !mesh.element_sets.contains_key(*n))
+        .collect();
     for (n, _) in &nsets {
         phys.push((0, next, (*n).clone()));
         next += 1;
