@@ -143,7 +143,7 @@ pub fn lowest_eigenpairs(
                     ys.push((theta, y));
                 }
             }
-            if std::env::var_os("GEARFLEX_DEBUG_LANCZOS").is_some() {
+            if std::env::var_os("GEARFLEX_TIMING").is_some() {
                 eprintln!("lanczos: dim {dim}, converged {ok}");
             }
             if ok {
