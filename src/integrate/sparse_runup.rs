@@ -1,0 +1,374 @@
+//! Run-up of a system whose matrices are sparse and large (a full, unreduced
+//! solid gear body in the system): the same generalised-alpha scheme and the
+//! same contact logic as [`super::runup::run_modal`], in physical coordinates.
+//!
+//! The effective matrix `S = (1 - a_m) M + (1 - a_f)(gamma dt C + beta dt^2 K)`
+//! (structure only, `C = alpha M + beta_R K`) is factored **once** by sparse
+//! Cholesky; the time-varying mesh springs `k_j(t) g_j g_j^T` enter per step by
+//! Sherman-Morrison-Woodbury with `z_j = S^-1 g_j` precomputed. A step costs
+//! one sparse solve, one product with `K` and one with `M`.
+
+use super::runup::{RunConfig, RunOutput};
+use crate::error::{Error, Result};
+use crate::fe::assembly::SparseSym;
+use crate::fe::modal::shifted;
+use crate::linalg::{lu_solve, Matrix};
+use crate::reduction::guyan::SparseCholesky;
+use crate::system::builder::Mesh;
+use std::f64::consts::PI;
+
+/// A gear system with sparse matrices on its free DOFs.
+pub struct SparseGearSystem {
+    /// Case name.
+    pub name: String,
+    /// Mass [kg ...].
+    pub mass: SparseSym,
+    /// Structural stiffness (no mesh springs) [N/m ...].
+    pub stiffness: SparseSym,
+    /// Rayleigh alpha [1/s].
+    pub rayleigh_alpha_per_s: f64,
+    /// Rayleigh beta [s].
+    pub rayleigh_beta_s: f64,
+    /// Constant load [N, N m].
+    pub load: Vec<f64>,
+    /// Meshes (`g_drive`, `g_coast` on these DOFs).
+    pub meshes: Vec<Mesh>,
+    /// Probes: name and either a linear functional or reaction rows (K, M) in x and y.
+    pub probes: Vec<(String, SparseProbe)>,
+}
+
+/// A probe of a sparse system.
+pub enum SparseProbe {
+    /// Linear functional of the displacements.
+    Lin(Vec<f64>),
+    /// Support reaction magnitude `|K_r (u + beta v) + M_r (a + alpha v)|` [N].
+    Radial {
+        /// K rows (x, y).
+        k_rows: [Vec<f64>; 2],
+        /// M rows (x, y).
+        m_rows: [Vec<f64>; 2],
+    },
+}
+
+/// Dense matrix as a [`SparseSym`] (entries with `|a| > 0`).
+pub fn sparse_from_dense(a: &Matrix) -> SparseSym {
+    let n = a.nrows();
+    let mut col_ptr = vec![0usize; n + 1];
+    let mut row_idx = vec![];
+    let mut vals = vec![];
+    for j in 0..n {
+        for i in 0..n {
+            if a[(i, j)] != 0.0 || i == j {
+                row_idx.push(i);
+                vals.push(a[(i, j)]);
+            }
+        }
+        col_ptr[j + 1] = row_idx.len();
+    }
+    let pat = faer::sparse::SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
+    SparseSym { pattern: std::sync::Arc::new(pat), values: vals }
+}
+
+impl SparseGearSystem {
+    /// The same system in sparse storage (for cross-checks of the two solvers).
+    pub fn from_dense(sys: &crate::system::builder::GearSystem) -> Self {
+        SparseGearSystem {
+            name: sys.name.clone(),
+            mass: sparse_from_dense(&sys.mass),
+            stiffness: sparse_from_dense(&sys.stiffness),
+            rayleigh_alpha_per_s: sys.rayleigh_alpha_per_s,
+            rayleigh_beta_s: sys.rayleigh_beta_s,
+            load: sys.load.clone(),
+            meshes: sys.meshes.clone(),
+            probes: sys
+                .probes
+                .iter()
+                .map(|p| {
+                    (
+                        p.name.clone(),
+                        match &p.kind {
+                            crate::system::builder::ProbeKind::Displacement(r) => SparseProbe::Lin(r.clone()),
+                            crate::system::builder::ProbeKind::Radial { k_rows, m_rows } => SparseProbe::Radial { k_rows: k_rows.clone(), m_rows: m_rows.clone() },
+                        },
+                    )
+                })
+                .collect(),
+        }
+    }
+
+    /// Number of DOFs.
+    pub fn ndof(&self) -> usize {
+        self.mass.n()
+    }
+
+    /// Add `w g g^T` terms (dense outer products of sparse vectors) to a copy of `k`.
+    pub fn with_rank1(k: &SparseSym, terms: &[(f64, &[f64])]) -> SparseSym {
+        let n = k.n();
+        let mut trip = sprs::TriMat::new((n, n));
+        for (w, g) in terms {
+            let nz: Vec<usize> = (0..n).filter(|&i| g[i] != 0.0).collect();
+            for &i in &nz {
+                for &j in &nz {
+                    trip.add_triplet(i, j, w * g[i] * g[j]);
+                }
+            }
+        }
+        let extra: sprs::CsMat<f64> = trip.to_csc();
+        let mut col_ptr = vec![0usize; n + 1];
+        let mut row_idx = vec![];
+        let mut vals = vec![];
+        for (j, col) in extra.outer_iterator().enumerate() {
+            let mut e: Vec<(usize, f64)> = col.iter().map(|(i, v)| (i, *v)).collect();
+            e.sort_by_key(|x| x.0);
+            for (i, v) in e {
+                row_idx.push(i);
+                vals.push(v);
+            }
+            col_ptr[j + 1] = row_idx.len();
+        }
+        let pat = faer::sparse::SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
+        let e = SparseSym { pattern: std::sync::Arc::new(pat), values: vals };
+        shifted(k, &e, 1.0)
+    }
+
+    /// Lowest `count` natural frequencies [Hz] with every mesh at its mean stiffness (drive flank).
+    pub fn natural_frequencies_hz(&self, count: usize) -> Result<Vec<f64>> {
+        let terms: Vec<(f64, &[f64])> = self.meshes.iter().map(|m| (m.tvms.mean_stiffness(0.0), m.g_drive.as_slice())).collect();
+        let k = Self::with_rank1(&self.stiffness, &terms);
+        let p = crate::fe::modal::lowest_modes(&k, &self.mass, count)?;
+        Ok(crate::fe::modal::to_hz(&p.eigenvalues))
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+fn mesh_position(m: &Mesh, cfg: &RunConfig, t: f64) -> f64 {
+    m.geometry.z1 as f64 * m.speed_ratio * cfg.angle_rad(t) / (2.0 * PI)
+}
+
+/// Wall-clock split of a sparse run.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct SparseTiming {
+    /// Factorisations and static solution [s].
+    pub setup_s: f64,
+    /// Time stepping [s].
+    pub stepping_s: f64,
+}
+
+/// Run `cfg` on a sparse system from its static equilibrium at t = 0.
+pub fn run_sparse(sys: &SparseGearSystem, cfg: &RunConfig) -> Result<(RunOutput, SparseTiming)> {
+    cfg.validate()?;
+    let t_setup = std::time::Instant::now();
+    let n = sys.ndof();
+    let steps = cfg.steps();
+    let nmesh = sys.meshes.len();
+    // flanks: drive then coast of each mesh
+    let gs: Vec<&[f64]> = sys.meshes.iter().flat_map(|m| [m.g_drive.as_slice(), m.g_coast.as_slice()]).collect();
+    let gap: Vec<f64> = sys.meshes.iter().flat_map(|m| [0.0, m.backlash_m]).collect();
+    let nf = gs.len();
+    let rb1: Vec<f64> = sys.meshes.iter().map(|m| m.geometry.base_radii_m()[0]).collect();
+    // static equilibrium: drive flanks loaded, torque-dependent stiffness iterated
+    let mut torque = vec![0.0; nmesh];
+    let mut u = vec![0.0; n];
+    for _ in 0..20 {
+        let terms: Vec<(f64, &[f64])> = sys.meshes.iter().enumerate().map(|(j, m)| (m.tvms.stiffness(mesh_position(m, cfg, 0.0), torque[j]), m.g_drive.as_slice())).collect();
+        let k = SparseGearSystem::with_rank1(&sys.stiffness, &terms);
+        let ch = SparseCholesky::new(&k, "static stiffness with the mesh springs")?;
+        u = sys.load.clone();
+        ch.solve_vec(&mut u);
+        let new: Vec<f64> = (0..nmesh).map(|j| terms[j].0 * dot(gs[2 * j], &u).max(0.0) * rb1[j]).collect();
+        let d = new.iter().zip(&torque).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        torque = new;
+        if d <= 1e-10 * torque.iter().fold(1.0f64, |m, t| m.max(t.abs())) {
+            break;
+        }
+    }
+    if u.iter().any(|x| !x.is_finite()) {
+        return Err(Error::Numerical("static solution is not finite".into()));
+    }
+    let super::newmark::Scheme { beta, gamma, alpha_m: am, alpha_f: af, .. } = cfg.scheme;
+    let dt = cfg.dt_s;
+    let (al, be) = (sys.rayleigh_alpha_per_s, sys.rayleigh_beta_s);
+    // S = (1-am) M + (1-af)(gamma dt (al M + be K) + beta dt^2 K)
+    let cm = (1.0 - am) + (1.0 - af) * gamma * dt * al;
+    let ck = (1.0 - af) * (gamma * dt * be + beta * dt * dt);
+    let mut s = sys.mass.clone();
+    for v in s.values.iter_mut() {
+        *v *= cm;
+    }
+    let s = shifted(&s, &sys.stiffness, ck);
+    let s_ch = SparseCholesky::new(&s, "Newmark effective matrix")?;
+    let mut zmat = Matrix::from_fn(n, nf, |i, k| gs[k][i]);
+    s_ch.solve(&mut zmat);
+    let z: Vec<Vec<f64>> = (0..nf).map(|k| (0..n).map(|i| zmat[(i, k)]).collect()).collect();
+    let gmat: Vec<Vec<f64>> = (0..nf).map(|k| (0..nf).map(|l| dot(gs[k], &z[l])).collect()).collect();
+    // initial state
+    let mut kvals: Vec<f64> = (0..nmesh).map(|j| sys.meshes[j].tvms.stiffness(mesh_position(&sys.meshes[j], cfg, 0.0), torque[j])).collect();
+    let mut force = vec![0.0; nf];
+    let mut active = vec![false; nf];
+    for k in 0..nf {
+        let d = dot(gs[k], &u) - gap[k];
+        active[k] = d > 0.0;
+        force[k] = if active[k] { kvals[k / 2] * d } else { 0.0 };
+    }
+    let mut v = vec![0.0; n];
+    let mut ku = vec![0.0; n];
+    sys.stiffness.mul_vec(&u, &mut ku);
+    let mut a: Vec<f64> = (0..n).map(|i| sys.load[i] - ku[i] - (0..nf).map(|k| force[k] * gs[k][i]).sum::<f64>()).collect();
+    let m_ch = SparseCholesky::new(&sys.mass, "mass matrix")?;
+    m_ch.solve_vec(&mut a);
+    let setup_s = t_setup.elapsed().as_secs_f64();
+
+    let mut out = RunOutput {
+        time_s: Vec::with_capacity(steps + 1),
+        speed_rpm: Vec::with_capacity(steps + 1),
+        mesh_position: vec![Vec::with_capacity(steps + 1); nmesh],
+        drive_force_n: vec![Vec::with_capacity(steps + 1); nmesh],
+        coast_force_n: vec![Vec::with_capacity(steps + 1); nmesh],
+        stiffness_n_per_m: vec![Vec::with_capacity(steps + 1); nmesh],
+        probes: vec![Vec::with_capacity(steps + 1); sys.probes.len()],
+        ..Default::default()
+    };
+    out.static_force_n = (0..nmesh).map(|j| force[2 * j] - force[2 * j + 1]).collect();
+    let record = |out: &mut RunOutput, t: f64, u: &[f64], v: &[f64], a: &[f64], force: &[f64], kvals: &[f64]| {
+        out.time_s.push(t);
+        out.speed_rpm.push(cfg.speed_rad_s(t) * 30.0 / PI);
+        for j in 0..nmesh {
+            out.mesh_position[j].push(mesh_position(&sys.meshes[j], cfg, t));
+            out.drive_force_n[j].push(force[2 * j]);
+            out.coast_force_n[j].push(force[2 * j + 1]);
+            out.stiffness_n_per_m[j].push(kvals[j]);
+        }
+        for (pi, (_, p)) in sys.probes.iter().enumerate() {
+            let val = match p {
+                SparseProbe::Lin(r) => dot(r, u),
+                SparseProbe::Radial { k_rows, m_rows } => {
+                    let mut r = [0.0; 2];
+                    for d in 0..2 {
+                        for i in 0..u.len() {
+                            if k_rows[d][i] != 0.0 || m_rows[d][i] != 0.0 {
+                                r[d] += k_rows[d][i] * (u[i] + be * v[i]) + m_rows[d][i] * (a[i] + al * v[i]);
+                            }
+                        }
+                    }
+                    (r[0] * r[0] + r[1] * r[1]).sqrt()
+                }
+            };
+            out.probes[pi].push(val);
+        }
+    };
+    record(&mut out, 0.0, &u, &v, &a, &force, &kvals);
+    let t_step = std::time::Instant::now();
+    let (mut us, mut vs, mut w, mut kin, mut mw, mut kw) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut separated = 0;
+    let mut unconverged = 0;
+    for step in 1..=steps {
+        let t1 = step as f64 * dt;
+        for j in 0..nmesh {
+            kvals[j] = sys.meshes[j].tvms.stiffness(mesh_position(&sys.meshes[j], cfg, t1), torque[j]);
+        }
+        for i in 0..n {
+            us[i] = u[i] + dt * v[i] + dt * dt * (0.5 - beta) * a[i];
+            vs[i] = v[i] + dt * (1.0 - gamma) * a[i];
+            w[i] = (1.0 - af) * vs[i] + af * v[i];
+        }
+        // r = f - am M a - C w - (1-af) K us - af (K u + f_mesh,n), C = al M + be K
+        for i in 0..n {
+            mw[i] = am * a[i] + al * w[i];
+            kin[i] = be * w[i] + (1.0 - af) * us[i] + af * u[i];
+        }
+        sys.mass.mul_vec(&mw, &mut kw);
+        let mut r: Vec<f64> = (0..n).map(|i| sys.load[i] - kw[i]).collect();
+        sys.stiffness.mul_vec(&kin, &mut kw);
+        for i in 0..n {
+            r[i] -= kw[i];
+        }
+        for k in 0..nf {
+            if force[k] != 0.0 {
+                for (ri, gi) in r.iter_mut().zip(gs[k]) {
+                    *ri -= af * force[k] * gi;
+                }
+            }
+        }
+        let mut y = r;
+        s_ch.solve_vec(&mut y);
+        let psi_us: Vec<f64> = (0..nf).map(|k| dot(gs[k], &us)).collect();
+        let psi_y: Vec<f64> = (0..nf).map(|k| dot(gs[k], &y)).collect();
+        let mut act = active.clone();
+        let mut sol = vec![0.0; nf];
+        let mut iters = 0;
+        loop {
+            iters += 1;
+            let ids: Vec<usize> = (0..nf).filter(|&k| act[k]).collect();
+            sol.iter_mut().for_each(|x| *x = 0.0);
+            if !ids.is_empty() {
+                let na = ids.len();
+                let mut amat = Matrix::zeros(na, na);
+                let mut b = vec![0.0; na];
+                for (ri, &k) in ids.iter().enumerate() {
+                    for (c, &l) in ids.iter().enumerate() {
+                        amat[(ri, c)] = beta * dt * dt * gmat[k][l];
+                    }
+                    amat[(ri, ri)] += 1.0 / ((1.0 - af) * kvals[k / 2]);
+                    b[ri] = psi_us[k] + beta * dt * dt * psi_y[k] - gap[k];
+                }
+                let x = lu_solve(&amat, &b);
+                for (ri, &k) in ids.iter().enumerate() {
+                    sol[k] = x[ri];
+                }
+            }
+            let mut changed = false;
+            for k in 0..nf {
+                let pa = psi_y[k] - (0..nf).map(|l| gmat[k][l] * sol[l]).sum::<f64>();
+                let want = psi_us[k] + beta * dt * dt * pa - gap[k] > 0.0;
+                if want != act[k] {
+                    act[k] = want;
+                    changed = true;
+                }
+            }
+            if !changed {
+                break;
+            }
+            if iters > 20 {
+                unconverged += 1;
+                break;
+            }
+        }
+        active = act;
+        for i in 0..n {
+            let mut ai = y[i];
+            for k in 0..nf {
+                if sol[k] != 0.0 {
+                    ai -= sol[k] * z[k][i];
+                }
+            }
+            a[i] = ai;
+            u[i] = us[i] + beta * dt * dt * ai;
+            v[i] = vs[i] + gamma * dt * ai;
+        }
+        for k in 0..nf {
+            let pa = psi_y[k] - (0..nf).map(|l| gmat[k][l] * sol[l]).sum::<f64>();
+            let d = psi_us[k] + beta * dt * dt * pa - gap[k];
+            force[k] = if active[k] { kvals[k / 2] * d.max(0.0) } else { 0.0 };
+        }
+        let mut sep = false;
+        for j in 0..nmesh {
+            torque[j] = force[2 * j] * rb1[j];
+            sep |= force[2 * j] == 0.0 && force[2 * j + 1] == 0.0;
+        }
+        if sep {
+            separated += 1;
+        }
+        if !u.iter().all(|x| x.is_finite()) {
+            return Err(Error::Diverged { time_s: t1, step, reason: "non-finite displacements".into() });
+        }
+        record(&mut out, t1, &u, &v, &a, &force, &kvals);
+    }
+    out.separated_steps = separated;
+    out.unconverged_steps = unconverged;
+    out.modes_used = 0;
+    out.dofs = n;
+    Ok((out, SparseTiming { setup_s, stepping_s: t_step.elapsed().as_secs_f64() }))
+}
