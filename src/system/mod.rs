@@ -2,6 +2,7 @@
 //! mesh springs along the line of action, supports and loads.
 pub mod builder;
 pub mod fe_body;
+pub mod full_body;
 pub mod mesh_spring;
 pub mod model;
 pub mod rbe;
