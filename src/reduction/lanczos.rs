@@ -68,6 +68,8 @@ pub fn lowest_eigenpairs(
     let start: Vec<Vec<f64>> = (0..b).map(|_| (0..n).map(|_| rnd()).collect()).collect();
     let mut block: Vec<Vec<f64>> = op_cols(&start);
     let mut tmp = vec![0.0; n];
+    // projected matrix H = V^T M Op V, grown as vectors are added
+    let mut hcols: Vec<Vec<f64>> = vec![];
     let mut next_check = (2 * count + 2 * b).min(max_dim);
     loop {
         // orthonormalise the new block against the basis and itself
@@ -113,7 +115,12 @@ pub fn lowest_eigenpairs(
         let exhausted = added == 0 || dim >= max_dim;
         if dim >= next_check || exhausted {
             // Rayleigh-Ritz on H = V^T M Op V
-            let h = Matrix::from_fn(dim, dim, |i, j| 0.5 * (dot(&mv[i], &w[j]) + dot(&mv[j], &w[i])));
+            for j in hcols.len()..dim {
+                // column j: H_ij for i <= j (H_ji = mv_j . w_i, symmetrised)
+                let col: Vec<f64> = (0..=j).map(|i| 0.5 * (dot(&mv[i], &w[j]) + dot(&mv[j], &w[i]))).collect();
+                hcols.push(col);
+            }
+            let h = Matrix::from_fn(dim, dim, |i, j| if i <= j { hcols[j][i] } else { hcols[i][j] });
             let evd = h.self_adjoint_eigen(Side::Lower).map_err(|e| Error::Numerical(format!("Lanczos projected problem: {e:?}")))?;
             let s = evd.S();
             let u = evd.U();
