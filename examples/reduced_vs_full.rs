@@ -38,6 +38,13 @@ fn net(o: &RunOutput) -> Vec<f64> {
     o.drive_force_n[0].iter().zip(&o.coast_force_n[0]).map(|(d, c)| d - c).collect()
 }
 
+/// RMS of the error relative to the full model's mean (static) level.
+fn err_vs_mean(full: &[f64], red: &[f64]) -> f64 {
+    let mean = full.iter().sum::<f64>() / full.len() as f64;
+    let rms = (full.iter().zip(red).map(|(a, b)| (b - a).powi(2)).sum::<f64>() / full.len() as f64).sqrt();
+    rms / mean.abs()
+}
+
 /// (RMS error / RMS of the full model's dynamic part, peak error / peak dynamic part)
 fn errors(full: &[f64], red: &[f64]) -> (f64, f64) {
     let mean = full.iter().sum::<f64>() / full.len() as f64;
@@ -61,7 +68,7 @@ fn main() -> Result<(), gearflex::error::Error> {
     std::fs::create_dir_all(out_dir).map_err(|e| gearflex::error::Error::Io { path: out_dir.display().to_string(), source: e })?;
     let windows = [("steady 2000 rpm (mesh 633 Hz, below the first web mode)", 2000.0, 2000.0), ("steady 6000 rpm (mesh 1900 Hz)", 6000.0, 6000.0), ("sweep 7500 -> 8100 rpm (contact-loss resonance)", 7500.0, 8100.0)];
     let methods = ["guyan", "cb:5", "cb:10", "cb:20", "cb:40"];
-    let mut csv = String::from("window,model,dofs,setup_s,time_per_step_s,peak_rss_mib,mesh_force_rms_err,mesh_force_peak_err,bearing_force_rms_err,bearing_force_peak_err,df_max,df_max_full,f1_hz,f1_err,f8_hz,f8_err\n");
+    let mut csv = String::from("window,model,dofs,setup_s,time_per_step_s,peak_rss_mib,mesh_force_rms_err_vs_static,mesh_force_rms_err,mesh_force_peak_err,bearing_force_rms_err,bearing_force_peak_err,df_max,df_max_full,f1_hz,f1_err,f8_hz,f8_err\n");
     for (wname, n0, n1) in windows {
         let text = SEED004_FE_THIN_TOML
             .replace("duration_s = 5.0", "duration_s = 0.02")
@@ -92,18 +99,20 @@ fn main() -> Result<(), gearflex::error::Error> {
         let b_full = &full_row.out.probes[1];
         let df_full = df_max(&full_row.out);
         println!("\n{wname}: {} steps of {} s", cfg.steps(), cfg.dt_s);
-        println!("{:<7} {:>6} {:>9} {:>12} {:>9} {:>10} {:>10} {:>10} {:>10} {:>7} {:>9} {:>9}", "model", "DOF", "setup s", "s/step", "RSS MiB", "F rms err", "F pk err", "B rms err", "B pk err", "DF", "f1 Hz", "f8 Hz");
-        let line = |r: &Row, e: (f64, f64), eb: (f64, f64)| {
-            format!("{:<7} {:>6} {:>9.2} {:>12.3e} {:>9.0} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>7.3} {:>9.1} {:>9.1}", r.name, r.dofs, r.setup_s, r.per_step_s, r.rss_mib, e.0, e.1, eb.0, eb.1, df_max(&r.out), r.freqs[0], r.freqs.get(7).copied().unwrap_or(f64::NAN))
+        println!("F err: mesh force error, RMS and peak, relative to the full model's dynamic part (F - mean); F/Fs: RMS error / static force; B: radial force on B1,1");
+        println!("{:<7} {:>6} {:>9} {:>12} {:>9} {:>8} {:>10} {:>10} {:>10} {:>10} {:>7} {:>9} {:>9}", "model", "DOF", "setup s", "s/step", "RSS MiB", "F/Fs", "F rms err", "F pk err", "B rms err", "B pk err", "DF", "f1 Hz", "f8 Hz");
+        let line = |r: &Row, es: f64, e: (f64, f64), eb: (f64, f64)| {
+            format!("{:<7} {:>6} {:>9.2} {:>12.3e} {:>9.0} {:>8.4} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>7.3} {:>9.1} {:>9.1}", r.name, r.dofs, r.setup_s, r.per_step_s, r.rss_mib, es, e.0, e.1, eb.0, eb.1, df_max(&r.out), r.freqs[0], r.freqs.get(7).copied().unwrap_or(f64::NAN))
         };
-        println!("{}", line(&full_row, (0.0, 0.0), (0.0, 0.0)));
+        println!("{}", line(&full_row, 0.0, (0.0, 0.0), (0.0, 0.0)));
         for r in &rows {
             let e = errors(&f_full, &net(&r.out));
+            let es = err_vs_mean(&f_full, &net(&r.out));
             let eb = errors(b_full, &r.out.probes[1]);
-            println!("{}", line(r, e, eb));
-            let _ = writeln!(csv, "{wname},{},{},{:.4},{:.4e},{:.0},{:.5},{:.5},{:.5},{:.5},{:.4},{:.4},{:.2},{:.5},{:.2},{:.5}", r.name, r.dofs, r.setup_s, r.per_step_s, r.rss_mib, e.0, e.1, eb.0, eb.1, df_max(&r.out), df_full, r.freqs[0], r.freqs[0] / full_row.freqs[0] - 1.0, r.freqs[7], r.freqs[7] / full_row.freqs[7] - 1.0);
+            println!("{}", line(r, es, e, eb));
+            let _ = writeln!(csv, "{wname},{},{},{:.4},{:.4e},{:.0},{:.5},{:.5},{:.5},{:.5},{:.5},{:.4},{:.4},{:.2},{:.5},{:.2},{:.5}", r.name, r.dofs, r.setup_s, r.per_step_s, r.rss_mib, es, e.0, e.1, eb.0, eb.1, df_max(&r.out), df_full, r.freqs[0], r.freqs[0] / full_row.freqs[0] - 1.0, r.freqs[7], r.freqs[7] / full_row.freqs[7] - 1.0);
         }
-        let _ = writeln!(csv, "{wname},full,{},{:.4},{:.4e},{:.0},0,0,0,0,{:.4},{:.4},{:.2},0,{:.2},0", full_row.dofs, full_row.setup_s, full_row.per_step_s, full_row.rss_mib, df_full, df_full, full_row.freqs[0], full_row.freqs[7]);
+        let _ = writeln!(csv, "{wname},full,{},{:.4},{:.4e},{:.0},0,0,0,0,0,{:.4},{:.4},{:.2},0,{:.2},0", full_row.dofs, full_row.setup_s, full_row.per_step_s, full_row.rss_mib, df_full, df_full, full_row.freqs[0], full_row.freqs[7]);
         println!("per-step ratio full / guyan: {:.0}x; full model vs seed 004's ~7 s per time instant: {:.0}x faster", full_row.per_step_s / rows[0].per_step_s, 7.0 / full_row.per_step_s);
         if n0 != n1 {
             let t: Vec<f64> = full_row.out.time_s.clone();
