@@ -68,6 +68,7 @@ fn main() -> Result<(), gearflex::error::Error> {
     std::fs::create_dir_all(out_dir).map_err(|e| gearflex::error::Error::Io { path: out_dir.display().to_string(), source: e })?;
     let windows = [("steady 2000 rpm (mesh 633 Hz, below the first web mode)", 2000.0, 2000.0), ("steady 6000 rpm (mesh 1900 Hz)", 6000.0, 6000.0), ("sweep 7500 -> 8100 rpm (contact-loss resonance)", 7500.0, 8100.0)];
     let methods = ["guyan", "cb:5", "cb:10", "cb:20", "cb:40"];
+    let mut err_series: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
     let mut csv = String::from("window,model,dofs,setup_s,time_per_step_s,peak_rss_mib,mesh_force_rms_err_vs_static,mesh_force_rms_err,mesh_force_peak_err,bearing_force_rms_err,bearing_force_peak_err,df_max,df_max_full,f1_hz,f1_err,f8_hz,f8_err\n");
     for (wname, n0, n1) in windows {
         let text = SEED004_FE_THIN_TOML
@@ -105,14 +106,18 @@ fn main() -> Result<(), gearflex::error::Error> {
             format!("{:<7} {:>6} {:>9.2} {:>12.3e} {:>9.0} {:>8.4} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>7.3} {:>9.1} {:>9.1}", r.name, r.dofs, r.setup_s, r.per_step_s, r.rss_mib, es, e.0, e.1, eb.0, eb.1, df_max(&r.out), r.freqs[0], r.freqs.get(7).copied().unwrap_or(f64::NAN))
         };
         println!("{}", line(&full_row, 0.0, (0.0, 0.0), (0.0, 0.0)));
+        let mut pts = Vec::new();
         for r in &rows {
             let e = errors(&f_full, &net(&r.out));
             let es = err_vs_mean(&f_full, &net(&r.out));
+            let nmodes = r.name.strip_prefix("cb:").and_then(|x| x.parse::<f64>().ok()).unwrap_or(0.0);
+            pts.push((nmodes, 100.0 * es));
             let eb = errors(b_full, &r.out.probes[1]);
             println!("{}", line(r, es, e, eb));
             let _ = writeln!(csv, "{wname},{},{},{:.4},{:.4e},{:.0},{:.5},{:.5},{:.5},{:.5},{:.5},{:.4},{:.4},{:.2},{:.5},{:.2},{:.5}", r.name, r.dofs, r.setup_s, r.per_step_s, r.rss_mib, es, e.0, e.1, eb.0, eb.1, df_max(&r.out), df_full, r.freqs[0], r.freqs[0] / full_row.freqs[0] - 1.0, r.freqs[7], r.freqs[7] / full_row.freqs[7] - 1.0);
         }
         let _ = writeln!(csv, "{wname},full,{},{:.4},{:.4e},{:.0},0,0,0,0,0,{:.4},{:.4},{:.2},0,{:.2},0", full_row.dofs, full_row.setup_s, full_row.per_step_s, full_row.rss_mib, df_full, df_full, full_row.freqs[0], full_row.freqs[7]);
+        err_series.push((wname.split(" (").next().unwrap_or(wname).to_string(), pts));
         println!("per-step ratio full / guyan: {:.0}x; full model vs seed 004's ~7 s per time instant: {:.0}x faster", full_row.per_step_s / rows[0].per_step_s, 7.0 / full_row.per_step_s);
         if n0 != n1 {
             let t: Vec<f64> = full_row.out.time_s.clone();
@@ -127,6 +132,10 @@ fn main() -> Result<(), gearflex::error::Error> {
             println!("wrote {}", p.display());
         }
     }
+    let p = out_dir.join("mesh_force_error_vs_modes.png");
+    let ser: Vec<(&str, &[(f64, f64)])> = err_series.iter().map(|(n, v)| (n.as_str(), v.as_slice())).collect();
+    gearflex::signal::plot::points_plot(&p, "Mesh-force RMS error vs the full body (0 = Guyan, else Craig-Bampton modes)", "fixed-interface modes", "RMS error / static mesh force [%]", &ser)?;
+    println!("wrote {}", p.display());
     let p = out_dir.join("table.csv");
     gearflex::reduction::export::write_atomic(&p, &csv)?;
     println!("wrote {}", p.display());
