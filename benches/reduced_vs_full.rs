@@ -27,12 +27,16 @@ fn bench(c: &mut Criterion) {
         let md = model(m);
         let sys = GearSystem::build(&md).unwrap();
         let (cfg, _) = gearflex::job::run_config(&md).unwrap();
-        g.bench_function(m, |b| b.iter(|| black_box(run_modal(&sys, &cfg, None).unwrap().drive_force_n[0][20])));
+        g.bench_function(m, |b| {
+            b.iter(|| black_box(run_modal(&sys, &cfg, None).unwrap().drive_force_n[0][20]))
+        });
     }
     let md = model("guyan");
     let full = full_system(&md).unwrap();
     let (cfg, _) = gearflex::job::run_config(&md).unwrap();
-    g.bench_function("full_incl_factorisation", |b| b.iter(|| black_box(run_sparse(&full.system, &cfg).unwrap().0.drive_force_n[0][20])));
+    g.bench_function("full_incl_factorisation", |b| {
+        b.iter(|| black_box(run_sparse(&full.system, &cfg).unwrap().0.drive_force_n[0][20]))
+    });
     g.finish();
 }
 

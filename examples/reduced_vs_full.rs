@@ -19,7 +19,11 @@ use std::time::Instant;
 fn peak_rss_mib() -> f64 {
     std::fs::read_to_string("/proc/self/status")
         .ok()
-        .and_then(|s| s.lines().find(|l| l.starts_with("VmHWM:")).and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok()))
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmHWM:"))
+                .and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok())
+        })
         .unwrap_or(0.0)
         / 1024.0
 }
@@ -35,13 +39,23 @@ struct Row {
 }
 
 fn net(o: &RunOutput) -> Vec<f64> {
-    o.drive_force_n[0].iter().zip(&o.coast_force_n[0]).map(|(d, c)| d - c).collect()
+    o.drive_force_n[0]
+        .iter()
+        .zip(&o.coast_force_n[0])
+        .map(|(d, c)| d - c)
+        .collect()
 }
 
 /// RMS of the error relative to the full model's mean (static) level.
 fn err_vs_mean(full: &[f64], red: &[f64]) -> f64 {
     let mean = full.iter().sum::<f64>() / full.len() as f64;
-    let rms = (full.iter().zip(red).map(|(a, b)| (b - a).powi(2)).sum::<f64>() / full.len() as f64).sqrt();
+    let rms = (full
+        .iter()
+        .zip(red)
+        .map(|(a, b)| (b - a).powi(2))
+        .sum::<f64>()
+        / full.len() as f64)
+        .sqrt();
     rms / mean.abs()
 }
 
@@ -57,27 +71,56 @@ fn errors(full: &[f64], red: &[f64]) -> (f64, f64) {
 }
 
 fn df_max(o: &RunOutput) -> f64 {
-    gearflex::signal::dynamic_factor::per_cycle(&o.mesh_position[0], &o.speed_rpm, &net(o), o.static_force_n[0])
-        .iter()
-        .map(|c| c.dynamic_factor)
-        .fold(0.0, f64::max)
+    gearflex::signal::dynamic_factor::per_cycle(
+        &o.mesh_position[0],
+        &o.speed_rpm,
+        &net(o),
+        o.static_force_n[0],
+    )
+    .iter()
+    .map(|c| c.dynamic_factor)
+    .fold(0.0, f64::max)
 }
 
 fn main() -> Result<(), gearflex::error::Error> {
     let out_dir = std::path::Path::new("out/reduced_vs_full");
-    std::fs::create_dir_all(out_dir).map_err(|e| gearflex::error::Error::Io { path: out_dir.display().to_string(), source: e })?;
-    let windows = [("steady 2000 rpm (mesh 633 Hz, below the first web mode)", 2000.0, 2000.0), ("steady 6000 rpm (mesh 1900 Hz)", 6000.0, 6000.0), ("sweep 7500 -> 8100 rpm (contact-loss resonance)", 7500.0, 8100.0)];
+    std::fs::create_dir_all(out_dir).map_err(|e| gearflex::error::Error::Io {
+        path: out_dir.display().to_string(),
+        source: e,
+    })?;
+    let windows = [
+        (
+            "steady 2000 rpm (mesh 633 Hz, below the first web mode)",
+            2000.0,
+            2000.0,
+        ),
+        ("steady 6000 rpm (mesh 1900 Hz)", 6000.0, 6000.0),
+        (
+            "sweep 7500 -> 8100 rpm (contact-loss resonance)",
+            7500.0,
+            8100.0,
+        ),
+    ];
     let methods = ["guyan", "cb:5", "cb:10", "cb:20", "cb:40"];
     let mut err_series: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
     let mut csv = String::from("window,model,dofs,setup_s,time_per_step_s,peak_rss_mib,mesh_force_rms_err_vs_static,mesh_force_rms_err,mesh_force_peak_err,bearing_force_rms_err,bearing_force_peak_err,df_max,df_max_full,f1_hz,f1_err,f8_hz,f8_err\n");
     for (wname, n0, n1) in windows {
         let text = SEED004_FE_THIN_TOML
             .replace("duration_s = 5.0", "duration_s = 0.02")
-            .replace("speed_start_rpm = 1000.0", &format!("speed_start_rpm = {n0:.1}"))
-            .replace("speed_end_rpm = 10000.0", &format!("speed_end_rpm = {n1:.1}"));
+            .replace(
+                "speed_start_rpm = 1000.0",
+                &format!("speed_start_rpm = {n0:.1}"),
+            )
+            .replace(
+                "speed_end_rpm = 10000.0",
+                &format!("speed_end_rpm = {n1:.1}"),
+            );
         let mut rows: Vec<Row> = Vec::new();
         for m in methods {
-            let model = ModelFile::parse(&text.replace("method = \"guyan\"", &format!("method = \"{m}\"")), m)?;
+            let model = ModelFile::parse(
+                &text.replace("method = \"guyan\"", &format!("method = \"{m}\"")),
+                m,
+            )?;
             let t = Instant::now();
             let sys = GearSystem::build(&model)?;
             let setup = t.elapsed().as_secs_f64();
@@ -86,7 +129,15 @@ fn main() -> Result<(), gearflex::error::Error> {
             let out = run_modal(&sys, &cfg, None)?;
             let run = t.elapsed().as_secs_f64();
             let freqs = sys.natural_frequencies_hz()?;
-            rows.push(Row { name: m.into(), dofs: sys.ndof(), setup_s: setup, per_step_s: run / cfg.steps() as f64, rss_mib: peak_rss_mib(), out, freqs });
+            rows.push(Row {
+                name: m.into(),
+                dofs: sys.ndof(),
+                setup_s: setup,
+                per_step_s: run / cfg.steps() as f64,
+                rss_mib: peak_rss_mib(),
+                out,
+                freqs,
+            });
         }
         let model = ModelFile::parse(&text, "full")?;
         let t = Instant::now();
@@ -95,13 +146,36 @@ fn main() -> Result<(), gearflex::error::Error> {
         let (cfg, _) = gearflex::job::run_config(&model)?;
         let (out, tm) = run_sparse(&full.system, &cfg)?;
         let freqs = full.system.natural_frequencies_hz(8)?;
-        let full_row = Row { name: "full".into(), dofs: full.system.ndof(), setup_s: build + tm.setup_s, per_step_s: tm.stepping_s / cfg.steps() as f64, rss_mib: peak_rss_mib(), out, freqs };
+        let full_row = Row {
+            name: "full".into(),
+            dofs: full.system.ndof(),
+            setup_s: build + tm.setup_s,
+            per_step_s: tm.stepping_s / cfg.steps() as f64,
+            rss_mib: peak_rss_mib(),
+            out,
+            freqs,
+        };
         let f_full = net(&full_row.out);
         let b_full = &full_row.out.probes[1];
         let df_full = df_max(&full_row.out);
         println!("\n{wname}: {} steps of {} s", cfg.steps(), cfg.dt_s);
         println!("F err: mesh force error, RMS and peak, relative to the full model's dynamic part (F - mean); F/Fs: RMS error / static force; B: radial force on B1,1");
-        println!("{:<7} {:>6} {:>9} {:>12} {:>9} {:>8} {:>10} {:>10} {:>10} {:>10} {:>7} {:>9} {:>9}", "model", "DOF", "setup s", "s/step", "RSS MiB", "F/Fs", "F rms err", "F pk err", "B rms err", "B pk err", "DF", "f1 Hz", "f8 Hz");
+        println!(
+            "{:<7} {:>6} {:>9} {:>12} {:>9} {:>8} {:>10} {:>10} {:>10} {:>10} {:>7} {:>9} {:>9}",
+            "model",
+            "DOF",
+            "setup s",
+            "s/step",
+            "RSS MiB",
+            "F/Fs",
+            "F rms err",
+            "F pk err",
+            "B rms err",
+            "B pk err",
+            "DF",
+            "f1 Hz",
+            "f8 Hz"
+        );
         let line = |r: &Row, es: f64, e: (f64, f64), eb: (f64, f64)| {
             format!("{:<7} {:>6} {:>9.2} {:>12.3e} {:>9.0} {:>8.4} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>7.3} {:>9.1} {:>9.1}", r.name, r.dofs, r.setup_s, r.per_step_s, r.rss_mib, es, e.0, e.1, eb.0, eb.1, df_max(&r.out), r.freqs[0], r.freqs.get(7).copied().unwrap_or(f64::NAN))
         };
@@ -110,13 +184,28 @@ fn main() -> Result<(), gearflex::error::Error> {
         for r in &rows {
             let e = errors(&f_full, &net(&r.out));
             let es = err_vs_mean(&f_full, &net(&r.out));
-            let nmodes = r.name.strip_prefix("cb:").and_then(|x| x.parse::<f64>().ok()).unwrap_or(0.0);
+            let nmodes = r
+                .name
+                .strip_prefix("cb:")
+                .and_then(|x| x.parse::<f64>().ok())
+                .unwrap_or(0.0);
             pts.push((nmodes, 100.0 * es));
             let eb = errors(b_full, &r.out.probes[1]);
             println!("{}", line(r, es, e, eb));
             let _ = writeln!(csv, "{wname},{},{},{:.4},{:.4e},{:.0},{:.5},{:.5},{:.5},{:.5},{:.5},{:.4},{:.4},{:.2},{:.5},{:.2},{:.5}", r.name, r.dofs, r.setup_s, r.per_step_s, r.rss_mib, es, e.0, e.1, eb.0, eb.1, df_max(&r.out), df_full, r.freqs[0], r.freqs[0] / full_row.freqs[0] - 1.0, r.freqs[7], r.freqs[7] / full_row.freqs[7] - 1.0);
         }
-        let _ = writeln!(csv, "{wname},full,{},{:.4},{:.4e},{:.0},0,0,0,0,0,{:.4},{:.4},{:.2},0,{:.2},0", full_row.dofs, full_row.setup_s, full_row.per_step_s, full_row.rss_mib, df_full, df_full, full_row.freqs[0], full_row.freqs[7]);
+        let _ = writeln!(
+            csv,
+            "{wname},full,{},{:.4},{:.4e},{:.0},0,0,0,0,0,{:.4},{:.4},{:.2},0,{:.2},0",
+            full_row.dofs,
+            full_row.setup_s,
+            full_row.per_step_s,
+            full_row.rss_mib,
+            df_full,
+            df_full,
+            full_row.freqs[0],
+            full_row.freqs[7]
+        );
         err_series.push((wname.split(" (").next().unwrap_or(wname).to_string(), pts));
         println!("per-step ratio full / guyan: {:.0}x; full model vs seed 004's ~7 s per time instant: {:.0}x faster", full_row.per_step_s / rows[0].per_step_s, 7.0 / full_row.per_step_s);
         if n0 != n1 {
@@ -124,17 +213,44 @@ fn main() -> Result<(), gearflex::error::Error> {
             let g = net(&rows[0].out);
             let c20 = net(&rows[3].out);
             let p = out_dir.join("sweep_mesh_force.png");
-            gearflex::signal::plot::line_plot(&p, "Mesh force in the sweep window: full body vs Guyan vs CB 20 [STAND-IN TVMS]", "time [s]", "mesh force [N]", &[
-                gearflex::signal::plot::Series { label: "full", x: &t, y: &f_full },
-                gearflex::signal::plot::Series { label: "Guyan", x: &t, y: &g },
-                gearflex::signal::plot::Series { label: "CB 20", x: &t, y: &c20 },
-            ])?;
+            gearflex::signal::plot::line_plot(
+                &p,
+                "Mesh force in the sweep window: full body vs Guyan vs CB 20 [STAND-IN TVMS]",
+                "time [s]",
+                "mesh force [N]",
+                &[
+                    gearflex::signal::plot::Series {
+                        label: "full",
+                        x: &t,
+                        y: &f_full,
+                    },
+                    gearflex::signal::plot::Series {
+                        label: "Guyan",
+                        x: &t,
+                        y: &g,
+                    },
+                    gearflex::signal::plot::Series {
+                        label: "CB 20",
+                        x: &t,
+                        y: &c20,
+                    },
+                ],
+            )?;
             println!("wrote {}", p.display());
         }
     }
     let p = out_dir.join("mesh_force_error_vs_modes.png");
-    let ser: Vec<(&str, &[(f64, f64)])> = err_series.iter().map(|(n, v)| (n.as_str(), v.as_slice())).collect();
-    gearflex::signal::plot::points_plot(&p, "Mesh-force RMS error vs the full body (0 = Guyan, else Craig-Bampton modes)", "fixed-interface modes", "RMS error / static mesh force [%]", &ser)?;
+    let ser: Vec<(&str, &[(f64, f64)])> = err_series
+        .iter()
+        .map(|(n, v)| (n.as_str(), v.as_slice()))
+        .collect();
+    gearflex::signal::plot::points_plot(
+        &p,
+        "Mesh-force RMS error vs the full body (0 = Guyan, else Craig-Bampton modes)",
+        "fixed-interface modes",
+        "RMS error / static mesh force [%]",
+        &ser,
+    )?;
     println!("wrote {}", p.display());
     let p = out_dir.join("table.csv");
     gearflex::reduction::export::write_atomic(&p, &csv)?;

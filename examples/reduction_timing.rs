@@ -14,16 +14,37 @@ use std::time::Instant;
 fn peak_rss_mib() -> f64 {
     std::fs::read_to_string("/proc/self/status")
         .ok()
-        .and_then(|s| s.lines().find(|l| l.starts_with("VmHWM:")).map(|l| l.split_whitespace().nth(1).unwrap_or("0").parse::<f64>().unwrap_or(0.0)))
+        .and_then(|s| {
+            s.lines().find(|l| l.starts_with("VmHWM:")).map(|l| {
+                l.split_whitespace()
+                    .nth(1)
+                    .unwrap_or("0")
+                    .parse::<f64>()
+                    .unwrap_or(0.0)
+            })
+        })
         .unwrap_or(0.0)
         / 1024.0
 }
 
 fn main() -> Result<(), gearflex::error::Error> {
-    let refine: usize = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(2);
-    let n_theta: usize = std::env::args().nth(2).and_then(|s| s.parse().ok()).unwrap_or(48);
+    let refine: usize = std::env::args()
+        .nth(1)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(2);
+    let n_theta: usize = std::env::args()
+        .nth(2)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(48);
     let t = Instant::now();
-    let mesh = seed004_gear_body(Web::Thin, Resolution { n_theta, refine, quadratic: true })?;
+    let mesh = seed004_gear_body(
+        Web::Thin,
+        Resolution {
+            n_theta,
+            refine,
+            quadratic: true,
+        },
+    )?;
     let t_mesh = t.elapsed().as_secs_f64();
     let t = Instant::now();
     let asm = SolidAssembly::new(&mesh, &Isotropic::STEEL)?;
@@ -37,14 +58,22 @@ fn main() -> Result<(), gearflex::error::Error> {
     let t = Instant::now();
     let g = guyan(&asm, &mesh, &masters)?;
     let t_g = t.elapsed().as_secs_f64();
-    println!("guyan: {} -> {} DOF in {t_g:.2} s (peak RSS so far {:.0} MiB)", mesh.ndof(), g.ndof(), peak_rss_mib());
+    println!(
+        "guyan: {} -> {} DOF in {t_g:.2} s (peak RSS so far {:.0} MiB)",
+        mesh.ndof(),
+        g.ndof(),
+        peak_rss_mib()
+    );
     let t = Instant::now();
     let cb = craig_bampton(&asm, &mesh, &masters, 20)?;
     let t_cb = t.elapsed().as_secs_f64();
     println!("craig-bampton 20 modes: -> {} DOF in {t_cb:.2} s (peak RSS so far {:.0} MiB); fixed-interface modes {:.0} .. {:.0} Hz",
         cb.ndof(), peak_rss_mib(), cb.fixed_interface_hz[0], cb.fixed_interface_hz[19]);
     // thin-web run-up with the default body, as the web_flexibility example runs it
-    let model = gearflex::system::model::ModelFile::parse(gearflex::system::model::SEED004_FE_THIN_TOML, "thin")?;
+    let model = gearflex::system::model::ModelFile::parse(
+        gearflex::system::model::SEED004_FE_THIN_TOML,
+        "thin",
+    )?;
     let t = Instant::now();
     let sys = gearflex::system::builder::GearSystem::build(&model)?;
     let t_build = t.elapsed().as_secs_f64();

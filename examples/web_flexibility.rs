@@ -6,7 +6,9 @@
 //!
 //!     cargo run --release --example web_flexibility [OUT_DIR]
 fn main() {
-    let out = std::env::args().nth(1).unwrap_or_else(|| "out/web_flexibility".into());
+    let out = std::env::args()
+        .nth(1)
+        .unwrap_or_else(|| "out/web_flexibility".into());
     match gearflex::study::web_flexibility(std::path::Path::new(&out), true) {
         Ok(r) => {
             for f in &r.files {

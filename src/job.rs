@@ -340,7 +340,12 @@ pub fn run_job_full(model: &ModelFile, out_dir: &Path, progress: bool) -> Result
         tvms_labels,
         files,
     };
-    Ok(JobResult { summary, system: sys, config: cfg, output: out })
+    Ok(JobResult {
+        summary,
+        system: sys,
+        config: cfg,
+        output: out,
+    })
 }
 
 fn short_label(l: &str) -> &str {

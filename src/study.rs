@@ -54,24 +54,40 @@ fn probe_index(r: &JobResult, name: &str) -> Result<usize> {
         .probes
         .iter()
         .position(|p| p.name == name)
-        .ok_or_else(|| Error::UnknownName { kind: "probe", name: name.into(), by: "web_flexibility".into() })
+        .ok_or_else(|| Error::UnknownName {
+            kind: "probe",
+            name: name.into(),
+            by: "web_flexibility".into(),
+        })
 }
 
 /// Run thick and thin webs, write each case's outputs to `out/<case>/` and the
 /// side-by-side comparison to `out/`.
 pub fn web_flexibility(out: &Path, progress: bool) -> Result<WebFlexibility> {
-    std::fs::create_dir_all(out).map_err(|e| Error::Io { path: out.display().to_string(), source: e })?;
+    std::fs::create_dir_all(out).map_err(|e| Error::Io {
+        path: out.display().to_string(),
+        source: e,
+    })?;
     let mut results = Vec::new();
-    for (web, text) in [("thick", SEED004_FE_THICK_TOML), ("thin", SEED004_FE_THIN_TOML)] {
+    for (web, text) in [
+        ("thick", SEED004_FE_THICK_TOML),
+        ("thin", SEED004_FE_THIN_TOML),
+    ] {
         let model = ModelFile::parse(text, &format!("<built-in seed004_fe_{web}.toml>"))?;
         let r = run_job_full(&model, &out.join(&model.name), progress)?;
         results.push((web.to_string(), r));
     }
-    let mut files: Vec<PathBuf> = results.iter().flat_map(|(_, r)| r.summary.files.clone()).collect();
+    let mut files: Vec<PathBuf> = results
+        .iter()
+        .flat_map(|(_, r)| r.summary.files.clone())
+        .collect();
     let (r0, cfg) = (&results[0].1, results[0].1.config.clone());
     let m0 = &r0.system.meshes[0];
     let z1 = m0.geometry.z1 as f64 * m0.speed_ratio;
-    let rpm_range = (cfg.speed_start_rpm.min(cfg.speed_end_rpm), cfg.speed_start_rpm.max(cfg.speed_end_rpm));
+    let rpm_range = (
+        cfg.speed_start_rpm.min(cfg.speed_end_rpm),
+        cfg.speed_start_rpm.max(cfg.speed_end_rpm),
+    );
     let slope = z1 / 60.0; // mesh frequency per rpm [Hz/rpm]
     let fmax = 4.2 * slope * rpm_range.1;
     let bins = 90;
@@ -95,12 +111,18 @@ pub fn web_flexibility(out: &Path, progress: bool) -> Result<WebFlexibility> {
         let (rmax, rmean) = stats(&rp);
         // order tracking of the torque
         let dt = cfg.dt_s;
-        let nwin = ((0.04 / dt) as usize).next_power_of_two().clamp(256, 1 << 16);
+        let nwin = ((0.04 / dt) as usize)
+            .next_power_of_two()
+            .clamp(256, 1 << 16);
         let spec = stft(&o.probes[ti], dt, nwin, (nwin / 4).max(1));
         let mut peaks = Vec::new();
         let mut h4_track = Vec::new();
         for k in 1..=4 {
-            let tr = track(&spec, |t| k as f64 * z1 * cfg.speed_rad_s(t) / (2.0 * std::f64::consts::PI), 2);
+            let tr = track(
+                &spec,
+                |t| k as f64 * z1 * cfg.speed_rad_s(t) / (2.0 * std::f64::consts::PI),
+                2,
+            );
             let pk = tr.iter().fold((0.0f64, 0.0f64), |(a, s), &(t, _, amp)| {
                 if amp > a {
                     (amp, cfg.speed_rad_s(t) * 30.0 / std::f64::consts::PI)
@@ -110,7 +132,10 @@ pub fn web_flexibility(out: &Path, progress: bool) -> Result<WebFlexibility> {
             });
             peaks.push(pk);
             if k == 4 {
-                h4_track = tr.iter().map(|&(t, _, a)| (cfg.speed_rad_s(t) * 30.0 / std::f64::consts::PI, a)).collect();
+                h4_track = tr
+                    .iter()
+                    .map(|&(t, _, a)| (cfg.speed_rad_s(t) * 30.0 / std::f64::consts::PI, a))
+                    .collect();
             }
         }
         let natural_hz = r.system.natural_frequencies_hz()?;
@@ -131,7 +156,9 @@ pub fn web_flexibility(out: &Path, progress: bool) -> Result<WebFlexibility> {
             df_max: (r.summary.df_max, r.summary.df_max_rpm),
             harmonic_peaks: peaks,
             crossings_h4,
-            reduction: fe.map(|b| (b.mesh_dofs, b.reduced_dofs, b.reduce_wall_s)).unwrap_or((0, 0, 0.0)),
+            reduction: fe
+                .map(|b| (b.mesh_dofs, b.reduced_dofs, b.reduce_wall_s))
+                .unwrap_or((0, 0, 0.0)),
             runup_wall_s: r.summary.wall_s,
         });
         torque_ptp.push(tp);
@@ -140,7 +167,11 @@ pub fn web_flexibility(out: &Path, progress: bool) -> Result<WebFlexibility> {
             crate::signal::dynamic_factor::per_cycle(
                 &o.mesh_position[0],
                 &o.speed_rpm,
-                &o.drive_force_n[0].iter().zip(&o.coast_force_n[0]).map(|(d, c)| d - c).collect::<Vec<_>>(),
+                &o.drive_force_n[0]
+                    .iter()
+                    .zip(&o.coast_force_n[0])
+                    .map(|(d, c)| d - c)
+                    .collect::<Vec<_>>(),
                 o.static_force_n[0],
             )
             .iter()
@@ -154,22 +185,51 @@ pub fn web_flexibility(out: &Path, progress: bool) -> Result<WebFlexibility> {
         let p = out.join(name);
         let tmp = p.with_extension("partial.png");
         f(&tmp)?;
-        std::fs::rename(&tmp, &p).map_err(|e| Error::Io { path: p.display().to_string(), source: e })?;
+        std::fs::rename(&tmp, &p).map_err(|e| Error::Io {
+            path: p.display().to_string(),
+            source: e,
+        })?;
         Ok(p)
     };
     files.push(plot("compare_pinion_torque_ptp.png", &|p| {
-        points_plot(p, "Pinion-shaft torque: peak-to-peak per speed band, thick vs thin web [STAND-IN TVMS]", "pinion speed [rpm]", "torque peak-to-peak [N m]", &[("thick web", &torque_ptp[0]), ("thin web", &torque_ptp[1])])
+        points_plot(
+            p,
+            "Pinion-shaft torque: peak-to-peak per speed band, thick vs thin web [STAND-IN TVMS]",
+            "pinion speed [rpm]",
+            "torque peak-to-peak [N m]",
+            &[("thick web", &torque_ptp[0]), ("thin web", &torque_ptp[1])],
+        )
     })?);
     files.push(plot("compare_B1_1_radial_force_ptp.png", &|p| {
-        points_plot(p, "Radial force on bearing B1,1: peak-to-peak per speed band [STAND-IN TVMS]", "pinion speed [rpm]", "force peak-to-peak [N]", &[("thick web", &radial_ptp[0]), ("thin web", &radial_ptp[1])])
+        points_plot(
+            p,
+            "Radial force on bearing B1,1: peak-to-peak per speed band [STAND-IN TVMS]",
+            "pinion speed [rpm]",
+            "force peak-to-peak [N]",
+            &[("thick web", &radial_ptp[0]), ("thin web", &radial_ptp[1])],
+        )
     })?);
     files.push(plot("compare_dynamic_factor.png", &|p| {
-        points_plot(p, "Dynamic factor per mesh cycle, thick vs thin web [STAND-IN TVMS]", "pinion speed [rpm]", "DF [-]", &[("thick web", &dfs[0]), ("thin web", &dfs[1])])
+        points_plot(
+            p,
+            "Dynamic factor per mesh cycle, thick vs thin web [STAND-IN TVMS]",
+            "pinion speed [rpm]",
+            "DF [-]",
+            &[("thick web", &dfs[0]), ("thin web", &dfs[1])],
+        )
     })?);
     files.push(plot("compare_4th_harmonic_torque.png", &|p| {
-        points_plot(p, "Order tracking: 4th mesh harmonic of the pinion torque (STFT amplitude)", "pinion speed [rpm]", "amplitude [N m]", &[("thick web", &h4[0]), ("thin web", &h4[1])])
+        points_plot(
+            p,
+            "Order tracking: 4th mesh harmonic of the pinion torque (STFT amplitude)",
+            "pinion speed [rpm]",
+            "amplitude [N m]",
+            &[("thick web", &h4[0]), ("thin web", &h4[1])],
+        )
     })?);
-    let harmonics: Vec<(String, f64)> = (1..=4).map(|k| (format!("{k} x mesh"), k as f64 * slope)).collect();
+    let harmonics: Vec<(String, f64)> = (1..=4)
+        .map(|k| (format!("{k} x mesh"), k as f64 * slope))
+        .collect();
     files.push(plot("campbell.png", &|p| {
         campbell_plot(
             p,
@@ -189,7 +249,12 @@ pub fn web_flexibility(out: &Path, progress: bool) -> Result<WebFlexibility> {
         let mut s = String::from("mode,thick_hz,thin_hz\n");
         let n = cases[0].natural_hz.len().max(cases[1].natural_hz.len());
         for i in 0..n {
-            let g = |c: &WebNumbers| c.natural_hz.get(i).map(|f| format!("{f:.3}")).unwrap_or_default();
+            let g = |c: &WebNumbers| {
+                c.natural_hz
+                    .get(i)
+                    .map(|f| format!("{f:.3}"))
+                    .unwrap_or_default()
+            };
             let _ = writeln!(s, "{},{},{}", i + 1, g(&cases[0]), g(&cases[1]));
         }
         crate::reduction::export::write_atomic(&nf, &s)?;
@@ -200,41 +265,123 @@ pub fn web_flexibility(out: &Path, progress: bool) -> Result<WebFlexibility> {
     let rp = out.join("report.txt");
     crate::reduction::export::write_atomic(&rp, &report)?;
     files.push(rp);
-    Ok(WebFlexibility { cases, report, files })
+    Ok(WebFlexibility {
+        cases,
+        report,
+        files,
+    })
 }
 
 fn report_text(c: &[WebNumbers], fmax: f64, rpm: (f64, f64)) -> String {
     let (a, b) = (&c[0], &c[1]);
     let mut s = String::new();
-    let _ = writeln!(s, "Web flexibility, seed-004 pair (driven gear + shaft as one Guyan-reduced hex20 body).");
+    let _ = writeln!(
+        s,
+        "Web flexibility, seed-004 pair (driven gear + shaft as one Guyan-reduced hex20 body)."
+    );
     let _ = writeln!(s, "Mesh stiffness: ISO 6336 STAND-IN (not the paper's GeDy TrAss TVMS); Rayleigh beta = 5e-6 s.");
-    let _ = writeln!(s, "Run-up {:.0} -> {:.0} rpm of the pinion.\n", rpm.0, rpm.1);
+    let _ = writeln!(
+        s,
+        "Run-up {:.0} -> {:.0} rpm of the pinion.\n",
+        rpm.0, rpm.1
+    );
     let _ = writeln!(s, "reduction: thick {} -> {} DOF in {:.2} s, thin {} -> {} DOF in {:.2} s; run-up wall time thick {:.2} s, thin {:.2} s",
         a.reduction.0, a.reduction.1, a.reduction.2, b.reduction.0, b.reduction.1, b.reduction.2, a.runup_wall_s, b.runup_wall_s);
-    let _ = writeln!(s, "\nnatural frequencies of the assembled systems below {:.0} Hz [Hz]:", fmax);
-    let _ = writeln!(s, "{:>5} {:>11} {:>11} {:>8}", "mode", "thick", "thin", "thin/thick");
-    let n = a.natural_hz.iter().filter(|&&f| f < fmax).count().max(b.natural_hz.iter().filter(|&&f| f < fmax).count());
+    let _ = writeln!(
+        s,
+        "\nnatural frequencies of the assembled systems below {:.0} Hz [Hz]:",
+        fmax
+    );
+    let _ = writeln!(
+        s,
+        "{:>5} {:>11} {:>11} {:>8}",
+        "mode", "thick", "thin", "thin/thick"
+    );
+    let n = a
+        .natural_hz
+        .iter()
+        .filter(|&&f| f < fmax)
+        .count()
+        .max(b.natural_hz.iter().filter(|&&f| f < fmax).count());
     for i in 0..n {
-        let (fa, fb) = (a.natural_hz.get(i).copied().unwrap_or(f64::NAN), b.natural_hz.get(i).copied().unwrap_or(f64::NAN));
+        let (fa, fb) = (
+            a.natural_hz.get(i).copied().unwrap_or(f64::NAN),
+            b.natural_hz.get(i).copied().unwrap_or(f64::NAN),
+        );
         let _ = writeln!(s, "{:>5} {:>11.1} {:>11.1} {:>8.3}", i + 1, fa, fb, fb / fa);
     }
     let ratio = |x: f64, y: f64| y / x;
-    let _ = writeln!(s, "\n{:<44} {:>12} {:>12} {:>10}", "quantity", "thick", "thin", "thin/thick");
+    let _ = writeln!(
+        s,
+        "\n{:<44} {:>12} {:>12} {:>10}",
+        "quantity", "thick", "thin", "thin/thick"
+    );
     let row = |s: &mut String, name: &str, x: f64, y: f64| {
-        let _ = writeln!(s, "{:<44} {:>12.3} {:>12.3} {:>10.3}", name, x, y, ratio(x, y));
+        let _ = writeln!(
+            s,
+            "{:<44} {:>12.3} {:>12.3} {:>10.3}",
+            name,
+            x,
+            y,
+            ratio(x, y)
+        );
     };
-    row(&mut s, "pinion torque p-p, max over speed [N m]", a.torque_ptp_max_nm, b.torque_ptp_max_nm);
-    row(&mut s, "pinion torque p-p, mean over speed [N m]", a.torque_ptp_mean_nm, b.torque_ptp_mean_nm);
-    row(&mut s, "B1,1 radial force p-p, max [N]", a.radial_ptp_max_n, b.radial_ptp_max_n);
-    row(&mut s, "B1,1 radial force p-p, mean [N]", a.radial_ptp_mean_n, b.radial_ptp_mean_n);
+    row(
+        &mut s,
+        "pinion torque p-p, max over speed [N m]",
+        a.torque_ptp_max_nm,
+        b.torque_ptp_max_nm,
+    );
+    row(
+        &mut s,
+        "pinion torque p-p, mean over speed [N m]",
+        a.torque_ptp_mean_nm,
+        b.torque_ptp_mean_nm,
+    );
+    row(
+        &mut s,
+        "B1,1 radial force p-p, max [N]",
+        a.radial_ptp_max_n,
+        b.radial_ptp_max_n,
+    );
+    row(
+        &mut s,
+        "B1,1 radial force p-p, mean [N]",
+        a.radial_ptp_mean_n,
+        b.radial_ptp_mean_n,
+    );
     row(&mut s, "dynamic factor, max [-]", a.df_max.0, b.df_max.0);
-    let _ = writeln!(s, "{:<44} {:>12.0} {:>12.0}", "  at pinion speed [rpm]", a.df_max.1, b.df_max.1);
+    let _ = writeln!(
+        s,
+        "{:<44} {:>12.0} {:>12.0}",
+        "  at pinion speed [rpm]", a.df_max.1, b.df_max.1
+    );
     for k in 0..4 {
-        row(&mut s, &format!("torque, {} x mesh harmonic peak [N m]", k + 1), a.harmonic_peaks[k].0, b.harmonic_peaks[k].0);
-        let _ = writeln!(s, "{:<44} {:>12.0} {:>12.0}", "  at pinion speed [rpm]", a.harmonic_peaks[k].1, b.harmonic_peaks[k].1);
+        row(
+            &mut s,
+            &format!("torque, {} x mesh harmonic peak [N m]", k + 1),
+            a.harmonic_peaks[k].0,
+            b.harmonic_peaks[k].0,
+        );
+        let _ = writeln!(
+            s,
+            "{:<44} {:>12.0} {:>12.0}",
+            "  at pinion speed [rpm]", a.harmonic_peaks[k].1, b.harmonic_peaks[k].1
+        );
     }
-    let cross = |c: &WebNumbers| c.crossings_h4.iter().map(|(f, n)| format!("{f:.0} Hz @ {n:.0} rpm")).collect::<Vec<_>>().join(", ");
-    let _ = writeln!(s, "\nmodes crossed by the 4th mesh harmonic:\n  thick: {}\n  thin:  {}", cross(a), cross(b));
+    let cross = |c: &WebNumbers| {
+        c.crossings_h4
+            .iter()
+            .map(|(f, n)| format!("{f:.0} Hz @ {n:.0} rpm"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let _ = writeln!(
+        s,
+        "\nmodes crossed by the 4th mesh harmonic:\n  thick: {}\n  thin:  {}",
+        cross(a),
+        cross(b)
+    );
     let _ = writeln!(s, "\nseed 004 expects the thin web to show higher oscillation of torque and bearing force and a mode crossing the 4th mesh harmonic more strongly:");
     let verdict = |name: &str, x: f64, y: f64| {
         let r = y / x;
@@ -247,9 +394,33 @@ fn report_text(c: &[WebNumbers], fmax: f64, rpm: (f64, f64)) -> String {
         };
         format!("  {name}: thin/thick = {r:.3} ({v})")
     };
-    let _ = writeln!(s, "{}", verdict("torque p-p (mean)", a.torque_ptp_mean_nm, b.torque_ptp_mean_nm));
-    let _ = writeln!(s, "{}", verdict("radial force p-p (mean)", a.radial_ptp_mean_n, b.radial_ptp_mean_n));
-    let _ = writeln!(s, "{}", verdict("4th-harmonic torque peak", a.harmonic_peaks[3].0, b.harmonic_peaks[3].0));
+    let _ = writeln!(
+        s,
+        "{}",
+        verdict(
+            "torque p-p (mean)",
+            a.torque_ptp_mean_nm,
+            b.torque_ptp_mean_nm
+        )
+    );
+    let _ = writeln!(
+        s,
+        "{}",
+        verdict(
+            "radial force p-p (mean)",
+            a.radial_ptp_mean_n,
+            b.radial_ptp_mean_n
+        )
+    );
+    let _ = writeln!(
+        s,
+        "{}",
+        verdict(
+            "4th-harmonic torque peak",
+            a.harmonic_peaks[3].0,
+            b.harmonic_peaks[3].0
+        )
+    );
     s
 }
 
@@ -266,7 +437,10 @@ pub fn coupling_comparison() -> Result<Vec<(String, [f64; 6], [f64; 6])>> {
         let mesh = seed004_gear_body(web, Resolution::default())?;
         let asm = SolidAssembly::new(&mesh, &Isotropic::STEEL)?;
         let mut diag = [[0.0; 6]; 2];
-        for (k, kind) in [CouplingKind::Rbe2, CouplingKind::Rbe3].into_iter().enumerate() {
+        for (k, kind) in [CouplingKind::Rbe2, CouplingKind::Rbe3]
+            .into_iter()
+            .enumerate()
+        {
             let ms = vec![
                 Master::on_set(&mesh, "B2_1", "seat_1", CouplingKind::Rbe2)?,
                 Master::on_set(&mesh, "B2_2", "seat_2", CouplingKind::Rbe2)?,
@@ -284,12 +458,38 @@ pub fn coupling_comparison() -> Result<Vec<(String, [f64; 6], [f64; 6])>> {
 
 fn coupling_text() -> Result<String> {
     let mut s = String::from("\nGear node O2 on the base circle, bearings B2_1 and B2_2 clamped: stiffness of O2 (Guyan)\n");
-    let _ = writeln!(s, "{:<6} {:<8} {:>12} {:>12} {:>12} {:>12} {:>12} {:>12}", "web", "coupling", "ux [N/m]", "uy [N/m]", "uz [N/m]", "rx [Nm/rad]", "ry [Nm/rad]", "rz [Nm/rad]");
+    let _ = writeln!(
+        s,
+        "{:<6} {:<8} {:>12} {:>12} {:>12} {:>12} {:>12} {:>12}",
+        "web",
+        "coupling",
+        "ux [N/m]",
+        "uy [N/m]",
+        "uz [N/m]",
+        "rx [Nm/rad]",
+        "ry [Nm/rad]",
+        "rz [Nm/rad]"
+    );
     for (web, k2, k3) in coupling_comparison()? {
         for (name, k) in [("RBE2", k2), ("RBE3", k3)] {
-            let _ = writeln!(s, "{:<6} {:<8} {:>12.4e} {:>12.4e} {:>12.4e} {:>12.4e} {:>12.4e} {:>12.4e}", web, name, k[0], k[1], k[2], k[3], k[4], k[5]);
+            let _ = writeln!(
+                s,
+                "{:<6} {:<8} {:>12.4e} {:>12.4e} {:>12.4e} {:>12.4e} {:>12.4e} {:>12.4e}",
+                web, name, k[0], k[1], k[2], k[3], k[4], k[5]
+            );
         }
-        let _ = writeln!(s, "{:<6} {:<8} {:>12.3} {:>12.3} {:>12.3} {:>12.3} {:>12.3} {:>12.3}", web, "ratio", k2[0] / k3[0], k2[1] / k3[1], k2[2] / k3[2], k2[3] / k3[3], k2[4] / k3[4], k2[5] / k3[5]);
+        let _ = writeln!(
+            s,
+            "{:<6} {:<8} {:>12.3} {:>12.3} {:>12.3} {:>12.3} {:>12.3} {:>12.3}",
+            web,
+            "ratio",
+            k2[0] / k3[0],
+            k2[1] / k3[1],
+            k2[2] / k3[2],
+            k2[3] / k3[3],
+            k2[4] / k3[4],
+            k2[5] / k3[5]
+        );
     }
     s.push_str("RBE2 makes the base-circle ring rigid: O2 gets stiffer in translation and tilt (most axially, where the ring\nwould otherwise dish); in torsion the ring hardly deforms under a distributed tangential load, so both agree.\nRBE3 only averages the ring's motion and adds no stiffness (its compliance equals the full model's under the\ndistributed load: tests/reduction.rs). The thin web is 9-12x softer than the thick one in tilt (rx, ry) and\naxially (uz) but only ~20 % softer radially (ux, uy) and ~9 % in torsion (rz): the in-plane load of a spur mesh\nat the mid-plane hardly engages the web's out-of-plane compliance.\n");
     Ok(s)

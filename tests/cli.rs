@@ -69,7 +69,10 @@ fn short_run_writes_outputs_and_a_summary() {
 }
 
 fn gf(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_gearflex")).args(args).output().unwrap()
+    Command::new(env!("CARGO_BIN_EXE_gearflex"))
+        .args(args)
+        .output()
+        .unwrap()
 }
 
 /// `mesh`, `modes MESH --free/--bearings --json` and `reduce` on a small mesh,
@@ -79,21 +82,65 @@ fn solid_mesh_commands() {
     let dir = std::env::temp_dir().join(format!("gearflex_cli_fe_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let msh = dir.join("thin.msh");
-    let o = gf(&["mesh", "seed004-gear-thin", "--n-theta", "12", "--linear", "--out", msh.to_str().unwrap()]);
+    let o = gf(&[
+        "mesh",
+        "seed004-gear-thin",
+        "--n-theta",
+        "12",
+        "--linear",
+        "--out",
+        msh.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let o = gf(&["modes", msh.to_str().unwrap(), "--free", "--count", "8", "--json"]);
+    let o = gf(&[
+        "modes",
+        msh.to_str().unwrap(),
+        "--free",
+        "--count",
+        "8",
+        "--json",
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    let f: Vec<f64> = v["frequencies_hz"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    let f: Vec<f64> = v["frequencies_hz"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
     assert_eq!(f.len(), 8);
     assert_eq!(f.iter().filter(|&&x| x < 1.0).count(), 6, "{f:?}");
-    let o = gf(&["modes", msh.to_str().unwrap(), "--bearings", "--count", "3", "--json"]);
+    let o = gf(&[
+        "modes",
+        msh.to_str().unwrap(),
+        "--bearings",
+        "--count",
+        "3",
+        "--json",
+    ]);
     assert!(o.status.success());
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    let f: Vec<f64> = v["frequencies_hz"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
-    assert!(f[0] < 1.0 && f[1] > 100.0, "one spin mode, then elastic: {f:?}");
+    let f: Vec<f64> = v["frequencies_hz"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert!(
+        f[0] < 1.0 && f[1] > 100.0,
+        "one spin mode, then elastic: {f:?}"
+    );
     let red = dir.join("red");
-    let o = gf(&["reduce", msh.to_str().unwrap(), "--masters", "B2_1:rbe2:seat_1,B2_2:rbe2:seat_2,O2:rbe3:base_circle", "--method", "cb:4", "--out", red.to_str().unwrap()]);
+    let o = gf(&[
+        "reduce",
+        msh.to_str().unwrap(),
+        "--masters",
+        "B2_1:rbe2:seat_1,B2_2:rbe2:seat_2,O2:rbe3:base_circle",
+        "--method",
+        "cb:4",
+        "--out",
+        red.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     for f in ["K.mtx", "M.mtx", "dofs.json", "body.dmig"] {
         assert!(red.join(f).exists(), "{f}");
@@ -102,12 +149,28 @@ fn solid_mesh_commands() {
     assert_eq!(back.ndof(), 22);
     // errors: no --free/--bearings, unknown set, missing file, unrestrained masters
     let e = gf(&["modes", msh.to_str().unwrap()]);
-    assert!(!e.status.success() && String::from_utf8_lossy(&e.stderr).contains("--free or --bearings"));
-    let e = gf(&["reduce", msh.to_str().unwrap(), "--masters", "O2:rbe2:nope", "--out", red.to_str().unwrap()]);
+    assert!(
+        !e.status.success() && String::from_utf8_lossy(&e.stderr).contains("--free or --bearings")
+    );
+    let e = gf(&[
+        "reduce",
+        msh.to_str().unwrap(),
+        "--masters",
+        "O2:rbe2:nope",
+        "--out",
+        red.to_str().unwrap(),
+    ]);
     assert!(!e.status.success() && String::from_utf8_lossy(&e.stderr).contains("nope"));
     let e = gf(&["modes", dir.join("missing.msh").to_str().unwrap(), "--free"]);
     assert!(!e.status.success() && String::from_utf8_lossy(&e.stderr).contains("missing.msh"));
-    let e = gf(&["reduce", msh.to_str().unwrap(), "--masters", "O2:rbe3:base_circle", "--out", red.to_str().unwrap()]);
+    let e = gf(&[
+        "reduce",
+        msh.to_str().unwrap(),
+        "--masters",
+        "O2:rbe3:base_circle",
+        "--out",
+        red.to_str().unwrap(),
+    ]);
     assert!(!e.status.success() && String::from_utf8_lossy(&e.stderr).contains("unrestrained"));
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -48,7 +48,10 @@ fn full_reference(n: usize) -> Vec<f64> {
         Master::on_set(&mesh, "B2_1", "seat_1", CouplingKind::Rbe2).unwrap(),
         Master::on_set(&mesh, "B2_2", "seat_2", CouplingKind::Rbe2).unwrap(),
     ];
-    let free = [[false, false, false, true, true, true], [false, false, false, true, true, false]];
+    let free = [
+        [false, false, false, true, true, true],
+        [false, false, false, true, true, false],
+    ];
     let (k, m) = rigidly_constrained(&asm, &mesh, &ms, &free).unwrap();
     to_hz(&lowest_modes(&k, &m, n).unwrap().eigenvalues)
 }
@@ -64,12 +67,26 @@ fn craig_bampton_body_in_a_system_matches_the_full_solid_model() {
     assert_eq!(cb.ndof(), 18 - 7 + 24);
     assert!(cb.dof_labels.iter().any(|l| l == "gear_body.q24"));
     for k in 0..8 {
-        assert!(f_cb[k] >= full[k] * (1.0 - 1e-8), "mode {k}: CB {} below full {}", f_cb[k], full[k]);
-        assert!((f_cb[k] - full[k]) / full[k] < 5e-3, "mode {k}: CB {} vs full {}", f_cb[k], full[k]);
+        assert!(
+            f_cb[k] >= full[k] * (1.0 - 1e-8),
+            "mode {k}: CB {} below full {}",
+            f_cb[k],
+            full[k]
+        );
+        assert!(
+            (f_cb[k] - full[k]) / full[k] < 5e-3,
+            "mode {k}: CB {} vs full {}",
+            f_cb[k],
+            full[k]
+        );
     }
     // Guyan is an upper bound too, and misses the web modes near 530-650 Hz
     assert!(f_g[0] >= full[0] * (1.0 - 1e-8));
-    eprintln!("full {full:?}\nCB {:?}\nGuyan {:?}", &f_cb[..8], &f_g[..4.min(f_g.len())]);
+    eprintln!(
+        "full {full:?}\nCB {:?}\nGuyan {:?}",
+        &f_cb[..8],
+        &f_g[..4.min(f_g.len())]
+    );
 }
 
 /// Statics: whatever the gear body, the static mesh force balances the input
@@ -85,5 +102,9 @@ fn static_mesh_force_with_the_fe_gear_balances_the_torque() {
     let k = m.tvms.stiffness(0.0, 250.0);
     let f = k * delta;
     let rb1 = 0.5 * 2.625e-3 * 19.0 * 20f64.to_radians().cos();
-    assert!(((f - 250.0 / rb1) / (250.0 / rb1)).abs() < 1e-6, "static mesh force {f} N vs {}", 250.0 / rb1);
+    assert!(
+        ((f - 250.0 / rb1) / (250.0 / rb1)).abs() < 1e-6,
+        "static mesh force {f} N vs {}",
+        250.0 / rb1
+    );
 }

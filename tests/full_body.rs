@@ -23,13 +23,32 @@ fn full_body_system_statics_and_frequency_bounds() {
     let (out, _) = run_sparse(&full.system, &cfg).unwrap();
     let rb1 = 0.5 * 2.625e-3 * 19.0 * 20f64.to_radians().cos();
     let f = out.static_force_n[0];
-    assert!(((f - 250.0 / rb1) / (250.0 / rb1)).abs() < 1e-6, "static mesh force {f}");
+    assert!(
+        ((f - 250.0 / rb1) / (250.0 / rb1)).abs() < 1e-6,
+        "static mesh force {f}"
+    );
     let ff = full.system.natural_frequencies_hz(10).unwrap();
-    let g = GearSystem::build(&short("guyan")).unwrap().natural_frequencies_hz().unwrap();
-    let cb = GearSystem::build(&short("cb:20")).unwrap().natural_frequencies_hz().unwrap();
+    let g = GearSystem::build(&short("guyan"))
+        .unwrap()
+        .natural_frequencies_hz()
+        .unwrap();
+    let cb = GearSystem::build(&short("cb:20"))
+        .unwrap()
+        .natural_frequencies_hz()
+        .unwrap();
     for k in 0..10 {
-        assert!(cb[k] >= ff[k] * (1.0 - 1e-9), "mode {k}: CB20 {} below full {}", cb[k], ff[k]);
-        assert!((cb[k] - ff[k]) / ff[k] < 5e-3, "mode {k}: CB20 {} vs full {}", cb[k], ff[k]);
+        assert!(
+            cb[k] >= ff[k] * (1.0 - 1e-9),
+            "mode {k}: CB20 {} below full {}",
+            cb[k],
+            ff[k]
+        );
+        assert!(
+            (cb[k] - ff[k]) / ff[k] < 5e-3,
+            "mode {k}: CB20 {} vs full {}",
+            cb[k],
+            ff[k]
+        );
     }
     // Guyan is an upper bound mode by mode, and misses the full model's 843 Hz pair
     for k in 0..4 {

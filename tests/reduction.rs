@@ -1,5 +1,6 @@
 //! Guyan and Craig-Bampton reductions, RBE2/RBE3 couplings, export/import.
 
+use faer::linalg::solvers::Solve;
 use gearflex::fe::assembly::SolidAssembly;
 use gearflex::fe::material::Isotropic;
 use gearflex::fe::modal::{lowest_modes, rigidly_constrained, to_hz};
@@ -10,7 +11,6 @@ use gearflex::reduction::coupling::{rbe3_weights, CouplingKind, Master};
 use gearflex::reduction::export::{parse_dmig, read_reduced, to_dmig, write_reduced};
 use gearflex::reduction::guyan::SparseCholesky;
 use gearflex::reduction::{craig_bampton, guyan};
-use faer::linalg::solvers::Solve;
 use std::sync::OnceLock;
 
 fn thin() -> &'static (Mesh, SolidAssembly) {
@@ -135,7 +135,10 @@ fn guyan_reproduces_the_full_static_compliance_at_the_masters() {
 /// their inverse is the RBE2 Guyan stiffness.
 #[test]
 fn guyan_stiffness_matches_inverse_calculix_flexibility() {
-    let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string("tests/reference/calculix/ccx_guyan_flexibility.json").unwrap()).unwrap();
+    let r: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string("tests/reference/calculix/ccx_guyan_flexibility.json").unwrap(),
+    )
+    .unwrap();
     for (name, web) in [("thick", Web::Thick), ("thin", Web::Thin)] {
         let mesh = seed004_gear_body(web, Resolution::default()).unwrap();
         let asm = SolidAssembly::new(&mesh, &Isotropic::STEEL).unwrap();
@@ -147,11 +150,17 @@ fn guyan_stiffness_matches_inverse_calculix_flexibility() {
         let f_ours = flexibility_without_first(&red.stiffness, 6);
         // ccx prints 7 significant digits
         let e = rel_err(&f_ours, &f_ccx);
-        assert!(e < 2e-5, "{name}: flexibility differs from CalculiX by {e:.2e}");
+        assert!(
+            e < 2e-5,
+            "{name}: flexibility differs from CalculiX by {e:.2e}"
+        );
         let k_ccx = f_ccx.partial_piv_lu().solve(Matrix::identity(12, 12));
         let k_ours = Matrix::from_fn(12, 12, |i, j| red.stiffness[(i + 6, j + 6)]);
         let ek = rel_err(&k_ours, &k_ccx);
-        assert!(ek < 1e-3, "{name}: stiffness differs from inverse CalculiX flexibility by {ek:.2e}");
+        assert!(
+            ek < 1e-3,
+            "{name}: stiffness differs from inverse CalculiX flexibility by {ek:.2e}"
+        );
     }
 }
 
@@ -160,7 +169,13 @@ fn free_reduced_body_has_exactly_six_zero_modes() {
     let (mesh, asm) = thin();
     for red in [
         guyan(asm, mesh, &masters(mesh, CouplingKind::Rbe3, "base_circle")).unwrap(),
-        craig_bampton(asm, mesh, &masters(mesh, CouplingKind::Rbe3, "base_circle"), 8).unwrap(),
+        craig_bampton(
+            asm,
+            mesh,
+            &masters(mesh, CouplingKind::Rbe3, "base_circle"),
+            8,
+        )
+        .unwrap(),
         guyan(asm, mesh, &masters(mesh, CouplingKind::Rbe2, "rim_outer")).unwrap(),
     ] {
         let f = red.frequencies_hz().unwrap();
@@ -182,16 +197,30 @@ fn rbe2_rim_is_stiffer_than_rbe3() {
     };
     let (k2, k3) = (k_of(CouplingKind::Rbe2), k_of(CouplingKind::Rbe3));
     for d in 0..6 {
-        assert!(k2[(d, d)] > k3[(d, d)], "dof {d}: RBE2 {} <= RBE3 {}", k2[(d, d)], k3[(d, d)]);
+        assert!(
+            k2[(d, d)] > k3[(d, d)],
+            "dof {d}: RBE2 {} <= RBE3 {}",
+            k2[(d, d)],
+            k3[(d, d)]
+        );
     }
-    eprintln!("O2 diagonal stiffness, rim RBE2: {:?}", (0..6).map(|d| k2[(d, d)]).collect::<Vec<_>>());
-    eprintln!("O2 diagonal stiffness, rim RBE3: {:?}", (0..6).map(|d| k3[(d, d)]).collect::<Vec<_>>());
+    eprintln!(
+        "O2 diagonal stiffness, rim RBE2: {:?}",
+        (0..6).map(|d| k2[(d, d)]).collect::<Vec<_>>()
+    );
+    eprintln!(
+        "O2 diagonal stiffness, rim RBE3: {:?}",
+        (0..6).map(|d| k3[(d, d)]).collect::<Vec<_>>()
+    );
     // RBE3 vs RBE2 difference must come from the ring, so K_RBE2 - K_RBE3 is
     // positive semi-definite
     let d = &k2 - &k3;
     let ev = d.self_adjoint_eigen(faer::Side::Lower).unwrap();
     let smin = (0..6).map(|i| ev.S()[i]).fold(f64::INFINITY, f64::min);
-    assert!(smin > -1e-9 * k2[(2, 2)], "K_RBE2 - K_RBE3 has eigenvalue {smin}");
+    assert!(
+        smin > -1e-9 * k2[(2, 2)],
+        "K_RBE2 - K_RBE3 has eigenvalue {smin}"
+    );
 }
 
 #[test]
@@ -205,8 +234,16 @@ fn rbe3_recovers_a_rigid_motion_of_its_slaves() {
     // u_i = a + th x (x_i - x_m): master motion must be (a, th)
     let mut q = [0.0; 6];
     for (s, &n) in m.nodes.iter().enumerate() {
-        let r = [mesh.nodes[n][0] - m.position_m[0], mesh.nodes[n][1] - m.position_m[1], mesh.nodes[n][2] - m.position_m[2]];
-        let u = [a[0] + th[1] * r[2] - th[2] * r[1], a[1] + th[2] * r[0] - th[0] * r[2], a[2] + th[0] * r[1] - th[1] * r[0]];
+        let r = [
+            mesh.nodes[n][0] - m.position_m[0],
+            mesh.nodes[n][1] - m.position_m[1],
+            mesh.nodes[n][2] - m.position_m[2],
+        ];
+        let u = [
+            a[0] + th[1] * r[2] - th[2] * r[1],
+            a[1] + th[2] * r[0] - th[0] * r[2],
+            a[2] + th[0] * r[1] - th[1] * r[0],
+        ];
         for (i, qi) in q.iter_mut().enumerate() {
             for d in 0..3 {
                 *qi += w[(i, 3 * s + d)] * u[d];
@@ -215,7 +252,12 @@ fn rbe3_recovers_a_rigid_motion_of_its_slaves() {
     }
     let exact = [a[0], a[1], a[2], th[0], th[1], th[2]];
     for i in 0..6 {
-        assert!((q[i] - exact[i]).abs() < 1e-12, "component {i}: {} vs {}", q[i], exact[i]);
+        assert!(
+            (q[i] - exact[i]).abs() < 1e-12,
+            "component {i}: {} vs {}",
+            q[i],
+            exact[i]
+        );
     }
     // a ring of collinear nodes is refused
     let mut bad = m.clone();
@@ -229,39 +271,84 @@ fn rbe3_recovers_a_rigid_motion_of_its_slaves() {
 fn craig_bampton_recovers_the_modes_guyan_loses() {
     let (mesh, asm) = thin();
     let ms = masters(mesh, CouplingKind::Rbe3, "base_circle");
-    let full = to_hz(&lowest_modes(&asm.stiffness, &asm.mass, 16).unwrap().eigenvalues);
+    let full = to_hz(
+        &lowest_modes(&asm.stiffness, &asm.mass, 16)
+            .unwrap()
+            .eigenvalues,
+    );
     let g = guyan(asm, mesh, &ms).unwrap().frequencies_hz().unwrap();
-    let cb = craig_bampton(asm, mesh, &ms, 20).unwrap().frequencies_hz().unwrap();
+    let cb = craig_bampton(asm, mesh, &ms, 20)
+        .unwrap()
+        .frequencies_hz()
+        .unwrap();
     // first elastic full-model mode (the 843 Hz web pair) is missing in Guyan
     let f7 = full[6];
-    let nearest_g = g[6..].iter().map(|x| ((x - f7) / f7).abs()).fold(f64::INFINITY, f64::min);
-    assert!(nearest_g > 0.01, "Guyan should miss {f7} Hz (nearest {nearest_g})");
+    let nearest_g = g[6..]
+        .iter()
+        .map(|x| ((x - f7) / f7).abs())
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        nearest_g > 0.01,
+        "Guyan should miss {f7} Hz (nearest {nearest_g})"
+    );
     for k in 6..16 {
-        assert!(cb[k] >= full[k] * (1.0 - 1e-9), "mode {k}: CB {} below full {} (not an upper bound)", cb[k], full[k]);
+        assert!(
+            cb[k] >= full[k] * (1.0 - 1e-9),
+            "mode {k}: CB {} below full {} (not an upper bound)",
+            cb[k],
+            full[k]
+        );
         // modes that move the RBE3 master need the static interface shapes only
         // approximately; up to 2.3 kHz < 0.5 %, the 4.2 kHz group < 1 %
         let tol = if full[k] < 3000.0 { 5e-3 } else { 1e-2 };
-        assert!((cb[k] - full[k]) / full[k] < tol, "mode {k}: CB {} vs full {}", cb[k], full[k]);
+        assert!(
+            (cb[k] - full[k]) / full[k] < tol,
+            "mode {k}: CB {} vs full {}",
+            cb[k],
+            full[k]
+        );
     }
 }
 
 #[test]
 fn lanczos_matches_dense_eigen_on_a_small_body() {
-    let mesh = block([0.05, 0.02, 0.01], [3, 2, 1], gearflex::fe::element::ElementKind::Hex20).unwrap();
+    let mesh = block(
+        [0.05, 0.02, 0.01],
+        [3, 2, 1],
+        gearflex::fe::element::ElementKind::Hex20,
+    )
+    .unwrap();
     let asm = SolidAssembly::new(&mesh, &Isotropic::STEEL).unwrap();
     let n = mesh.ndof();
     let dense = |a: &gearflex::fe::assembly::SparseSym| Matrix::from_fn(n, n, |i, j| a.get(i, j));
-    let ev = generalized_eigen(&dense(&asm.stiffness), &dense(&asm.mass)).unwrap().frequencies_hz();
-    let lz = to_hz(&lowest_modes(&asm.stiffness, &asm.mass, 15).unwrap().eigenvalues);
+    let ev = generalized_eigen(&dense(&asm.stiffness), &dense(&asm.mass))
+        .unwrap()
+        .frequencies_hz();
+    let lz = to_hz(
+        &lowest_modes(&asm.stiffness, &asm.mass, 15)
+            .unwrap()
+            .eigenvalues,
+    );
     for k in 6..15 {
-        assert!(((lz[k] - ev[k]) / ev[k]).abs() < 1e-9, "mode {k}: {} vs {}", lz[k], ev[k]);
+        assert!(
+            ((lz[k] - ev[k]) / ev[k]).abs() < 1e-9,
+            "mode {k}: {} vs {}",
+            lz[k],
+            ev[k]
+        );
     }
 }
 
 #[test]
 fn reduced_matrices_round_trip_through_matrix_market_and_dmig() {
     let (mesh, asm) = thin();
-    let red = craig_bampton(asm, mesh, &masters(mesh, CouplingKind::Rbe3, "base_circle"), 4).unwrap();
+    let red = craig_bampton(
+        asm,
+        mesh,
+        &masters(mesh, CouplingKind::Rbe3, "base_circle"),
+        4,
+    )
+    .unwrap();
     let dir = std::env::temp_dir().join(format!("gearflex_rt_{}", std::process::id()));
     write_reduced(&red, &dir).unwrap();
     let back = read_reduced(&dir).unwrap();
@@ -273,10 +360,18 @@ fn reduced_matrices_round_trip_through_matrix_market_and_dmig() {
             assert_eq!(back.mass[(i, j)], red.mass[(i, j)]);
         }
     }
-    let mats = parse_dmig(&std::fs::read_to_string(dir.join("body.dmig")).unwrap(), "body.dmig").unwrap();
+    let mats = parse_dmig(
+        &std::fs::read_to_string(dir.join("body.dmig")).unwrap(),
+        "body.dmig",
+    )
+    .unwrap();
     assert_eq!(mats.len(), 2);
     for (name, dofs, m) in mats {
-        let src = if name == "KAAX" { &red.stiffness } else { &red.mass };
+        let src = if name == "KAAX" {
+            &red.stiffness
+        } else {
+            &red.mass
+        };
         assert_eq!(dofs.len(), n);
         // GRID 1..3 components 1..6, then SPOINTs 1001.. component 0
         assert_eq!(dofs[0], (1, 1));
@@ -285,7 +380,12 @@ fn reduced_matrices_round_trip_through_matrix_market_and_dmig() {
         for i in 0..n {
             for j in 0..n {
                 let e = (m[(i, j)] - src[(i, j)]).abs();
-                assert!(e <= 1e-8 * (src[(i, i)].abs() * src[(j, j)].abs()).sqrt() + 1e-15 * scale, "{name}[{i},{j}]: {} vs {}", m[(i, j)], src[(i, j)]);
+                assert!(
+                    e <= 1e-8 * (src[(i, i)].abs() * src[(j, j)].abs()).sqrt() + 1e-15 * scale,
+                    "{name}[{i},{j}]: {} vs {}",
+                    m[(i, j)],
+                    src[(i, j)]
+                );
             }
         }
     }

@@ -9,7 +9,12 @@ use gearflex::linalg::Matrix;
 use gearflex::mesh::generate::{block, seed004_gear_body, Resolution, Web};
 use gearflex::reduction::guyan::SparseCholesky;
 
-const KINDS: [ElementKind; 4] = [ElementKind::Tet4, ElementKind::Tet10, ElementKind::Hex8, ElementKind::Hex20];
+const KINDS: [ElementKind; 4] = [
+    ElementKind::Tet4,
+    ElementKind::Tet10,
+    ElementKind::Hex8,
+    ElementKind::Hex20,
+];
 
 fn rng(seed: &mut u64) -> f64 {
     *seed ^= *seed << 13;
@@ -32,7 +37,11 @@ fn shape_functions_are_a_partition_of_unity_and_interpolate_nodes() {
                     let t = (a + b + c).max(1.0);
                     [a / t, b / t, c / t]
                 }
-                _ => [2.0 * rng(&mut s) - 1.0, 2.0 * rng(&mut s) - 1.0, 2.0 * rng(&mut s) - 1.0],
+                _ => [
+                    2.0 * rng(&mut s) - 1.0,
+                    2.0 * rng(&mut s) - 1.0,
+                    2.0 * rng(&mut s) - 1.0,
+                ],
             };
             kind.shape(xi, &mut n, &mut dn);
             let sum: f64 = n.iter().sum();
@@ -59,7 +68,11 @@ fn shape_functions_are_a_partition_of_unity_and_interpolate_nodes() {
                 kind.shape(xi, &mut n, &mut dn);
                 for a in 0..nn {
                     let fd = (np[a] - nm[a]) / (2.0 * h);
-                    assert!((fd - dn[a][d]).abs() < 1e-7, "{kind:?}: dN_{a}/dxi_{d} {fd} vs {}", dn[a][d]);
+                    assert!(
+                        (fd - dn[a][d]).abs() < 1e-7,
+                        "{kind:?}: dN_{a}/dxi_{d} {fd} vs {}",
+                        dn[a][d]
+                    );
                 }
             }
         }
@@ -82,7 +95,13 @@ fn each_element_has_exactly_six_rigid_body_modes() {
         let coords: Vec<[f64; 3]> = kind
             .reference_nodes()
             .iter()
-            .map(|p| [0.01 * p[0] + 0.001 * rng(&mut s), 0.012 * p[1] + 0.001 * rng(&mut s), 0.008 * p[2] + 0.001 * rng(&mut s)])
+            .map(|p| {
+                [
+                    0.01 * p[0] + 0.001 * rng(&mut s),
+                    0.012 * p[1] + 0.001 * rng(&mut s),
+                    0.008 * p[2] + 0.001 * rng(&mut s),
+                ]
+            })
             .collect();
         let (k, _m) = element_matrices(kind, &coords, &Isotropic::STEEL).unwrap();
         let nd = 3 * kind.n_nodes();
@@ -93,7 +112,11 @@ fn each_element_has_exactly_six_rigid_body_modes() {
         let top = vals[nd - 1];
         let zeros = vals.iter().filter(|v| v.abs() < 1e-9 * top).count();
         assert_eq!(zeros, 6, "{kind:?}: eigenvalues {:?}", &vals[..8]);
-        assert!(vals[6] > 1e-6 * top, "{kind:?}: seventh eigenvalue {} too small", vals[6]);
+        assert!(
+            vals[6] > 1e-6 * top,
+            "{kind:?}: seventh eigenvalue {} too small",
+            vals[6]
+        );
     }
 }
 
@@ -104,7 +127,8 @@ fn patch_test_linear_field_is_exact_on_distorted_meshes() {
     for kind in KINDS {
         let mut mesh = block([0.03, 0.02, 0.025], [3, 3, 3], kind).unwrap();
         let l = [0.03, 0.02, 0.025];
-        let on_boundary = |p: &[f64; 3]| (0..3).any(|d| p[d].abs() < 1e-12 || (p[d] - l[d]).abs() < 1e-12);
+        let on_boundary =
+            |p: &[f64; 3]| (0..3).any(|d| p[d].abs() < 1e-12 || (p[d] - l[d]).abs() < 1e-12);
         let mut s = 4242u64;
         // move interior corner nodes; keep mid-edge nodes at edge midpoints
         // (straight edges: the patch test of quadratic elements with the
@@ -134,13 +158,21 @@ fn patch_test_linear_field_is_exact_on_distorted_meshes() {
         for e in mesh.elements.clone() {
             for (k, [a, b]) in edges.iter().enumerate() {
                 let (pa, pb) = (mesh.nodes[e.nodes[*a]], mesh.nodes[e.nodes[*b]]);
-                mesh.nodes[e.nodes[n_corner + k]] = [0.5 * (pa[0] + pb[0]), 0.5 * (pa[1] + pb[1]), 0.5 * (pa[2] + pb[2])];
+                mesh.nodes[e.nodes[n_corner + k]] = [
+                    0.5 * (pa[0] + pb[0]),
+                    0.5 * (pa[1] + pb[1]),
+                    0.5 * (pa[2] + pb[2]),
+                ];
             }
         }
         mesh.validate("patch").unwrap();
         let asm = SolidAssembly::new(&mesh, &Isotropic::STEEL).unwrap();
         // u = A x + b
-        let a = [[1e-3, 2e-4, -3e-4], [5e-4, -7e-4, 1e-4], [-2e-4, 3e-4, 6e-4]];
+        let a = [
+            [1e-3, 2e-4, -3e-4],
+            [5e-4, -7e-4, 1e-4],
+            [-2e-4, 3e-4, 6e-4],
+        ];
         let b = [1e-5, -2e-5, 3e-5];
         let exact: Vec<f64> = mesh
             .nodes
@@ -159,7 +191,9 @@ fn patch_test_linear_field_is_exact_on_distorted_meshes() {
                 }
             }
         }
-        let ub: Vec<f64> = (0..n).map(|i| if keep[i] == usize::MAX { exact[i] } else { 0.0 }).collect();
+        let ub: Vec<f64> = (0..n)
+            .map(|i| if keep[i] == usize::MAX { exact[i] } else { 0.0 })
+            .collect();
         let mut f = vec![0.0; n];
         asm.stiffness.mul_vec(&ub, &mut f);
         let kii = asm.stiffness.principal_submatrix(&keep, ni);
@@ -192,15 +226,24 @@ fn consistent_mass_sums_to_rho_v() {
         asm.mass.mul_vec(&ones_x, &mut y);
         let total: f64 = y.iter().sum();
         let exact = 7800.0 * 0.04 * 0.02 * 0.01;
-        assert!((total - exact).abs() < 1e-12 * exact, "{kind:?}: {total} vs {exact}");
+        assert!(
+            (total - exact).abs() < 1e-12 * exact,
+            "{kind:?}: {total} vs {exact}"
+        );
     }
     // the generated gear body: volume of revolution
     let mesh = seed004_gear_body(Web::Thick, Resolution::default()).unwrap();
     let v = mesh.volume_m3().unwrap();
     let pi = std::f64::consts::PI;
     let ring = |a: f64, b: f64, w: f64| pi * (b * b - a * a) * w;
-    let exact = ring(0.020, 0.030, 0.2) + ring(0.030, 0.045, 0.025) + ring(0.045, 0.120, 0.025) + ring(0.120, 0.13125, 0.025);
-    assert!((v - exact).abs() < 2e-4 * exact, "gear body volume {v} vs {exact}");
+    let exact = ring(0.020, 0.030, 0.2)
+        + ring(0.030, 0.045, 0.025)
+        + ring(0.045, 0.120, 0.025)
+        + ring(0.120, 0.13125, 0.025);
+    assert!(
+        (v - exact).abs() < 2e-4 * exact,
+        "gear body volume {v} vs {exact}"
+    );
 }
 
 fn cantilever_first_two_hz(kind: ElementKind, n: [usize; 3]) -> [f64; 2] {
@@ -235,22 +278,35 @@ fn cantilever_block_frequencies_converge_with_refinement() {
         (ElementKind::Hex8, 1.6, [[8, 2, 2], [16, 4, 4], [32, 8, 8]]),
         (ElementKind::Hex20, 1.8, [[4, 1, 1], [8, 2, 2], [16, 4, 4]]),
     ] {
-        let f: Vec<[f64; 2]> = meshes.iter().map(|&n| cantilever_first_two_hz(kind, n)).collect();
+        let f: Vec<[f64; 2]> = meshes
+            .iter()
+            .map(|&n| cantilever_first_two_hz(kind, n))
+            .collect();
         for mode in 0..2 {
-            assert!(f[0][mode] > f[1][mode] && f[1][mode] > f[2][mode], "{kind:?} mode {mode}: not monotone {f:?}");
+            assert!(
+                f[0][mode] > f[1][mode] && f[1][mode] > f[2][mode],
+                "{kind:?} mode {mode}: not monotone {f:?}"
+            );
             let p = ((f[0][mode] - f[1][mode]) / (f[1][mode] - f[2][mode])).log2();
-            eprintln!("{kind:?} mode {mode}: {:?} Hz, observed order {p:.2}", f.iter().map(|x| x[mode]).collect::<Vec<_>>());
+            eprintln!(
+                "{kind:?} mode {mode}: {:?} Hz, observed order {p:.2}",
+                f.iter().map(|x| x[mode]).collect::<Vec<_>>()
+            );
             assert!(p > min_order, "{kind:?} mode {mode}: observed order {p:.2}");
         }
         // Euler-Bernoulli cantilever, bending across the 20 mm side: upper bound of
         // the 3-D answer (shear and rotary inertia lower it by ~1 % at L/h = 10)
         let (e, rho, l, h, w): (f64, f64, f64, f64, f64) = (200e9, 7800.0, 0.2, 0.02, 0.03);
         let i = w * h * h * h / 12.0;
-        let eb = 1.875_104_07f64.powi(2) / (2.0 * std::f64::consts::PI) * (e * i / (rho * w * h * l.powi(4))).sqrt();
+        let eb = 1.875_104_07f64.powi(2) / (2.0 * std::f64::consts::PI)
+            * (e * i / (rho * w * h * l.powi(4))).sqrt();
         // Richardson extrapolation with the observed order
         let p = ((f[0][0] - f[1][0]) / (f[1][0] - f[2][0])).log2();
         let fine = f[2][0] - (f[1][0] - f[2][0]) / (2f64.powf(p) - 1.0);
-        assert!(fine < eb && fine > 0.97 * eb, "{kind:?}: extrapolated {fine} Hz vs Euler-Bernoulli {eb} Hz");
+        assert!(
+            fine < eb && fine > 0.97 * eb,
+            "{kind:?}: extrapolated {fine} Hz vs Euler-Bernoulli {eb} Hz"
+        );
     }
 }
 
@@ -259,17 +315,27 @@ fn json(path: &str) -> serde_json::Value {
 }
 
 fn arr(v: &serde_json::Value) -> Vec<f64> {
-    v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
 }
 
 fn compare(ours: &[f64], theirs: &[f64], rel: f64, what: &str) {
     let first = theirs.iter().cloned().fold(0.0f64, f64::max) * 1e-6;
     for (k, (a, b)) in ours.iter().zip(theirs).enumerate() {
         if *b < first.max(1.0) {
-            assert!(*a < 1.0, "{what} mode {k}: ours {a} Hz, CalculiX rigid mode");
+            assert!(
+                *a < 1.0,
+                "{what} mode {k}: ours {a} Hz, CalculiX rigid mode"
+            );
             continue;
         }
-        assert!(((a - b) / b).abs() < rel, "{what} mode {k}: ours {a:.3} Hz vs CalculiX {b:.3} Hz");
+        assert!(
+            ((a - b) / b).abs() < rel,
+            "{what} mode {k}: ours {a:.3} Hz vs CalculiX {b:.3} Hz"
+        );
     }
 }
 
@@ -280,18 +346,30 @@ fn compare(ours: &[f64], theirs: &[f64], rel: f64, what: &str) {
 #[test]
 fn natural_frequencies_match_calculix_on_the_same_mesh() {
     let r = json("tests/reference/calculix/ccx_frequencies.json");
-    for (name, kind, tol) in [("tet10", ElementKind::Tet10, 1e-3), ("hex8", ElementKind::Hex8, 1e-5), ("hex20", ElementKind::Hex20, 1e-5)] {
+    for (name, kind, tol) in [
+        ("tet10", ElementKind::Tet10, 1e-3),
+        ("hex8", ElementKind::Hex8, 1e-5),
+        ("hex20", ElementKind::Hex20, 1e-5),
+    ] {
         let mesh = block([0.2, 0.02, 0.03], [10, 2, 2], kind).unwrap();
         let asm = SolidAssembly::new(&mesh, &Isotropic::STEEL).unwrap();
         let theirs = arr(&r["blocks"][name]["free_hz"]);
-        let ours = to_hz(&lowest_modes(&asm.stiffness, &asm.mass, theirs.len()).unwrap().eigenvalues);
+        let ours = to_hz(
+            &lowest_modes(&asm.stiffness, &asm.mass, theirs.len())
+                .unwrap()
+                .eigenvalues,
+        );
         compare(&ours, &theirs, tol, name);
     }
     for (name, web) in [("thick", Web::Thick), ("thin", Web::Thin)] {
         let mesh = seed004_gear_body(web, Resolution::default()).unwrap();
         let asm = SolidAssembly::new(&mesh, &Isotropic::STEEL).unwrap();
         let theirs = arr(&r["gears"][name]["free_hz"]);
-        let ours = to_hz(&lowest_modes(&asm.stiffness, &asm.mass, theirs.len()).unwrap().eigenvalues);
+        let ours = to_hz(
+            &lowest_modes(&asm.stiffness, &asm.mass, theirs.len())
+                .unwrap()
+                .eigenvalues,
+        );
         compare(&ours, &theirs, 1e-5, name);
     }
 }

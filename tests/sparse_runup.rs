@@ -22,12 +22,23 @@ fn sparse_solver_matches_the_modal_solver() {
     for (a, b) in modal.drive_force_n[0].iter().zip(&sparse.drive_force_n[0]) {
         worst = worst.max((a - b).abs() / fs);
     }
-    assert!(worst < 1e-7, "mesh force differs by {worst:.2e} of the static force");
+    assert!(
+        worst < 1e-7,
+        "mesh force differs by {worst:.2e} of the static force"
+    );
     for p in 0..modal.probes.len() {
         let scale = modal.probes[p].iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        let e = modal.probes[p].iter().zip(&sparse.probes[p]).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        let e = modal.probes[p]
+            .iter()
+            .zip(&sparse.probes[p])
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
         assert!(e < 1e-7 * scale, "probe {p}: {e:.2e} of {scale:.2e}");
     }
     // the window passes through contact loss, so the active-set logic is exercised
-    assert!(modal.separated_steps > 0 || modal.coast_force_n[0].iter().any(|&c| c > 0.0) || modal.drive_force_n[0].iter().any(|&d| d == 0.0));
+    assert!(
+        modal.separated_steps > 0
+            || modal.coast_force_n[0].iter().any(|&c| c > 0.0)
+            || modal.drive_force_n[0].iter().any(|&d| d == 0.0)
+    );
 }

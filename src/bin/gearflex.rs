@@ -33,19 +33,35 @@ struct SolidArgs {
 }
 
 impl SolidArgs {
-    fn load(&self, path: &std::path::Path) -> gearflex::error::Result<(gearflex::mesh::Mesh, gearflex::fe::material::Isotropic)> {
+    fn load(
+        &self,
+        path: &std::path::Path,
+    ) -> gearflex::error::Result<(gearflex::mesh::Mesh, gearflex::fe::material::Isotropic)> {
         let scale = match self.mesh_unit.as_str() {
             "m" => 1.0,
             "mm" => 1e-3,
-            u => return Err(gearflex::error::Error::param("--mesh-unit", format!("`{u}`: use m or mm"))),
+            u => {
+                return Err(gearflex::error::Error::param(
+                    "--mesh-unit",
+                    format!("`{u}`: use m or mm"),
+                ))
+            }
         };
-        let mat = gearflex::fe::material::Isotropic::new(self.youngs_modulus_pa, self.poisson_ratio, self.density_kg_m3)?;
+        let mat = gearflex::fe::material::Isotropic::new(
+            self.youngs_modulus_pa,
+            self.poisson_ratio,
+            self.density_kg_m3,
+        )?;
         Ok((gearflex::mesh::Mesh::load(path, scale)?, mat))
     }
 }
 
 fn is_mesh(p: &Option<PathBuf>) -> bool {
-    p.as_ref().and_then(|p| p.extension()).and_then(|e| e.to_str()).map(|e| e == "msh" || e == "inp").unwrap_or(false)
+    p.as_ref()
+        .and_then(|p| p.extension())
+        .and_then(|e| e.to_str())
+        .map(|e| e == "msh" || e == "inp")
+        .unwrap_or(false)
 }
 
 fn print_freqs(f: &[f64], json: bool) {
@@ -58,7 +74,13 @@ fn print_freqs(f: &[f64], json: bool) {
     }
 }
 
-fn mesh_modes(path: &std::path::Path, solid: &SolidArgs, bearings: bool, seats: &[String], count: usize) -> gearflex::error::Result<Vec<f64>> {
+fn mesh_modes(
+    path: &std::path::Path,
+    solid: &SolidArgs,
+    bearings: bool,
+    seats: &[String],
+    count: usize,
+) -> gearflex::error::Result<Vec<f64>> {
     use gearflex::fe::{assembly::SolidAssembly, modal};
     use gearflex::reduction::{CouplingKind, Master};
     let (mesh, mat) = solid.load(path)?;
@@ -68,7 +90,12 @@ fn mesh_modes(path: &std::path::Path, solid: &SolidArgs, bearings: bool, seats: 
             .iter()
             .map(|s| Master::on_set(&mesh, s, s, CouplingKind::Rbe2))
             .collect::<gearflex::error::Result<Vec<_>>>()?;
-        let (k, m) = modal::rigidly_constrained(&asm, &mesh, &masters, &vec![[false, false, false, true, true, true]; masters.len()])?;
+        let (k, m) = modal::rigidly_constrained(
+            &asm,
+            &mesh,
+            &masters,
+            &vec![[false, false, false, true, true, true]; masters.len()],
+        )?;
         modal::lowest_modes(&k, &m, count)?
     } else {
         modal::lowest_modes(&asm.stiffness, &asm.mass, count)?
@@ -224,17 +251,36 @@ fn main() -> ExitCode {
                 Ok(())
             })
         }
-        Cmd::Modes { model, json, count, free, bearings, seats, solid } if is_mesh(&model) => {
+        Cmd::Modes {
+            model,
+            json,
+            count,
+            free,
+            bearings,
+            seats,
+            solid,
+        } if is_mesh(&model) => {
             if !free && !bearings {
-                Err(gearflex::error::Error::param("modes", "for a mesh, say --free or --bearings"))
+                Err(gearflex::error::Error::param(
+                    "modes",
+                    "for a mesh, say --free or --bearings",
+                ))
             } else {
                 let bar = spinner("assembling and solving the eigenproblem", json);
-                let r = mesh_modes(model.as_ref().unwrap(), &solid, bearings, &seats, count.unwrap_or(12));
+                let r = mesh_modes(
+                    model.as_ref().unwrap(),
+                    &solid,
+                    bearings,
+                    &seats,
+                    count.unwrap_or(12),
+                );
                 bar.finish_and_clear();
                 r.map(|f| print_freqs(&f, json))
             }
         }
-        Cmd::Modes { model, json, count, .. } => load(&model).and_then(|m| {
+        Cmd::Modes {
+            model, json, count, ..
+        } => load(&model).and_then(|m| {
             let sys = GearSystem::build(&m)?;
             let mut f = sys.natural_frequencies_hz()?;
             if let Some(c) = count {
@@ -249,8 +295,16 @@ fn main() -> ExitCode {
             }
             Ok(())
         }),
-        Cmd::Reduce { mesh, masters, method, out, solid } => (|| {
-            use gearflex::reduction::{coupling::parse_masters, export::write_reduced, reduce, Method};
+        Cmd::Reduce {
+            mesh,
+            masters,
+            method,
+            out,
+            solid,
+        } => (|| {
+            use gearflex::reduction::{
+                coupling::parse_masters, export::write_reduced, reduce, Method,
+            };
             let method = Method::from_name(&method)?;
             let (m, mat) = solid.load(&mesh)?;
             let masters = parse_masters(&m, &masters)?;
@@ -260,46 +314,102 @@ fn main() -> ExitCode {
             bar.finish_and_clear();
             let body = body?;
             write_reduced(&body, &out)?;
-            println!("reduced {} ({} DOF) to {} DOF: {}", mesh.display(), m.ndof(), body.ndof(), body.dof_labels().join(" "));
+            println!(
+                "reduced {} ({} DOF) to {} DOF: {}",
+                mesh.display(),
+                m.ndof(),
+                body.ndof(),
+                body.dof_labels().join(" ")
+            );
             for f in ["K.mtx", "M.mtx", "dofs.json", "body.dmig"] {
                 println!("wrote {}", out.join(f).display());
             }
             let hz = body.frequencies_hz()?;
-            println!("free-free frequencies of the reduced body [Hz]: {}", hz.iter().map(|f| format!("{f:.1}")).collect::<Vec<_>>().join(" "));
+            println!(
+                "free-free frequencies of the reduced body [Hz]: {}",
+                hz.iter()
+                    .map(|f| format!("{f:.1}"))
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            );
             Ok(())
         })(),
-        Cmd::Mesh { body, out, n_theta, refine, linear, lengths_m, divisions, element } => (|| {
+        Cmd::Mesh {
+            body,
+            out,
+            n_theta,
+            refine,
+            linear,
+            lengths_m,
+            divisions,
+            element,
+        } => (|| {
             use gearflex::fe::element::ElementKind;
             use gearflex::mesh::generate::{block, seed004_gear_body, Resolution, Web};
             let web = match body.as_str() {
                 "seed004-gear-thick" => Some(Web::Thick),
                 "seed004-gear-thin" => Some(Web::Thin),
                 "block" => None,
-                b => return Err(gearflex::error::Error::param("body", format!("`{b}`: use seed004-gear-thick, seed004-gear-thin or block"))),
+                b => {
+                    return Err(gearflex::error::Error::param(
+                        "body",
+                        format!("`{b}`: use seed004-gear-thick, seed004-gear-thin or block"),
+                    ))
+                }
             };
             let m = match web {
-                Some(web) => seed004_gear_body(web, Resolution { n_theta, refine, quadratic: !linear })?,
+                Some(web) => seed004_gear_body(
+                    web,
+                    Resolution {
+                        n_theta,
+                        refine,
+                        quadratic: !linear,
+                    },
+                )?,
                 None => {
                     let kind = match element.as_str() {
                         "tet4" => ElementKind::Tet4,
                         "tet10" => ElementKind::Tet10,
                         "hex8" => ElementKind::Hex8,
                         "hex20" => ElementKind::Hex20,
-                        e => return Err(gearflex::error::Error::param("--element", format!("`{e}`: tet4, tet10, hex8 or hex20"))),
+                        e => {
+                            return Err(gearflex::error::Error::param(
+                                "--element",
+                                format!("`{e}`: tet4, tet10, hex8 or hex20"),
+                            ))
+                        }
                     };
                     if lengths_m.len() != 3 || divisions.len() != 3 {
-                        return Err(gearflex::error::Error::param("--lengths-m/--divisions", "give three values each"));
+                        return Err(gearflex::error::Error::param(
+                            "--lengths-m/--divisions",
+                            "give three values each",
+                        ));
                     }
-                    block([lengths_m[0], lengths_m[1], lengths_m[2]], [divisions[0], divisions[1], divisions[2]], kind)?
+                    block(
+                        [lengths_m[0], lengths_m[1], lengths_m[2]],
+                        [divisions[0], divisions[1], divisions[2]],
+                        kind,
+                    )?
                 }
             };
             let text = match out.extension().and_then(|e| e.to_str()) {
                 Some("msh") => gearflex::mesh::gmsh::write(&m),
                 Some("inp") => gearflex::mesh::abaqus::write(&m),
-                _ => return Err(gearflex::error::Error::param("--out", "extension must be .msh or .inp")),
+                _ => {
+                    return Err(gearflex::error::Error::param(
+                        "--out",
+                        "extension must be .msh or .inp",
+                    ))
+                }
             };
             gearflex::reduction::export::write_atomic(&out, &text)?;
-            println!("wrote {} ({} nodes, {} elements, {} DOF, metres)", out.display(), m.nodes.len(), m.elements.len(), m.ndof());
+            println!(
+                "wrote {} ({} nodes, {} elements, {} DOF, metres)",
+                out.display(),
+                m.nodes.len(),
+                m.elements.len(),
+                m.ndof()
+            );
             Ok(())
         })(),
         Cmd::Example => {

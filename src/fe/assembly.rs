@@ -104,7 +104,10 @@ impl SparseSym {
             col_ptr[nj + 1] = row_idx.len();
         }
         let pattern = SymbolicSparseColMat::new_checked(n_new, n_new, col_ptr, None, row_idx);
-        SparseSym { pattern: std::sync::Arc::new(pattern), values: vals }
+        SparseSym {
+            pattern: std::sync::Arc::new(pattern),
+            values: vals,
+        }
     }
 }
 
@@ -149,11 +152,21 @@ impl SolidAssembly {
                 col_ptr.push(row_idx.len());
             }
         }
-        let pattern = std::sync::Arc::new(SymbolicSparseColMat::new_checked(ndof, ndof, col_ptr.clone(), None, row_idx.clone()));
+        let pattern = std::sync::Arc::new(SymbolicSparseColMat::new_checked(
+            ndof,
+            ndof,
+            col_ptr.clone(),
+            None,
+            row_idx.clone(),
+        ));
         // slots
         let mut slots = Vec::with_capacity(mesh.elements.len());
         for e in &mesh.elements {
-            let dofs: Vec<usize> = e.nodes.iter().flat_map(|&a| [3 * a, 3 * a + 1, 3 * a + 2]).collect();
+            let dofs: Vec<usize> = e
+                .nodes
+                .iter()
+                .flat_map(|&a| [3 * a, 3 * a + 1, 3 * a + 2])
+                .collect();
             let nd = dofs.len();
             let mut s = vec![0u32; nd * nd];
             for (lj, &gj) in dofs.iter().enumerate() {
@@ -167,8 +180,14 @@ impl SolidAssembly {
         }
         let nnz = row_idx.len();
         let mut asm = SolidAssembly {
-            stiffness: SparseSym { pattern: pattern.clone(), values: vec![0.0; nnz] },
-            mass: SparseSym { pattern, values: vec![0.0; nnz] },
+            stiffness: SparseSym {
+                pattern: pattern.clone(),
+                values: vec![0.0; nnz],
+            },
+            mass: SparseSym {
+                pattern,
+                values: vec![0.0; nnz],
+            },
             slots,
         };
         asm.update(mesh, material)?;
@@ -185,7 +204,11 @@ impl SolidAssembly {
             let (ke, me) = element_matrices(el.kind, &c, material).map_err(|inv| {
                 Error::mesh(
                     format!("element {}", el.id),
-                    format!("inverted {}: Jacobian determinant {:.3e} <= 0", el.kind.abaqus_name(), inv.det_j),
+                    format!(
+                        "inverted {}: Jacobian determinant {:.3e} <= 0",
+                        el.kind.abaqus_name(),
+                        inv.det_j
+                    ),
                 )
             })?;
             for (q, &slot) in self.slots[e].iter().enumerate() {

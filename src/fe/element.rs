@@ -93,7 +93,12 @@ impl ElementKind {
     pub fn reference_nodes(self) -> Vec<[f64; 3]> {
         match self {
             ElementKind::Tet4 | ElementKind::Tet10 => {
-                let v = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+                let v = [
+                    [0.0, 0.0, 0.0],
+                    [1.0, 0.0, 0.0],
+                    [0.0, 1.0, 0.0],
+                    [0.0, 0.0, 1.0],
+                ];
                 let mut out = v.to_vec();
                 if self == ElementKind::Tet10 {
                     for [a, b] in TET10_EDGES {
@@ -127,7 +132,12 @@ impl ElementKind {
             }
             ElementKind::Tet10 => {
                 let l = [1.0 - x - y - z, x, y, z];
-                let dl = [[-1.0, -1.0, -1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+                let dl = [
+                    [-1.0, -1.0, -1.0],
+                    [1.0, 0.0, 0.0],
+                    [0.0, 1.0, 0.0],
+                    [0.0, 0.0, 1.0],
+                ];
                 for a in 0..4 {
                     n[a] = l[a] * (2.0 * l[a] - 1.0);
                     for d in 0..3 {
@@ -145,7 +155,11 @@ impl ElementKind {
                 for (a, c) in HEX_CORNERS.iter().enumerate() {
                     let (p, q, r) = (1.0 + c[0] * x, 1.0 + c[1] * y, 1.0 + c[2] * z);
                     n[a] = 0.125 * p * q * r;
-                    dn[a] = [0.125 * c[0] * q * r, 0.125 * p * c[1] * r, 0.125 * p * q * c[2]];
+                    dn[a] = [
+                        0.125 * c[0] * q * r,
+                        0.125 * p * c[1] * r,
+                        0.125 * p * q * c[2],
+                    ];
                 }
             }
             ElementKind::Hex20 => {
@@ -167,7 +181,11 @@ impl ElementKind {
                     let mut val = 0.25;
                     let mut g = [0.25; 3];
                     for d in 0..3 {
-                        let f = if d == dir { 1.0 - t[d] * t[d] } else { 1.0 + c[d] * t[d] };
+                        let f = if d == dir {
+                            1.0 - t[d] * t[d]
+                        } else {
+                            1.0 + c[d] * t[d]
+                        };
                         let df = if d == dir { -2.0 * t[d] } else { c[d] };
                         val *= f;
                         for (e, ge) in g.iter_mut().enumerate() {
@@ -209,7 +227,11 @@ impl ElementKind {
 }
 
 fn mid(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2])]
+    [
+        0.5 * (a[0] + b[0]),
+        0.5 * (a[1] + b[1]),
+        0.5 * (a[2] + b[2]),
+    ]
 }
 
 /// A quadrature point with a non-positive Jacobian determinant.

@@ -23,7 +23,11 @@ impl Isotropic {
 
     /// Checked constructor.
     pub fn new(youngs_modulus_pa: f64, poisson_ratio: f64, density_kg_m3: f64) -> Result<Self> {
-        let m = Isotropic { youngs_modulus_pa, poisson_ratio, density_kg_m3 };
+        let m = Isotropic {
+            youngs_modulus_pa,
+            poisson_ratio,
+            density_kg_m3,
+        };
         m.validate("material")?;
         Ok(m)
     }
@@ -31,10 +35,16 @@ impl Isotropic {
     /// Reject non-physical values, naming `what`.
     pub fn validate(&self, what: &str) -> Result<()> {
         if !(self.youngs_modulus_pa > 0.0 && self.youngs_modulus_pa.is_finite()) {
-            return Err(Error::param(format!("{what}.youngs_modulus_pa"), "must be > 0"));
+            return Err(Error::param(
+                format!("{what}.youngs_modulus_pa"),
+                "must be > 0",
+            ));
         }
         if !(self.poisson_ratio > -1.0 && self.poisson_ratio < 0.5) {
-            return Err(Error::param(format!("{what}.poisson_ratio"), "must be in (-1, 0.5)"));
+            return Err(Error::param(
+                format!("{what}.poisson_ratio"),
+                "must be in (-1, 0.5)",
+            ));
         }
         if !(self.density_kg_m3 > 0.0 && self.density_kg_m3.is_finite()) {
             return Err(Error::param(format!("{what}.density_kg_m3"), "must be > 0"));

@@ -46,7 +46,10 @@ pub fn shifted(a: &SparseSym, b: &SparseSym, s: f64) -> SparseSym {
         col_ptr[j + 1] = row_idx.len();
     }
     let pattern = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
-    SparseSym { pattern: std::sync::Arc::new(pattern), values: vals }
+    SparseSym {
+        pattern: std::sync::Arc::new(pattern),
+        values: vals,
+    }
 }
 
 fn trace(a: &SparseSym) -> f64 {
@@ -60,7 +63,9 @@ pub fn lowest_modes(k: &SparseSym, m: &SparseSym, count: usize) -> Result<Eigenp
     }
     let s = 1e-6 * trace(k) / trace(m);
     if !(s > 0.0 && s.is_finite()) {
-        return Err(Error::Numerical("stiffness or mass trace is not positive".into()));
+        return Err(Error::Numerical(
+            "stiffness or mass trace is not positive".into(),
+        ));
     }
     let ks = shifted(k, m, s);
     let chol = SparseCholesky::new(&ks, "K + s M")?;
@@ -81,11 +86,19 @@ pub fn lowest_modes(k: &SparseSym, m: &SparseSym, count: usize) -> Result<Eigenp
 
 /// Natural frequencies [Hz] from eigenvalues (negative round-off -> 0).
 pub fn to_hz(eigenvalues: &[f64]) -> Vec<f64> {
-    eigenvalues.iter().map(|l| l.max(0.0).sqrt() / (2.0 * std::f64::consts::PI)).collect()
+    eigenvalues
+        .iter()
+        .map(|l| l.max(0.0).sqrt() / (2.0 * std::f64::consts::PI))
+        .collect()
 }
 
 fn to_sprs(a: &SparseSym) -> CsMat<f64> {
-    CsMat::new_csc((a.n(), a.n()), a.pattern.col_ptr().to_vec(), a.pattern.row_idx().to_vec(), a.values.clone())
+    CsMat::new_csc(
+        (a.n(), a.n()),
+        a.pattern.col_ptr().to_vec(),
+        a.pattern.row_idx().to_vec(),
+        a.values.clone(),
+    )
 }
 
 fn from_sprs(a: &CsMat<f64>) -> SparseSym {
@@ -104,14 +117,22 @@ fn from_sprs(a: &CsMat<f64>) -> SparseSym {
         col_ptr[j + 1] = row_idx.len();
     }
     let pattern = SymbolicSparseColMat::new_checked(a.rows(), n, col_ptr, None, row_idx);
-    SparseSym { pattern: std::sync::Arc::new(pattern), values: vals }
+    SparseSym {
+        pattern: std::sync::Arc::new(pattern),
+        values: vals,
+    }
 }
 
 /// `(K_c, M_c) = T^T (K, M) T` where each master's slaves follow it rigidly
 /// (RBE2) and only the components of master `k` with `free[k][d]` remain as
 /// DOFs (the others are fixed to ground). New DOF order: remaining mesh DOFs,
 /// then the free master components master by master.
-pub fn rigidly_constrained(asm: &SolidAssembly, mesh: &Mesh, masters: &[Master], free: &[[bool; 6]]) -> Result<(SparseSym, SparseSym)> {
+pub fn rigidly_constrained(
+    asm: &SolidAssembly,
+    mesh: &Mesh,
+    masters: &[Master],
+    free: &[[bool; 6]],
+) -> Result<(SparseSym, SparseSym)> {
     if free.len() != masters.len() {
         return Err(Error::param("free", "one DOF mask per master"));
     }
@@ -120,7 +141,10 @@ pub fn rigidly_constrained(asm: &SolidAssembly, mesh: &Mesh, masters: &[Master],
     for (k, m) in masters.iter().enumerate() {
         for &n in &m.nodes {
             if owner[n] != usize::MAX {
-                return Err(Error::param(format!("master `{}`", m.name), "shares slave nodes with another master"));
+                return Err(Error::param(
+                    format!("master `{}`", m.name),
+                    "shares slave nodes with another master",
+                ));
             }
             owner[n] = k;
         }

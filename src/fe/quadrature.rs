@@ -108,7 +108,9 @@ mod tests {
                     for c in 0..=(deg - a - b) {
                         let q: f64 = rule
                             .iter()
-                            .map(|(p, w)| w * p[0].powi(a as i32) * p[1].powi(b as i32) * p[2].powi(c as i32))
+                            .map(|(p, w)| {
+                                w * p[0].powi(a as i32) * p[1].powi(b as i32) * p[2].powi(c as i32)
+                            })
                             .sum();
                         let e = tet_monomial(a, b, c);
                         assert!((q - e).abs() < 1e-14, "x^{a} y^{b} z^{c}: {q} vs {e}");
@@ -122,8 +124,15 @@ mod tests {
     fn gauss_rules_integrate_degree_2n_minus_1() {
         for n in 1..=4 {
             for p in 0..(2 * n) {
-                let q: f64 = gauss_legendre(n).iter().map(|(x, w)| w * x.powi(p as i32)).sum();
-                let e = if p % 2 == 1 { 0.0 } else { 2.0 / (p as f64 + 1.0) };
+                let q: f64 = gauss_legendre(n)
+                    .iter()
+                    .map(|(x, w)| w * x.powi(p as i32))
+                    .sum();
+                let e = if p % 2 == 1 {
+                    0.0
+                } else {
+                    2.0 / (p as f64 + 1.0)
+                };
                 assert!((q - e).abs() < 1e-14, "n={n} p={p}");
             }
         }

@@ -66,7 +66,10 @@ pub fn sparse_from_dense(a: &Matrix) -> SparseSym {
         col_ptr[j + 1] = row_idx.len();
     }
     let pat = faer::sparse::SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
-    SparseSym { pattern: std::sync::Arc::new(pat), values: vals }
+    SparseSym {
+        pattern: std::sync::Arc::new(pat),
+        values: vals,
+    }
 }
 
 impl SparseGearSystem {
@@ -87,8 +90,15 @@ impl SparseGearSystem {
                     (
                         p.name.clone(),
                         match &p.kind {
-                            crate::system::builder::ProbeKind::Displacement(r) => SparseProbe::Lin(r.clone()),
-                            crate::system::builder::ProbeKind::Radial { k_rows, m_rows } => SparseProbe::Radial { k_rows: k_rows.clone(), m_rows: m_rows.clone() },
+                            crate::system::builder::ProbeKind::Displacement(r) => {
+                                SparseProbe::Lin(r.clone())
+                            }
+                            crate::system::builder::ProbeKind::Radial { k_rows, m_rows } => {
+                                SparseProbe::Radial {
+                                    k_rows: k_rows.clone(),
+                                    m_rows: m_rows.clone(),
+                                }
+                            }
                         },
                     )
                 })
@@ -127,13 +137,20 @@ impl SparseGearSystem {
             col_ptr[j + 1] = row_idx.len();
         }
         let pat = faer::sparse::SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
-        let e = SparseSym { pattern: std::sync::Arc::new(pat), values: vals };
+        let e = SparseSym {
+            pattern: std::sync::Arc::new(pat),
+            values: vals,
+        };
         shifted(k, &e, 1.0)
     }
 
     /// Lowest `count` natural frequencies [Hz] with every mesh at its mean stiffness (drive flank).
     pub fn natural_frequencies_hz(&self, count: usize) -> Result<Vec<f64>> {
-        let terms: Vec<(f64, &[f64])> = self.meshes.iter().map(|m| (m.tvms.mean_stiffness(0.0), m.g_drive.as_slice())).collect();
+        let terms: Vec<(f64, &[f64])> = self
+            .meshes
+            .iter()
+            .map(|m| (m.tvms.mean_stiffness(0.0), m.g_drive.as_slice()))
+            .collect();
         let k = Self::with_rank1(&self.stiffness, &terms);
         let p = crate::fe::modal::lowest_modes(&k, &self.mass, count)?;
         Ok(crate::fe::modal::to_hz(&p.eigenvalues))
@@ -165,21 +182,49 @@ pub fn run_sparse(sys: &SparseGearSystem, cfg: &RunConfig) -> Result<(RunOutput,
     let steps = cfg.steps();
     let nmesh = sys.meshes.len();
     // flanks: drive then coast of each mesh
-    let gs: Vec<&[f64]> = sys.meshes.iter().flat_map(|m| [m.g_drive.as_slice(), m.g_coast.as_slice()]).collect();
-    let gap: Vec<f64> = sys.meshes.iter().flat_map(|m| [0.0, m.backlash_m]).collect();
+    let gs: Vec<&[f64]> = sys
+        .meshes
+        .iter()
+        .flat_map(|m| [m.g_drive.as_slice(), m.g_coast.as_slice()])
+        .collect();
+    let gap: Vec<f64> = sys
+        .meshes
+        .iter()
+        .flat_map(|m| [0.0, m.backlash_m])
+        .collect();
     let nf = gs.len();
-    let rb1: Vec<f64> = sys.meshes.iter().map(|m| m.geometry.base_radii_m()[0]).collect();
+    let rb1: Vec<f64> = sys
+        .meshes
+        .iter()
+        .map(|m| m.geometry.base_radii_m()[0])
+        .collect();
     // static equilibrium: drive flanks loaded, torque-dependent stiffness iterated
     let mut torque = vec![0.0; nmesh];
     let mut u = vec![0.0; n];
     for _ in 0..20 {
-        let terms: Vec<(f64, &[f64])> = sys.meshes.iter().enumerate().map(|(j, m)| (m.tvms.stiffness(mesh_position(m, cfg, 0.0), torque[j]), m.g_drive.as_slice())).collect();
+        let terms: Vec<(f64, &[f64])> = sys
+            .meshes
+            .iter()
+            .enumerate()
+            .map(|(j, m)| {
+                (
+                    m.tvms.stiffness(mesh_position(m, cfg, 0.0), torque[j]),
+                    m.g_drive.as_slice(),
+                )
+            })
+            .collect();
         let k = SparseGearSystem::with_rank1(&sys.stiffness, &terms);
         let ch = SparseCholesky::new(&k, "static stiffness with the mesh springs")?;
         u = sys.load.clone();
         ch.solve_vec(&mut u);
-        let new: Vec<f64> = (0..nmesh).map(|j| terms[j].0 * dot(gs[2 * j], &u).max(0.0) * rb1[j]).collect();
-        let d = new.iter().zip(&torque).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        let new: Vec<f64> = (0..nmesh)
+            .map(|j| terms[j].0 * dot(gs[2 * j], &u).max(0.0) * rb1[j])
+            .collect();
+        let d = new
+            .iter()
+            .zip(&torque)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
         torque = new;
         if d <= 1e-10 * torque.iter().fold(1.0f64, |m, t| m.max(t.abs())) {
             break;
@@ -188,7 +233,13 @@ pub fn run_sparse(sys: &SparseGearSystem, cfg: &RunConfig) -> Result<(RunOutput,
     if u.iter().any(|x| !x.is_finite()) {
         return Err(Error::Numerical("static solution is not finite".into()));
     }
-    let super::newmark::Scheme { beta, gamma, alpha_m: am, alpha_f: af, .. } = cfg.scheme;
+    let super::newmark::Scheme {
+        beta,
+        gamma,
+        alpha_m: am,
+        alpha_f: af,
+        ..
+    } = cfg.scheme;
     let dt = cfg.dt_s;
     let (al, be) = (sys.rayleigh_alpha_per_s, sys.rayleigh_beta_s);
     // S = (1-am) M + (1-af)(gamma dt (al M + be K) + beta dt^2 K)
@@ -202,10 +253,20 @@ pub fn run_sparse(sys: &SparseGearSystem, cfg: &RunConfig) -> Result<(RunOutput,
     let s_ch = SparseCholesky::new(&s, "Newmark effective matrix")?;
     let mut zmat = Matrix::from_fn(n, nf, |i, k| gs[k][i]);
     s_ch.solve(&mut zmat);
-    let z: Vec<Vec<f64>> = (0..nf).map(|k| (0..n).map(|i| zmat[(i, k)]).collect()).collect();
-    let gmat: Vec<Vec<f64>> = (0..nf).map(|k| (0..nf).map(|l| dot(gs[k], &z[l])).collect()).collect();
+    let z: Vec<Vec<f64>> = (0..nf)
+        .map(|k| (0..n).map(|i| zmat[(i, k)]).collect())
+        .collect();
+    let gmat: Vec<Vec<f64>> = (0..nf)
+        .map(|k| (0..nf).map(|l| dot(gs[k], &z[l])).collect())
+        .collect();
     // initial state
-    let mut kvals: Vec<f64> = (0..nmesh).map(|j| sys.meshes[j].tvms.stiffness(mesh_position(&sys.meshes[j], cfg, 0.0), torque[j])).collect();
+    let mut kvals: Vec<f64> = (0..nmesh)
+        .map(|j| {
+            sys.meshes[j]
+                .tvms
+                .stiffness(mesh_position(&sys.meshes[j], cfg, 0.0), torque[j])
+        })
+        .collect();
     let mut force = vec![0.0; nf];
     let mut active = vec![false; nf];
     for k in 0..nf {
@@ -216,7 +277,9 @@ pub fn run_sparse(sys: &SparseGearSystem, cfg: &RunConfig) -> Result<(RunOutput,
     let mut v = vec![0.0; n];
     let mut ku = vec![0.0; n];
     sys.stiffness.mul_vec(&u, &mut ku);
-    let mut a: Vec<f64> = (0..n).map(|i| sys.load[i] - ku[i] - (0..nf).map(|k| force[k] * gs[k][i]).sum::<f64>()).collect();
+    let mut a: Vec<f64> = (0..n)
+        .map(|i| sys.load[i] - ku[i] - (0..nf).map(|k| force[k] * gs[k][i]).sum::<f64>())
+        .collect();
     let m_ch = SparseCholesky::new(&sys.mass, "mass matrix")?;
     m_ch.solve_vec(&mut a);
     let setup_s = t_setup.elapsed().as_secs_f64();
@@ -231,8 +294,16 @@ pub fn run_sparse(sys: &SparseGearSystem, cfg: &RunConfig) -> Result<(RunOutput,
         probes: vec![Vec::with_capacity(steps + 1); sys.probes.len()],
         ..Default::default()
     };
-    out.static_force_n = (0..nmesh).map(|j| force[2 * j] - force[2 * j + 1]).collect();
-    let record = |out: &mut RunOutput, t: f64, u: &[f64], v: &[f64], a: &[f64], force: &[f64], kvals: &[f64]| {
+    out.static_force_n = (0..nmesh)
+        .map(|j| force[2 * j] - force[2 * j + 1])
+        .collect();
+    let record = |out: &mut RunOutput,
+                  t: f64,
+                  u: &[f64],
+                  v: &[f64],
+                  a: &[f64],
+                  force: &[f64],
+                  kvals: &[f64]| {
         out.time_s.push(t);
         out.speed_rpm.push(cfg.speed_rad_s(t) * 30.0 / PI);
         for j in 0..nmesh {
@@ -249,7 +320,8 @@ pub fn run_sparse(sys: &SparseGearSystem, cfg: &RunConfig) -> Result<(RunOutput,
                     for d in 0..2 {
                         for i in 0..u.len() {
                             if k_rows[d][i] != 0.0 || m_rows[d][i] != 0.0 {
-                                r[d] += k_rows[d][i] * (u[i] + be * v[i]) + m_rows[d][i] * (a[i] + al * v[i]);
+                                r[d] += k_rows[d][i] * (u[i] + be * v[i])
+                                    + m_rows[d][i] * (a[i] + al * v[i]);
                             }
                         }
                     }
@@ -261,13 +333,22 @@ pub fn run_sparse(sys: &SparseGearSystem, cfg: &RunConfig) -> Result<(RunOutput,
     };
     record(&mut out, 0.0, &u, &v, &a, &force, &kvals);
     let t_step = std::time::Instant::now();
-    let (mut us, mut vs, mut w, mut kin, mut mw, mut kw) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let (mut us, mut vs, mut w, mut kin, mut mw, mut kw) = (
+        vec![0.0; n],
+        vec![0.0; n],
+        vec![0.0; n],
+        vec![0.0; n],
+        vec![0.0; n],
+        vec![0.0; n],
+    );
     let mut separated = 0;
     let mut unconverged = 0;
     for step in 1..=steps {
         let t1 = step as f64 * dt;
         for j in 0..nmesh {
-            kvals[j] = sys.meshes[j].tvms.stiffness(mesh_position(&sys.meshes[j], cfg, t1), torque[j]);
+            kvals[j] = sys.meshes[j]
+                .tvms
+                .stiffness(mesh_position(&sys.meshes[j], cfg, t1), torque[j]);
         }
         for i in 0..n {
             us[i] = u[i] + dt * v[i] + dt * dt * (0.5 - beta) * a[i];
@@ -351,7 +432,11 @@ pub fn run_sparse(sys: &SparseGearSystem, cfg: &RunConfig) -> Result<(RunOutput,
         for k in 0..nf {
             let pa = psi_y[k] - (0..nf).map(|l| gmat[k][l] * sol[l]).sum::<f64>();
             let d = psi_us[k] + beta * dt * dt * pa - gap[k];
-            force[k] = if active[k] { kvals[k / 2] * d.max(0.0) } else { 0.0 };
+            force[k] = if active[k] {
+                kvals[k / 2] * d.max(0.0)
+            } else {
+                0.0
+            };
         }
         let mut sep = false;
         for j in 0..nmesh {
@@ -362,7 +447,11 @@ pub fn run_sparse(sys: &SparseGearSystem, cfg: &RunConfig) -> Result<(RunOutput,
             separated += 1;
         }
         if !u.iter().all(|x| x.is_finite()) {
-            return Err(Error::Diverged { time_s: t1, step, reason: "non-finite displacements".into() });
+            return Err(Error::Diverged {
+                time_s: t1,
+                step,
+                reason: "non-finite displacements".into(),
+            });
         }
         record(&mut out, t1, &u, &v, &a, &force, &kvals);
     }
@@ -370,5 +459,11 @@ pub fn run_sparse(sys: &SparseGearSystem, cfg: &RunConfig) -> Result<(RunOutput,
     out.unconverged_steps = unconverged;
     out.modes_used = 0;
     out.dofs = n;
-    Ok((out, SparseTiming { setup_s, stepping_s: t_step.elapsed().as_secs_f64() }))
+    Ok((
+        out,
+        SparseTiming {
+            setup_s,
+            stepping_s: t_step.elapsed().as_secs_f64(),
+        },
+    ))
 }

@@ -15,9 +15,19 @@ use std::fmt::Write as _;
 enum Block {
     None,
     Node(Option<String>),
-    Element { kind: Kind, elset: Option<String>, type_name: String },
-    Nset { name: String, generate: bool },
-    Elset { name: String, generate: bool },
+    Element {
+        kind: Kind,
+        elset: Option<String>,
+        type_name: String,
+    },
+    Nset {
+        name: String,
+        generate: bool,
+    },
+    Elset {
+        name: String,
+        generate: bool,
+    },
 }
 
 #[derive(Clone, Copy)]
@@ -78,13 +88,20 @@ pub fn parse(text: &str, file: &str) -> Result<Mesh> {
         }
         if line.starts_with('*') {
             if !pending.is_empty() {
-                return Err(err(pending_line, "element definition ends before all its nodes are given".into()));
+                return Err(err(
+                    pending_line,
+                    "element definition ends before all its nodes are given".into(),
+                ));
             }
             let (key, p) = params(line);
             block = match key.as_str() {
                 "NODE" => Block::Node(p.get("NSET").cloned()),
                 "ELEMENT" => {
-                    let t = p.get("TYPE").cloned().unwrap_or_default().to_ascii_uppercase();
+                    let t = p
+                        .get("TYPE")
+                        .cloned()
+                        .unwrap_or_default()
+                        .to_ascii_uppercase();
                     match kind_of(&t) {
                         Some(kind) => Block::Element { kind, elset: p.get("ELSET").cloned(), type_name: t },
                         None => {
@@ -95,28 +112,45 @@ pub fn parse(text: &str, file: &str) -> Result<Mesh> {
                     }
                 }
                 "NSET" => match p.get("NSET") {
-                    Some(n) => Block::Nset { name: n.clone(), generate: p.contains_key("GENERATE") },
+                    Some(n) => Block::Nset {
+                        name: n.clone(),
+                        generate: p.contains_key("GENERATE"),
+                    },
                     None => return Err(err(ln, "*NSET without NSET=name".into())),
                 },
                 "ELSET" => match p.get("ELSET") {
-                    Some(n) => Block::Elset { name: n.clone(), generate: p.contains_key("GENERATE") },
+                    Some(n) => Block::Elset {
+                        name: n.clone(),
+                        generate: p.contains_key("GENERATE"),
+                    },
                     None => return Err(err(ln, "*ELSET without ELSET=name".into())),
                 },
                 _ => Block::None,
             };
             continue;
         }
-        let fields: Vec<&str> = line.split(',').map(|s| s.trim()).filter(|s| !s.is_empty()).collect();
+        let fields: Vec<&str> = line
+            .split(',')
+            .map(|s| s.trim())
+            .filter(|s| !s.is_empty())
+            .collect();
         match &block {
             Block::None => {}
             Block::Node(set) => {
                 if fields.len() < 4 {
-                    return Err(err(ln, format!("node line needs `id, x, y, z`, found `{line}`")));
+                    return Err(err(
+                        ln,
+                        format!("node line needs `id, x, y, z`, found `{line}`"),
+                    ));
                 }
-                let id: u64 = fields[0].parse().map_err(|_| err(ln, format!("bad node id `{}`", fields[0])))?;
+                let id: u64 = fields[0]
+                    .parse()
+                    .map_err(|_| err(ln, format!("bad node id `{}`", fields[0])))?;
                 let mut x = [0.0f64; 3];
                 for d in 0..3 {
-                    x[d] = fields[1 + d].parse().map_err(|_| err(ln, format!("node {id}: bad coordinate `{}`", fields[1 + d])))?;
+                    x[d] = fields[1 + d].parse().map_err(|_| {
+                        err(ln, format!("node {id}: bad coordinate `{}`", fields[1 + d]))
+                    })?;
                     if !x[d].is_finite() {
                         return Err(err(ln, format!("node {id}: non-finite coordinate")));
                     }
@@ -130,12 +164,18 @@ pub fn parse(text: &str, file: &str) -> Result<Mesh> {
                 mesh.nodes.push(x);
                 mesh.node_ids.push(id);
             }
-            Block::Element { kind, elset, type_name } => {
+            Block::Element {
+                kind,
+                elset,
+                type_name,
+            } => {
                 if pending.is_empty() {
                     pending_line = ln;
                 }
                 for f in &fields {
-                    pending.push(f.parse().map_err(|_| err(ln, format!("bad integer `{f}` in {type_name} element")))?);
+                    pending.push(f.parse().map_err(|_| {
+                        err(ln, format!("bad integer `{f}` in {type_name} element"))
+                    })?);
                 }
                 let nn = match kind {
                     Kind::Solid(k) => k.n_nodes(),
@@ -145,7 +185,14 @@ pub fn parse(text: &str, file: &str) -> Result<Mesh> {
                     continue; // continuation line follows
                 }
                 if pending.len() > 1 + nn {
-                    return Err(err(ln, format!("{type_name} element {}: {} node ids, expected {nn}", pending[0], pending.len() - 1)));
+                    return Err(err(
+                        ln,
+                        format!(
+                            "{type_name} element {}: {} node ids, expected {nn}",
+                            pending[0],
+                            pending.len() - 1
+                        ),
+                    ));
                 }
                 let id = pending[0];
                 let mut idx = Vec::with_capacity(nn);
@@ -157,9 +204,16 @@ pub fn parse(text: &str, file: &str) -> Result<Mesh> {
                     Kind::Solid(k) => {
                         elem_of.insert(id, (true, mesh.elements.len()));
                         if let Some(s) = elset {
-                            mesh.element_sets.entry(s.clone()).or_default().push(mesh.elements.len());
+                            mesh.element_sets
+                                .entry(s.clone())
+                                .or_default()
+                                .push(mesh.elements.len());
                         }
-                        mesh.elements.push(Element { kind: *k, nodes: idx, id });
+                        mesh.elements.push(Element {
+                            kind: *k,
+                            nodes: idx,
+                            id,
+                        });
                     }
                     Kind::Facet(k) => {
                         elem_of.insert(id, (false, facets.len()));
@@ -171,11 +225,20 @@ pub fn parse(text: &str, file: &str) -> Result<Mesh> {
                 }
             }
             Block::Nset { name, generate } | Block::Elset { name, generate } => {
-                let ids: std::result::Result<Vec<u64>, _> = fields.iter().map(|f| f.parse::<u64>()).collect();
-                let ids = ids.map_err(|_| err(ln, format!("set `{name}`: expected integer ids, found `{line}`")))?;
+                let ids: std::result::Result<Vec<u64>, _> =
+                    fields.iter().map(|f| f.parse::<u64>()).collect();
+                let ids = ids.map_err(|_| {
+                    err(
+                        ln,
+                        format!("set `{name}`: expected integer ids, found `{line}`"),
+                    )
+                })?;
                 let ids: Vec<u64> = if *generate {
                     if ids.len() < 2 || ids.len() > 3 || ids.get(2) == Some(&0) {
-                        return Err(err(ln, format!("set `{name}` GENERATE needs `first, last[, step > 0]`")));
+                        return Err(err(
+                            ln,
+                            format!("set `{name}` GENERATE needs `first, last[, step > 0]`"),
+                        ));
                     }
                     let step = *ids.get(2).unwrap_or(&1);
                     // a file of this length cannot define more ids than it has bytes
@@ -198,30 +261,43 @@ pub fn parse(text: &str, file: &str) -> Result<Mesh> {
         }
     }
     if !pending.is_empty() {
-        return Err(err(pending_line, "file ends inside an element definition".into()));
+        return Err(err(
+            pending_line,
+            "file ends inside an element definition".into(),
+        ));
     }
     for (set, id, ln) in nset_ids {
-        let n = *node_of.get(&id).ok_or_else(|| err(ln, format!("node set `{set}`: node {id} is not defined")))?;
+        let n = *node_of
+            .get(&id)
+            .ok_or_else(|| err(ln, format!("node set `{set}`: node {id} is not defined")))?;
         mesh.node_sets.entry(set).or_default().push(n);
     }
     for (set, id, ln) in elset_ids {
         match elem_of.get(&id) {
             Some((true, e)) => mesh.element_sets.entry(set).or_default().push(*e),
             Some((false, f)) => facet_sets.entry(set).or_default().push(*f),
-            None => return Err(err(ln, format!("element set `{set}`: element {id} is not defined"))),
+            None => {
+                return Err(err(
+                    ln,
+                    format!("element set `{set}`: element {id} is not defined"),
+                ))
+            }
         }
     }
     for (name, list) in facet_sets {
         let kind = facets[list[0]].0;
-        let fs = FacetSet { kind, facets: list.iter().map(|&f| facets[f].1.clone()).collect() };
+        let fs = FacetSet {
+            kind,
+            facets: list.iter().map(|&f| facets[f].1.clone()).collect(),
+        };
         mesh.facet_sets.insert(name, fs);
     }
     let esets = mesh.element_sets.clone();
     for (name, els) in &esets {
-        mesh.node_sets
-            .entry(name.clone())
-            .or_default()
-            .extend(els.iter().flat_map(|&e| mesh.elements[e].nodes.iter().copied()));
+        mesh.node_sets.entry(name.clone()).or_default().extend(
+            els.iter()
+                .flat_map(|&e| mesh.elements[e].nodes.iter().copied()),
+        );
     }
     mesh.node_sets_from_facets();
     for v in mesh.node_sets.values_mut() {
@@ -238,8 +314,18 @@ pub fn write(mesh: &Mesh) -> String {
     for (i, p) in mesh.nodes.iter().enumerate() {
         let _ = writeln!(s, "{}, {:.13e}, {:.13e}, {:.13e}", i + 1, p[0], p[1], p[2]);
     }
-    for kind in [ElementKind::Tet4, ElementKind::Tet10, ElementKind::Hex8, ElementKind::Hex20] {
-        let els: Vec<(usize, &Element)> = mesh.elements.iter().enumerate().filter(|(_, e)| e.kind == kind).collect();
+    for kind in [
+        ElementKind::Tet4,
+        ElementKind::Tet10,
+        ElementKind::Hex8,
+        ElementKind::Hex20,
+    ] {
+        let els: Vec<(usize, &Element)> = mesh
+            .elements
+            .iter()
+            .enumerate()
+            .filter(|(_, e)| e.kind == kind)
+            .collect();
         if els.is_empty() {
             continue;
         }

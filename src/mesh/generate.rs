@@ -79,7 +79,11 @@ impl RevolvedBody {
             return Err(Error::param("n_theta", "needs at least 3 elements around"));
         }
         let f = if self.quadratic { 2 } else { 1 };
-        let kind = if self.quadratic { ElementKind::Hex20 } else { ElementKind::Hex8 };
+        let kind = if self.quadratic {
+            ElementKind::Hex20
+        } else {
+            ElementKind::Hex8
+        };
         let mut pts2: Vec<[f64; 2]> = vec![];
         let mut map2: HashMap<(i64, i64), usize> = HashMap::new();
         // 2-D cells: (block index, lattice ids (f*nr+1) x (f*nz+1) window origin)
@@ -89,12 +93,20 @@ impl RevolvedBody {
             let nz = blk.z_inner_m.len();
             let what = format!("profile block `{}`", blk.name);
             if nr < 2 || nz < 2 || blk.z_outer_m.len() != nz {
-                return Err(Error::param(what, "needs >= 2 radial and axial lines, z_inner and z_outer of equal length"));
+                return Err(Error::param(
+                    what,
+                    "needs >= 2 radial and axial lines, z_inner and z_outer of equal length",
+                ));
             }
             if blk.r_m[0] <= 0.0 || blk.r_m.windows(2).any(|w| !(w[1] > w[0])) {
-                return Err(Error::param(what, "radial lines must be > 0 and increasing"));
+                return Err(Error::param(
+                    what,
+                    "radial lines must be > 0 and increasing",
+                ));
             }
-            if blk.z_inner_m.windows(2).any(|w| !(w[1] > w[0])) || blk.z_outer_m.windows(2).any(|w| !(w[1] > w[0])) {
+            if blk.z_inner_m.windows(2).any(|w| !(w[1] > w[0]))
+                || blk.z_outer_m.windows(2).any(|w| !(w[1] > w[0]))
+            {
                 return Err(Error::param(what, "axial lines must be increasing"));
             }
             let (r0, r1) = (blk.r_m[0], blk.r_m[nr - 1]);
@@ -106,9 +118,17 @@ impl RevolvedBody {
             let nq = f * (nz - 1) + 1;
             let mut lat = vec![vec![0usize; nq]; np];
             for (p, row) in lat.iter_mut().enumerate() {
-                let r = if p % f == 0 { blk.r_m[p / f] } else { 0.5 * (blk.r_m[p / f] + blk.r_m[p / f + 1]) };
+                let r = if p % f == 0 {
+                    blk.r_m[p / f]
+                } else {
+                    0.5 * (blk.r_m[p / f] + blk.r_m[p / f + 1])
+                };
                 for (q, slot) in row.iter_mut().enumerate() {
-                    let z = if q % f == 0 { zline(q / f, r) } else { 0.5 * (zline(q / f, r) + zline(q / f + 1, r)) };
+                    let z = if q % f == 0 {
+                        zline(q / f, r)
+                    } else {
+                        0.5 * (zline(q / f, r) + zline(q / f + 1, r))
+                    };
                     let k = key(r, z);
                     *slot = *map2.entry(k).or_insert_with(|| {
                         pts2.push([r, z]);
@@ -118,7 +138,9 @@ impl RevolvedBody {
             }
             for i in 0..nr - 1 {
                 for j in 0..nz - 1 {
-                    let w: Vec<Vec<usize>> = (0..=f).map(|a| (0..=f).map(|c| lat[f * i + a][f * j + c]).collect()).collect();
+                    let w: Vec<Vec<usize>> = (0..=f)
+                        .map(|a| (0..=f).map(|c| lat[f * i + a][f * j + c]).collect())
+                        .collect();
                     cells.push((b, w));
                 }
             }
@@ -129,7 +151,13 @@ impl RevolvedBody {
         let refn = kind.reference_nodes();
         let offs: Vec<[usize; 3]> = refn
             .iter()
-            .map(|x| [((x[0] + 1.0) * 0.5 * f as f64).round() as usize, ((x[1] + 1.0) * 0.5 * f as f64).round() as usize, ((x[2] + 1.0) * 0.5 * f as f64).round() as usize])
+            .map(|x| {
+                [
+                    ((x[0] + 1.0) * 0.5 * f as f64).round() as usize,
+                    ((x[1] + 1.0) * 0.5 * f as f64).round() as usize,
+                    ((x[2] + 1.0) * 0.5 * f as f64).round() as usize,
+                ]
+            })
             .collect();
         for (b, w) in &cells {
             for k in 0..self.n_theta {
@@ -146,12 +174,20 @@ impl RevolvedBody {
                     nodes.push(idx);
                 }
                 let e = mesh.elements.len();
-                mesh.elements.push(Element { kind, nodes, id: e as u64 + 1 });
-                mesh.element_sets.entry(self.blocks[*b].name.clone()).or_default().push(e);
+                mesh.elements.push(Element {
+                    kind,
+                    nodes,
+                    id: e as u64 + 1,
+                });
+                mesh.element_sets
+                    .entry(self.blocks[*b].name.clone())
+                    .or_default()
+                    .push(e);
             }
         }
         mesh.node_ids = (1..=mesh.nodes.len() as u64).collect();
-        mesh.element_sets.insert("body".into(), (0..mesh.elements.len()).collect());
+        mesh.element_sets
+            .insert("body".into(), (0..mesh.elements.len()).collect());
         // named surfaces
         let rz = |p: [f64; 3]| ((p[0] * p[0] + p[1] * p[1]).sqrt(), p[2]);
         let faces: &[([usize; 4], [usize; 4])] = &[
@@ -164,22 +200,45 @@ impl RevolvedBody {
         ];
         for s in &self.sets {
             let (name, pred): (&String, Box<dyn Fn(f64, f64) -> bool>) = match s {
-                SurfaceSet::Cylinder { name, r_m, z_range_m } => {
+                SurfaceSet::Cylinder {
+                    name,
+                    r_m,
+                    z_range_m,
+                } => {
                     let (r0, z0, z1) = (*r_m, z_range_m[0], z_range_m[1]);
-                    (name, Box::new(move |r, z| (r - r0).abs() < TOL && z >= z0 - TOL && z <= z1 + TOL))
+                    (
+                        name,
+                        Box::new(move |r, z| {
+                            (r - r0).abs() < TOL && z >= z0 - TOL && z <= z1 + TOL
+                        }),
+                    )
                 }
-                SurfaceSet::Plane { name, z_m, r_range_m } => {
+                SurfaceSet::Plane {
+                    name,
+                    z_m,
+                    r_range_m,
+                } => {
                     let (z0, r0, r1) = (*z_m, r_range_m[0], r_range_m[1]);
-                    (name, Box::new(move |r, z| (z - z0).abs() < TOL && r >= r0 - TOL && r <= r1 + TOL))
+                    (
+                        name,
+                        Box::new(move |r, z| {
+                            (z - z0).abs() < TOL && r >= r0 - TOL && r <= r1 + TOL
+                        }),
+                    )
                 }
             };
-            let mut nodes: Vec<usize> = (0..mesh.nodes.len()).filter(|&n| {
-                let (r, z) = rz(mesh.nodes[n]);
-                pred(r, z)
-            }).collect();
+            let mut nodes: Vec<usize> = (0..mesh.nodes.len())
+                .filter(|&n| {
+                    let (r, z) = rz(mesh.nodes[n]);
+                    pred(r, z)
+                })
+                .collect();
             nodes.sort_unstable();
             if nodes.is_empty() {
-                return Err(Error::param(format!("set `{name}`"), "no mesh nodes lie on this surface; put a node line there"));
+                return Err(Error::param(
+                    format!("set `{name}`"),
+                    "no mesh nodes lie on this surface; put a node line there",
+                ));
             }
             let mut seen = std::collections::HashSet::new();
             let mut facets = vec![];
@@ -203,8 +262,13 @@ impl RevolvedBody {
             }
             mesh.node_sets.insert(name.clone(), nodes);
             if !facets.is_empty() {
-                let kind = if self.quadratic { FacetKind::Quad8 } else { FacetKind::Quad4 };
-                mesh.facet_sets.insert(name.clone(), FacetSet { kind, facets });
+                let kind = if self.quadratic {
+                    FacetKind::Quad8
+                } else {
+                    FacetKind::Quad4
+                };
+                mesh.facet_sets
+                    .insert(name.clone(), FacetSet { kind, facets });
             }
         }
         mesh.validate("generated mesh")?;
@@ -244,7 +308,11 @@ pub struct Resolution {
 
 impl Default for Resolution {
     fn default() -> Self {
-        Resolution { n_theta: 36, refine: 1, quadratic: true }
+        Resolution {
+            n_theta: 36,
+            refine: 1,
+            quadratic: true,
+        }
     }
 }
 
@@ -290,27 +358,77 @@ pub fn seed004_gear_body(web: Web, res: Resolution) -> Result<Mesh> {
         Web::Thin => {
             let wi: Vec<f64> = s.iter().map(|v| v * 4.0 * mm).collect();
             let wo: Vec<f64> = s.iter().map(|v| v * 2.0 * mm).collect();
-            let hub = merge(&[lin(-12.5 * mm, -4.0 * mm, k), wi.clone(), lin(4.0 * mm, 12.5 * mm, k)]);
-            let rim = merge(&[lin(-12.5 * mm, -2.0 * mm, k), wo.clone(), lin(2.0 * mm, 12.5 * mm, k)]);
+            let hub = merge(&[
+                lin(-12.5 * mm, -4.0 * mm, k),
+                wi.clone(),
+                lin(4.0 * mm, 12.5 * mm, k),
+            ]);
+            let rim = merge(&[
+                lin(-12.5 * mm, -2.0 * mm, k),
+                wo.clone(),
+                lin(2.0 * mm, 12.5 * mm, k),
+            ]);
             (wi, wo, hub, rim)
         }
     };
-    let shaft_z = merge(&[lin(-100.0 * mm, -90.0 * mm, k), lin(-90.0 * mm, -12.5 * mm, 4 * k), hub_z.clone(), lin(12.5 * mm, 90.0 * mm, 4 * k), lin(90.0 * mm, 100.0 * mm, k)]);
+    let shaft_z = merge(&[
+        lin(-100.0 * mm, -90.0 * mm, k),
+        lin(-90.0 * mm, -12.5 * mm, 4 * k),
+        hub_z.clone(),
+        lin(12.5 * mm, 90.0 * mm, 4 * k),
+        lin(90.0 * mm, 100.0 * mm, k),
+    ]);
     let blocks = vec![
-        ProfileBlock { name: "shaft".into(), r_m: lin(20.0 * mm, 30.0 * mm, k), z_inner_m: shaft_z.clone(), z_outer_m: shaft_z },
-        ProfileBlock { name: "hub".into(), r_m: lin(30.0 * mm, 45.0 * mm, k), z_inner_m: hub_z.clone(), z_outer_m: hub_z },
-        ProfileBlock { name: "web".into(), r_m: lin(45.0 * mm, 120.0 * mm, 6 * k), z_inner_m: web_in, z_outer_m: web_out },
-        ProfileBlock { name: "rim".into(), r_m: merge(&[lin(120.0 * mm, rb, k), lin(rb, 131.25 * mm, k)]), z_inner_m: rim_z.clone(), z_outer_m: rim_z },
+        ProfileBlock {
+            name: "shaft".into(),
+            r_m: lin(20.0 * mm, 30.0 * mm, k),
+            z_inner_m: shaft_z.clone(),
+            z_outer_m: shaft_z,
+        },
+        ProfileBlock {
+            name: "hub".into(),
+            r_m: lin(30.0 * mm, 45.0 * mm, k),
+            z_inner_m: hub_z.clone(),
+            z_outer_m: hub_z,
+        },
+        ProfileBlock {
+            name: "web".into(),
+            r_m: lin(45.0 * mm, 120.0 * mm, 6 * k),
+            z_inner_m: web_in,
+            z_outer_m: web_out,
+        },
+        ProfileBlock {
+            name: "rim".into(),
+            r_m: merge(&[lin(120.0 * mm, rb, k), lin(rb, 131.25 * mm, k)]),
+            z_inner_m: rim_z.clone(),
+            z_outer_m: rim_z,
+        },
     ];
     let body = RevolvedBody {
         blocks,
         n_theta: res.n_theta,
         quadratic: res.quadratic,
         sets: vec![
-            SurfaceSet::Cylinder { name: "seat_1".into(), r_m: 30.0 * mm, z_range_m: [-100.0 * mm, -90.0 * mm] },
-            SurfaceSet::Cylinder { name: "seat_2".into(), r_m: 30.0 * mm, z_range_m: [90.0 * mm, 100.0 * mm] },
-            SurfaceSet::Cylinder { name: "base_circle".into(), r_m: rb, z_range_m: [-12.5 * mm, 12.5 * mm] },
-            SurfaceSet::Cylinder { name: "rim_outer".into(), r_m: 131.25 * mm, z_range_m: [-12.5 * mm, 12.5 * mm] },
+            SurfaceSet::Cylinder {
+                name: "seat_1".into(),
+                r_m: 30.0 * mm,
+                z_range_m: [-100.0 * mm, -90.0 * mm],
+            },
+            SurfaceSet::Cylinder {
+                name: "seat_2".into(),
+                r_m: 30.0 * mm,
+                z_range_m: [90.0 * mm, 100.0 * mm],
+            },
+            SurfaceSet::Cylinder {
+                name: "base_circle".into(),
+                r_m: rb,
+                z_range_m: [-12.5 * mm, 12.5 * mm],
+            },
+            SurfaceSet::Cylinder {
+                name: "rim_outer".into(),
+                r_m: 131.25 * mm,
+                z_range_m: [-12.5 * mm, 12.5 * mm],
+            },
         ],
     };
     body.mesh()
@@ -321,7 +439,10 @@ pub fn seed004_gear_body(web: Web, res: Resolution) -> Result<Mesh> {
 /// Node sets `x0` and `x1` hold the faces x = 0 and x = lx. For tests and benchmarks.
 pub fn block(l: [f64; 3], n: [usize; 3], kind: ElementKind) -> Result<Mesh> {
     if n.iter().any(|&v| v == 0) || l.iter().any(|&v| !(v > 0.0)) {
-        return Err(Error::param("block", "lengths must be > 0 and divisions >= 1"));
+        return Err(Error::param(
+            "block",
+            "lengths must be > 0 and divisions >= 1",
+        ));
     }
     let f = match kind {
         ElementKind::Hex8 | ElementKind::Tet4 => 1,
@@ -361,24 +482,50 @@ pub fn block(l: [f64; 3], n: [usize; 3], kind: ElementKind) -> Result<Mesh> {
                     ElementKind::Tet4 | ElementKind::Tet10 => {
                         // six tetrahedra around the main diagonal (corner 0 -> corner 6)
                         let c = |v: usize| -> [usize; 3] {
-                            let h = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]];
+                            let h = [
+                                [0, 0, 0],
+                                [1, 0, 0],
+                                [1, 1, 0],
+                                [0, 1, 0],
+                                [0, 0, 1],
+                                [1, 0, 1],
+                                [1, 1, 1],
+                                [0, 1, 1],
+                            ];
                             h[v]
                         };
-                        let tets = [[0, 1, 2, 6], [0, 2, 3, 6], [0, 3, 7, 6], [0, 7, 4, 6], [0, 4, 5, 6], [0, 5, 1, 6]];
+                        let tets = [
+                            [0, 1, 2, 6],
+                            [0, 2, 3, 6],
+                            [0, 3, 7, 6],
+                            [0, 7, 4, 6],
+                            [0, 4, 5, 6],
+                            [0, 5, 1, 6],
+                        ];
                         tets.iter()
                             .map(|t| {
                                 let p: Vec<[usize; 3]> = t.iter().map(|&v| c(v)).collect();
-                                let mut nodes: Vec<usize> = p.iter().map(|q| at(f * q[0], f * q[1], f * q[2])).collect();
+                                let mut nodes: Vec<usize> =
+                                    p.iter().map(|q| at(f * q[0], f * q[1], f * q[2])).collect();
                                 if kind == ElementKind::Tet10 {
                                     for [a, b] in crate::fe::element::TET10_EDGES {
-                                        nodes.push(at(p[a][0] + p[b][0], p[a][1] + p[b][1], p[a][2] + p[b][2]));
+                                        nodes.push(at(
+                                            p[a][0] + p[b][0],
+                                            p[a][1] + p[b][1],
+                                            p[a][2] + p[b][2],
+                                        ));
                                     }
                                 }
                                 // orient positively
-                                let x: Vec<[f64; 3]> = nodes[..4].iter().map(|&q| mesh.nodes[q]).collect();
-                                let d = |a: usize| [x[a][0] - x[0][0], x[a][1] - x[0][1], x[a][2] - x[0][2]];
+                                let x: Vec<[f64; 3]> =
+                                    nodes[..4].iter().map(|&q| mesh.nodes[q]).collect();
+                                let d = |a: usize| {
+                                    [x[a][0] - x[0][0], x[a][1] - x[0][1], x[a][2] - x[0][2]]
+                                };
                                 let (u, v, w) = (d(1), d(2), d(3));
-                                let det = u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0]) + u[2] * (v[0] * w[1] - v[1] * w[0]);
+                                let det = u[0] * (v[1] * w[2] - v[2] * w[1])
+                                    - u[1] * (v[0] * w[2] - v[2] * w[0])
+                                    + u[2] * (v[0] * w[1] - v[1] * w[0]);
                                 if det < 0.0 {
                                     nodes.swap(1, 2);
                                     if kind == ElementKind::Tet10 {
@@ -397,7 +544,11 @@ pub fn block(l: [f64; 3], n: [usize; 3], kind: ElementKind) -> Result<Mesh> {
                         used[q] = true;
                     }
                     let e = mesh.elements.len();
-                    mesh.elements.push(Element { kind: kd, nodes, id: e as u64 + 1 });
+                    mesh.elements.push(Element {
+                        kind: kd,
+                        nodes,
+                        id: e as u64 + 1,
+                    });
                 }
             }
         }
@@ -418,12 +569,15 @@ pub fn block(l: [f64; 3], n: [usize; 3], kind: ElementKind) -> Result<Mesh> {
     }
     mesh.nodes = nodes;
     mesh.node_ids = (1..=mesh.nodes.len() as u64).collect();
-    let set = |pred: &dyn Fn(&[f64; 3]) -> bool, m: &Mesh| -> Vec<usize> { (0..m.nodes.len()).filter(|&i| pred(&m.nodes[i])).collect() };
+    let set = |pred: &dyn Fn(&[f64; 3]) -> bool, m: &Mesh| -> Vec<usize> {
+        (0..m.nodes.len()).filter(|&i| pred(&m.nodes[i])).collect()
+    };
     let x0 = set(&|p| p[0].abs() < 1e-12, &mesh);
     let x1 = set(&|p| (p[0] - l[0]).abs() < 1e-12 * l[0].max(1.0), &mesh);
     mesh.node_sets.insert("x0".into(), x0);
     mesh.node_sets.insert("x1".into(), x1);
-    mesh.element_sets.insert("body".into(), (0..mesh.elements.len()).collect());
+    mesh.element_sets
+        .insert("body".into(), (0..mesh.elements.len()).collect());
     let _ = BTreeMap::<u8, u8>::new();
     mesh.validate("block mesh")?;
     Ok(mesh)

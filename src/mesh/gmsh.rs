@@ -19,7 +19,9 @@ use std::fmt::Write as _;
 
 /// Gmsh-to-Abaqus node permutation: `ours[k] = gmsh[PERM[k]]`.
 const TET10_FROM_GMSH: [usize; 10] = [0, 1, 2, 3, 4, 5, 6, 7, 9, 8];
-const HEX20_FROM_GMSH: [usize; 20] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 11, 13, 9, 16, 18, 19, 17, 10, 12, 14, 15];
+const HEX20_FROM_GMSH: [usize; 20] = [
+    0, 1, 2, 3, 4, 5, 6, 7, 8, 11, 13, 9, 16, 18, 19, 17, 10, 12, 14, 15,
+];
 
 fn volume_kind(t: i32) -> Option<ElementKind> {
     Some(match t {
@@ -63,7 +65,12 @@ impl<'a> Lines<'a> {
                         return Ok(t);
                     }
                 }
-                None => return Err(Error::mesh(format!("{}:{}", self.file, self.line + 1), "unexpected end of file")),
+                None => {
+                    return Err(Error::mesh(
+                        format!("{}:{}", self.file, self.line + 1),
+                        "unexpected end of file",
+                    ))
+                }
             }
         }
     }
@@ -75,10 +82,14 @@ impl<'a> Lines<'a> {
         Error::mesh(format!("{}:{}", self.file, self.line), reason)
     }
     fn nums<T: std::str::FromStr>(&self, line: &str, min: usize, what: &str) -> Result<Vec<T>> {
-        let v: std::result::Result<Vec<T>, _> = line.split_whitespace().map(|t| t.parse::<T>()).collect();
+        let v: std::result::Result<Vec<T>, _> =
+            line.split_whitespace().map(|t| t.parse::<T>()).collect();
         match v {
             Ok(v) if v.len() >= min => Ok(v),
-            Ok(v) => Err(self.err(format!("{what}: expected at least {min} numbers, found {}", v.len()))),
+            Ok(v) => Err(self.err(format!(
+                "{what}: expected at least {min} numbers, found {}",
+                v.len()
+            ))),
             Err(_) => Err(self.err(format!("{what}: not a number in `{}`", truncate(line)))),
         }
     }
@@ -86,7 +97,10 @@ impl<'a> Lines<'a> {
 
 fn truncate(s: &str) -> String {
     if s.len() > 60 {
-        format!("{}...", &s[..s.char_indices().nth(60).map(|c| c.0).unwrap_or(s.len())])
+        format!(
+            "{}...",
+            &s[..s.char_indices().nth(60).map(|c| c.0).unwrap_or(s.len())]
+        )
     } else {
         s.to_string()
     }
@@ -94,7 +108,11 @@ fn truncate(s: &str) -> String {
 
 /// Parse MSH 4.1 ASCII text. `file` is used in error messages.
 pub fn parse(text: &str, file: &str) -> Result<Mesh> {
-    let mut l = Lines { it: text.lines().enumerate(), file, line: 0 };
+    let mut l = Lines {
+        it: text.lines().enumerate(),
+        file,
+        line: 0,
+    };
     let mut names: HashMap<(i32, i32), String> = HashMap::new();
     let mut entity_phys: HashMap<(i32, i32), Vec<i32>> = HashMap::new();
     let mut mesh = Mesh::default();
@@ -121,10 +139,15 @@ pub fn parse(text: &str, file: &str) -> Result<Mesh> {
                     return Err(l.err("$MeshFormat: expected `version file-type data-size`"));
                 }
                 if !v[0].starts_with("4.1") {
-                    return Err(l.err(format!("MSH version {} is not supported; save as MSH 4.1", v[0])));
+                    return Err(l.err(format!(
+                        "MSH version {} is not supported; save as MSH 4.1",
+                        v[0]
+                    )));
                 }
                 if v[1] != "0" {
-                    return Err(l.err("binary MSH is not supported; save as ASCII (Gmsh: Mesh.Binary = 0)"));
+                    return Err(l.err(
+                        "binary MSH is not supported; save as ASCII (Gmsh: Mesh.Binary = 0)",
+                    ));
                 }
                 expect_end(&mut l, "$EndMeshFormat")?;
                 seen_format = true;
@@ -162,7 +185,8 @@ pub fn parse(text: &str, file: &str) -> Result<Mesh> {
                         if v.len() < at + 1 + np {
                             return Err(l.err("entity: fewer physical tags than announced"));
                         }
-                        let phys: Vec<i32> = v[at + 1..at + 1 + np].iter().map(|&x| x as i32).collect();
+                        let phys: Vec<i32> =
+                            v[at + 1..at + 1 + np].iter().map(|&x| x as i32).collect();
                         entity_phys.insert((dim as i32, tag), phys);
                     }
                 }
@@ -204,7 +228,12 @@ pub fn parse(text: &str, file: &str) -> Result<Mesh> {
                     let phys = entity_phys.get(&(dim, etag)).cloned().unwrap_or_default();
                     let pnames: Vec<String> = phys
                         .iter()
-                        .map(|p| names.get(&(dim, *p)).cloned().unwrap_or_else(|| format!("physical_{dim}_{p}")))
+                        .map(|p| {
+                            names
+                                .get(&(dim, *p))
+                                .cloned()
+                                .unwrap_or_else(|| format!("physical_{dim}_{p}"))
+                        })
                         .collect();
                     let vk = volume_kind(ty);
                     let fk = FacetKind::from_gmsh(ty);
@@ -216,7 +245,10 @@ pub fn parse(text: &str, file: &str) -> Result<Mesh> {
                             )));
                         }
                     }
-                    let nn = vk.map(|k| k.n_nodes()).or(fk.map(|k| k.n_nodes())).unwrap_or(0);
+                    let nn = vk
+                        .map(|k| k.n_nodes())
+                        .or(fk.map(|k| k.n_nodes()))
+                        .unwrap_or(0);
                     for _ in 0..n {
                         let s = l.next()?;
                         if vk.is_none() && (fk.is_none() || pnames.is_empty()) {
@@ -224,23 +256,40 @@ pub fn parse(text: &str, file: &str) -> Result<Mesh> {
                         }
                         let v: Vec<u64> = l.nums(s, 1 + nn, "element")?;
                         if v.len() != 1 + nn {
-                            return Err(l.err(format!("element {}: expected {nn} node tags, found {}", v[0], v.len() - 1)));
+                            return Err(l.err(format!(
+                                "element {}: expected {nn} node tags, found {}",
+                                v[0],
+                                v.len() - 1
+                            )));
                         }
                         let mut idx = Vec::with_capacity(nn);
                         for &t in &v[1..] {
                             match tag_to_index.get(&t) {
                                 Some(&i) => idx.push(i),
-                                None => return Err(l.err(format!("element {}: node tag {t} is not defined in $Nodes", v[0]))),
+                                None => {
+                                    return Err(l.err(format!(
+                                        "element {}: node tag {t} is not defined in $Nodes",
+                                        v[0]
+                                    )))
+                                }
                             }
                         }
                         if let Some(kind) = vk {
                             let nodes: Vec<usize> = match kind {
-                                ElementKind::Tet10 => TET10_FROM_GMSH.iter().map(|&k| idx[k]).collect(),
-                                ElementKind::Hex20 => HEX20_FROM_GMSH.iter().map(|&k| idx[k]).collect(),
+                                ElementKind::Tet10 => {
+                                    TET10_FROM_GMSH.iter().map(|&k| idx[k]).collect()
+                                }
+                                ElementKind::Hex20 => {
+                                    HEX20_FROM_GMSH.iter().map(|&k| idx[k]).collect()
+                                }
                                 _ => idx,
                             };
                             let e = mesh.elements.len();
-                            mesh.elements.push(Element { kind, nodes, id: v[0] });
+                            mesh.elements.push(Element {
+                                kind,
+                                nodes,
+                                id: v[0],
+                            });
                             for p in &pnames {
                                 mesh.element_sets.entry(p.clone()).or_default().push(e);
                             }
@@ -250,7 +299,10 @@ pub fn parse(text: &str, file: &str) -> Result<Mesh> {
                             }
                         } else if let Some(kind) = fk {
                             for p in &pnames {
-                                let fs = raw_facets.entry(p.clone()).or_insert(FacetSet { kind, facets: vec![] });
+                                let fs = raw_facets.entry(p.clone()).or_insert(FacetSet {
+                                    kind,
+                                    facets: vec![],
+                                });
                                 if fs.kind != kind {
                                     return Err(l.err(format!("physical group `{p}` mixes element types; use one type per group")));
                                 }
@@ -270,11 +322,19 @@ pub fn parse(text: &str, file: &str) -> Result<Mesh> {
                     }
                 }
             }
-            other => return Err(l.err(format!("expected a section header like `$Nodes`, found `{}`", truncate(other)))),
+            other => {
+                return Err(l.err(format!(
+                    "expected a section header like `$Nodes`, found `{}`",
+                    truncate(other)
+                )))
+            }
         }
     }
     if !seen_format {
-        return Err(Error::mesh(format!("{file}:1"), "not a Gmsh file: no $MeshFormat section"));
+        return Err(Error::mesh(
+            format!("{file}:1"),
+            "not a Gmsh file: no $MeshFormat section",
+        ));
     }
     // element order by id (Gmsh writes elements entity by entity)
     let mut order: Vec<usize> = (0..mesh.elements.len()).collect();
@@ -296,7 +356,10 @@ pub fn parse(text: &str, file: &str) -> Result<Mesh> {
     }
     // element sets also define node sets
     for (name, els) in &mesh.element_sets {
-        let mut v: Vec<usize> = els.iter().flat_map(|&e| mesh.elements[e].nodes.iter().copied()).collect();
+        let mut v: Vec<usize> = els
+            .iter()
+            .flat_map(|&e| mesh.elements[e].nodes.iter().copied())
+            .collect();
         v.sort_unstable();
         v.dedup();
         mesh.node_sets.insert(name.clone(), v);
@@ -335,7 +398,11 @@ pub fn write(mesh: &Mesh) -> String {
         phys.push((3, next, (*n).clone()));
         next += 1;
     }
-    let fsets: Vec<(&String, &FacetSet)> = mesh.facet_sets.iter().filter(|f| f.1.kind.dim() > 0).collect();
+    let fsets: Vec<(&String, &FacetSet)> = mesh
+        .facet_sets
+        .iter()
+        .filter(|f| f.1.kind.dim() > 0)
+        .collect();
     for (n, f) in &fsets {
         phys.push((f.kind.dim(), next, (*n).clone()));
         next += 1;
@@ -343,7 +410,9 @@ pub fn write(mesh: &Mesh) -> String {
     let nsets: Vec<(&String, &Vec<usize>)> = mesh
         .node_sets
         .iter()
-        .filter(|(n, v)| !v.is_empty() && !fsets.iter().any(|f| f.0 == *n) && !mesh.element_sets.contains_key(*n))
+        .filter(|(n, v)| {
+            !v.is_empty() && !fsets.iter().any(|f| f.0 == *n) && !mesh.element_sets.contains_key(*n)
+        })
         .collect();
     for (n, _) in &nsets {
         phys.push((0, next, (*n).clone()));
@@ -376,15 +445,33 @@ pub fn write(mesh: &Mesh) -> String {
         }
         (lo, hi)
     };
-    let fmt_tags = |t: &[i32]| t.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(" ");
-    let _ = writeln!(s, "$Entities\n{} {} {} {}", nsets.len(),
+    let fmt_tags = |t: &[i32]| {
+        t.iter()
+            .map(|x| x.to_string())
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    let _ = writeln!(
+        s,
+        "$Entities\n{} {} {} {}",
+        nsets.len(),
         fsets.iter().filter(|f| f.1.kind.dim() == 1).count(),
-        fsets.iter().filter(|f| f.1.kind.dim() == 2).count(), groups.len());
+        fsets.iter().filter(|f| f.1.kind.dim() == 2).count(),
+        groups.len()
+    );
     let mut point_tag = 1;
     for (k, (_, set)) in nsets.iter().enumerate() {
         let p = mesh.nodes[set.first().copied().unwrap_or(0)];
-        let tag = phys.iter().find(|x| x.2 == *nsets[k].0 && x.0 == 0).unwrap().1;
-        let _ = writeln!(s, "{point_tag} {:.17e} {:.17e} {:.17e} 1 {tag}", p[0], p[1], p[2]);
+        let tag = phys
+            .iter()
+            .find(|x| x.2 == *nsets[k].0 && x.0 == 0)
+            .unwrap()
+            .1;
+        let _ = writeln!(
+            s,
+            "{point_tag} {:.17e} {:.17e} {:.17e} 1 {tag}",
+            p[0], p[1], p[2]
+        );
         point_tag += 1;
     }
     for dim in [1, 2] {
@@ -392,19 +479,41 @@ pub fn write(mesh: &Mesh) -> String {
         for (n, f) in fsets.iter().filter(|f| f.1.kind.dim() == dim) {
             let tag = phys.iter().find(|x| x.2 == **n && x.0 == dim).unwrap().1;
             let (lo, hi) = bbox(&mut f.facets.iter().flatten().copied());
-            let _ = writeln!(s, "{etag} {:.17e} {:.17e} {:.17e} {:.17e} {:.17e} {:.17e} 1 {tag} 0", lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]);
+            let _ = writeln!(
+                s,
+                "{etag} {:.17e} {:.17e} {:.17e} {:.17e} {:.17e} {:.17e} 1 {tag} 0",
+                lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]
+            );
             etag += 1;
         }
     }
     for (k, (m, els)) in groups.iter().enumerate() {
-        let (lo, hi) = bbox(&mut els.iter().flat_map(|&e| mesh.elements[e].nodes.iter().copied()));
-        let _ = writeln!(s, "{} {:.17e} {:.17e} {:.17e} {:.17e} {:.17e} {:.17e} {} {} 0", k + 1, lo[0], lo[1], lo[2], hi[0], hi[1], hi[2], m.len(), fmt_tags(m));
+        let (lo, hi) = bbox(
+            &mut els
+                .iter()
+                .flat_map(|&e| mesh.elements[e].nodes.iter().copied()),
+        );
+        let _ = writeln!(
+            s,
+            "{} {:.17e} {:.17e} {:.17e} {:.17e} {:.17e} {:.17e} {} {} 0",
+            k + 1,
+            lo[0],
+            lo[1],
+            lo[2],
+            hi[0],
+            hi[1],
+            hi[2],
+            m.len(),
+            fmt_tags(m)
+        );
     }
     s.push_str("$EndEntities\n");
     // nodes: one block on volume entity 1
     let nn = mesh.nodes.len();
     let tag_of = |i: usize| mesh.node_ids.get(i).copied().unwrap_or(i as u64 + 1);
-    let (mn, mx) = (0..nn).map(tag_of).fold((u64::MAX, 0), |(a, b), t| (a.min(t), b.max(t)));
+    let (mn, mx) = (0..nn)
+        .map(tag_of)
+        .fold((u64::MAX, 0), |(a, b), t| (a.min(t), b.max(t)));
     let _ = writeln!(s, "$Nodes\n1 {nn} {mn} {mx}\n3 1 0 {nn}");
     for i in 0..nn {
         let _ = writeln!(s, "{}", tag_of(i));
@@ -414,16 +523,29 @@ pub fn write(mesh: &Mesh) -> String {
     }
     s.push_str("$EndNodes\n");
     // elements
-    let n_facets: usize = fsets.iter().map(|f| f.1.facets.len()).sum::<usize>() + nsets.iter().map(|n| n.1.len()).sum::<usize>();
+    let n_facets: usize = fsets.iter().map(|f| f.1.facets.len()).sum::<usize>()
+        + nsets.iter().map(|n| n.1.len()).sum::<usize>();
     let total = n_facets + mesh.elements.len();
-    let nblocks = nsets.len() + fsets.len() + groups.values().map(|els| {
-        let mut kinds: Vec<i32> = els.iter().map(|&e| mesh.elements[e].kind.gmsh_type()).collect();
-        kinds.sort();
-        kinds.dedup();
-        kinds.len()
-    }).sum::<usize>();
+    let nblocks = nsets.len()
+        + fsets.len()
+        + groups
+            .values()
+            .map(|els| {
+                let mut kinds: Vec<i32> = els
+                    .iter()
+                    .map(|&e| mesh.elements[e].kind.gmsh_type())
+                    .collect();
+                kinds.sort();
+                kinds.dedup();
+                kinds.len()
+            })
+            .sum::<usize>();
     let max_id = mesh.elements.iter().map(|e| e.id).max().unwrap_or(0);
-    let _ = writeln!(s, "$Elements\n{nblocks} {total} 1 {}", max_id + n_facets as u64);
+    let _ = writeln!(
+        s,
+        "$Elements\n{nblocks} {total} 1 {}",
+        max_id + n_facets as u64
+    );
     let mut tag = max_id + 1;
     for (k, (_, set)) in nsets.iter().enumerate() {
         let _ = writeln!(s, "0 {} 15 {}", k + 1, set.len());
@@ -434,7 +556,13 @@ pub fn write(mesh: &Mesh) -> String {
     }
     for dim in [1, 2] {
         for (k, (_, f)) in fsets.iter().filter(|f| f.1.kind.dim() == dim).enumerate() {
-            let _ = writeln!(s, "{dim} {} {} {}", k + 1, f.kind.gmsh_type(), f.facets.len());
+            let _ = writeln!(
+                s,
+                "{dim} {} {} {}",
+                k + 1,
+                f.kind.gmsh_type(),
+                f.facets.len()
+            );
             for fa in &f.facets {
                 let _ = write!(s, "{tag}");
                 for &n in fa {
@@ -446,8 +574,17 @@ pub fn write(mesh: &Mesh) -> String {
         }
     }
     for (k, (_, els)) in groups.iter().enumerate() {
-        for kind in [ElementKind::Tet4, ElementKind::Tet10, ElementKind::Hex8, ElementKind::Hex20] {
-            let these: Vec<usize> = els.iter().copied().filter(|&e| mesh.elements[e].kind == kind).collect();
+        for kind in [
+            ElementKind::Tet4,
+            ElementKind::Tet10,
+            ElementKind::Hex8,
+            ElementKind::Hex20,
+        ] {
+            let these: Vec<usize> = els
+                .iter()
+                .copied()
+                .filter(|&e| mesh.elements[e].kind == kind)
+                .collect();
             if these.is_empty() {
                 continue;
             }
@@ -455,8 +592,14 @@ pub fn write(mesh: &Mesh) -> String {
             for e in these {
                 let el = &mesh.elements[e];
                 let gmsh_order: Vec<usize> = match kind {
-                    ElementKind::Tet10 => invert(&TET10_FROM_GMSH).iter().map(|&k| el.nodes[k]).collect(),
-                    ElementKind::Hex20 => invert(&HEX20_FROM_GMSH).iter().map(|&k| el.nodes[k]).collect(),
+                    ElementKind::Tet10 => invert(&TET10_FROM_GMSH)
+                        .iter()
+                        .map(|&k| el.nodes[k])
+                        .collect(),
+                    ElementKind::Hex20 => invert(&HEX20_FROM_GMSH)
+                        .iter()
+                        .map(|&k| el.nodes[k])
+                        .collect(),
                     _ => el.nodes.clone(),
                 };
                 let _ = write!(s, "{}", el.id);

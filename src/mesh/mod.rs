@@ -136,7 +136,11 @@ impl Mesh {
                     if self.node_sets.is_empty() {
                         "(none)".to_string()
                     } else {
-                        self.node_sets.keys().cloned().collect::<Vec<_>>().join(", ")
+                        self.node_sets
+                            .keys()
+                            .cloned()
+                            .collect::<Vec<_>>()
+                            .join(", ")
                     }
                 ),
             )),
@@ -167,7 +171,12 @@ impl Mesh {
             if e.nodes.len() != e.kind.n_nodes() {
                 return Err(Error::mesh(
                     format!("{source}: element {}", e.id),
-                    format!("{} needs {} nodes, has {}", e.kind.abaqus_name(), e.kind.n_nodes(), e.nodes.len()),
+                    format!(
+                        "{} needs {} nodes, has {}",
+                        e.kind.abaqus_name(),
+                        e.kind.n_nodes(),
+                        e.nodes.len()
+                    ),
                 ));
             }
             if let Some(&bad) = e.nodes.iter().find(|&&n| n >= self.nodes.len()) {
@@ -193,7 +202,10 @@ impl Mesh {
         }
         for (name, set) in &self.node_sets {
             if let Some(&bad) = set.iter().find(|&&n| n >= self.nodes.len()) {
-                return Err(Error::mesh(format!("{source}: node set `{name}`"), format!("node index {bad} out of range")));
+                return Err(Error::mesh(
+                    format!("{source}: node set `{name}`"),
+                    format!("node index {bad} out of range"),
+                ));
             }
         }
         Ok(())
@@ -214,7 +226,10 @@ impl Mesh {
         for e in &self.elements {
             let c: Vec<[f64; 3]> = e.nodes.iter().map(|&n| self.nodes[n]).collect();
             v += element_volume(e.kind, &c).map_err(|i| {
-                Error::mesh(format!("element {}", e.id), format!("Jacobian {:.3e} <= 0", i.det_j))
+                Error::mesh(
+                    format!("element {}", e.id),
+                    format!("Jacobian {:.3e} <= 0", i.det_j),
+                )
             })?;
         }
         Ok(v)
@@ -244,7 +259,10 @@ impl Mesh {
             Some("msh") => gmsh::parse(&text, &name)?,
             Some("inp") => abaqus::parse(&text, &name)?,
             _ => {
-                return Err(Error::mesh(name, "unknown mesh format: expected a .msh (Gmsh 4.1) or .inp (Abaqus) file"))
+                return Err(Error::mesh(
+                    name,
+                    "unknown mesh format: expected a .msh (Gmsh 4.1) or .inp (Abaqus) file",
+                ))
             }
         };
         if scale != 1.0 {

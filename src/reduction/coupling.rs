@@ -13,8 +13,8 @@
 
 use crate::error::{Error, Result};
 use crate::linalg::Matrix;
-use faer::linalg::solvers::Solve;
 use crate::mesh::Mesh;
+use faer::linalg::solvers::Solve;
 
 /// Which coupling ties a node set to its master.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -54,7 +54,12 @@ impl Master {
     pub fn on_set(mesh: &Mesh, name: &str, set: &str, kind: CouplingKind) -> Result<Master> {
         let nodes = mesh.node_set(set)?.to_vec();
         let position_m = mesh.centroid(&nodes);
-        Ok(Master { name: name.into(), position_m, kind, nodes })
+        Ok(Master {
+            name: name.into(),
+            position_m,
+            kind,
+            nodes,
+        })
     }
 }
 
@@ -87,7 +92,17 @@ pub fn rbe2_rows(mesh: &Mesh, m: &Master) -> Matrix {
 pub fn rbe3_weights(mesh: &Mesh, m: &Master) -> Result<Matrix> {
     let n = m.nodes.len();
     let c = mesh.centroid(&m.nodes);
-    let rho: Vec<[f64; 3]> = m.nodes.iter().map(|&i| [mesh.nodes[i][0] - c[0], mesh.nodes[i][1] - c[1], mesh.nodes[i][2] - c[2]]).collect();
+    let rho: Vec<[f64; 3]> = m
+        .nodes
+        .iter()
+        .map(|&i| {
+            [
+                mesh.nodes[i][0] - c[0],
+                mesh.nodes[i][1] - c[1],
+                mesh.nodes[i][2] - c[2],
+            ]
+        })
+        .collect();
     let mut j = Matrix::zeros(3, 3);
     let mut scale = 0.0;
     for p in &rho {
@@ -101,7 +116,9 @@ pub fn rbe3_weights(mesh: &Mesh, m: &Master) -> Result<Matrix> {
         }
     }
     // J must be invertible: nodes not all on one line
-    let evd = j.self_adjoint_eigen(faer::Side::Lower).map_err(|e| Error::Numerical(format!("RBE3 `{}`: {e:?}", m.name)))?;
+    let evd = j
+        .self_adjoint_eigen(faer::Side::Lower)
+        .map_err(|e| Error::Numerical(format!("RBE3 `{}`: {e:?}", m.name)))?;
     let smin = (0..3).map(|k| evd.S()[k]).fold(f64::INFINITY, f64::min);
     if !(smin > 1e-10 * scale) || n < 3 {
         return Err(Error::param(
@@ -110,7 +127,11 @@ pub fn rbe3_weights(mesh: &Mesh, m: &Master) -> Result<Matrix> {
         ));
     }
     let jinv = j.partial_piv_lu().solve(Matrix::identity(3, 3));
-    let d = [m.position_m[0] - c[0], m.position_m[1] - c[1], m.position_m[2] - c[2]];
+    let d = [
+        m.position_m[0] - c[0],
+        m.position_m[1] - c[1],
+        m.position_m[2] - c[2],
+    ];
     let md = minus_skew(d);
     let mut out = Matrix::zeros(6, 3 * n);
     for (k, p) in rho.iter().enumerate() {
@@ -148,7 +169,15 @@ pub fn parse_masters(mesh: &Mesh, spec: &str) -> Result<Vec<Master>> {
         }
         let numeric = part.parse::<f64>().is_ok();
         match items.last_mut() {
-            Some(last) if numeric && last.contains('@') && last.split('@').nth(1).map(|p| p.split(',').count() < 3).unwrap_or(false) => {
+            Some(last)
+                if numeric
+                    && last.contains('@')
+                    && last
+                        .split('@')
+                        .nth(1)
+                        .map(|p| p.split(',').count() < 3)
+                        .unwrap_or(false) =>
+            {
                 last.push(',');
                 last.push_str(part);
             }
@@ -156,7 +185,10 @@ pub fn parse_masters(mesh: &Mesh, spec: &str) -> Result<Vec<Master>> {
         }
     }
     if items.is_empty() {
-        return Err(Error::param("masters", "the master set is empty: give NAME:rbe2|rbe3:SET[,...]"));
+        return Err(Error::param(
+            "masters",
+            "the master set is empty: give NAME:rbe2|rbe3:SET[,...]",
+        ));
     }
     for it in items {
         let (main, pos) = match it.split_once('@') {
@@ -165,15 +197,31 @@ pub fn parse_masters(mesh: &Mesh, spec: &str) -> Result<Vec<Master>> {
         };
         let f: Vec<&str> = main.split(':').collect();
         if f.len() != 3 {
-            return Err(Error::param("masters", format!("`{it}`: expected NAME:rbe2|rbe3:SET[@x,y,z]")));
+            return Err(Error::param(
+                "masters",
+                format!("`{it}`: expected NAME:rbe2|rbe3:SET[@x,y,z]"),
+            ));
         }
-        let kind = CouplingKind::from_name(f[1]).ok_or_else(|| Error::param("masters", format!("`{it}`: coupling `{}` is not rbe2 or rbe3", f[1])))?;
+        let kind = CouplingKind::from_name(f[1]).ok_or_else(|| {
+            Error::param(
+                "masters",
+                format!("`{it}`: coupling `{}` is not rbe2 or rbe3", f[1]),
+            )
+        })?;
         let mut m = Master::on_set(mesh, f[0], f[2], kind)?;
         if let Some(p) = pos {
-            let v: std::result::Result<Vec<f64>, _> = p.split(',').map(|x| x.trim().parse::<f64>()).collect();
+            let v: std::result::Result<Vec<f64>, _> =
+                p.split(',').map(|x| x.trim().parse::<f64>()).collect();
             match v {
-                Ok(v) if v.len() == 3 && v.iter().all(|x| x.is_finite()) => m.position_m = [v[0], v[1], v[2]],
-                _ => return Err(Error::param("masters", format!("`{it}`: position must be @x,y,z in metres"))),
+                Ok(v) if v.len() == 3 && v.iter().all(|x| x.is_finite()) => {
+                    m.position_m = [v[0], v[1], v[2]]
+                }
+                _ => {
+                    return Err(Error::param(
+                        "masters",
+                        format!("`{it}`: position must be @x,y,z in metres"),
+                    ))
+                }
             }
         }
         out.push(m);

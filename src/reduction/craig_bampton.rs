@@ -19,10 +19,18 @@ use crate::linalg::Matrix;
 use crate::mesh::Mesh;
 
 /// Craig-Bampton reduction with `n_modes` fixed-interface modes.
-pub fn craig_bampton(asm: &SolidAssembly, mesh: &Mesh, masters: &[Master], n_modes: usize) -> Result<ReducedBody> {
+pub fn craig_bampton(
+    asm: &SolidAssembly,
+    mesh: &Mesh,
+    masters: &[Master],
+    n_modes: usize,
+) -> Result<ReducedBody> {
     let c = condense(asm, mesh, masters)?;
     if n_modes == 0 {
-        return Err(Error::param("cb:N", "Craig-Bampton needs N >= 1 modes (use guyan for none)"));
+        return Err(Error::param(
+            "cb:N",
+            "Craig-Bampton needs N >= 1 modes (use guyan for none)",
+        ));
     }
     let n = c.n_int;
     let pairs = lowest_eigenpairs(
@@ -59,7 +67,18 @@ pub fn craig_bampton(asm: &SolidAssembly, mesh: &Mesh, masters: &[Master], n_mod
         }
     }
     let (k, m) = form_reduced(asm, &t);
-    let hz = pairs.eigenvalues.iter().map(|l| l.max(0.0).sqrt() / (2.0 * std::f64::consts::PI)).collect();
+    let hz = pairs
+        .eigenvalues
+        .iter()
+        .map(|l| l.max(0.0).sqrt() / (2.0 * std::f64::consts::PI))
+        .collect();
     let _ = mesh;
-    Ok(ReducedBody { masters: c.masters, n_modes, stiffness: k, mass: m, basis: t, fixed_interface_hz: hz })
+    Ok(ReducedBody {
+        masters: c.masters,
+        n_modes,
+        stiffness: k,
+        mass: m,
+        basis: t,
+        fixed_interface_hz: hz,
+    })
 }

@@ -36,12 +36,18 @@ struct MasterJson {
 }
 
 fn io(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
-    move |e| Error::Io { path: path.display().to_string(), source: e }
+    move |e| Error::Io {
+        path: path.display().to_string(),
+        source: e,
+    }
 }
 
 /// Write `text` to `path` atomically (temporary name, then rename).
 pub fn write_atomic(path: &Path, text: &str) -> Result<()> {
-    let tmp = path.with_extension(format!("{}.partial", path.extension().and_then(|e| e.to_str()).unwrap_or("")));
+    let tmp = path.with_extension(format!(
+        "{}.partial",
+        path.extension().and_then(|e| e.to_str()).unwrap_or("")
+    ));
     std::fs::write(&tmp, text).map_err(io(&tmp))?;
     std::fs::rename(&tmp, path).map_err(io(path))
 }
@@ -62,7 +68,9 @@ fn check_finite(a: &Matrix, what: &str) -> Result<()> {
     for j in 0..a.ncols() {
         for i in 0..a.nrows() {
             if !a[(i, j)].is_finite() {
-                return Err(Error::Numerical(format!("{what}[{i},{j}] is not finite; nothing written")));
+                return Err(Error::Numerical(format!(
+                    "{what}[{i},{j}] is not finite; nothing written"
+                )));
             }
         }
     }
@@ -98,7 +106,10 @@ pub fn write_reduced(body: &ReducedBody, dir: &Path) -> Result<()> {
         dofs: body.dof_labels(),
         fixed_interface_hz: body.fixed_interface_hz.clone(),
     };
-    write_atomic(&dir.join("dofs.json"), &serde_json::to_string_pretty(&dofs).expect("serialisable"))?;
+    write_atomic(
+        &dir.join("dofs.json"),
+        &serde_json::to_string_pretty(&dofs).expect("serialisable"),
+    )?;
     write_atomic(&dir.join("body.dmig"), &to_dmig(body))?;
     Ok(())
 }
@@ -108,21 +119,45 @@ pub fn write_reduced(body: &ReducedBody, dir: &Path) -> Result<()> {
 pub fn read_reduced(dir: &Path) -> Result<ReducedBody> {
     let jpath = dir.join("dofs.json");
     let text = std::fs::read_to_string(&jpath).map_err(io(&jpath))?;
-    let dofs: DofFile = serde_json::from_str(&text).map_err(|e| Error::ModelFile { file: jpath.display().to_string(), reason: e.to_string() })?;
+    let dofs: DofFile = serde_json::from_str(&text).map_err(|e| Error::ModelFile {
+        file: jpath.display().to_string(),
+        reason: e.to_string(),
+    })?;
     let n = dofs.dofs.len();
     if n != 6 * dofs.masters.len() + dofs.n_modes {
-        return Err(Error::ModelFile { file: jpath.display().to_string(), reason: format!("{n} DOF labels for {} masters and {} modes", dofs.masters.len(), dofs.n_modes) });
+        return Err(Error::ModelFile {
+            file: jpath.display().to_string(),
+            reason: format!(
+                "{n} DOF labels for {} masters and {} modes",
+                dofs.masters.len(),
+                dofs.n_modes
+            ),
+        });
     }
     let read = |name: &str| -> Result<Matrix> {
         let p = dir.join(name);
-        let t: sprs::TriMat<f64> = sprs::io::read_matrix_market(&p).map_err(|e| Error::ModelFile { file: p.display().to_string(), reason: e.to_string() })?;
+        let t: sprs::TriMat<f64> =
+            sprs::io::read_matrix_market(&p).map_err(|e| Error::ModelFile {
+                file: p.display().to_string(),
+                reason: e.to_string(),
+            })?;
         if t.rows() != n || t.cols() != n {
-            return Err(Error::ModelFile { file: p.display().to_string(), reason: format!("matrix is {}x{}, dofs.json names {n} DOFs", t.rows(), t.cols()) });
+            return Err(Error::ModelFile {
+                file: p.display().to_string(),
+                reason: format!(
+                    "matrix is {}x{}, dofs.json names {n} DOFs",
+                    t.rows(),
+                    t.cols()
+                ),
+            });
         }
         let mut m = Matrix::zeros(n, n);
         for (v, (i, j)) in t.triplet_iter() {
             if !v.is_finite() {
-                return Err(Error::ModelFile { file: p.display().to_string(), reason: format!("entry ({}, {}) is not finite", i + 1, j + 1) });
+                return Err(Error::ModelFile {
+                    file: p.display().to_string(),
+                    reason: format!("entry ({}, {}) is not finite", i + 1, j + 1),
+                });
             }
             m[(i, j)] += *v;
         }
@@ -135,7 +170,10 @@ pub fn read_reduced(dir: &Path) -> Result<ReducedBody> {
             Ok(MasterInfo {
                 name: m.name.clone(),
                 position_m: m.position_m,
-                kind: CouplingKind::from_name(&m.coupling).ok_or_else(|| Error::ModelFile { file: jpath.display().to_string(), reason: format!("master `{}`: coupling `{}`", m.name, m.coupling) })?,
+                kind: CouplingKind::from_name(&m.coupling).ok_or_else(|| Error::ModelFile {
+                    file: jpath.display().to_string(),
+                    reason: format!("master `{}`: coupling `{}`", m.name, m.coupling),
+                })?,
             })
         })
         .collect::<Result<Vec<_>>>()?;
@@ -170,7 +208,12 @@ fn fmt_d(v: f64) -> String {
         mant /= 10.0;
         e += 1;
     }
-    let s = format!("{:.8}D{}{:02}", mant, if e < 0 { '-' } else { '+' }, e.abs());
+    let s = format!(
+        "{:.8}D{}{:02}",
+        mant,
+        if e < 0 { '-' } else { '+' },
+        e.abs()
+    );
     format!("{s:>16}")
 }
 
@@ -180,10 +223,22 @@ pub fn to_dmig(body: &ReducedBody) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "$ gearflex reduced body, SI units (N, m, kg, s). GRID k = master k, SPOINT 1000+j = modal q_j");
     for (k, m) in body.masters.iter().enumerate() {
-        let _ = writeln!(s, "$ GRID {} = {} at ({:.6e}, {:.6e}, {:.6e}) m", k + 1, m.name, m.position_m[0], m.position_m[1], m.position_m[2]);
+        let _ = writeln!(
+            s,
+            "$ GRID {} = {} at ({:.6e}, {:.6e}, {:.6e}) m",
+            k + 1,
+            m.name,
+            m.position_m[0],
+            m.position_m[1],
+            m.position_m[2]
+        );
     }
     for (name, a) in [("KAAX", &body.stiffness), ("MAAX", &body.mass)] {
-        let _ = writeln!(s, "{:<8}{:<8}{:>8}{:>8}{:>8}{:>8}", "DMIG", name, 0, 6, 2, 0);
+        let _ = writeln!(
+            s,
+            "{:<8}{:<8}{:>8}{:>8}{:>8}{:>8}",
+            "DMIG", name, 0, 6, 2, 0
+        );
         for j in 0..a.ncols() {
             let (gj, cj) = grid_of(j, nm);
             let _ = writeln!(s, "{:<8}{:<16}{:>16}{:>16}", "DMIG*", name, gj, cj);
@@ -203,7 +258,12 @@ pub fn to_dmig(body: &ReducedBody) -> String {
 /// returns the named symmetric matrices, with DOFs ordered by (grid, component).
 pub fn parse_dmig(text: &str, file: &str) -> Result<Vec<(String, Vec<(u64, u32)>, Matrix)>> {
     let err = |ln: usize, r: String| Error::mesh(format!("{file}:{ln}"), r);
-    let field = |line: &str, a: usize, b: usize| -> String { line.get(a..b.min(line.len())).unwrap_or("").trim().to_string() };
+    let field = |line: &str, a: usize, b: usize| -> String {
+        line.get(a..b.min(line.len()))
+            .unwrap_or("")
+            .trim()
+            .to_string()
+    };
     let mut mats: Vec<(String, Vec<(u64, u32, u64, u32, f64)>)> = vec![];
     let mut col: Option<(u64, u32)> = None;
     for (i, line) in text.lines().enumerate() {
@@ -213,10 +273,17 @@ pub fn parse_dmig(text: &str, file: &str) -> Result<Vec<(String, Vec<(u64, u32)>
         }
         if line.starts_with("DMIG*") {
             let name = field(line, 8, 24);
-            let gj = field(line, 24, 40).parse::<u64>().map_err(|_| err(ln, "DMIG* column card: bad GJ".into()))?;
-            let cj = field(line, 40, 56).parse::<u32>().map_err(|_| err(ln, "DMIG* column card: bad CJ".into()))?;
+            let gj = field(line, 24, 40)
+                .parse::<u64>()
+                .map_err(|_| err(ln, "DMIG* column card: bad GJ".into()))?;
+            let cj = field(line, 40, 56)
+                .parse::<u32>()
+                .map_err(|_| err(ln, "DMIG* column card: bad CJ".into()))?;
             if !mats.iter().any(|m| m.0 == name) {
-                return Err(err(ln, format!("column of matrix `{name}` before its DMIG header")));
+                return Err(err(
+                    ln,
+                    format!("column of matrix `{name}` before its DMIG header"),
+                ));
             }
             col = Some((gj, cj));
             let _ = name;
@@ -224,15 +291,26 @@ pub fn parse_dmig(text: &str, file: &str) -> Result<Vec<(String, Vec<(u64, u32)>
             let name = field(line, 8, 16);
             let ifo = field(line, 24, 32);
             if ifo != "6" {
-                return Err(err(ln, format!("matrix `{name}`: IFO = {ifo}; only symmetric (6) is read")));
+                return Err(err(
+                    ln,
+                    format!("matrix `{name}`: IFO = {ifo}; only symmetric (6) is read"),
+                ));
             }
             mats.push((name, vec![]));
             col = None;
         } else if line.starts_with('*') {
-            let (gj, cj) = col.ok_or_else(|| err(ln, "continuation line without a DMIG* column card".into()))?;
-            let gi = field(line, 8, 24).parse::<u64>().map_err(|_| err(ln, "bad GI".into()))?;
-            let ci = field(line, 24, 40).parse::<u32>().map_err(|_| err(ln, "bad CI".into()))?;
-            let v = field(line, 40, 56).replace(['D', 'd'], "E").parse::<f64>().map_err(|_| err(ln, format!("bad value `{}`", field(line, 40, 56))))?;
+            let (gj, cj) =
+                col.ok_or_else(|| err(ln, "continuation line without a DMIG* column card".into()))?;
+            let gi = field(line, 8, 24)
+                .parse::<u64>()
+                .map_err(|_| err(ln, "bad GI".into()))?;
+            let ci = field(line, 24, 40)
+                .parse::<u32>()
+                .map_err(|_| err(ln, "bad CI".into()))?;
+            let v = field(line, 40, 56)
+                .replace(['D', 'd'], "E")
+                .parse::<f64>()
+                .map_err(|_| err(ln, format!("bad value `{}`", field(line, 40, 56))))?;
             if !v.is_finite() {
                 return Err(err(ln, "value is not finite".into()));
             }
@@ -243,7 +321,10 @@ pub fn parse_dmig(text: &str, file: &str) -> Result<Vec<(String, Vec<(u64, u32)>
     }
     let mut out = vec![];
     for (name, entries) in mats {
-        let mut dofs: Vec<(u64, u32)> = entries.iter().flat_map(|e| [(e.0, e.1), (e.2, e.3)]).collect();
+        let mut dofs: Vec<(u64, u32)> = entries
+            .iter()
+            .flat_map(|e| [(e.0, e.1), (e.2, e.3)])
+            .collect();
         dofs.sort_unstable();
         dofs.dedup();
         let n = dofs.len();

@@ -40,23 +40,37 @@ impl SparseCholesky {
         Self::with_ordering(a, what, None)
     }
 
-    fn with_ordering(a: &SparseSym, what: &str, perm: Option<(Vec<usize>, Vec<usize>)>) -> Result<Self> {
+    fn with_ordering(
+        a: &SparseSym,
+        what: &str,
+        perm: Option<(Vec<usize>, Vec<usize>)>,
+    ) -> Result<Self> {
         use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, SymmetricOrdering};
         let n = a.n();
         let ord = match &perm {
             Some((f, i)) => SymmetricOrdering::Custom(faer::perm::PermRef::new_checked(f, i, n)),
             None => SymmetricOrdering::Amd,
         };
-        let symbolic = factorize_symbolic_cholesky((*a.pattern).as_ref(), Side::Lower, ord, Default::default())
-            .map_err(|e| Error::Numerical(format!("{what}: symbolic Cholesky failed: {e:?}")))?;
+        let symbolic = factorize_symbolic_cholesky(
+            (*a.pattern).as_ref(),
+            Side::Lower,
+            ord,
+            Default::default(),
+        )
+        .map_err(|e| Error::Numerical(format!("{what}: symbolic Cholesky failed: {e:?}")))?;
         let mut values = Vec::new();
-        values
-            .try_reserve_exact(symbolic.len_val())
-            .map_err(|_| Error::Numerical(format!("{what}: out of memory for a Cholesky factor of {} values", symbolic.len_val())))?;
+        values.try_reserve_exact(symbolic.len_val()).map_err(|_| {
+            Error::Numerical(format!(
+                "{what}: out of memory for a Cholesky factor of {} values",
+                symbolic.len_val()
+            ))
+        })?;
         values.resize(symbolic.len_val(), 0.0);
         let par = faer::get_global_parallelism();
         let scratch = symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default());
-        let mut mem = dyn_stack::MemBuffer::try_new(scratch).map_err(|_| Error::Numerical(format!("{what}: out of memory for Cholesky workspace")))?;
+        let mut mem = dyn_stack::MemBuffer::try_new(scratch).map_err(|_| {
+            Error::Numerical(format!("{what}: out of memory for Cholesky workspace"))
+        })?;
         symbolic
             .factorize_numeric_llt::<f64>(&mut values, a.as_faer(), Side::Lower, Default::default(), par, dyn_stack::MemStack::new(&mut mem), Default::default())
             .map_err(|_| {
@@ -64,7 +78,11 @@ impl SparseCholesky {
                     "{what}: matrix is not positive definite: the body is not restrained (a rigid-body motion is left free)"
                 ))
             })?;
-        Ok(SparseCholesky { symbolic, values, n })
+        Ok(SparseCholesky {
+            symbolic,
+            values,
+            n,
+        })
     }
 
     /// Number of values in the factor `L`.
@@ -75,13 +93,15 @@ impl SparseCholesky {
     /// Solve in place for all columns of `b`.
     pub fn solve(&self, b: &mut Matrix) {
         let par = faer::get_global_parallelism();
-        let mut mem = dyn_stack::MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(b.ncols(), par));
-        faer::sparse::linalg::cholesky::LltRef::new(&self.symbolic, &self.values).solve_in_place_with_conj(
-            faer::Conj::No,
-            b.as_mut(),
-            par,
-            dyn_stack::MemStack::new(&mut mem),
-        );
+        let mut mem =
+            dyn_stack::MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(b.ncols(), par));
+        faer::sparse::linalg::cholesky::LltRef::new(&self.symbolic, &self.values)
+            .solve_in_place_with_conj(
+                faer::Conj::No,
+                b.as_mut(),
+                par,
+                dyn_stack::MemStack::new(&mut mem),
+            );
     }
     /// Solve one vector in place.
     pub fn solve_vec(&self, x: &mut [f64]) {
@@ -170,37 +190,58 @@ impl Condensation {
         if r == 0 {
             return;
         }
-        let cx: Vec<f64> = (0..r).map(|a| (0..self.n_int).map(|p| self.c_i[(a, p)] * x[p]).sum()).collect();
+        let cx: Vec<f64> = (0..r)
+            .map(|a| (0..self.n_int).map(|p| self.c_i[(a, p)] * x[p]).sum())
+            .collect();
         for (p, xp) in x.iter_mut().enumerate() {
             *xp -= (0..r).map(|a| self.psi_sinv[(p, a)] * cx[a]).sum::<f64>();
         }
     }
 }
 
-pub(crate) fn condense(asm: &SolidAssembly, mesh: &Mesh, masters: &[Master]) -> Result<Condensation> {
+pub(crate) fn condense(
+    asm: &SolidAssembly,
+    mesh: &Mesh,
+    masters: &[Master],
+) -> Result<Condensation> {
     if masters.is_empty() {
-        return Err(Error::param("masters", "the master set is empty: give at least one master (for example B2_1:rbe2:seat_1)"));
+        return Err(Error::param(
+            "masters",
+            "the master set is empty: give at least one master (for example B2_1:rbe2:seat_1)",
+        ));
     }
     let ndof = asm.ndof();
     let mut owner = vec![usize::MAX; mesh.nodes.len()];
     let mut n_rbe2 = 0;
     for (k, m) in masters.iter().enumerate() {
         if m.nodes.is_empty() {
-            return Err(Error::param(format!("master `{}`", m.name), "has an empty slave node set"));
+            return Err(Error::param(
+                format!("master `{}`", m.name),
+                "has an empty slave node set",
+            ));
         }
         if masters[..k].iter().any(|o| o.name == m.name) {
-            return Err(Error::param(format!("master `{}`", m.name), "name used twice"));
+            return Err(Error::param(
+                format!("master `{}`", m.name),
+                "name used twice",
+            ));
         }
         if m.kind == CouplingKind::Rbe2 {
             n_rbe2 += 1;
             for &n in &m.nodes {
                 if n >= mesh.nodes.len() {
-                    return Err(Error::param(format!("master `{}`", m.name), format!("node index {n} out of range")));
+                    return Err(Error::param(
+                        format!("master `{}`", m.name),
+                        format!("node index {n} out of range"),
+                    ));
                 }
                 if owner[n] != usize::MAX {
                     return Err(Error::param(
                         format!("master `{}`", m.name),
-                        format!("node {} is already a slave of RBE2 master `{}`", mesh.node_ids[n], masters[owner[n]].name),
+                        format!(
+                            "node {} is already a slave of RBE2 master `{}`",
+                            mesh.node_ids[n], masters[owner[n]].name
+                        ),
                     ));
                 }
                 owner[n] = k;
@@ -225,11 +266,17 @@ pub(crate) fn condense(asm: &SolidAssembly, mesh: &Mesh, masters: &[Master]) -> 
         }
     }
     if n_int == 0 {
-        return Err(Error::param("masters", "every node is a slave of an RBE2 master: nothing to reduce"));
+        return Err(Error::param(
+            "masters",
+            "every node is a slave of an RBE2 master: nothing to reduce",
+        ));
     }
     // master column offsets
     let nm = masters.len();
-    let rbe2_rows_of: Vec<Option<Matrix>> = masters.iter().map(|m| (m.kind == CouplingKind::Rbe2).then(|| rbe2_rows(mesh, m))).collect();
+    let rbe2_rows_of: Vec<Option<Matrix>> = masters
+        .iter()
+        .map(|m| (m.kind == CouplingKind::Rbe2).then(|| rbe2_rows(mesh, m)))
+        .collect();
     // row of each tied node inside its master's R
     let mut tied_row = vec![usize::MAX; mesh.nodes.len()];
     for m in masters.iter().filter(|m| m.kind == CouplingKind::Rbe2) {
@@ -243,15 +290,24 @@ pub(crate) fn condense(asm: &SolidAssembly, mesh: &Mesh, masters: &[Master]) -> 
     let mii_mat = asm.mass.principal_submatrix(&interior, n_int);
     let timing = std::env::var_os("GEARFLEX_TIMING").is_some();
     if timing {
-        eprintln!("guyan: partition and submatrices {:.2} s", t_sub.elapsed().as_secs_f64());
+        eprintln!(
+            "guyan: partition and submatrices {:.2} s",
+            t_sub.elapsed().as_secs_f64()
+        );
     }
     let t0 = std::time::Instant::now();
     let kii = SparseCholesky::new(&kii_mat, "stiffness without the RBE2 masters")?;
     if timing {
-        eprintln!("guyan: Cholesky of K_ii ({n_int} DOF, {} values in L) {:.2} s", kii.factor_len(), t0.elapsed().as_secs_f64());
+        eprintln!(
+            "guyan: Cholesky of K_ii ({n_int} DOF, {} values in L) {:.2} s",
+            kii.factor_len(),
+            t0.elapsed().as_secs_f64()
+        );
     }
     // RHS: -K_it R  (n_int x 6 nm), only RBE2 columns non-zero
-    let rbe3: Vec<usize> = (0..nm).filter(|&k| masters[k].kind == CouplingKind::Rbe3).collect();
+    let rbe3: Vec<usize> = (0..nm)
+        .filter(|&k| masters[k].kind == CouplingKind::Rbe3)
+        .collect();
     let n3 = rbe3.len();
     let mut rhs = Matrix::zeros(n_int, 6 * nm + 6 * n3);
     let cp = asm.stiffness.pattern.col_ptr();
@@ -312,7 +368,11 @@ pub(crate) fn condense(asm: &SolidAssembly, mesh: &Mesh, masters: &[Master]) -> 
     let t0 = std::time::Instant::now();
     kii.solve(&mut rhs);
     if timing {
-        eprintln!("guyan: {} right-hand sides {:.2} s", rhs.ncols(), t0.elapsed().as_secs_f64());
+        eprintln!(
+            "guyan: {} right-hand sides {:.2} s",
+            rhs.ncols(),
+            t0.elapsed().as_secs_f64()
+        );
     }
     // a-posteriori check of the solve: a nearly singular K_ii (body free to move
     // with the RBE2 masters held) shows as a large residual or non-finite values
@@ -328,7 +388,10 @@ pub(crate) fn condense(asm: &SolidAssembly, mesh: &Mesh, masters: &[Master]) -> 
                 break;
             }
             kii_mat.mul_vec(&x, &mut y);
-            let num: f64 = (0..n_int).map(|p| (y[p] - rhs0[(p, c)]).powi(2)).sum::<f64>().sqrt();
+            let num: f64 = (0..n_int)
+                .map(|p| (y[p] - rhs0[(p, c)]).powi(2))
+                .sum::<f64>()
+                .sqrt();
             let den: f64 = (0..n_int).map(|p| rhs0[(p, c)].powi(2)).sum::<f64>().sqrt();
             if den > 0.0 {
                 worst = worst.max(num / den);
@@ -341,7 +404,10 @@ pub(crate) fn condense(asm: &SolidAssembly, mesh: &Mesh, masters: &[Master]) -> 
         }
     }
     if timing {
-        eprintln!("guyan: residual check done at {:.2} s after the solve start", t0.elapsed().as_secs_f64());
+        eprintln!(
+            "guyan: residual check done at {:.2} s after the solve start",
+            t0.elapsed().as_secs_f64()
+        );
     }
     // Phi_b (n_int x 6nm) and Psi (n_int x 6n3)
     let phi_b = Matrix::from_fn(n_int, 6 * nm, |p, c| rhs[(p, c)]);
@@ -352,8 +418,14 @@ pub(crate) fn condense(asm: &SolidAssembly, mesh: &Mesh, masters: &[Master]) -> 
         let lu = s.partial_piv_lu();
         let sinv_g = lu.solve(&g);
         let sinv = lu.solve(Matrix::identity(6 * n3, 6 * n3));
-        if sinv.col_iter().flat_map(|c| c.iter().copied().collect::<Vec<_>>()).any(|v| !v.is_finite()) {
-            return Err(Error::Numerical("RBE3 coupling matrix S = C K^-1 C^T is singular".into()));
+        if sinv
+            .col_iter()
+            .flat_map(|c| c.iter().copied().collect::<Vec<_>>())
+            .any(|v| !v.is_finite())
+        {
+            return Err(Error::Numerical(
+                "RBE3 coupling matrix S = C K^-1 C^T is singular".into(),
+            ));
         }
         (&phi_b - &(&psi * &sinv_g), &psi * &sinv)
     } else {
@@ -385,8 +457,24 @@ pub(crate) fn condense(asm: &SolidAssembly, mesh: &Mesh, masters: &[Master]) -> 
     }
     // RBE2 columns of the RBE3-corrected interior part were filled from `phi`;
     // RBE3 columns of `phi` are zero by construction (only the rhs of RBE2 masters).
-    let infos = masters.iter().map(|m| MasterInfo { name: m.name.clone(), position_m: m.position_m, kind: m.kind }).collect();
-    Ok(Condensation { kii, mii_mat, interior, n_int, c_i, psi_sinv, t, masters: infos })
+    let infos = masters
+        .iter()
+        .map(|m| MasterInfo {
+            name: m.name.clone(),
+            position_m: m.position_m,
+            kind: m.kind,
+        })
+        .collect();
+    Ok(Condensation {
+        kii,
+        mii_mat,
+        interior,
+        n_int,
+        c_i,
+        psi_sinv,
+        t,
+        masters: infos,
+    })
 }
 
 /// `K_r = T^T K T`, `M_r = T^T M T` (symmetrised). The one place reduced
@@ -407,7 +495,17 @@ pub fn guyan(asm: &SolidAssembly, mesh: &Mesh, masters: &[Master]) -> Result<Red
     let t0 = std::time::Instant::now();
     let (k, m) = form_reduced(asm, &c.t);
     if std::env::var_os("GEARFLEX_TIMING").is_some() {
-        eprintln!("guyan: T^T K T and T^T M T {:.2} s", t0.elapsed().as_secs_f64());
+        eprintln!(
+            "guyan: T^T K T and T^T M T {:.2} s",
+            t0.elapsed().as_secs_f64()
+        );
     }
-    Ok(ReducedBody { masters: c.masters, n_modes: 0, stiffness: k, mass: m, basis: c.t, fixed_interface_hz: vec![] })
+    Ok(ReducedBody {
+        masters: c.masters,
+        n_modes: 0,
+        stiffness: k,
+        mass: m,
+        basis: c.t,
+        fixed_interface_hz: vec![],
+    })
 }

@@ -40,10 +40,16 @@ pub fn lowest_eigenpairs(
     tol: f64,
 ) -> Result<Eigenpairs> {
     if count == 0 {
-        return Ok(Eigenpairs { eigenvalues: vec![], vectors: Matrix::zeros(n, 0) });
+        return Ok(Eigenpairs {
+            eigenvalues: vec![],
+            vectors: Matrix::zeros(n, 0),
+        });
     }
     if count >= n {
-        return Err(Error::param("mode count", format!("{count} modes asked of a problem with {n} DOFs")));
+        return Err(Error::param(
+            "mode count",
+            format!("{count} modes asked of a problem with {n} DOFs"),
+        ));
     }
     let b = count.clamp(1, 8).min(n);
     let max_dim = n.min(3 * count + 10 * b + 40);
@@ -60,7 +66,9 @@ pub fn lowest_eigenpairs(
         }
         let x = Matrix::from_fn(n, xs.len(), |i, j| xs[j][i]);
         let y = op_block(&x);
-        (0..xs.len()).map(|j| (0..n).map(|i| y[(i, j)]).collect()).collect()
+        (0..xs.len())
+            .map(|j| (0..n).map(|i| y[(i, j)]).collect())
+            .collect()
     };
     let mut v: Vec<Vec<f64>> = vec![]; // M-orthonormal basis
     let mut mv: Vec<Vec<f64>> = vec![]; // M v
@@ -89,7 +97,9 @@ pub fn lowest_eigenpairs(
             let nrm = dot(&x, &tmp).max(0.0).sqrt();
             let nrm_e = dot(&x, &x).sqrt();
             if !nrm.is_finite() {
-                return Err(Error::Numerical("Lanczos: non-finite vector (singular shifted matrix?)".into()));
+                return Err(Error::Numerical(
+                    "Lanczos: non-finite vector (singular shifted matrix?)".into(),
+                ));
             }
             if nrm_e <= 1e-10 * norm0 || nrm == 0.0 {
                 // deflated direction: replace by a fresh random one in the range of Op
@@ -117,11 +127,19 @@ pub fn lowest_eigenpairs(
             // Rayleigh-Ritz on H = V^T M Op V
             for j in hcols.len()..dim {
                 // column j: H_ij for i <= j (H_ji = mv_j . w_i, symmetrised)
-                let col: Vec<f64> = (0..=j).map(|i| 0.5 * (dot(&mv[i], &w[j]) + dot(&mv[j], &w[i]))).collect();
+                let col: Vec<f64> = (0..=j)
+                    .map(|i| 0.5 * (dot(&mv[i], &w[j]) + dot(&mv[j], &w[i])))
+                    .collect();
                 hcols.push(col);
             }
-            let h = Matrix::from_fn(dim, dim, |i, j| if i <= j { hcols[j][i] } else { hcols[i][j] });
-            let evd = h.self_adjoint_eigen(Side::Lower).map_err(|e| Error::Numerical(format!("Lanczos projected problem: {e:?}")))?;
+            let h = Matrix::from_fn(
+                dim,
+                dim,
+                |i, j| if i <= j { hcols[j][i] } else { hcols[i][j] },
+            );
+            let evd = h
+                .self_adjoint_eigen(Side::Lower)
+                .map_err(|e| Error::Numerical(format!("Lanczos projected problem: {e:?}")))?;
             let s = evd.S();
             let u = evd.U();
             let mut idx: Vec<usize> = (0..dim).collect();
@@ -154,7 +172,8 @@ pub fn lowest_eigenpairs(
                 eprintln!("lanczos: dim {dim}, converged {ok}");
             }
             if ok {
-                let mut pairs: Vec<(f64, Vec<f64>)> = ys.into_iter().map(|(t, y)| (sigma + 1.0 / t, y)).collect();
+                let mut pairs: Vec<(f64, Vec<f64>)> =
+                    ys.into_iter().map(|(t, y)| (sigma + 1.0 / t, y)).collect();
                 pairs.sort_by(|a, c| a.0.partial_cmp(&c.0).unwrap());
                 let mut vectors = Matrix::zeros(n, count);
                 let mut eigenvalues = Vec::with_capacity(count);
@@ -166,7 +185,10 @@ pub fn lowest_eigenpairs(
                     }
                     eigenvalues.push(l);
                 }
-                return Ok(Eigenpairs { eigenvalues, vectors });
+                return Ok(Eigenpairs {
+                    eigenvalues,
+                    vectors,
+                });
             }
             if exhausted {
                 return Err(Error::Numerical(format!(

@@ -35,7 +35,10 @@ impl Method {
                 }
             }
         }
-        Err(crate::error::Error::param("method", format!("`{s}`: expected `guyan` or `cb:N` with N >= 1")))
+        Err(crate::error::Error::param(
+            "method",
+            format!("`{s}`: expected `guyan` or `cb:N` with N >= 1"),
+        ))
     }
 }
 

@@ -9,7 +9,11 @@ use super::stft::Spectrogram;
 /// more than a bin within one window (fast run-ups, high harmonics) the energy
 /// spreads over several bins and the amplitude is underestimated; compare such
 /// numbers between cases analysed alike, not with an absolute amplitude.
-pub fn track(spec: &Spectrogram, f_of_t: impl Fn(f64) -> f64, half_width_bins: usize) -> Vec<(f64, f64, f64)> {
+pub fn track(
+    spec: &Spectrogram,
+    f_of_t: impl Fn(f64) -> f64,
+    half_width_bins: usize,
+) -> Vec<(f64, f64, f64)> {
     let mut out = Vec::with_capacity(spec.times_s.len());
     if spec.freqs_hz.len() < 2 {
         return out;
@@ -24,7 +28,9 @@ pub fn track(spec: &Spectrogram, f_of_t: impl Fn(f64) -> f64, half_width_bins: u
         }
         let lo = (k - half_width_bins as isize).max(0) as usize;
         let hi = ((k as usize) + half_width_bins).min(nb - 1);
-        let a = spec.amplitude[fi][lo..=hi].iter().fold(0.0f64, |m, &v| m.max(v));
+        let a = spec.amplitude[fi][lo..=hi]
+            .iter()
+            .fold(0.0f64, |m, &v| m.max(v));
         out.push((t, f, a));
     }
     out
@@ -36,7 +42,11 @@ pub fn peak_to_peak_by_bin(x: &[f64], y: &[f64], bins: usize) -> Vec<(f64, f64)>
     if x.is_empty() || bins == 0 {
         return vec![];
     }
-    let (x0, x1) = x.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+    let (x0, x1) = x
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
     let w = ((x1 - x0) / bins as f64).max(f64::MIN_POSITIVE);
     let mut lo = vec![f64::INFINITY; bins];
     let mut hi = vec![f64::NEG_INFINITY; bins];
@@ -45,7 +55,10 @@ pub fn peak_to_peak_by_bin(x: &[f64], y: &[f64], bins: usize) -> Vec<(f64, f64)>
         lo[b] = lo[b].min(yi);
         hi[b] = hi[b].max(yi);
     }
-    (0..bins).filter(|&b| hi[b] >= lo[b]).map(|b| (x0 + (b as f64 + 0.5) * w, hi[b] - lo[b])).collect()
+    (0..bins)
+        .filter(|&b| hi[b] >= lo[b])
+        .map(|b| (x0 + (b as f64 + 0.5) * w, hi[b] - lo[b]))
+        .collect()
 }
 
 #[cfg(test)]
@@ -60,7 +73,8 @@ mod tests {
         let n = 200_000;
         let (f0, f1, t_end) = (50.0, 100.0, n as f64 * dt); // sweeps < 1 bin per window
         let f = |t: f64| f0 + (f1 - f0) * t / t_end;
-        let phase = |t: f64| 2.0 * std::f64::consts::PI * (f0 * t + 0.5 * (f1 - f0) * t * t / t_end);
+        let phase =
+            |t: f64| 2.0 * std::f64::consts::PI * (f0 * t + 0.5 * (f1 - f0) * t * t / t_end);
         let x: Vec<f64> = (0..n).map(|i| 3.0 * phase(i as f64 * dt).sin()).collect();
         let spec = stft(&x, dt, 4096, 1024);
         let tr = track(&spec, f, 2);

@@ -260,7 +260,13 @@ pub fn campbell_plot(
     for (k, (label, slope)) in harmonics.iter().enumerate() {
         let c = BLACK.mix(0.4 + 0.15 * (k % 4) as f64);
         chart
-            .draw_series(LineSeries::new(vec![(rpm_range.0, slope * rpm_range.0), (rpm_range.1, slope * rpm_range.1)], c.stroke_width(2)))
+            .draw_series(LineSeries::new(
+                vec![
+                    (rpm_range.0, slope * rpm_range.0),
+                    (rpm_range.1, slope * rpm_range.1),
+                ],
+                c.stroke_width(2),
+            ))
             .map_err(|e| perr(path, e))?
             .label(label.clone())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
@@ -270,10 +276,14 @@ pub fn campbell_plot(
         let mut first = true;
         for &f in ns.freqs_hz.iter().filter(|&&f| f > 1.0 && f < fmax_hz) {
             let s = chart
-                .draw_series(LineSeries::new(vec![(rpm_range.0, f), (rpm_range.1, f)], c.mix(0.6).stroke_width(1)))
+                .draw_series(LineSeries::new(
+                    vec![(rpm_range.0, f), (rpm_range.1, f)],
+                    c.mix(0.6).stroke_width(1),
+                ))
                 .map_err(|e| perr(path, e))?;
             if first {
-                s.label(ns.label).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
+                s.label(ns.label)
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
                 first = false;
             }
             let pts: Vec<(f64, f64)> = harmonics
@@ -283,7 +293,10 @@ pub fn campbell_plot(
                 .map(|r| (r, f))
                 .collect();
             chart
-                .draw_series(pts.into_iter().map(|p| Circle::new(p, 5, c.stroke_width(2))))
+                .draw_series(
+                    pts.into_iter()
+                        .map(|p| Circle::new(p, 5, c.stroke_width(2))),
+                )
                 .map_err(|e| perr(path, e))?;
         }
     }
@@ -299,9 +312,29 @@ pub fn campbell_plot(
 }
 
 /// Line plot of point series `(x, y)` (no envelope), for binned quantities.
-pub fn points_plot(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &[(&str, &[(f64, f64)])]) -> Result<()> {
-    let xs: Vec<Vec<f64>> = series.iter().map(|s| s.1.iter().map(|p| p.0).collect()).collect();
-    let ys: Vec<Vec<f64>> = series.iter().map(|s| s.1.iter().map(|p| p.1).collect()).collect();
-    let ser: Vec<Series> = series.iter().enumerate().map(|(i, s)| Series { label: s.0, x: &xs[i], y: &ys[i] }).collect();
+pub fn points_plot(
+    path: &Path,
+    title: &str,
+    xlabel: &str,
+    ylabel: &str,
+    series: &[(&str, &[(f64, f64)])],
+) -> Result<()> {
+    let xs: Vec<Vec<f64>> = series
+        .iter()
+        .map(|s| s.1.iter().map(|p| p.0).collect())
+        .collect();
+    let ys: Vec<Vec<f64>> = series
+        .iter()
+        .map(|s| s.1.iter().map(|p| p.1).collect())
+        .collect();
+    let ser: Vec<Series> = series
+        .iter()
+        .enumerate()
+        .map(|(i, s)| Series {
+            label: s.0,
+            x: &xs[i],
+            y: &ys[i],
+        })
+        .collect();
     line_plot(path, title, xlabel, ylabel, &ser)
 }

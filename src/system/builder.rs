@@ -201,7 +201,10 @@ impl GearSystem {
         let mut st = Structure::new();
         let mut node_shaft: Vec<usize> = Vec::new();
         if model.shafts.is_empty() && model.fe_bodies.is_empty() {
-            return Err(Error::param("shafts", "a model needs at least one shaft or FE body"));
+            return Err(Error::param(
+                "shafts",
+                "a model needs at least one shaft or FE body",
+            ));
         }
         for (si, s) in model.shafts.iter().enumerate() {
             let what = format!("shafts[{si}] `{}`", s.name);
@@ -252,15 +255,27 @@ impl GearSystem {
         for (bi, b) in model.fe_bodies.iter().enumerate() {
             let what = format!("fe_bodies[{bi}] `{}`", b.name);
             let mat = material(&mats, &b.material, &what)?;
-            let iso = crate::fe::material::Isotropic::new(mat.youngs_modulus_pa, mat.poisson_ratio, mat.density_kg_m3)?;
-            let (red, summary) = super::fe_body::reduce_body(b, iso, model.base_dir.as_deref(), &what)?;
+            let iso = crate::fe::material::Isotropic::new(
+                mat.youngs_modulus_pa,
+                mat.poisson_ratio,
+                mat.density_kg_m3,
+            )?;
+            let (red, summary) =
+                super::fe_body::reduce_body(b, iso, model.base_dir.as_deref(), &what)?;
             let si = model.shafts.len() + bi;
             let mut dofs = Vec::new();
             for m in &red.masters {
                 if st.node_index(&m.name).is_some() {
-                    return Err(Error::param(format!("{what}.masters `{}`", m.name), "node name used twice"));
+                    return Err(Error::param(
+                        format!("{what}.masters `{}`", m.name),
+                        "node name used twice",
+                    ));
                 }
-                let p = [m.position_m[0] + b.origin_m[0], m.position_m[1] + b.origin_m[1], m.position_m[2] + b.origin_m[2]];
+                let p = [
+                    m.position_m[0] + b.origin_m[0],
+                    m.position_m[1] + b.origin_m[1],
+                    m.position_m[2] + b.origin_m[2],
+                ];
                 let id = st.add_node(m.name.clone(), p);
                 node_shaft.push(si);
                 dofs.extend((0..6).map(|d| 6 * id + d));

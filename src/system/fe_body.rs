@@ -35,18 +35,38 @@ pub fn body_mesh(spec: &FeBodySpec, base_dir: Option<&Path>, what: &str) -> Resu
         let web = match b {
             "seed004-gear-thick" => Web::Thick,
             "seed004-gear-thin" => Web::Thin,
-            o => return Err(Error::param(format!("{what}.mesh"), format!("unknown built-in `{o}` (seed004-gear-thick, seed004-gear-thin)"))),
+            o => {
+                return Err(Error::param(
+                    format!("{what}.mesh"),
+                    format!("unknown built-in `{o}` (seed004-gear-thick, seed004-gear-thin)"),
+                ))
+            }
         };
         let d = Resolution::default();
-        return seed004_gear_body(web, Resolution { n_theta: spec.n_theta.unwrap_or(d.n_theta), refine: spec.refine.unwrap_or(d.refine), quadratic: true });
+        return seed004_gear_body(
+            web,
+            Resolution {
+                n_theta: spec.n_theta.unwrap_or(d.n_theta),
+                refine: spec.refine.unwrap_or(d.refine),
+                quadratic: true,
+            },
+        );
     }
     if spec.n_theta.is_some() || spec.refine.is_some() {
-        return Err(Error::param(format!("{what}.n_theta/refine"), "only for built-in meshes"));
+        return Err(Error::param(
+            format!("{what}.n_theta/refine"),
+            "only for built-in meshes",
+        ));
     }
     let scale = match spec.mesh_unit.as_str() {
         "m" => 1.0,
         "mm" => 1e-3,
-        u => return Err(Error::param(format!("{what}.mesh_unit"), format!("`{u}`: use m or mm"))),
+        u => {
+            return Err(Error::param(
+                format!("{what}.mesh_unit"),
+                format!("`{u}`: use m or mm"),
+            ))
+        }
     };
     let p = Path::new(&spec.mesh);
     let path = match base_dir {
@@ -57,16 +77,34 @@ pub fn body_mesh(spec: &FeBodySpec, base_dir: Option<&Path>, what: &str) -> Resu
 }
 
 /// Mesh, assemble and reduce one body. Master positions are in mesh coordinates.
-pub fn reduce_body(spec: &FeBodySpec, material: Isotropic, base_dir: Option<&Path>, what: &str) -> Result<(ReducedBody, FeBodySummary)> {
+pub fn reduce_body(
+    spec: &FeBodySpec,
+    material: Isotropic,
+    base_dir: Option<&Path>,
+    what: &str,
+) -> Result<(ReducedBody, FeBodySummary)> {
     let t0 = std::time::Instant::now();
-    let method = Method::from_name(&spec.method).map_err(|_| Error::param(format!("{what}.method"), format!("`{}`: expected guyan or cb:N", spec.method)))?;
+    let method = Method::from_name(&spec.method).map_err(|_| {
+        Error::param(
+            format!("{what}.method"),
+            format!("`{}`: expected guyan or cb:N", spec.method),
+        )
+    })?;
     let mesh = body_mesh(spec, base_dir, what)?;
     if spec.masters.is_empty() {
-        return Err(Error::param(format!("{what}.masters"), "the master set is empty"));
+        return Err(Error::param(
+            format!("{what}.masters"),
+            "the master set is empty",
+        ));
     }
     let mut masters = Vec::new();
     for (i, m) in spec.masters.iter().enumerate() {
-        let kind = CouplingKind::from_name(&m.coupling).ok_or_else(|| Error::param(format!("{what}.masters[{i}].coupling"), format!("`{}`: use rbe2 or rbe3", m.coupling)))?;
+        let kind = CouplingKind::from_name(&m.coupling).ok_or_else(|| {
+            Error::param(
+                format!("{what}.masters[{i}].coupling"),
+                format!("`{}`: use rbe2 or rbe3", m.coupling),
+            )
+        })?;
         let mut ms = Master::on_set(&mesh, &m.name, &m.set, kind)?;
         if let Some(p) = m.position_m {
             ms.position_m = p;

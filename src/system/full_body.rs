@@ -30,22 +30,43 @@ pub struct FullModel {
 
 /// Expand the first `[[fe_bodies]]` entry of `model` into a full solid body.
 pub fn full_system(model: &ModelFile) -> Result<FullModel> {
-    let spec = model.fe_bodies.first().ok_or_else(|| Error::param("fe_bodies", "the model has no FE body to expand"))?;
+    let spec = model
+        .fe_bodies
+        .first()
+        .ok_or_else(|| Error::param("fe_bodies", "the model has no FE body to expand"))?;
     if model.fe_bodies.len() > 1 {
-        return Err(Error::param("fe_bodies", "only one FE body can be expanded"));
+        return Err(Error::param(
+            "fe_bodies",
+            "only one FE body can be expanded",
+        ));
     }
     if spec.method != "guyan" {
-        return Err(Error::param("fe_bodies[0].method", "expand a model whose body is Guyan-reduced (its masters are the interface)"));
+        return Err(Error::param(
+            "fe_bodies[0].method",
+            "expand a model whose body is Guyan-reduced (its masters are the interface)",
+        ));
     }
     let red = GearSystem::build(model)?;
     let what = format!("fe_bodies[0] `{}`", spec.name);
     let mesh = body_mesh(spec, model.base_dir.as_deref(), &what)?;
-    let mat = model.materials.get(&spec.material).ok_or_else(|| Error::UnknownName { kind: "material", name: spec.material.clone(), by: what.clone() })?;
-    let iso = crate::fe::material::Isotropic::new(mat.youngs_modulus_pa, mat.poisson_ratio, mat.density_kg_m3)?;
+    let mat = model
+        .materials
+        .get(&spec.material)
+        .ok_or_else(|| Error::UnknownName {
+            kind: "material",
+            name: spec.material.clone(),
+            by: what.clone(),
+        })?;
+    let iso = crate::fe::material::Isotropic::new(
+        mat.youngs_modulus_pa,
+        mat.poisson_ratio,
+        mat.density_kg_m3,
+    )?;
     let asm = SolidAssembly::new(&mesh, &iso)?;
     let mut masters = Vec::new();
     for m in &spec.masters {
-        let kind = CouplingKind::from_name(&m.coupling).ok_or_else(|| Error::param(format!("{what}.coupling"), m.coupling.clone()))?;
+        let kind = CouplingKind::from_name(&m.coupling)
+            .ok_or_else(|| Error::param(format!("{what}.coupling"), m.coupling.clone()))?;
         let mut ms = Master::on_set(&mesh, &m.name, &m.set, kind)?;
         if let Some(p) = m.position_m {
             ms.position_m = p;
@@ -73,7 +94,9 @@ pub fn full_system(model: &ModelFile) -> Result<FullModel> {
             }
         }
     }
-    let rbe2: Vec<usize> = (0..masters.len()).filter(|&k| masters[k].kind == CouplingKind::Rbe2).collect();
+    let rbe2: Vec<usize> = (0..masters.len())
+        .filter(|&k| masters[k].kind == CouplingKind::Rbe2)
+        .collect();
     let free: Vec<[bool; 6]> = rbe2
         .iter()
         .map(|&k| {
@@ -118,15 +141,27 @@ pub fn full_system(model: &ModelFile) -> Result<FullModel> {
     debug_assert_eq!(c, ng);
     let rbe3_w: Vec<Option<Matrix>> = masters
         .iter()
-        .map(|m| if m.kind == CouplingKind::Rbe3 { rbe3_weights(&mesh, m).ok() } else { None })
+        .map(|m| {
+            if m.kind == CouplingKind::Rbe3 {
+                rbe3_weights(&mesh, m).ok()
+            } else {
+                None
+            }
+        })
         .collect();
     for (k, m) in masters.iter().enumerate() {
         if m.kind == CouplingKind::Rbe3 {
             if rbe3_w[k].is_none() {
-                return Err(Error::param(format!("master `{}`", m.name), "RBE3 weights undefined"));
+                return Err(Error::param(
+                    format!("master `{}`", m.name),
+                    "RBE3 weights undefined",
+                ));
             }
             if m.nodes.iter().any(|&q| tied[q]) {
-                return Err(Error::param(format!("master `{}`", m.name), "RBE3 slaves overlap an RBE2 set; not supported when expanding"));
+                return Err(Error::param(
+                    format!("master `{}`", m.name),
+                    "RBE3 slaves overlap an RBE2 set; not supported when expanding",
+                ));
             }
         }
     }
@@ -180,7 +215,10 @@ pub fn full_system(model: &ModelFile) -> Result<FullModel> {
             col_ptr[np + j + 1] = row_idx.len();
         }
         let pat = faer::sparse::SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
-        SparseSym { pattern: std::sync::Arc::new(pat), values: vals }
+        SparseSym {
+            pattern: std::sync::Arc::new(pat),
+            values: vals,
+        }
     };
     let k = join(&sparse_from_dense(&sub(&red.stiffness)), &kg);
     let m = join(&sparse_from_dense(&sub(&red.mass)), &mg);
