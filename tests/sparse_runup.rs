@@ -36,9 +36,6 @@ fn sparse_solver_matches_the_modal_solver() {
         assert!(e < 1e-7 * scale, "probe {p}: {e:.2e} of {scale:.2e}");
     }
     // the window passes through contact loss, so the active-set logic is exercised
-    assert!(
-        modal.separated_steps > 0
-            || modal.coast_force_n[0].iter().any(|&c| c > 0.0)
-            || modal.drive_force_n[0].iter().any(|&d| d == 0.0)
-    );
+    assert!(modal.separated_steps > 0, "no contact loss in the window");
+    assert_eq!(modal.separated_steps, sparse.separated_steps);
 }

@@ -101,7 +101,8 @@ fn to_sprs(a: &SparseSym) -> CsMat<f64> {
     )
 }
 
-fn from_sprs(a: &CsMat<f64>) -> SparseSym {
+/// A square sprs matrix as a [`SparseSym`] (rows sorted per column).
+pub fn from_sprs(a: &CsMat<f64>) -> SparseSym {
     let a = if a.is_csc() { a.clone() } else { a.to_csc() };
     let n = a.cols();
     let mut col_ptr = vec![0usize; n + 1];

@@ -241,6 +241,71 @@ fn mesh_position(sys: &GearSystem, cfg: &RunConfig, j: usize, t: f64) -> f64 {
     m.geometry.z1 as f64 * m.speed_ratio * cfg.angle_rad(t) / (2.0 * PI)
 }
 
+/// Contact state of the flanks within one step (drive then coast flank of each
+/// mesh). Unknowns `x_k = (1 - a_f) k_k (delta_k - gap_k)` of the active flanks
+/// solve `x_k / ((1 - a_f) k_k) + bdt2 sum_l G_kl x_l = psi_us_k + bdt2 psi_y_k - gap_k`,
+/// the flank deflection at n+1 is `delta_k = psi_us_k + bdt2 (psi_y_k - sum_l G_kl x_l)`
+/// (`bdt2 = beta dt^2`, `G_kl = g_k . S^-1 g_l`), and the active set is iterated
+/// until every flank with `delta_k > gap_k` is active and no other. Returns
+/// `x` in `sol`, `delta - gap` of every flank in `defl`, and whether it
+/// converged (20 passes).
+/// Shared by the modal and the sparse solver.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn solve_flanks(
+    psi_us: &[f64],
+    psi_y: &[f64],
+    g: &[Vec<f64>],
+    k_flank: &[f64],
+    gap: &[f64],
+    bdt2: f64,
+    af: f64,
+    active: &mut [bool],
+    sol: &mut [f64],
+    defl: &mut [f64],
+) -> bool {
+    let nf = psi_us.len();
+    let mut ids: Vec<usize> = Vec::with_capacity(nf);
+    for _ in 0..=20 {
+        ids.clear();
+        ids.extend((0..nf).filter(|&k| active[k]));
+        sol.iter_mut().for_each(|v| *v = 0.0);
+        let na = ids.len();
+        if na > 0 {
+            let mut amat = Matrix::zeros(na, na);
+            let mut b = vec![0.0; na];
+            for (r, &k) in ids.iter().enumerate() {
+                for (c, &l) in ids.iter().enumerate() {
+                    amat[(r, c)] = bdt2 * g[k][l];
+                }
+                amat[(r, r)] += 1.0 / ((1.0 - af) * k_flank[k]);
+                b[r] = psi_us[k] + bdt2 * psi_y[k] - gap[k];
+            }
+            let x = if na == 1 {
+                vec![b[0] / amat[(0, 0)]]
+            } else {
+                lu_solve(&amat, &b)
+            };
+            for (r, &k) in ids.iter().enumerate() {
+                sol[k] = x[r];
+            }
+        }
+        let mut changed = false;
+        for k in 0..nf {
+            let psi_a = psi_y[k] - (0..nf).map(|l| g[k][l] * sol[l]).sum::<f64>();
+            defl[k] = psi_us[k] + bdt2 * psi_a - gap[k];
+            let want = defl[k] > 0.0;
+            if want != active[k] {
+                active[k] = want;
+                changed = true;
+            }
+        }
+        if !changed {
+            return true;
+        }
+    }
+    false
+}
+
 /// Progress callback: called with (steps done, total).
 pub type Progress<'a> = &'a mut dyn FnMut(usize, usize);
 
@@ -419,6 +484,10 @@ pub fn run_modal(
     let mut y = vec![0.0; nm];
     let mut psi_us = vec![0.0; nf];
     let mut psi_y = vec![0.0; nf];
+    let gaps: Vec<f64> = fl.iter().map(|f| f.gap).collect();
+    let mut kf = vec![0.0; nf];
+    let mut sol = vec![0.0; nf];
+    let mut defl = vec![0.0; nf];
     let mut unconverged = 0usize;
     let mut separated = 0usize;
     let report_every = (steps / 200).max(1);
@@ -450,62 +519,25 @@ pub fn run_modal(
         for k in 0..nf {
             psi_y[k] = dot(&psi[k], &y);
         }
-        // active-set loop on the small system. With mesh terms at n+1:
-        // S a = r - (1-af) sum_A k psi (psi.us - gap)
-        // a = y - sum_A coef_k z_k, where coef solves (W^-1 + G) ... see module docs.
-        let mut act = active.clone();
-        let mut sol = vec![0.0; nf];
-        let mut iters = 0;
-        loop {
-            iters += 1;
-            let ids: Vec<usize> = (0..nf).filter(|&k| act[k]).collect();
-            // unknowns x_k = (1-af) k_k (psi_k . u_{n+1} - gap_k) for active k;
-            // psi_k.u_{n+1} = psi_us_k + beta dt^2 psi_k.a, a = y - sum_l x_l z_l
-            // => x_k / ((1-af) k_k) + gap_k - psi_us_k - beta dt^2 psi_y_k + beta dt^2 sum_l G_kl x_l = 0
-            let na = ids.len();
-            for v in sol.iter_mut() {
-                *v = 0.0;
-            }
-            if na > 0 {
-                let mut amat = Matrix::zeros(na, na);
-                let mut b = vec![0.0; na];
-                for (r, &k) in ids.iter().enumerate() {
-                    let kk = kvals[fl[k].mesh];
-                    for (c, &l) in ids.iter().enumerate() {
-                        amat[(r, c)] = beta * dt * dt * g[k][l];
-                    }
-                    amat[(r, r)] += 1.0 / ((1.0 - af) * kk);
-                    b[r] = psi_us[k] + beta * dt * dt * psi_y[k] - fl[k].gap;
-                }
-                let x = if na == 1 {
-                    vec![b[0] / amat[(0, 0)]]
-                } else {
-                    lu_solve(&amat, &b)
-                };
-                for (r, &k) in ids.iter().enumerate() {
-                    sol[k] = x[r];
-                }
-            }
-            // check consistency
-            let mut changed = false;
-            for k in 0..nf {
-                let psi_a = psi_y[k] - (0..nf).map(|l| g[k][l] * sol[l]).sum::<f64>();
-                let d = psi_us[k] + beta * dt * dt * psi_a - fl[k].gap;
-                let want = d > 0.0;
-                if want != act[k] {
-                    act[k] = want;
-                    changed = true;
-                }
-            }
-            if !changed {
-                break;
-            }
-            if iters > 20 {
-                unconverged += 1;
-                break;
-            }
+        // active-set loop on the small system (mesh terms at n+1)
+        for (k, f) in fl.iter().enumerate() {
+            kf[k] = kvals[f.mesh];
         }
-        active = act;
+        let ok = solve_flanks(
+            &psi_us,
+            &psi_y,
+            &g,
+            &kf,
+            &gaps,
+            beta * dt * dt,
+            af,
+            &mut active,
+            &mut sol,
+            &mut defl,
+        );
+        if !ok {
+            unconverged += 1;
+        }
         // a = y - sum x_k z_k
         for i in 0..nm {
             let mut a = y[i];
@@ -521,10 +553,8 @@ pub fn run_modal(
         let mut any_sep = false;
         // flank deflections at n+1 are already known as scalars from the active-set solve
         for k in 0..nf {
-            let psi_a = psi_y[k] - (0..nf).map(|l| g[k][l] * sol[l]).sum::<f64>();
-            let d = psi_us[k] + beta * dt * dt * psi_a - fl[k].gap;
             force[k] = if active[k] {
-                kvals[fl[k].mesh] * d.max(0.0)
+                kf[k] * defl[k].max(0.0)
             } else {
                 0.0
             };

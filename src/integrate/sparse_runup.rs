@@ -8,11 +8,11 @@
 //! Sherman-Morrison-Woodbury with `z_j = S^-1 g_j` precomputed. A step costs
 //! one sparse solve, one product with `K` and one with `M`.
 
-use super::runup::{RunConfig, RunOutput};
+use super::runup::{solve_flanks, RunConfig, RunOutput};
 use crate::error::{Error, Result};
 use crate::fe::assembly::SparseSym;
 use crate::fe::modal::shifted;
-use crate::linalg::{lu_solve, Matrix};
+use crate::linalg::Matrix;
 use crate::reduction::guyan::SparseCholesky;
 use crate::system::builder::Mesh;
 use std::f64::consts::PI;
@@ -123,24 +123,7 @@ impl SparseGearSystem {
                 }
             }
         }
-        let extra: sprs::CsMat<f64> = trip.to_csc();
-        let mut col_ptr = vec![0usize; n + 1];
-        let mut row_idx = vec![];
-        let mut vals = vec![];
-        for (j, col) in extra.outer_iterator().enumerate() {
-            let mut e: Vec<(usize, f64)> = col.iter().map(|(i, v)| (i, *v)).collect();
-            e.sort_by_key(|x| x.0);
-            for (i, v) in e {
-                row_idx.push(i);
-                vals.push(v);
-            }
-            col_ptr[j + 1] = row_idx.len();
-        }
-        let pat = faer::sparse::SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
-        let e = SparseSym {
-            pattern: std::sync::Arc::new(pat),
-            values: vals,
-        };
+        let e = crate::fe::modal::from_sprs(&trip.to_csc());
         shifted(k, &e, 1.0)
     }
 
@@ -343,6 +326,7 @@ pub fn run_sparse(sys: &SparseGearSystem, cfg: &RunConfig) -> Result<(RunOutput,
     );
     let mut separated = 0;
     let mut unconverged = 0;
+    let (mut kf, mut sol, mut defl) = (vec![0.0; nf], vec![0.0; nf], vec![0.0; nf]);
     for step in 1..=steps {
         let t1 = step as f64 * dt;
         for j in 0..nmesh {
@@ -377,47 +361,24 @@ pub fn run_sparse(sys: &SparseGearSystem, cfg: &RunConfig) -> Result<(RunOutput,
         s_ch.solve_vec(&mut y);
         let psi_us: Vec<f64> = (0..nf).map(|k| dot(gs[k], &us)).collect();
         let psi_y: Vec<f64> = (0..nf).map(|k| dot(gs[k], &y)).collect();
-        let mut act = active.clone();
-        let mut sol = vec![0.0; nf];
-        let mut iters = 0;
-        loop {
-            iters += 1;
-            let ids: Vec<usize> = (0..nf).filter(|&k| act[k]).collect();
-            sol.iter_mut().for_each(|x| *x = 0.0);
-            if !ids.is_empty() {
-                let na = ids.len();
-                let mut amat = Matrix::zeros(na, na);
-                let mut b = vec![0.0; na];
-                for (ri, &k) in ids.iter().enumerate() {
-                    for (c, &l) in ids.iter().enumerate() {
-                        amat[(ri, c)] = beta * dt * dt * gmat[k][l];
-                    }
-                    amat[(ri, ri)] += 1.0 / ((1.0 - af) * kvals[k / 2]);
-                    b[ri] = psi_us[k] + beta * dt * dt * psi_y[k] - gap[k];
-                }
-                let x = lu_solve(&amat, &b);
-                for (ri, &k) in ids.iter().enumerate() {
-                    sol[k] = x[ri];
-                }
-            }
-            let mut changed = false;
-            for k in 0..nf {
-                let pa = psi_y[k] - (0..nf).map(|l| gmat[k][l] * sol[l]).sum::<f64>();
-                let want = psi_us[k] + beta * dt * dt * pa - gap[k] > 0.0;
-                if want != act[k] {
-                    act[k] = want;
-                    changed = true;
-                }
-            }
-            if !changed {
-                break;
-            }
-            if iters > 20 {
-                unconverged += 1;
-                break;
-            }
+        for k in 0..nf {
+            kf[k] = kvals[k / 2];
         }
-        active = act;
+        let ok = solve_flanks(
+            &psi_us,
+            &psi_y,
+            &gmat,
+            &kf,
+            &gap,
+            beta * dt * dt,
+            af,
+            &mut active,
+            &mut sol,
+            &mut defl,
+        );
+        if !ok {
+            unconverged += 1;
+        }
         for i in 0..n {
             let mut ai = y[i];
             for k in 0..nf {
@@ -430,10 +391,8 @@ pub fn run_sparse(sys: &SparseGearSystem, cfg: &RunConfig) -> Result<(RunOutput,
             v[i] = vs[i] + gamma * dt * ai;
         }
         for k in 0..nf {
-            let pa = psi_y[k] - (0..nf).map(|l| gmat[k][l] * sol[l]).sum::<f64>();
-            let d = psi_us[k] + beta * dt * dt * pa - gap[k];
             force[k] = if active[k] {
-                kvals[k / 2] * d.max(0.0)
+                kf[k] * defl[k].max(0.0)
             } else {
                 0.0
             };

@@ -14,7 +14,7 @@
 use super::{Element, FacetKind, FacetSet, Mesh};
 use crate::error::{Error, Result};
 use crate::fe::element::ElementKind;
-use std::collections::{BTreeMap, HashMap};
+use std::collections::HashMap;
 
 /// One block of the (r, z) profile.
 #[derive(Debug, Clone)]
@@ -578,7 +578,6 @@ pub fn block(l: [f64; 3], n: [usize; 3], kind: ElementKind) -> Result<Mesh> {
     mesh.node_sets.insert("x1".into(), x1);
     mesh.element_sets
         .insert("body".into(), (0..mesh.elements.len()).collect());
-    let _ = BTreeMap::<u8, u8>::new();
     mesh.validate("block mesh")?;
     Ok(mesh)
 }
