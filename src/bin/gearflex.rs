@@ -79,13 +79,22 @@ fn mesh_modes(
     solid: &SolidArgs,
     bearings: bool,
     seats: &[String],
+    clamped: &[String],
     count: usize,
 ) -> gearflex::error::Result<Vec<f64>> {
     use gearflex::fe::{assembly::SolidAssembly, modal};
     use gearflex::reduction::{CouplingKind, Master};
     let (mesh, mat) = solid.load(path)?;
     let asm = SolidAssembly::new(&mesh, &mat)?;
-    let pairs = if bearings {
+    let pairs = if !clamped.is_empty() {
+        let masters = clamped
+            .iter()
+            .map(|s| Master::on_set(&mesh, s, s, CouplingKind::Rbe2))
+            .collect::<gearflex::error::Result<Vec<_>>>()?;
+        let (k, m) =
+            modal::rigidly_constrained(&asm, &mesh, &masters, &vec![[false; 6]; masters.len()])?;
+        modal::lowest_modes(&k, &m, count)?
+    } else if bearings {
         let masters = seats
             .iter()
             .map(|s| Master::on_set(&mesh, s, s, CouplingKind::Rbe2))
@@ -137,6 +146,9 @@ enum Cmd {
         /// Mesh: node sets of the bearing seats for --bearings.
         #[arg(long, default_value = "seat_1,seat_2", value_delimiter = ',')]
         seats: Vec<String>,
+        /// Mesh: node sets held fixed (all DOFs), for example `feet` of a housing.
+        #[arg(long, value_delimiter = ',')]
+        clamped: Vec<String>,
         #[command(flatten)]
         solid: SolidArgs,
     },
@@ -159,8 +171,22 @@ enum Cmd {
     },
     /// Write a built-in parametric gear-body mesh (.msh or .inp by extension).
     Mesh {
-        /// `seed004-gear-thick`, `seed004-gear-thin`, or `block` (a box for checks).
+        /// `seed004-gear-thick`, `seed004-gear-thin`, `housing` (the seed-004
+        /// gearbox housing, or the one in --housing-spec), or `block` (a box for checks).
         body: String,
+        /// housing: wall thickness [m] (seed-004 housing).
+        #[arg(long, default_value_t = 0.02)]
+        wall_m: f64,
+        /// housing: target element edge in the wall planes [m].
+        #[arg(long, default_value_t = 0.015)]
+        element_size_m: f64,
+        /// housing: elements through the wall.
+        #[arg(long, default_value_t = 2)]
+        layers: usize,
+        /// housing: a TOML file with the housing parameters (see `mesh::housing::HousingSpec`);
+        /// overrides --wall-m, --element-size-m and --layers.
+        #[arg(long)]
+        housing_spec: Option<PathBuf>,
         /// block: lengths [m] `lx,ly,lz`.
         #[arg(long, value_delimiter = ',', default_value = "0.2,0.02,0.03")]
         lengths_m: Vec<f64>,
@@ -287,12 +313,13 @@ fn main() -> ExitCode {
             free,
             bearings,
             seats,
+            clamped,
             solid,
         } if is_mesh(&model) => {
-            if !free && !bearings {
+            if !free && !bearings && clamped.is_empty() {
                 Err(gearflex::error::Error::param(
                     "modes",
-                    "for a mesh, say --free or --bearings",
+                    "for a mesh, say --free, --bearings or --clamped SETS",
                 ))
             } else {
                 let bar = spinner("assembling and solving the eigenproblem", json);
@@ -301,6 +328,7 @@ fn main() -> ExitCode {
                     &solid,
                     bearings,
                     &seats,
+                    &clamped,
                     count.unwrap_or(12),
                 );
                 bar.finish_and_clear();
@@ -449,22 +477,42 @@ fn main() -> ExitCode {
             lengths_m,
             divisions,
             element,
+            wall_m,
+            element_size_m,
+            layers,
+            housing_spec,
         } => (|| {
             use gearflex::fe::element::ElementKind;
             use gearflex::mesh::generate::{block, seed004_gear_body, Resolution, Web};
-            let web = match body.as_str() {
-                "seed004-gear-thick" => Some(Web::Thick),
-                "seed004-gear-thin" => Some(Web::Thin),
-                "block" => None,
-                b => {
-                    return Err(gearflex::error::Error::param(
+            let web =
+                match body.as_str() {
+                    "seed004-gear-thick" => Some(Some(Web::Thick)),
+                    "seed004-gear-thin" => Some(Some(Web::Thin)),
+                    "housing" => Some(None),
+                    "block" => None,
+                    b => return Err(gearflex::error::Error::param(
                         "body",
-                        format!("`{b}`: use seed004-gear-thick, seed004-gear-thin or block"),
-                    ))
-                }
-            };
+                        format!(
+                            "`{b}`: use seed004-gear-thick, seed004-gear-thin, housing or block"
+                        ),
+                    )),
+                };
             let m = match web {
-                Some(web) => seed004_gear_body(
+                Some(None) => {
+                    let spec = match &housing_spec {
+                        Some(p) => gearflex::system::model::load_toml::<
+                            gearflex::mesh::housing::HousingSpec,
+                        >(p)?,
+                        None => gearflex::mesh::housing::HousingSpec {
+                            element_size_m,
+                            layers_through_wall: layers,
+                            quadratic: !linear,
+                            ..gearflex::mesh::housing::HousingSpec::seed004(wall_m)
+                        },
+                    };
+                    spec.mesh()?
+                }
+                Some(Some(web)) => seed004_gear_body(
                     web,
                     Resolution {
                         n_theta,

@@ -8,6 +8,7 @@
 pub mod abaqus;
 pub mod generate;
 pub mod gmsh;
+pub mod housing;
 
 use crate::error::{Error, Result};
 use crate::fe::element::{element_volume, ElementKind};

@@ -402,6 +402,36 @@ impl GearSystem {
             }
             st.add_grounded_spring(6 * n + di, sp.stiffness);
         }
+        // bearings: springs between shaft and housing nodes (or ground)
+        let mut bearing_rows: Vec<(String, String, usize, Option<usize>, [f64; 6])> = Vec::new();
+        for (i, b) in model.bearings.iter().enumerate() {
+            let what = format!("bearings[{i}] `{}`", b.name);
+            let k = super::bearing::bearing_stiffness(b, &what)?;
+            let ns = node(&st, &b.shaft_node, &what)?;
+            let nh = match &b.housing_node {
+                Some(h) => Some(node(&st, h, &what)?),
+                None => None,
+            };
+            if nh == Some(ns) {
+                return Err(Error::param(
+                    format!("{what}.housing_node"),
+                    "is the shaft node itself",
+                ));
+            }
+            for (d, &kd) in k.iter().enumerate() {
+                if kd == 0.0 {
+                    continue;
+                }
+                match nh {
+                    Some(h) => {
+                        let km = Matrix::from_fn(2, 2, |a, c| if a == c { kd } else { -kd });
+                        st.add_matrix(&[6 * ns + d, 6 * h + d], &km, &Matrix::zeros(2, 2));
+                    }
+                    None => st.add_grounded_spring(6 * ns + d, kd),
+                }
+            }
+            bearing_rows.push((b.name.clone(), b.shaft_node.clone(), ns, nh, k));
+        }
         // gear pairs: contact nodes slaved to the gear nodes by RBE arms
         let mut rbe_links = Vec::new();
         let mut pair_data = Vec::new();
@@ -592,6 +622,31 @@ impl GearSystem {
         let mut probes = Vec::new();
         for (i, p) in model.probes.iter().enumerate() {
             let what = format!("probes[{i}] `{}`", p.name);
+            if p.kind == "bearing_radial_force" {
+                if let Some((_, _, ns, nh, k)) =
+                    bearing_rows.iter().find(|b| b.0 == p.node || b.1 == p.node)
+                {
+                    // spring force k_r (u_shaft - u_housing) in x and y
+                    let mut k_rows: [Vec<f64>; 2] = [vec![], vec![]];
+                    for (d, row) in k_rows.iter_mut().enumerate() {
+                        let mut r = vec![0.0; st.ndof()];
+                        r[6 * ns + d] = k[d];
+                        if let Some(h) = nh {
+                            r[6 * h + d] = -k[d];
+                        }
+                        *row = to_free(&r);
+                    }
+                    let z = vec![0.0; nf];
+                    probes.push(Probe {
+                        name: p.name.clone(),
+                        kind: ProbeKind::Radial {
+                            k_rows,
+                            m_rows: [z.clone(), z],
+                        },
+                    });
+                    continue;
+                }
+            }
             let n = node(&st, &p.node, &what)?;
             let kind = match p.kind.as_str() {
                 "displacement" => {

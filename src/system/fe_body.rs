@@ -37,17 +37,33 @@ pub struct FeBodySummary {
 
 /// Load or generate the mesh of `spec`.
 pub fn body_mesh(spec: &FeBodySpec, base_dir: Option<&Path>, what: &str) -> Result<Mesh> {
+    if spec.mesh == "builtin:housing" {
+        if spec.n_theta.is_some() || spec.refine.is_some() {
+            return Err(Error::param(
+                format!("{what}.n_theta/refine"),
+                "not for the housing: use housing.element_size_m and housing.layers_through_wall",
+            ));
+        }
+        return spec.housing.clone().unwrap_or_default().mesh();
+    }
+    if spec.housing.is_some() {
+        return Err(Error::param(
+            format!("{what}.housing"),
+            "housing parameters need mesh = \"builtin:housing\"",
+        ));
+    }
     if let Some(b) = spec.mesh.strip_prefix("builtin:") {
-        let web = match b {
-            "seed004-gear-thick" => Web::Thick,
-            "seed004-gear-thin" => Web::Thin,
-            o => {
-                return Err(Error::param(
+        let web =
+            match b {
+                "seed004-gear-thick" => Web::Thick,
+                "seed004-gear-thin" => Web::Thin,
+                o => return Err(Error::param(
                     format!("{what}.mesh"),
-                    format!("unknown built-in `{o}` (seed004-gear-thick, seed004-gear-thin)"),
-                ))
-            }
-        };
+                    format!(
+                        "unknown built-in `{o}` (seed004-gear-thick, seed004-gear-thin, housing)"
+                    ),
+                )),
+            };
         let d = Resolution::default();
         return seed004_gear_body(
             web,

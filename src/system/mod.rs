@@ -1,5 +1,6 @@
 //! System assembly: Timoshenko shafts, rigid discs, RBE and rigid-joint transforms,
 //! mesh springs along the line of action, supports and loads.
+pub mod bearing;
 pub mod builder;
 pub mod fe_body;
 pub mod full_body;

@@ -35,6 +35,9 @@ pub struct ModelFile {
     /// Rigid joints (Eq. 2 of seed 004): slave translations follow the master.
     #[serde(default)]
     pub rigid_joints: Vec<RigidJointSpec>,
+    /// Bearings: springs between a shaft node and a housing node (or ground).
+    #[serde(default)]
+    pub bearings: Vec<crate::system::bearing::BearingSpec>,
     /// Constant external loads.
     #[serde(default)]
     pub loads: Vec<LoadSpec>,
@@ -83,6 +86,9 @@ pub struct FeBodySpec {
     pub n_theta: Option<usize>,
     /// Built-in meshes: refinement factor (default 1).
     pub refine: Option<usize>,
+    /// `mesh = "builtin:housing"`: the housing parameters (defaults: the seed-004
+    /// housing with 20 mm walls, [`crate::mesh::housing::HousingSpec::seed004`]).
+    pub housing: Option<crate::mesh::housing::HousingSpec>,
     /// Masters: each becomes a system node with 6 DOFs.
     pub masters: Vec<FeMasterSpec>,
 }
