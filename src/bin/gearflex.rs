@@ -484,19 +484,20 @@ fn main() -> ExitCode {
         } => (|| {
             use gearflex::fe::element::ElementKind;
             use gearflex::mesh::generate::{block, seed004_gear_body, Resolution, Web};
-            let web =
-                match body.as_str() {
-                    "seed004-gear-thick" => Some(Some(Web::Thick)),
-                    "seed004-gear-thin" => Some(Some(Web::Thin)),
-                    "housing" => Some(None),
-                    "block" => None,
-                    b => return Err(gearflex::error::Error::param(
+            let web = match body.as_str() {
+                "seed004-gear-thick" => Some(Some(Web::Thick)),
+                "seed004-gear-thin" => Some(Some(Web::Thin)),
+                "housing" => Some(None),
+                "block" => None,
+                b => {
+                    return Err(gearflex::error::Error::param(
                         "body",
                         format!(
                             "`{b}`: use seed004-gear-thick, seed004-gear-thin, housing or block"
                         ),
-                    )),
-                };
+                    ))
+                }
+            };
             let m = match web {
                 Some(None) => {
                     let spec = match &housing_spec {

@@ -53,17 +53,18 @@ pub fn body_mesh(spec: &FeBodySpec, base_dir: Option<&Path>, what: &str) -> Resu
         ));
     }
     if let Some(b) = spec.mesh.strip_prefix("builtin:") {
-        let web =
-            match b {
-                "seed004-gear-thick" => Web::Thick,
-                "seed004-gear-thin" => Web::Thin,
-                o => return Err(Error::param(
+        let web = match b {
+            "seed004-gear-thick" => Web::Thick,
+            "seed004-gear-thin" => Web::Thin,
+            o => {
+                return Err(Error::param(
                     format!("{what}.mesh"),
                     format!(
                         "unknown built-in `{o}` (seed004-gear-thick, seed004-gear-thin, housing)"
                     ),
-                )),
-            };
+                ))
+            }
+        };
         let d = Resolution::default();
         return seed004_gear_body(
             web,
