@@ -2,6 +2,7 @@
 #![warn(missing_docs)]
 pub mod error;
 pub mod fe;
+pub mod housing;
 pub mod integrate;
 pub mod job;
 pub mod linalg;

@@ -328,3 +328,50 @@ fn bad_housings_are_refused_with_the_parameter_named() {
         .to_string();
     assert!(e.contains("H9") && e.contains("bearings[0]"), "{e}");
 }
+
+#[test]
+fn the_library_api_runs_a_housed_pair_and_thinner_walls_soften_the_supports() {
+    // coarse housings (20 mm elements, one layer), a short window
+    let coarse = |t: f64| {
+        let h = gearflex::housing::HousedPair::seed004(t).unwrap();
+        let spec = HousingSpec {
+            element_size_m: 0.02,
+            layers_through_wall: 1,
+            ..h.housing().unwrap()
+        };
+        h.with_housing(spec).unwrap()
+    };
+    let w = gearflex::housing::Window {
+        speed_start_rpm: 3000.0,
+        speed_end_rpm: 3100.0,
+        duration_s: 0.02,
+        dt_s: 1e-5,
+    };
+    let thin = coarse(0.012).run(&w).unwrap();
+    let thick = coarse(0.04).run(&w).unwrap();
+    for r in [&thin, &thick] {
+        assert_eq!(r.time_s.len(), r.mesh_force_n.len());
+        assert!(r.mesh_force_n.iter().all(|f| f.is_finite()));
+        assert_eq!(r.max_bearing_force_n.len(), 4);
+        // static equilibrium: the four bearing forces carry the mesh force
+        // (pinion pair and gear pair each take it in total, near-symmetric)
+        let b = |k: &str| r.bearing_force_n[k][0];
+        let fs = r.static_mesh_force_n;
+        assert!(
+            ((b("B1_1") + b("B1_2")) / fs - 1.0).abs() < 0.02,
+            "{} vs {fs}",
+            b("B1_1") + b("B1_2")
+        );
+        assert!(((b("B2_1") + b("B2_2")) / fs - 1.0).abs() < 0.02);
+    }
+    // thinner walls: softer supports, lower first housing mode
+    assert!(thin.housing_modes_hz[0] < thick.housing_modes_hz[0]);
+    // system modes: the housed pair's lowest mode drops with the wall
+    let f = |t: f64| {
+        GearSystem::build(&coarse(t).model)
+            .unwrap()
+            .natural_frequencies_hz()
+            .unwrap()[0]
+    };
+    assert!(f(0.012) < f(0.04));
+}
