@@ -154,7 +154,8 @@ fn solid_mesh_commands() {
     // errors: no --free/--bearings, unknown set, missing file, unrestrained masters
     let e = gf(&["modes", msh.to_str().unwrap()]);
     assert!(
-        !e.status.success() && String::from_utf8_lossy(&e.stderr).contains("--free, --bearings or --clamped")
+        !e.status.success()
+            && String::from_utf8_lossy(&e.stderr).contains("--free, --bearings or --clamped")
     );
     let e = gf(&[
         "reduce",
