@@ -205,16 +205,11 @@ impl HousedPair {
         let max = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         let mut bearing_force_n = BTreeMap::new();
         let mut max_bearing_force_n = BTreeMap::new();
-        for (spec, (probe, vals)) in self
-            .model
-            .probes
-            .iter()
-            .zip(sys.probes.iter().zip(&out.probes))
-        {
+        // the system's probes are the model's, in order
+        for (spec, vals) in self.model.probes.iter().zip(&out.probes) {
             if spec.kind == "bearing_radial_force" {
                 max_bearing_force_n.insert(spec.node.clone(), max(vals));
                 bearing_force_n.insert(spec.node.clone(), vals.clone());
-                let _ = probe;
             }
         }
         let z1 = mesh.geometry.z1 as f64;

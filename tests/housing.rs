@@ -290,7 +290,10 @@ fn bad_housings_are_refused_with_the_parameter_named() {
     let mut s = HousingSpec::seed004(0.02);
     s.bores[1].centre_xy_m = [0.135, 0.0];
     let e = err(s);
-    assert!(e.contains("too close") || e.contains("apart"), "{e}");
+    assert!(
+        e.contains("too close to the boss of bore `H1` for the block-structured mesh"),
+        "{e}"
+    );
     // a wall thinner than the mesh can resolve
     let e = err(HousingSpec::seed004(0.002));
     assert!(

@@ -241,6 +241,62 @@ fn mesh_position(sys: &GearSystem, cfg: &RunConfig, j: usize, t: f64) -> f64 {
     m.geometry.z1 as f64 * m.speed_ratio * cfg.angle_rad(t) / (2.0 * PI)
 }
 
+/// End of a generalised-alpha step, after [`solve_flanks`]; shared by the modal and
+/// the sparse solver. Acceleration `a = y - sum_k x_k z_k` (`z_k = S^-1 g_k`), then
+/// the Newmark update `u = u* + beta dt^2 a`, `v = v* + gamma dt a` from the
+/// predictors `u*`, `v*`.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn correct_state(
+    y: &[f64],
+    z: &[Vec<f64>],
+    sol: &[f64],
+    us: &[f64],
+    vs: &[f64],
+    beta_dt2: f64,
+    gamma_dt: f64,
+    u: &mut [f64],
+    v: &mut [f64],
+    a: &mut [f64],
+) {
+    for i in 0..y.len() {
+        let mut ai = y[i];
+        for (k, zk) in z.iter().enumerate() {
+            if sol[k] != 0.0 {
+                ai -= sol[k] * zk[i];
+            }
+        }
+        a[i] = ai;
+        u[i] = us[i] + beta_dt2 * ai;
+        v[i] = vs[i] + gamma_dt * ai;
+    }
+}
+
+/// Flank forces `k_k max(delta_k, 0)` of the active flanks (drive, coast per mesh)
+/// and the pinion torques `F_drive r_b1` [N m] they give; `true` if some mesh is
+/// fully separated. Shared by the modal and the sparse solver.
+pub(crate) fn flank_forces(
+    active: &[bool],
+    kf: &[f64],
+    defl: &[f64],
+    rb1: &[f64],
+    force: &mut [f64],
+    torque: &mut [f64],
+) -> bool {
+    for k in 0..force.len() {
+        force[k] = if active[k] {
+            kf[k] * defl[k].max(0.0)
+        } else {
+            0.0
+        };
+    }
+    let mut separated = false;
+    for j in 0..torque.len() {
+        torque[j] = force[2 * j] * rb1[j];
+        separated |= force[2 * j] == 0.0 && force[2 * j + 1] == 0.0;
+    }
+    separated
+}
+
 /// Contact state of the flanks within one step (drive then coast flank of each
 /// mesh). Unknowns `x_k = (1 - a_f) k_k (delta_k - gap_k)` of the active flanks
 /// solve `x_k / ((1 - a_f) k_k) + bdt2 sum_l G_kl x_l = psi_us_k + bdt2 psi_y_k - gap_k`,
@@ -538,34 +594,20 @@ pub fn run_modal(
         if !ok {
             unconverged += 1;
         }
-        // a = y - sum x_k z_k
-        for i in 0..nm {
-            let mut a = y[i];
-            for k in 0..nf {
-                if sol[k] != 0.0 {
-                    a -= sol[k] * z[k][i];
-                }
-            }
-            qdd[i] = a;
-            q[i] = us[i] + beta * dt * dt * a;
-            qd[i] = vs[i] + gamma * dt * a;
-        }
-        let mut any_sep = false;
+        correct_state(
+            &y,
+            &z,
+            &sol,
+            &us,
+            &vs,
+            beta * dt * dt,
+            gamma * dt,
+            &mut q,
+            &mut qd,
+            &mut qdd,
+        );
         // flank deflections at n+1 are already known as scalars from the active-set solve
-        for k in 0..nf {
-            force[k] = if active[k] {
-                kf[k] * defl[k].max(0.0)
-            } else {
-                0.0
-            };
-        }
-        for j in 0..sys.meshes.len() {
-            torque[j] = force[2 * j] * rb1[j];
-            if force[2 * j] == 0.0 && force[2 * j + 1] == 0.0 {
-                any_sep = true;
-            }
-        }
-        if any_sep {
+        if flank_forces(&active, &kf, &defl, &rb1, &mut force, &mut torque) {
             separated += 1;
         }
         if !q.iter().all(|x| x.is_finite()) {

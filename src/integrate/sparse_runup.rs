@@ -8,7 +8,7 @@
 //! Sherman-Morrison-Woodbury with `z_j = S^-1 g_j` precomputed. A step costs
 //! one sparse solve, one product with `K` and one with `M`.
 
-use super::runup::{solve_flanks, RunConfig, RunOutput};
+use super::runup::{correct_state, flank_forces, solve_flanks, RunConfig, RunOutput};
 use crate::error::{Error, Result};
 use crate::fe::assembly::SparseSym;
 use crate::fe::modal::shifted;
@@ -328,6 +328,7 @@ pub fn run_sparse(sys: &SparseGearSystem, cfg: &RunConfig) -> Result<(RunOutput,
     let mut separated = 0;
     let mut unconverged = 0;
     let (mut kf, mut sol, mut defl) = (vec![0.0; nf], vec![0.0; nf], vec![0.0; nf]);
+    let (mut psi_us, mut psi_y) = (vec![0.0; nf], vec![0.0; nf]);
     for step in 1..=steps {
         let t1 = step as f64 * dt;
         for j in 0..nmesh {
@@ -362,9 +363,9 @@ pub fn run_sparse(sys: &SparseGearSystem, cfg: &RunConfig) -> Result<(RunOutput,
             }
         }
         s_ch.solve_vec(&mut y);
-        let psi_us: Vec<f64> = (0..nf).map(|k| dot(gs[k], &us)).collect();
-        let psi_y: Vec<f64> = (0..nf).map(|k| dot(gs[k], &y)).collect();
         for k in 0..nf {
+            psi_us[k] = dot(gs[k], &us);
+            psi_y[k] = dot(gs[k], &y);
             kf[k] = kvals[k / 2];
         }
         let ok = solve_flanks(
@@ -382,30 +383,19 @@ pub fn run_sparse(sys: &SparseGearSystem, cfg: &RunConfig) -> Result<(RunOutput,
         if !ok {
             unconverged += 1;
         }
-        for i in 0..n {
-            let mut ai = y[i];
-            for k in 0..nf {
-                if sol[k] != 0.0 {
-                    ai -= sol[k] * z[k][i];
-                }
-            }
-            a[i] = ai;
-            u[i] = us[i] + beta * dt * dt * ai;
-            v[i] = vs[i] + gamma * dt * ai;
-        }
-        for k in 0..nf {
-            force[k] = if active[k] {
-                kf[k] * defl[k].max(0.0)
-            } else {
-                0.0
-            };
-        }
-        let mut sep = false;
-        for j in 0..nmesh {
-            torque[j] = force[2 * j] * rb1[j];
-            sep |= force[2 * j] == 0.0 && force[2 * j + 1] == 0.0;
-        }
-        if sep {
+        correct_state(
+            &y,
+            &z,
+            &sol,
+            &us,
+            &vs,
+            beta * dt * dt,
+            gamma * dt,
+            &mut u,
+            &mut v,
+            &mut a,
+        );
+        if flank_forces(&active, &kf, &defl, &rb1, &mut force, &mut torque) {
             separated += 1;
         }
         if !u.iter().all(|x| x.is_finite()) {

@@ -359,22 +359,17 @@ impl Builder {
 
     /// Mesh a structured block of `n = [na, nb, nc]` elements whose lattice
     /// coordinates (element units, half steps for mid-edge nodes) map to space by
-    /// `map`; `keep(ia, ib, ic)` selects the elements; `on_node` sees every node
-    /// with its lattice coordinates.
+    /// `map`; `on_node` sees every node with its lattice coordinates.
     fn block(
         &mut self,
         n: [usize; 3],
         map: &dyn Fn(f64, f64, f64) -> [f64; 3],
-        keep: &dyn Fn(usize, usize, usize) -> bool,
         on_node: &mut dyn FnMut(usize, [f64; 3]),
     ) {
         let refs = self.kind.reference_nodes();
         for ic in 0..n[2] {
             for ib in 0..n[1] {
                 for ia in 0..n[0] {
-                    if !keep(ia, ib, ic) {
-                        continue;
-                    }
                     let loc = |x: [f64; 3], mirror: bool| -> [f64; 3] {
                         let a = 0.5 * (x[0] + 1.0);
                         [
@@ -383,7 +378,8 @@ impl Builder {
                             ic as f64 + 0.5 * (x[2] + 1.0),
                         ]
                     };
-                    // orientation from the corner Jacobian at the centre
+                    // orientation: sign of the triple product of the three edges at corner 0;
+                    // a left-handed block is meshed mirrored in its first lattice axis
                     let c: Vec<[f64; 3]> = refs[..8]
                         .iter()
                         .map(|x| {
@@ -638,17 +634,16 @@ impl<'a> Generator<'a> {
         let cavity_z = [zw0 + 0.5 * t, zw1 - 0.5 * t];
         let mut bore_sets: Vec<[BTreeSet<usize>; 2]> = vec![Default::default(); s.bores.len()];
         let mut feet: BTreeSet<usize> = BTreeSet::new();
-        for (k, iz) in self.zs.iter().enumerate() {
-            let _ = k;
+        // which end wall (0, 1) a z lies in, or which wall's boss protrusions
+        let wall_of =
+            |z: f64| -> Option<usize> { [zw0, zw1].iter().position(|zw| (z - zw).abs() < 0.5 * t) };
+        let boss_of = |z: f64| -> Option<usize> {
+            [zw0, zw1].iter().position(|zw| {
+                (z - zw).abs() > 0.5 * t && (z - zw).abs() < 0.5 * t + s.boss_protrusion_m
+            })
+        };
+        for iz in &self.zs {
             let zm = iz.mid();
-            let wall_of = |z: f64| -> Option<usize> {
-                [zw0, zw1].iter().position(|zw| (z - zw).abs() < 0.5 * t)
-            };
-            let boss_of = |z: f64| -> Option<usize> {
-                [zw0, zw1].iter().position(|zw| {
-                    (z - zw).abs() > 0.5 * t && (z - zw).abs() < 0.5 * t + s.boss_protrusion_m
-                })
-            };
             for iy in &self.ys {
                 let ym = iy.mid();
                 for ix in &self.xs {
@@ -687,7 +682,6 @@ impl<'a> Generator<'a> {
                         && inside(zm, self.outer[2]);
                     if (in_outer && !in_cavity) || in_foot {
                         let (xa, ya, za) = (*ix, *iy, *iz);
-                        let foot_y = self.foot_y;
                         b.block(
                             [ix.n, iy.n, iz.n],
                             &|u, v, w| {
@@ -697,9 +691,10 @@ impl<'a> Generator<'a> {
                                     lerp(za.lo, za.hi, w / za.n as f64),
                                 ]
                             },
-                            &|_, _, _| true,
+                            // a foot cell is the single y interval below the bottom
+                            // wall: its lattice bottom is the foot's bottom face
                             &mut |id, l| {
-                                if in_foot && l[1] == 0.0 && (ya.lo - foot_y).abs() < 1e-12 {
+                                if in_foot && l[1] == 0.0 {
                                     feet.insert(id);
                                 }
                             },
@@ -784,7 +779,7 @@ impl<'a> Generator<'a> {
             }
         };
         let nv = if ring_only { n1 } else { n1 + n2 };
-        b.block([ncirc, nv, iz.n], &map, &|_, _, _| true, &mut |id, l| {
+        b.block([ncirc, nv, iz.n], &map, &mut |id, l| {
             if l[1] == 0.0 {
                 set.insert(id);
             }
@@ -799,8 +794,10 @@ mod tests {
     #[test]
     fn seed004_housing_volume_matches_the_solid_geometry() {
         for quadratic in [false, true] {
+            // 30 mm feet stay clear of the boss squares (wider ones snap to them)
             let spec = HousingSpec {
                 quadratic,
+                foot_width_m: 0.03,
                 ..HousingSpec::seed004(0.02)
             };
             let m = spec.mesh().unwrap();
@@ -809,11 +806,8 @@ mod tests {
             let ly = spec.inner_y_m[1] - spec.inner_y_m[0] + 2.0 * t;
             let lz = spec.bearing_planes_z_m[1] - spec.bearing_planes_z_m[0] + t;
             let cavity = (lx - 2.0 * t) * (ly - 2.0 * t) * (lz - 2.0 * t);
-            // the left feet's inner edge (x = -0.04 m) falls inside the pinion boss
-            // square (half-size 1.15 x 1.4 x 36 mm) and snaps to its left side
-            let left_foot = -1.15 * 1.4 * 0.036 - (spec.inner_x_m[0] - t);
             let fw = spec.foot_width_m;
-            let mut v = lx * ly * lz - cavity + 2.0 * (fw + left_foot) * fw * spec.foot_height_m;
+            let mut v = lx * ly * lz - cavity + 4.0 * fw * fw * spec.foot_height_m;
             let pi = std::f64::consts::PI;
             for bore in &spec.bores {
                 let ro = HousingSpec::boss_radius(bore);

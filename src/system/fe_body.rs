@@ -168,14 +168,13 @@ pub fn loa_compliance(
     gear_master: &str,
     loa: &super::mesh_spring::LineOfAction,
 ) -> Result<f64> {
-    const DOFS: [&str; 6] = ["ux", "uy", "uz", "rx", "ry", "rz"];
     let origin_m = body.origin_m;
     let n_all = body.stiffness.nrows();
     let mut fixed = vec![false; n_all];
     for s in supports {
         if let Some(k) = body.masters.iter().position(|m| m.name == s.node) {
             for d in &s.fixed {
-                let j = DOFS.iter().position(|x| x == d).ok_or_else(|| {
+                let j = super::structure::dof_index(d).ok_or_else(|| {
                     Error::param(
                         format!("supports `{}`", s.node),
                         format!("unknown DOF `{d}`"),
@@ -217,11 +216,9 @@ pub fn loa_compliance(
     }
     let nf = free.len();
     let k = crate::linalg::Matrix::from_fn(nf, nf, |i, j| body.stiffness[(free[i], free[j])]);
-    let rhs = crate::linalg::Matrix::from_fn(nf, 1, |i, _| g[free[i]]);
-    let lu = k.partial_piv_lu();
-    use faer::linalg::solvers::Solve;
-    let u = lu.solve(&rhs);
-    let c: f64 = (0..nf).map(|i| g[free[i]] * u[(i, 0)]).sum();
+    let gf: Vec<f64> = free.iter().map(|&i| g[i]).collect();
+    let u = crate::linalg::lu_solve(&k, &gf);
+    let c = crate::linalg::dot(&gf, &u);
     if !(c > 0.0 && c.is_finite()) {
         return Err(Error::Numerical(format!(
             "body compliance at the mesh is {c} m/N: the supports leave the body free (a mechanism?)"

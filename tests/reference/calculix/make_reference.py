@@ -74,6 +74,29 @@ def rigid(tmp, nset, ref, rot, pos):
     return (f"*NODE\n{ref}, {pos[0]:.13e}, {pos[1]:.13e}, {pos[2]:.13e}\n{rot}, {pos[0]:.13e}, {pos[1]:.13e}, {pos[2]:.13e}\n"
             f"*RIGID BODY, NSET={nset}, REF NODE={ref}, ROT NODE={rot}\n")
 
+def static_flexibility(tmp, deck, loads, nset="NREFS"):
+    """Append one *STATIC step per unit load (node, dof) to `deck`, run ccx and
+    return flex[j][i] = displacement of load DOF i under unit load j, read from
+    the *NODE PRINT of the node set `nset` (which must hold every load node)."""
+    for node, dof in loads:
+        deck += f"*STEP\n*STATIC\n*CLOAD, OP=NEW\n{node}, {dof}, 1.0\n*NODE PRINT, NSET={nset}\nU\n*END STEP\n"
+    with open(os.path.join(tmp, "s.inp"), "w") as fh:
+        fh.write(deck)
+    sh(["ccx", "-i", "s"], tmp)
+    txt = open(os.path.join(tmp, "s.dat")).read()
+    parts = txt.split(f"displacements (vx,vy,vz) for set {nset}")[1:]
+    if len(parts) != len(loads):
+        sys.exit(f"expected {len(loads)} load cases, found {len(parts)}")
+    flex = []
+    for p in parts:
+        u = {}
+        for line in p.splitlines()[1:]:
+            q = line.split()
+            if len(q) == 4 and q[0].isdigit():
+                u[int(q[0])] = [float(x) for x in q[1:]]
+        flex.append([u[node][dof - 1] for node, dof in loads])
+    return flex
+
 def flexibility(tmp, body):
     sh(GF + ["mesh", body, "--out", os.path.join(tmp, "m.inp")], tmp)
     n = nodes_count(os.path.join(tmp, "m.inp"))
@@ -86,26 +109,7 @@ def flexibility(tmp, body):
     deck += MAT + f"*BOUNDARY\n{r1}, 1, 3\n{r1r}, 1, 3\n"
     # load DOFs: B2_2 ux..rz, O2 ux..rz
     loads = [(r2, 1), (r2, 2), (r2, 3), (r2r, 1), (r2r, 2), (r2r, 3), (r3, 1), (r3, 2), (r3, 3), (r3r, 1), (r3r, 2), (r3r, 3)]
-    for node, dof in loads:
-        deck += f"*STEP\n*STATIC\n*CLOAD, OP=NEW\n{node}, {dof}, 1.0\n*NODE PRINT, NSET=NREFS\nU\n*END STEP\n"
-    with open(os.path.join(tmp, "s.inp"), "w") as fh:
-        fh.write(deck)
-    sh(["ccx", "-i", "s"], tmp)
-    txt = open(os.path.join(tmp, "s.dat")).read()
-    parts = txt.split("displacements (vx,vy,vz) for set NREFS")[1:]
-    if len(parts) != len(loads):
-        sys.exit(f"expected {len(loads)} load cases, found {len(parts)}")
-    flex = []
-    for p in parts:
-        u = {}
-        for line in p.splitlines()[1:]:
-            q = line.split()
-            if len(q) == 4 and q[0].isdigit():
-                u[int(q[0])] = [float(x) for x in q[1:]]
-        col = []
-        for node, dof in loads:
-            col.append(u[node][dof - 1])
-        flex.append(col)
+    flex = static_flexibility(tmp, deck, loads)
     print(body, "flexibility diag", ["%.4e" % flex[i][i] for i in range(12)])
     return flex
 
@@ -145,4 +149,5 @@ def main():
                "note": "B2_1 (seat_1, RBE2) clamped; RBE2 couplings seat_2 -> B2_2 at z = +0.095 m, base_circle -> O2 at the origin; flexibility[j][i] = displacement i under unit load j [m/N, rad/(N m), ...]",
                "flexibility": flex}, open(os.path.join(OUT, "ccx_guyan_flexibility.json"), "w"), indent=1)
 
-main()
+if __name__ == "__main__":
+    main()
