@@ -89,7 +89,11 @@ pub fn run_config(model: &ModelFile) -> Result<(RunConfig, usize)> {
     Ok((cfg, r.csv_every))
 }
 
-fn write_atomic(path: &Path, f: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> Result<()> {
+/// Write a file through `<path>.partial` and a rename, so no partial file looks complete.
+pub(crate) fn write_atomic(
+    path: &Path,
+    f: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<()> {
     let tmp = path.with_extension("partial");
     let io = |e| Error::Io {
         path: path.display().to_string(),
@@ -104,7 +108,8 @@ fn write_atomic(path: &Path, f: impl FnOnce(&mut dyn Write) -> std::io::Result<(
     std::fs::rename(&tmp, path).map_err(io)
 }
 
-fn plot_atomic(path: &Path, f: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
+/// Draw a plot into `<path>.partial.png` and rename it into place.
+pub(crate) fn plot_atomic(path: &Path, f: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
     let tmp = path.with_extension("partial.png");
     f(&tmp)?;
     std::fs::rename(&tmp, path).map_err(|e| Error::Io {

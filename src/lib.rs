@@ -12,3 +12,4 @@ pub mod signal;
 pub mod study;
 pub mod system;
 pub mod tooth;
+pub mod train;

@@ -288,3 +288,64 @@ fn ste_command_writes_tables_and_prints_json() {
     assert!(!e.status.success() && String::from_utf8_lossy(&e.stderr).contains("none.toml"));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn simplify_command_compares_and_names_bad_input() {
+    let dir = std::env::temp_dir().join(format!("gearflex_cli_simplify_{}", std::process::id()));
+    let out = gf(&[
+        "simplify",
+        "--duration-s",
+        "0.2",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        text.contains("DOFs") && text.contains("connecting torque"),
+        "{text}"
+    );
+    for f in [
+        "comparison.csv",
+        "connecting_torque.png",
+        "mesh_force.png",
+        "mesh_force_zoom.png",
+    ] {
+        assert!(dir.join(f).is_file(), "{f} missing");
+    }
+    // 0.2 s at dt 2e-5 s, every 5th step kept: 2001 rows plus the header
+    let csv = std::fs::read_to_string(dir.join("comparison.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 2002);
+    // the built-in file round-trips through --print-default
+    let out = gf(&["simplify", "--print-default"]);
+    let file = dir.join("train.toml");
+    std::fs::write(&file, &out.stdout).unwrap();
+    let bad = String::from_utf8_lossy(&out.stdout).replace("driven = \"G3\"", "driven = \"G33\"");
+    let bad_file = dir.join("bad.toml");
+    std::fs::write(&bad_file, bad).unwrap();
+    let out = gf(&[
+        "simplify",
+        bad_file.to_str().unwrap(),
+        "--out",
+        dir.join("b").to_str().unwrap(),
+    ]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("G33") && err.contains("meshes[1]"), "{err}");
+    assert!(!dir.join("b").join("comparison.csv").exists());
+    let out = gf(&[
+        "simplify",
+        file.to_str().unwrap(),
+        "--reserved",
+        "M9",
+        "--out",
+        dir.join("c").to_str().unwrap(),
+    ]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("M9"));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -237,6 +237,33 @@ enum Cmd {
         #[arg(long)]
         body_model: Option<PathBuf>,
     },
+    /// Seed 002's simplified modelling of a parallel-shaft train: the complete lumped
+    /// model and the one-reserved-pair model (as written, and with the support
+    /// energy) on a common load scenario, cost and error side by side; writes
+    /// comparison.csv and plots.
+    Simplify {
+        /// Train file (TOML; see `models/parallel_train.toml`). Omit for the built-in
+        /// three-stage train with two idlers.
+        train: Option<PathBuf>,
+        /// Reserved mesh (default: the middle one).
+        #[arg(long)]
+        reserved: Option<String>,
+        /// Energy transmission factor of the removed meshes, in (0, 1].
+        #[arg(long, default_value_t = 1.0)]
+        energy_transmission: f64,
+        /// Length of the run [s].
+        #[arg(long, default_value_t = 1.0)]
+        duration_s: f64,
+        /// Time step [s].
+        #[arg(long, default_value_t = 2e-5)]
+        dt_s: f64,
+        /// Output directory.
+        #[arg(long, default_value = "out/simplify")]
+        out: PathBuf,
+        /// Print the train file of the built-in train and exit.
+        #[arg(long)]
+        print_default: bool,
+    },
     /// Print the built-in seed-004 model file.
     Example,
 }
@@ -567,6 +594,62 @@ fn main() -> ExitCode {
             );
             Ok(())
         })(),
+        Cmd::Simplify {
+            train,
+            reserved,
+            energy_transmission,
+            duration_s,
+            dt_s,
+            out,
+            print_default,
+        } => {
+            use gearflex::train::{compare, simplify::SimplifyOptions, Train, TrainSpec};
+            if print_default {
+                print!("{}", gearflex::train::DEFAULT_TRAIN_TOML);
+                return ExitCode::SUCCESS;
+            }
+            (|| -> gearflex::error::Result<()> {
+                let spec = match &train {
+                    Some(p) => TrainSpec::load(p)?,
+                    None => TrainSpec::builtin(),
+                };
+                let t = Train::new(&spec)?;
+                println!(
+                    "{}: {} shafts, {} meshes, ratio {:.4}, {:.1} N m out at the rated point",
+                    spec.name,
+                    t.shafts.len(),
+                    t.meshes.len(),
+                    t.overall_ratio(),
+                    t.rated_output_torque_nm()
+                );
+                let base = SimplifyOptions {
+                    reserved_mesh: reserved.clone(),
+                    energy_transmission,
+                    support_energy: false,
+                };
+                let variants = [
+                    base.clone(),
+                    SimplifyOptions {
+                        support_energy: true,
+                        ..base
+                    },
+                ];
+                let sc = compare::Scenario {
+                    duration_s,
+                    dt_s,
+                    ..compare::Scenario::default()
+                };
+                let bar = spinner("running the complete and the simplified models", false);
+                let cmp = compare::compare(&t, &variants, &sc);
+                bar.finish_and_clear();
+                let cmp = cmp?;
+                print!("{}", cmp.table());
+                for f in cmp.write(&out)? {
+                    println!("wrote {}", f.display());
+                }
+                Ok(())
+            })()
+        }
         Cmd::Example => {
             print!("{SEED004_TOML}");
             Ok(())

@@ -1,0 +1,834 @@
+//! Parallel-shaft gear trains as lumped-parameter models, and seed 002's simplified
+//! modelling of them (Wang & Zhou 2025, *Simplified dynamic modeling methodology for
+//! parallel shaft gear transmission system*, Mech. Ind. 26, 28).
+//!
+//! Data flow: [`TrainSpec`] (TOML) -> [`Train`] (checked topology: speed ratios,
+//! senses of rotation, lines of action) -> [`Train::complete_model`] (every gear) or
+//! [`simplify::simplified_model`] (one reserved pair) -> [`lumped::LumpedSystem`] ->
+//! Newmark run -> [`compare::Comparison`].
+//!
+//! The model is planar, as in seed 002 (Section 3.1: translations x, y and the rotation
+//! of each gear): a motor angle, per shaft `x`, `y` [m] and `theta` [rad], and the
+//! output-side load angle. Gears on one shaft move as one rigid body. Angles are
+//! counted positive in each shaft's own sense of rotation, so every speed is
+//! positive in normal running. A mesh between driver `a` and driven `b` is
+//! compressed by
+//!
+//! `delta = r_a theta_a - r_b theta_b + (u_a - u_b) . n`  [m]
+//!
+//! with base radii `r` [m], centre translations `u` [m] and `n` the unit line of
+//! action (the centre line `a -> b` turned by `90 deg - alpha` towards the driver's
+//! sense of rotation). The force `F` pushes `b` along `+n` and `a` along `-n`.
+//!
+//! Supports: each shaft's bearing stiffness in series with the housing's bore
+//! stiffness, `k = k_b k_g / (k_b + k_g)` (seed 002 Eq. 5), in x and y.
+//! Motor: a linear torque-speed line through the rated point and the synchronous
+//! speed (the stable branch of an induction motor). Mesh stiffness: the ISO 6336
+//! stand-in square wave ([`crate::tooth::iso6336::standin_table`]) or a constant.
+//!
+//! ```
+//! use gearflex::train::{Train, TrainSpec, simplify::SimplifyOptions, compare};
+//! let train = Train::new(&TrainSpec::builtin())?;            // 6 shafts, 5 meshes
+//! let options = SimplifyOptions { support_energy: true, ..Default::default() };
+//! let scenario = compare::Scenario { duration_s: 0.2, ..Default::default() };
+//! let cmp = compare::compare(&train, &[options], &scenario)?;
+//! let v = &cmp.variants[0];
+//! assert_eq!((cmp.complete.dofs, v.result.dofs), (20, 8));
+//! println!("connecting torque error {:.1} % rms", 100.0 * v.connecting_torque.dynamic_rms);
+//! # Ok::<(), gearflex::error::Error>(())
+//! ```
+
+pub mod compare;
+pub mod lumped;
+pub mod simplify;
+
+use crate::error::{Error, Result};
+use crate::tooth::geometry::PairGeometry;
+use crate::tooth::tvms::TvmsTable;
+use serde::Deserialize;
+use std::f64::consts::PI;
+use std::sync::Arc;
+
+/// The built-in three-stage train with two idlers (seed 002's layout, our numbers).
+pub const DEFAULT_TRAIN_TOML: &str = include_str!("../../models/parallel_train.toml");
+
+/// Steel density used for gear blanks when their mass is not given [kg/m^3].
+pub const STEEL_DENSITY_KG_PER_M3: f64 = 7800.0;
+
+/// Top level of a train file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrainSpec {
+    /// Case name.
+    pub name: String,
+    /// Free text.
+    #[serde(default)]
+    pub description: String,
+    /// The driving motor.
+    pub motor: MotorSpec,
+    /// Shafts (rigid bodies carrying one or two gears).
+    pub shafts: Vec<ShaftSpec>,
+    /// Gears.
+    pub gears: Vec<GearSpec>,
+    /// Gear meshes, each from a driver gear to a driven gear.
+    pub meshes: Vec<MeshSpec>,
+    /// Output: connecting shaft to the next transmission stage, and the load.
+    pub output: OutputSpec,
+    /// Damping ratios.
+    #[serde(default)]
+    pub damping: TrainDamping,
+}
+
+/// Induction motor, linear torque-speed line `T = T_r (w_s - w) / (w_s - w_r)`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotorSpec {
+    /// Rotor inertia [kg m^2].
+    pub inertia_kg_m2: f64,
+    /// Synchronous speed [rpm].
+    pub synchronous_speed_rpm: f64,
+    /// Rated speed [rpm] (below synchronous).
+    pub rated_speed_rpm: f64,
+    /// Rated torque [N m].
+    pub rated_torque_nm: f64,
+    /// First shaft of the train, driven by the motor.
+    pub shaft: String,
+    /// Torsional stiffness of the motor (torque) shaft [N m/rad].
+    pub shaft_stiffness_nm_per_rad: f64,
+    /// Torsional damping of the motor shaft [N m s/rad].
+    #[serde(default)]
+    pub shaft_damping_nm_s_per_rad: f64,
+}
+
+/// A shaft: rigid in the plane, on two bearings lumped into one support.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShaftSpec {
+    /// Name.
+    pub name: String,
+    /// Inertia of the shaft body besides its gears [kg m^2].
+    #[serde(default)]
+    pub inertia_kg_m2: f64,
+    /// Mass of the shaft body besides its gears [kg].
+    #[serde(default)]
+    pub mass_kg: f64,
+    /// Bearing radial stiffness (both bearings together) [N/m].
+    pub bearing_stiffness_n_per_m: f64,
+    /// Housing bore stiffness (both bores together) [N/m]; omitted: a rigid housing.
+    pub housing_stiffness_n_per_m: Option<f64>,
+}
+
+/// A spur gear; its blank is a steel disc of the pitch radius unless mass and inertia
+/// are given.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GearSpec {
+    /// Name.
+    pub name: String,
+    /// Shaft carrying the gear.
+    pub shaft: String,
+    /// Number of teeth.
+    pub teeth: u32,
+    /// Module [m].
+    pub module_m: f64,
+    /// Face width [m].
+    pub face_width_m: f64,
+    /// Pressure angle [deg].
+    #[serde(default = "default_pressure_angle")]
+    pub pressure_angle_deg: f64,
+    /// Mass [kg] (default: steel disc of the pitch radius and face width).
+    pub mass_kg: Option<f64>,
+    /// Polar inertia [kg m^2] (default: that disc's `m r^2 / 2`).
+    pub inertia_kg_m2: Option<f64>,
+}
+
+fn default_pressure_angle() -> f64 {
+    20.0
+}
+
+/// A mesh from a driver gear to a driven gear (power flows driver -> driven).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeshSpec {
+    /// Name.
+    pub name: String,
+    /// Driving gear.
+    pub driver: String,
+    /// Driven gear.
+    pub driven: String,
+    /// Direction of the centre line from the driver's to the driven gear's centre,
+    /// from the x axis [deg].
+    pub centre_line_angle_deg: f64,
+    /// Total backlash along the line of action [m].
+    #[serde(default)]
+    pub backlash_m: f64,
+    /// Mean mesh stiffness [N/m]; omitted: ISO 6336 stand-in square wave.
+    pub mean_stiffness_n_per_m: Option<f64>,
+}
+
+/// Output: the last shaft, the connecting shaft to the next stage and the load inertia.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSpec {
+    /// Output shaft of the train.
+    pub shaft: String,
+    /// Connecting-shaft torsional stiffness [N m/rad].
+    pub connecting_stiffness_nm_per_rad: f64,
+    /// Connecting-shaft torsional damping [N m s/rad].
+    #[serde(default)]
+    pub connecting_damping_nm_s_per_rad: f64,
+    /// Load inertia beyond the connecting shaft (next stage, drum) [kg m^2].
+    pub load_inertia_kg_m2: f64,
+}
+
+/// Damping ratios of meshes and supports.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TrainDamping {
+    /// Mesh damping ratio `zeta`: `c = 2 zeta sqrt(kbar m_e)`,
+    /// `m_e = 1 / (r_a^2 / J_a + r_b^2 / J_b)` [-].
+    pub mesh_ratio: f64,
+    /// Support damping ratio: `c = 2 zeta sqrt(k m_shaft)` [-].
+    pub support_ratio: f64,
+}
+
+impl Default for TrainDamping {
+    fn default() -> Self {
+        TrainDamping {
+            mesh_ratio: 0.05,
+            support_ratio: 0.02,
+        }
+    }
+}
+
+impl TrainSpec {
+    /// Parse TOML text; `file` names the source in errors.
+    pub fn parse(text: &str, file: &str) -> Result<Self> {
+        crate::system::model::parse_toml(text, file)
+    }
+
+    /// Read a train file.
+    pub fn load(path: &std::path::Path) -> Result<Self> {
+        crate::system::model::load_toml(path)
+    }
+
+    /// The built-in train ([`DEFAULT_TRAIN_TOML`]).
+    pub fn builtin() -> Self {
+        Self::parse(DEFAULT_TRAIN_TOML, "models/parallel_train.toml")
+            .expect("the built-in train parses")
+    }
+}
+
+/// A shaft of a checked train, with its gears' properties summed.
+#[derive(Debug, Clone)]
+pub struct TrainShaft {
+    /// Name.
+    pub name: String,
+    /// Total mass (gears + shaft) [kg].
+    pub mass_kg: f64,
+    /// Total polar inertia [kg m^2].
+    pub inertia_kg_m2: f64,
+    /// Support stiffness in x and y, bearing and housing in series (seed 002 Eq. 5) [N/m].
+    pub support_n_per_m: f64,
+    /// Speed relative to the motor, `omega_s / omega_motor` [-].
+    pub speed_ratio: f64,
+    /// Physical sense of rotation: +1 counter-clockwise, -1 clockwise.
+    pub sense: f64,
+}
+
+/// A mesh of a checked train.
+#[derive(Debug, Clone)]
+pub struct TrainMesh {
+    /// Name.
+    pub name: String,
+    /// Driver and driven shaft indices.
+    pub shafts: [usize; 2],
+    /// Driver and driven teeth.
+    pub teeth: [u32; 2],
+    /// Driver and driven base radii [m].
+    pub base_radii_m: [f64; 2],
+    /// Unit line of action (force on the driven gear) in the plane.
+    pub line_of_action: [f64; 2],
+    /// Backlash [m].
+    pub backlash_m: f64,
+    /// Mesh stiffness table (position in mesh cycles).
+    pub table: Arc<TvmsTable>,
+}
+
+impl TrainMesh {
+    /// Base-circle speed of the mesh per unit motor speed [m/rad]: `r_a omega_a / omega_m`.
+    pub fn line_speed_m(&self, shafts: &[TrainShaft]) -> f64 {
+        self.base_radii_m[0] * shafts[self.shafts[0]].speed_ratio
+    }
+}
+
+/// A checked train: shafts in power-flow order (motor side first), meshes in order.
+#[derive(Debug, Clone)]
+pub struct Train {
+    /// The spec it came from.
+    pub spec: TrainSpec,
+    /// Shafts, from the motor's to the output.
+    pub shafts: Vec<TrainShaft>,
+    /// Meshes along the power path; mesh `i` drives shaft `i + 1` from shaft `i`.
+    pub meshes: Vec<TrainMesh>,
+    /// Mesh damping ratio, support damping ratio.
+    pub damping: TrainDamping,
+}
+
+fn positive(v: f64, name: &str) -> Result<()> {
+    if v > 0.0 && v.is_finite() {
+        Ok(())
+    } else {
+        Err(Error::param(
+            name,
+            format!("must be a positive number, got {v}"),
+        ))
+    }
+}
+
+impl Train {
+    /// Check a spec and derive the train: every gear on a known shaft, every mesh between
+    /// gears of one module on different shafts, the shafts a single chain from the
+    /// motor's shaft to the output shaft (one mesh out of every shaft but the last),
+    /// speed ratios and senses of rotation from the tooth counts.
+    pub fn new(spec: &TrainSpec) -> Result<Self> {
+        let m = &spec.motor;
+        positive(m.inertia_kg_m2, "motor.inertia_kg_m2")?;
+        positive(m.rated_torque_nm, "motor.rated_torque_nm")?;
+        positive(
+            m.shaft_stiffness_nm_per_rad,
+            "motor.shaft_stiffness_nm_per_rad",
+        )?;
+        positive(m.rated_speed_rpm, "motor.rated_speed_rpm")?;
+        if !(m.synchronous_speed_rpm > m.rated_speed_rpm && m.synchronous_speed_rpm.is_finite()) {
+            return Err(Error::param(
+                "motor.synchronous_speed_rpm",
+                format!(
+                    "must exceed the rated speed {} rpm, got {}",
+                    m.rated_speed_rpm, m.synchronous_speed_rpm
+                ),
+            ));
+        }
+        if !(m.shaft_damping_nm_s_per_rad >= 0.0) {
+            return Err(Error::param(
+                "motor.shaft_damping_nm_s_per_rad",
+                "must be >= 0",
+            ));
+        }
+        let o = &spec.output;
+        positive(
+            o.connecting_stiffness_nm_per_rad,
+            "output.connecting_stiffness_nm_per_rad",
+        )?;
+        positive(o.load_inertia_kg_m2, "output.load_inertia_kg_m2")?;
+        if !(o.connecting_damping_nm_s_per_rad >= 0.0) {
+            return Err(Error::param(
+                "output.connecting_damping_nm_s_per_rad",
+                "must be >= 0",
+            ));
+        }
+        let d = &spec.damping;
+        for (v, n) in [
+            (d.mesh_ratio, "damping.mesh_ratio"),
+            (d.support_ratio, "damping.support_ratio"),
+        ] {
+            if !(v >= 0.0 && v < 1.0) {
+                return Err(Error::param(n, format!("must be in [0, 1), got {v}")));
+            }
+        }
+        // shafts
+        let shaft_index = |name: &str, by: String| -> Result<usize> {
+            spec.shafts
+                .iter()
+                .position(|s| s.name == name)
+                .ok_or_else(|| Error::UnknownName {
+                    kind: "shaft",
+                    name: name.to_string(),
+                    by,
+                })
+        };
+        for (i, s) in spec.shafts.iter().enumerate() {
+            let p = format!("shafts[{i}] ({})", s.name);
+            if spec.shafts[..i].iter().any(|t| t.name == s.name) {
+                return Err(Error::param(p, "duplicate shaft name"));
+            }
+            positive(
+                s.bearing_stiffness_n_per_m,
+                &format!("{p}.bearing_stiffness_n_per_m"),
+            )?;
+            if let Some(k) = s.housing_stiffness_n_per_m {
+                positive(k, &format!("{p}.housing_stiffness_n_per_m"))?;
+            }
+            if !(s.mass_kg >= 0.0 && s.inertia_kg_m2 >= 0.0) {
+                return Err(Error::param(p, "mass_kg and inertia_kg_m2 must be >= 0"));
+            }
+        }
+        // gears
+        let mut gear_shaft = Vec::new();
+        let mut gear_mass = Vec::new();
+        for (i, g) in spec.gears.iter().enumerate() {
+            let p = format!("gears[{i}] ({})", g.name);
+            if spec.gears[..i].iter().any(|h| h.name == g.name) {
+                return Err(Error::param(p, "duplicate gear name"));
+            }
+            gear_shaft.push(shaft_index(&g.shaft, p.clone())?);
+            if g.teeth < 6 {
+                return Err(Error::param(
+                    format!("{p}.teeth"),
+                    format!("must be >= 6, got {}", g.teeth),
+                ));
+            }
+            positive(g.module_m, &format!("{p}.module_m"))?;
+            positive(g.face_width_m, &format!("{p}.face_width_m"))?;
+            if !(g.pressure_angle_deg > 5.0 && g.pressure_angle_deg < 40.0) {
+                return Err(Error::param(
+                    format!("{p}.pressure_angle_deg"),
+                    "must be in (5, 40) deg",
+                ));
+            }
+            let r = 0.5 * g.teeth as f64 * g.module_m;
+            let disc_m = STEEL_DENSITY_KG_PER_M3 * PI * r * r * g.face_width_m;
+            let mass = g.mass_kg.unwrap_or(disc_m);
+            let inertia = g.inertia_kg_m2.unwrap_or(0.5 * disc_m * r * r);
+            positive(mass, &format!("{p}.mass_kg"))?;
+            positive(inertia, &format!("{p}.inertia_kg_m2"))?;
+            gear_mass.push((mass, inertia));
+        }
+        let gear_index = |name: &str, by: String| -> Result<usize> {
+            spec.gears
+                .iter()
+                .position(|g| g.name == name)
+                .ok_or_else(|| Error::UnknownName {
+                    kind: "gear",
+                    name: name.to_string(),
+                    by,
+                })
+        };
+        // power path: follow the meshes from the motor's shaft
+        let first = shaft_index(&m.shaft, "motor.shaft".into())?;
+        let last = shaft_index(&o.shaft, "output.shaft".into())?;
+        let mut order = vec![first];
+        let mut mesh_order = Vec::new();
+        let mut used = vec![false; spec.meshes.len()];
+        loop {
+            let cur = *order.last().unwrap();
+            let outgoing: Vec<usize> = spec
+                .meshes
+                .iter()
+                .enumerate()
+                .filter(|(_, me)| {
+                    gear_index(&me.driver, String::new())
+                        .map(|g| gear_shaft[g])
+                        .ok()
+                        == Some(cur)
+                })
+                .map(|(i, _)| i)
+                .collect();
+            if cur == last {
+                if let Some(&e) = outgoing.first() {
+                    return Err(Error::param(
+                        format!("meshes[{e}] ({})", spec.meshes[e].name),
+                        format!(
+                            "drives from the output shaft `{}`; the output must end the train",
+                            o.shaft
+                        ),
+                    ));
+                }
+                break;
+            }
+            match outgoing.len() {
+                0 => {
+                    return Err(Error::param(
+                        "meshes",
+                        format!(
+                            "no mesh drives on from shaft `{}`: the power path from the motor's shaft `{}` \
+                             does not reach the output shaft `{}`",
+                            spec.shafts[cur].name, m.shaft, o.shaft
+                        ),
+                    ))
+                }
+                1 => {}
+                _ => {
+                    return Err(Error::param(
+                        format!("meshes[{}] ({})", outgoing[1], spec.meshes[outgoing[1]].name),
+                        format!(
+                            "shaft `{}` drives two meshes; only single-path trains are supported",
+                            spec.shafts[cur].name
+                        ),
+                    ))
+                }
+            }
+            let e = outgoing[0];
+            used[e] = true;
+            let me = &spec.meshes[e];
+            let p = format!("meshes[{e}] ({})", me.name);
+            let ga = gear_index(&me.driver, format!("{p}.driver"))?;
+            let gb = gear_index(&me.driven, format!("{p}.driven"))?;
+            let next = gear_shaft[gb];
+            if next == cur {
+                return Err(Error::param(
+                    p,
+                    "driver and driven gear are on the same shaft",
+                ));
+            }
+            if order.contains(&next) {
+                return Err(Error::param(
+                    p,
+                    format!(
+                        "drives shaft `{}` a second time (the meshes form a loop)",
+                        spec.shafts[next].name
+                    ),
+                ));
+            }
+            order.push(next);
+            mesh_order.push((e, ga, gb));
+        }
+        if let Some(e) = used.iter().position(|u| !u) {
+            return Err(Error::param(
+                format!("meshes[{e}] ({})", spec.meshes[e].name),
+                "is not on the power path from the motor to the output",
+            ));
+        }
+        if order.len() != spec.shafts.len() {
+            let s = (0..spec.shafts.len()).find(|i| !order.contains(i)).unwrap();
+            return Err(Error::param(
+                format!("shafts[{s}] ({})", spec.shafts[s].name),
+                "is not on the power path from the motor to the output",
+            ));
+        }
+        // shaft properties and kinematics
+        let mut shafts: Vec<TrainShaft> = Vec::new();
+        for &si in &order {
+            let s = &spec.shafts[si];
+            let (mut mass, mut inertia) = (s.mass_kg, s.inertia_kg_m2);
+            for (g, &gs) in gear_shaft.iter().enumerate() {
+                if gs == si {
+                    mass += gear_mass[g].0;
+                    inertia += gear_mass[g].1;
+                }
+            }
+            let kb = s.bearing_stiffness_n_per_m;
+            let k = match s.housing_stiffness_n_per_m {
+                Some(kg) => kb * kg / (kb + kg),
+                None => kb,
+            };
+            shafts.push(TrainShaft {
+                name: s.name.clone(),
+                mass_kg: mass,
+                inertia_kg_m2: inertia,
+                support_n_per_m: k,
+                speed_ratio: 1.0,
+                sense: 1.0,
+            });
+        }
+        let mut meshes = Vec::new();
+        for (i, &(e, ga, gb)) in mesh_order.iter().enumerate() {
+            let me = &spec.meshes[e];
+            let p = format!("meshes[{e}] ({})", me.name);
+            let (a, b) = (&spec.gears[ga], &spec.gears[gb]);
+            if (a.module_m - b.module_m).abs() > 1e-9 * a.module_m {
+                return Err(Error::param(
+                    p,
+                    format!("gears `{}` and `{}` have different modules", a.name, b.name),
+                ));
+            }
+            if (a.pressure_angle_deg - b.pressure_angle_deg).abs() > 1e-9 {
+                return Err(Error::param(
+                    p,
+                    "the two gears have different pressure angles",
+                ));
+            }
+            if !(me.backlash_m >= 0.0 && me.backlash_m.is_finite()) {
+                return Err(Error::param(format!("{p}.backlash_m"), "must be >= 0"));
+            }
+            if !me.centre_line_angle_deg.is_finite() {
+                return Err(Error::param(
+                    format!("{p}.centre_line_angle_deg"),
+                    "must be finite",
+                ));
+            }
+            let geom = PairGeometry {
+                z1: a.teeth,
+                z2: b.teeth,
+                module_m: a.module_m,
+                pressure_angle_rad: a.pressure_angle_deg.to_radians(),
+                helix_angle_rad: 0.0,
+                face_width_m: a.face_width_m.min(b.face_width_m),
+            };
+            geom.validate(&p)?;
+            let table = match me.mean_stiffness_n_per_m {
+                Some(k) => {
+                    positive(k, &format!("{p}.mean_stiffness_n_per_m"))?;
+                    TvmsTable::constant(k)
+                }
+                None => crate::tooth::iso6336::standin_table(&geom, 200),
+            };
+            let rb = geom.base_radii_m();
+            let sense = shafts[i].sense;
+            shafts[i + 1].speed_ratio = shafts[i].speed_ratio * a.teeth as f64 / b.teeth as f64;
+            shafts[i + 1].sense = -sense;
+            let phi = me.centre_line_angle_deg.to_radians();
+            let turn = sense * (0.5 * PI - geom.pressure_angle_rad);
+            meshes.push(TrainMesh {
+                name: me.name.clone(),
+                shafts: [i, i + 1],
+                teeth: [a.teeth, b.teeth],
+                base_radii_m: rb,
+                line_of_action: [(phi + turn).cos(), (phi + turn).sin()],
+                backlash_m: me.backlash_m,
+                table: Arc::new(table),
+            });
+        }
+        Ok(Train {
+            spec: spec.clone(),
+            shafts,
+            meshes,
+            damping: spec.damping.clone(),
+        })
+    }
+
+    /// Overall ratio `omega_motor / omega_output` [-].
+    pub fn overall_ratio(&self) -> f64 {
+        1.0 / self.shafts.last().unwrap().speed_ratio
+    }
+
+    /// Motor rated speed [rad/s].
+    pub fn rated_speed_rad_s(&self) -> f64 {
+        self.spec.motor.rated_speed_rpm * PI / 30.0
+    }
+
+    /// Output torque in steady running at the motor's rated torque (no losses) [N m].
+    pub fn rated_output_torque_nm(&self) -> f64 {
+        self.spec.motor.rated_torque_nm * self.overall_ratio()
+    }
+
+    /// Motor torque-speed slope `T_r / (w_s - w_r)` [N m s/rad].
+    pub fn motor_slope_nm_s_per_rad(&self) -> f64 {
+        let m = &self.spec.motor;
+        m.rated_torque_nm / ((m.synchronous_speed_rpm - m.rated_speed_rpm) * PI / 30.0)
+    }
+
+    /// The complete model: every shaft with `x`, `y`, `theta`, every mesh.
+    pub fn complete_model(&self) -> Result<Model> {
+        let bodies: Vec<Body> = self
+            .shafts
+            .iter()
+            .map(|s| Body {
+                name: s.name.clone(),
+                mass_kg: s.mass_kg,
+                inertia_kg_m2: s.inertia_kg_m2,
+                support_n_per_m: s.support_n_per_m,
+                speed_ratio: s.speed_ratio,
+            })
+            .collect();
+        let n = bodies.len();
+        let meshes = self
+            .meshes
+            .iter()
+            .map(|me| EquivalentMesh {
+                name: me.name.clone(),
+                bodies: me.shafts,
+                base_radii_m: me.base_radii_m,
+                line_of_action: me.line_of_action,
+                backlash_m: me.backlash_m,
+                parts: vec![(me.table.clone(), 1.0, me.teeth[0] as f64 / (2.0 * PI))],
+            })
+            .collect();
+        Model::assemble(self, "complete", bodies, meshes, (0, 1.0), (n - 1, 1.0), 0)
+    }
+}
+
+/// A rigid body of a lumped model (a shaft, or seed 002's equivalent shaft).
+#[derive(Debug, Clone)]
+pub struct Body {
+    /// Name.
+    pub name: String,
+    /// Mass [kg].
+    pub mass_kg: f64,
+    /// Polar inertia [kg m^2].
+    pub inertia_kg_m2: f64,
+    /// Support stiffness in x and in y [N/m].
+    pub support_n_per_m: f64,
+    /// Speed relative to the motor [-].
+    pub speed_ratio: f64,
+}
+
+/// A mesh of a lumped model between two bodies, with compliance parts
+/// `(table, weight, cycles per radian of the driver body)`.
+#[derive(Debug, Clone)]
+pub struct EquivalentMesh {
+    /// Name.
+    pub name: String,
+    /// Driver and driven body.
+    pub bodies: [usize; 2],
+    /// Driver and driven base radii [m].
+    pub base_radii_m: [f64; 2],
+    /// Unit line of action.
+    pub line_of_action: [f64; 2],
+    /// Backlash [m].
+    pub backlash_m: f64,
+    /// `(table, weight w, cycles per radian of the driver body's angle)`.
+    pub parts: Vec<(Arc<TvmsTable>, f64, f64)>,
+}
+
+/// A lumped model of a train (complete or simplified) with the indices needed to read
+/// its outputs.
+#[derive(Clone)]
+pub struct Model {
+    /// "complete" or "simplified (...)".
+    pub label: String,
+    /// The system.
+    pub system: lumped::LumpedSystem,
+    /// Bodies (shafts or equivalent shafts).
+    pub bodies: Vec<Body>,
+    /// Meshes.
+    pub meshes: Vec<EquivalentMesh>,
+    /// DOF of the motor angle.
+    pub motor_dof: usize,
+    /// DOF of the load angle.
+    pub load_dof: usize,
+    /// `(DOF, ratio)` of the connecting shaft's train end: `theta_out = ratio * q[DOF]`.
+    pub output_end: (usize, f64),
+    /// Index of the mesh reported as "the reserved pair".
+    pub reported_mesh: usize,
+}
+
+impl Model {
+    /// Assemble the lumped system. `motor_end = (body, ratio)`: the motor shaft twists
+    /// by `theta_m - ratio theta_body`; `output_end = (body, ratio)`: the connecting
+    /// shaft by `ratio theta_body - theta_load` (ratios from referring a removed shaft's
+    /// angle to the body that replaces it).
+    pub(crate) fn assemble(
+        train: &Train,
+        label: &str,
+        bodies: Vec<Body>,
+        meshes: Vec<EquivalentMesh>,
+        motor_end: (usize, f64),
+        output_end: (usize, f64),
+        reported_mesh: usize,
+    ) -> Result<Model> {
+        use crate::linalg::Matrix;
+        let nb = bodies.len();
+        let n = 2 + 3 * nb;
+        let (motor, load) = (0, n - 1);
+        let x = |b: usize| 1 + 3 * b;
+        let y = |b: usize| 2 + 3 * b;
+        let th = |b: usize| 3 + 3 * b;
+        let mut names = vec!["motor.theta".to_string()];
+        for b in &bodies {
+            names.push(format!("{}.x", b.name));
+            names.push(format!("{}.y", b.name));
+            names.push(format!("{}.theta", b.name));
+        }
+        names.push("load.theta".into());
+        let mut mass = Matrix::zeros(n, n);
+        let mut k = Matrix::zeros(n, n);
+        let mut c = Matrix::zeros(n, n);
+        let spec = &train.spec;
+        mass[(motor, motor)] = spec.motor.inertia_kg_m2;
+        mass[(load, load)] = spec.output.load_inertia_kg_m2;
+        let zs = train.damping.support_ratio;
+        for (i, b) in bodies.iter().enumerate() {
+            for d in [x(i), y(i)] {
+                mass[(d, d)] = b.mass_kg;
+                k[(d, d)] += b.support_n_per_m;
+                c[(d, d)] += 2.0 * zs * (b.support_n_per_m * b.mass_kg).sqrt();
+            }
+            mass[(th(i), th(i))] = b.inertia_kg_m2;
+        }
+        let spring = |m: &mut Matrix, a: &[(usize, f64)], s: f64| {
+            for &(i, ai) in a {
+                for &(j, aj) in a {
+                    m[(i, j)] += s * ai * aj;
+                }
+            }
+        };
+        let mb = [(motor, 1.0), (th(motor_end.0), -motor_end.1)];
+        spring(&mut k, &mb, spec.motor.shaft_stiffness_nm_per_rad);
+        spring(&mut c, &mb, spec.motor.shaft_damping_nm_s_per_rad);
+        let ob = [(th(output_end.0), output_end.1), (load, -1.0)];
+        spring(&mut k, &ob, spec.output.connecting_stiffness_nm_per_rad);
+        spring(&mut c, &ob, spec.output.connecting_damping_nm_s_per_rad);
+        // motor line: T = slope (w_s - w) = slope w_s - slope w
+        let slope = train.motor_slope_nm_s_per_rad();
+        c[(motor, motor)] += slope;
+        let mut constant_load = vec![0.0; n];
+        constant_load[motor] = slope * spec.motor.synchronous_speed_rpm * PI / 30.0;
+        let zm = train.damping.mesh_ratio;
+        let elements = meshes
+            .iter()
+            .map(|me| {
+                let [a, b] = me.bodies;
+                let [ra, rb] = me.base_radii_m;
+                let nv = me.line_of_action;
+                let coeffs = vec![
+                    (th(a), ra),
+                    (th(b), -rb),
+                    (x(a), nv[0]),
+                    (y(a), nv[1]),
+                    (x(b), -nv[0]),
+                    (y(b), -nv[1]),
+                ];
+                let parts: Vec<lumped::CompliancePart> = me
+                    .parts
+                    .iter()
+                    .map(|(t, w, cpr)| lumped::CompliancePart {
+                        table: t.clone(),
+                        weight: *w,
+                        phase_dof: th(a),
+                        cycles_per_rad: *cpr,
+                        base_radius_m: ra,
+                    })
+                    .collect();
+                let mut el = lumped::MeshElement {
+                    name: me.name.clone(),
+                    coeffs,
+                    parts,
+                    backlash_m: me.backlash_m,
+                    damping_n_s_per_m: 0.0,
+                };
+                let me_mass =
+                    1.0 / (ra * ra / bodies[a].inertia_kg_m2 + rb * rb / bodies[b].inertia_kg_m2);
+                el.damping_n_s_per_m = 2.0 * zm * (el.mean_stiffness_n_per_m() * me_mass).sqrt();
+                el
+            })
+            .collect();
+        let system = lumped::LumpedSystem {
+            dof_names: names,
+            mass,
+            damping: c,
+            stiffness: k,
+            meshes: elements,
+            constant_load,
+            loads: vec![],
+        };
+        Ok(Model {
+            label: label.to_string(),
+            system,
+            bodies,
+            meshes,
+            motor_dof: motor,
+            load_dof: load,
+            output_end: (th(output_end.0), output_end.1),
+            reported_mesh,
+        })
+    }
+
+    /// Number of DOFs.
+    pub fn n_dofs(&self) -> usize {
+        self.system.n_dofs()
+    }
+
+    /// Connecting-shaft torque [N m] at a state (stiffness part plus damping part).
+    pub fn connecting_torque_nm(&self, train: &Train, q: &[f64], v: &[f64]) -> f64 {
+        let (d, r) = self.output_end;
+        let o = &train.spec.output;
+        o.connecting_stiffness_nm_per_rad * (r * q[d] - q[self.load_dof])
+            + o.connecting_damping_nm_s_per_rad * (r * v[d] - v[self.load_dof])
+    }
+
+    /// The DOF of a body's angle.
+    pub fn theta_dof(&self, body: usize) -> usize {
+        3 + 3 * body
+    }
+}
