@@ -1,0 +1,137 @@
+//! The rapier/parry contact path (issue 6): tooth solids against the exact involute
+//! geometry, free flight across the backlash, steady ratio, energy balance.
+
+use gearflex::contact::gear_solid::{GearSolid, MeshGeometry};
+
+fn stage1(thinning: f64, segments: usize) -> MeshGeometry {
+    let a = 20f64.to_radians();
+    let g1 = GearSolid::new(18, 0.25e-3, a, 3e-3, thinning, segments).unwrap();
+    let g2 = GearSolid::new(90, 0.25e-3, a, 3e-3, thinning, segments).unwrap();
+    MeshGeometry::new(g1, g2, [0.0, 0.0], 0.3, 0.0)
+}
+
+#[test]
+fn contact_depth_is_the_involute_overlap() {
+    // zero backlash at the standard centre distance: both flanks touch. Turning the
+    // pinion by d_theta on top of the kinematic rotation pushes every engaged flank
+    // pair in by r_b1 d_theta along the line of action (conjugate involutes): the exact
+    // 2D overlap, wherever the contact point lies on the path of contact. Beyond the
+    // path's ends (tip corner on flank) that formula does not hold and is not tested.
+    let segments = 96;
+    let mesh = stage1(0.0, segments);
+    let (g1, g2) = (&mesh.gears[0], &mesh.gears[1]);
+    let rb1 = g1.base_radius_m;
+    let a = g1.pitch_radius_m + g2.pitch_radius_m;
+    let alpha = 20f64.to_radians();
+    // path of contact along the line of action, measured from gear 1's tangent point
+    let s_a = a * alpha.sin() - (g2.tip_radius_m.powi(2) - g2.base_radius_m.powi(2)).sqrt();
+    let s_e = (g1.tip_radius_m.powi(2) - rb1.powi(2)).sqrt();
+    // the ends of the path (within 20 % of its length) are left out: there the polygon's
+    // tip corner, not the conjugate flank point, makes the first contact
+    let margin = 0.2 * (s_e - s_a);
+    let ratio = 18.0 / 90.0;
+    let mut worst: f64 = 0.0;
+    let mut tested = 0;
+    let mut two = 0;
+    for depth in [0.5e-6, 1e-6, 3e-6] {
+        for i in 0..60 {
+            let phi = i as f64 / 60.0 * g1.pitch_angle_rad();
+            let theta = [phi + depth / rb1, -phi * ratio];
+            let (cs, _) = mesh.contacts(theta);
+            assert!(!cs.is_empty(), "no contact at phi {phi}");
+            let mut inside = 0;
+            for c in &cs {
+                let r = (c.point_m[0].powi(2) + c.point_m[1].powi(2)).sqrt();
+                let s = (r * r - rb1 * rb1).max(0.0).sqrt();
+                if s < s_a + margin || s > s_e - margin {
+                    continue;
+                }
+                inside += 1;
+                tested += 1;
+                worst = worst.max((c.depth_m / depth - 1.0).abs());
+                // the normal is the line of action: 70 deg from the centre line
+                let cos = c.normal[0] * 0.3f64.cos() + c.normal[1] * 0.3f64.sin();
+                assert!((cos.abs().acos() - (90f64 - 20.0).to_radians()).abs() < 0.01, "normal {:?} s {s:e} range {s_a:e}..{s_e:e} depth {:e} of {depth:e} teeth {:?} phi {phi}", c.normal, c.depth_m, c.teeth);
+            }
+            let _ = inside;
+            if cs.iter().filter(|c| c.depth_m > 0.9 * depth).count() >= 2 {
+                two += 1;
+            }
+        }
+    }
+    println!("{tested} contacts tested, worst relative depth error {worst:e}, {two} positions in double contact");
+    assert!(tested > 100, "{tested}");
+    assert!(worst < 0.01, "depth error {worst}");
+    // contact ratio 1.6: about 60 % of the positions have two pairs engaged
+    assert!(two > 80 && two < 160, "{two}");
+}
+
+use gearflex::contact::{run, Chain, ChainSpec, RunSettings};
+
+/// One stage of seed 001 (gears 1 and 2) between a motor and a load, torque drive.
+fn one_stage(torque_nm: f64, load_torque_nm: f64, damping: f64) -> ChainSpec {
+    let text = format!(
+        r#"
+name = "one stage"
+motor_inertia_kg_m2 = 1e-5
+[drive]
+kind = "torque"
+torque_nm = {torque_nm}
+[[stages]]
+module_m = 0.25e-3
+backlash_m = 15.48e-6
+start_on_coast_flank = true
+impact = {{ stiffness = 4.7e9, exponent = 1.5, max_damping_n_s_per_m = {damping}, damping_depth_m = 1e-7 }}
+pinion = {{ name = "gear1", teeth = 18, face_width_m = 3e-3, density_kg_per_m3 = 7900.0 }}
+gear = {{ name = "gear2", teeth = 90, face_width_m = 3e-3, density_kg_per_m3 = 4500.0 }}
+[[shafts]]
+stiffness_nm_per_rad = 20.0
+[[shafts]]
+stiffness_nm_per_rad = 50.0
+[load]
+inertia_kg_m2 = 1e-5
+torque_nm = {load_torque_nm}
+"#
+    );
+    ChainSpec::parse(&text, "one_stage.toml").unwrap()
+}
+
+#[test]
+fn free_flight_across_the_backlash_takes_the_kinematic_time() {
+    // from rest with the coast flanks touching, the motor torque T turns motor + gear 1
+    // (J) freely through the circular backlash angle j / r_p1; first contact at
+    // t = sqrt(2 dtheta J / T)
+    let spec = one_stage(8.74e-5, 0.0, 20.0);
+    let chain = Chain::new(&spec).unwrap();
+    let j = chain.inertias_kg_m2[0] + chain.inertias_kg_m2[1];
+    let dtheta = 15.48e-6 / 2.25e-3;
+    let t_expected = (2.0 * dtheta * j / 8.74e-5).sqrt();
+    let r = run(
+        &chain,
+        &RunSettings {
+            dt_s: 2e-6,
+            duration_s: 1.2 * t_expected,
+            sample_every: 1,
+        },
+        |_| {},
+    )
+    .unwrap();
+    // the coast flanks touch at t = 0 (zero depth); the drive flanks meet after the
+    // first stretch without contact
+    let free = r.mesh_pairs[0]
+        .iter()
+        .position(|&p| p == 0)
+        .expect("never free");
+    let k = free
+        + r.mesh_pairs[0][free..]
+            .iter()
+            .position(|&p| p > 0)
+            .expect("no contact");
+    assert!(r.t_s[free] < 0.05 * t_expected);
+    let t_contact = r.t_s[k];
+    println!("first contact {t_contact:.6} s, kinematic {t_expected:.6} s (J = {j:e})");
+    assert!(
+        (t_contact / t_expected - 1.0).abs() < 0.01,
+        "{t_contact} vs {t_expected}"
+    );
+}
