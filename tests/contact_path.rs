@@ -135,3 +135,72 @@ fn free_flight_across_the_backlash_takes_the_kinematic_time() {
         "{t_contact} vs {t_expected}"
     );
 }
+
+#[test]
+fn energy_balance_of_a_run() {
+    // torque drive against half its ratio-matched load torque, from rest through the
+    // backlash impact: the work of drive and load = kinetic + springs + contact elastic
+    // energy + contact and shaft damping losses
+    let ratio = 18.0 / 90.0;
+    let spec = one_stage(2e-3, 0.5 * 2e-3 / ratio, 20.0);
+    let chain = Chain::new(&spec).unwrap();
+    let r = run(
+        &chain,
+        &RunSettings {
+            dt_s: 1e-6,
+            duration_s: 0.06,
+            sample_every: 10,
+        },
+        |_| {},
+    )
+    .unwrap();
+    let stored = r.final_energy_j;
+    let lost = r.contact_dissipation_j + r.shaft_dissipation_j;
+    let err = (r.input_work_j - stored - lost) / r.input_work_j;
+    println!(
+        "work {:e} J, stored {stored:e}, contact damping {:e}, shaft damping {:e}, balance {err:e}",
+        r.input_work_j, r.contact_dissipation_j, r.shaft_dissipation_j
+    );
+    assert!(r.contact_dissipation_j > 0.0);
+    assert!(err.abs() < 1e-3, "energy balance off by {err}");
+}
+
+/// The stage driven at a prescribed speed [rad/s] against a load torque [N m].
+fn one_stage_speed(speed: f64, load_torque_nm: f64) -> ChainSpec {
+    let mut spec = one_stage(0.0, load_torque_nm, 20.0);
+    spec.drive = gearflex::contact::DriveSpec::Speed {
+        speed_rad_s: speed,
+        ramp_s: 0.01,
+        brake_at_s: None,
+    };
+    spec
+}
+
+#[test]
+fn steady_speed_ratio_is_the_tooth_ratio() {
+    // 30 rad/s in, 0.2 N m on the load (the teeth stay in contact): over 0.2 s (17 mesh cycles) the mean speed
+    // ratio gear 2 / gear 1 is the tooth ratio
+    let ratio = 18.0 / 90.0;
+    let chain = Chain::new(&one_stage_speed(30.0, 0.2)).unwrap();
+    let r = run(
+        &chain,
+        &RunSettings {
+            dt_s: 1e-6,
+            duration_s: 0.25,
+            sample_every: 10,
+        },
+        |_| {},
+    )
+    .unwrap();
+    // over a whole number of mesh cycles (17 at 30 rad/s), so that the periodic
+    // transmission error is the same at both ends
+    let k0 = r.t_s.iter().position(|&t| t >= 0.05).unwrap();
+    let mesh_period = 2.0 * std::f64::consts::PI / 18.0 / 30.0;
+    let k1 = k0 + (17.0 * mesh_period / (r.t_s[1] - r.t_s[0])).round() as usize;
+    let d1 = r.angles_rad[1][k1] - r.angles_rad[1][k0];
+    let d2 = r.angles_rad[2][k1] - r.angles_rad[2][k0];
+    let measured = -d2 / d1;
+    println!("ratio {measured:.8} (tooth ratio {ratio}), gear 1 turned {d1:.4} rad");
+    assert!(d1 > 5.0, "{d1}");
+    assert!((measured / ratio - 1.0).abs() < 1e-4, "{measured}");
+}

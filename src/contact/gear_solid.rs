@@ -35,19 +35,55 @@ pub struct ExtrudedTooth {
     pub section_mm: Vec<[f64; 2]>,
     /// Half the face width [mm].
     pub half_width_mm: f64,
+    /// Outward normal angle of edge `i` (from vertex i to i+1) [rad], unwrapped to
+    /// increase from `edge_angles[0]`: the support vertex of a direction is found by
+    /// binary search on it.
+    edge_angles: Vec<f64>,
+}
+
+impl ExtrudedTooth {
+    /// A tooth from its convex section (counter-clockwise) [mm] and half width [mm].
+    pub fn new(section_mm: Vec<[f64; 2]>, half_width_mm: f64) -> Self {
+        let n = section_mm.len();
+        let mut edge_angles = Vec::with_capacity(n);
+        for i in 0..n {
+            let (a, b) = (section_mm[i], section_mm[(i + 1) % n]);
+            // outward normal of a counter-clockwise edge: (dy, -dx)
+            let mut ang = (-(b[0] - a[0])).atan2(b[1] - a[1]);
+            if let Some(&last) = edge_angles.last() {
+                while ang < last {
+                    ang += 2.0 * PI;
+                }
+            }
+            edge_angles.push(ang);
+        }
+        ExtrudedTooth {
+            section_mm,
+            half_width_mm,
+            edge_angles,
+        }
+    }
+
+    /// The section vertex furthest along the in-plane direction `(dx, dy)`.
+    fn support_2d(&self, dx: f64, dy: f64) -> [f64; 2] {
+        let a0 = self.edge_angles[0];
+        let mut t = dy.atan2(dx);
+        while t < a0 {
+            t += 2.0 * PI;
+        }
+        while t >= a0 + 2.0 * PI {
+            t -= 2.0 * PI;
+        }
+        // the support vertex is where the edge normals pass the direction: the start of
+        // the first edge whose normal angle is >= t (vertex i starts edge i)
+        let i = self.edge_angles.partition_point(|&e| e < t);
+        self.section_mm[i % self.section_mm.len()]
+    }
 }
 
 impl SupportMap for ExtrudedTooth {
     fn local_support_point(&self, dir: &Vector<Real>) -> Point<Real> {
-        let mut best = f64::MIN;
-        let mut p = self.section_mm[0];
-        for v in &self.section_mm {
-            let d = v[0] * dir.x + v[1] * dir.y;
-            if d > best {
-                best = d;
-                p = *v;
-            }
-        }
+        let p = self.support_2d(dir.x, dir.y);
         let z = if dir.z >= 0.0 {
             self.half_width_mm
         } else {
@@ -176,10 +212,7 @@ impl GearSolid {
             base_radius_m: rb,
             tip_radius_m: ra,
             root_radius_m: rf,
-            tooth: ExtrudedTooth {
-                section_mm: sec,
-                half_width_mm: 0.5 * face_width_m * MM_PER_M,
-            },
+            tooth: ExtrudedTooth::new(sec, 0.5 * face_width_m * MM_PER_M),
         })
     }
 
@@ -266,7 +299,7 @@ impl MeshGeometry {
             let k = (k0 + dk).rem_euclid(gear.teeth as i64) as u32;
             let a = theta + self.phase_rad[g] + k as f64 * p - towards;
             let a = (a + PI).rem_euclid(2.0 * PI) - PI;
-            if a.abs() < 1.6 * p {
+            if a.abs() < 1.25 * p {
                 // tangential coordinate along the common perpendicular, one sense for both
                 let t = gear.pitch_radius_m * a.sin() * if g == 0 { 1.0 } else { -1.0 };
                 out.push((k, t));
@@ -289,7 +322,7 @@ impl MeshGeometry {
         for &(k1, t1) in &near1 {
             let pose1 = self.tooth_pose(0, theta[0], k1);
             for &(k2, t2) in &near2 {
-                if (t1 - t2).abs() > 0.9 * pitch {
+                if (t1 - t2).abs() > 0.75 * pitch {
                     continue;
                 }
                 let pose2 = self.tooth_pose(1, theta[1], k2);
@@ -328,6 +361,26 @@ mod tests {
     use super::*;
 
     #[test]
+    fn support_by_bisection_equals_the_scan() {
+        let g = GearSolid::new(18, 0.25e-3, 20f64.to_radians(), 3e-3, 5e-6, 64).unwrap();
+        let t = &g.tooth;
+        for i in 0..3600 {
+            let a = i as f64 * 0.1f64.to_radians() - 1.0;
+            let (dx, dy) = (a.cos(), a.sin());
+            let best = t
+                .section_mm
+                .iter()
+                .map(|v| v[0] * dx + v[1] * dy)
+                .fold(f64::MIN, f64::max);
+            let s = t.support_2d(dx, dy);
+            assert!(
+                (s[0] * dx + s[1] * dy - best).abs() < 1e-12,
+                "direction {a}"
+            );
+        }
+    }
+
+    #[test]
     fn section_is_convex_and_on_the_involute() {
         let g = GearSolid::new(18, 0.25e-3, 20f64.to_radians(), 3e-3, 0.0, 32).unwrap();
         let s = &g.tooth.section_mm;
@@ -341,11 +394,22 @@ mod tests {
         // half-angle pi / (2 z)
         assert!((g.pitch_radius_m - 2.25e-3).abs() < 1e-15);
         let psi_p = PI / 36.0;
-        let close = s.iter().any(|v| {
-            let r = (v[0] * v[0] + v[1] * v[1]).sqrt() / MM_PER_M;
-            let a = v[1].atan2(v[0]).abs();
-            (r - g.pitch_radius_m).abs() < 5e-6 && (a - psi_p).abs() < 5e-3 * psi_p
-        });
-        assert!(close);
+        let polar: Vec<(f64, f64)> = s
+            .iter()
+            .filter(|v| v[1] > 0.0)
+            .map(|v| {
+                (
+                    (v[0] * v[0] + v[1] * v[1]).sqrt() / MM_PER_M,
+                    v[1].atan2(v[0]),
+                )
+            })
+            .collect();
+        let i = polar
+            .windows(2)
+            .position(|w| (w[0].0 - g.pitch_radius_m) * (w[1].0 - g.pitch_radius_m) <= 0.0)
+            .expect("flank crosses the pitch circle");
+        let ((r0, a0), (r1, a1)) = (polar[i], polar[i + 1]);
+        let a = a0 + (a1 - a0) * (g.pitch_radius_m - r0) / (r1 - r0);
+        assert!((a / psi_p - 1.0).abs() < 1e-3, "{a} vs {psi_p}");
     }
 }

@@ -462,6 +462,8 @@ pub struct RunResult {
     pub steps: usize,
     /// Tooth-pair queries made.
     pub queries: usize,
+    /// Shafts stepped as rapier joint-motor springs (the others as explicit torques).
+    pub implicit_shafts: usize,
 }
 
 /// Run the chain on the contact path.
@@ -488,7 +490,17 @@ pub fn run(
             kinematic: i == 0 && speed_drive,
         })
         .collect();
-    let mut w = world::World::new(&members, &chain.springs, settings.dt_s);
+    // shafts: explicit torques where the step resolves the spring's own frequency
+    // (omega dt < 0.5 with omega^2 = k (1/J_a + 1/J_b)), rapier joint-motor springs
+    // (implicit) where it is too stiff for the step
+    let (explicit, implicit): (Vec<_>, Vec<_>) =
+        chain.springs.iter().partition(|&&(a, b, k, _)| {
+            let w2 = k * (1.0 / chain.inertias_kg_m2[a] + 1.0 / chain.inertias_kg_m2[b]);
+            w2.sqrt() * settings.dt_s < 0.5
+        });
+    let implicit: Vec<(usize, usize, f64, f64)> = implicit.into_iter().copied().collect();
+    let explicit: Vec<(usize, usize, f64, f64)> = explicit.into_iter().copied().collect();
+    let mut w = world::World::new(&members, &implicit, settings.dt_s);
     let steps = (settings.duration_s / settings.dt_s).round() as usize;
     let nm = chain.meshes.len();
     let cap = steps / settings.sample_every + 1;
@@ -506,6 +518,7 @@ pub fn run(
         contact_wall_s: 0.0,
         steps,
         queries: 0,
+        implicit_shafts: implicit.len(),
     };
     let drive_torque = match chain.spec.drive {
         DriveSpec::Torque { torque_nm } => torque_nm,
@@ -528,6 +541,11 @@ pub fn run(
         torques.iter_mut().for_each(|x| *x = 0.0);
         torques[0] = drive_torque;
         torques[n - 1] = load_torque;
+        for &(a, b, k, c) in &explicit {
+            let t = k * (theta[a] - theta[b]) + c * (omega[a] - omega[b]);
+            torques[a] -= t;
+            torques[b] += t;
+        }
         let tc = std::time::Instant::now();
         contact_energy = 0.0;
         for (m, (geom, ip, ig, law)) in chain.meshes.iter().enumerate() {
@@ -584,17 +602,23 @@ pub fn run(
                 reason: "non-finite speed on the contact path (reduce dt_s)".into(),
             });
         }
-        // work of the external torques over the step (midpoint speed after stepping)
+        // work of the external torques over the step: torque times the angle the step
+        // turned (rapier's symplectic Euler moves by the end-of-step speed)
         w.set_torques(&torques);
         w.step();
-        let w0 = w.speed_rad_s(0);
-        let wl = w.speed_rad_s(n - 1);
-        out.input_work_j += settings.dt_s
-            * (drive_torque * 0.5 * (omega[0] + w0) + load_torque * 0.5 * (omega[n - 1] + wl));
-        for &(a, b, _, c) in &chain.springs {
+        out.input_work_j += drive_torque * (w.angle_rad(0) - theta[0])
+            + load_torque * (w.angle_rad(n - 1) - theta[n - 1]);
+        for &(a, b, _, c) in &implicit {
             let d0 = omega[a] - omega[b];
             let d1 = w.speed_rad_s(a) - w.speed_rad_s(b);
             out.shaft_dissipation_j += c * 0.25 * (d0 + d1).powi(2) * settings.dt_s;
+        }
+        for &(a, b, _, c) in &explicit {
+            // the damping torque is taken at the start-of-step speeds, and acts over
+            // the angle the step turned
+            let d0 = omega[a] - omega[b];
+            out.shaft_dissipation_j +=
+                c * d0 * ((w.angle_rad(a) - theta[a]) - (w.angle_rad(b) - theta[b]));
         }
     }
     out.wall_s = start.elapsed().as_secs_f64();

@@ -10,7 +10,7 @@
 //! from parry queries ([`super::gear_solid`]) and applied as torques
 //! (`add_torque`), because rapier's own contact is a velocity-level constraint that
 //! cannot follow the IMPACT force law. A speed drive is a kinematic
-//! (velocity-based) body.
+//! (velocity-based) body. One solver substep per step (see [`World::new`]).
 
 use rapier3d_f64::prelude::*;
 
@@ -83,8 +83,16 @@ impl World {
                 .build();
             joints.insert(handles[a], handles[b], joint, true);
         }
+        // one solver substep: rapier spreads a step over `num_solver_iterations`
+        // substeps with the user torques held, which moves a body by
+        // dt v + (1/2 + 1/(2n)) dt^2 a; for the explicit tooth and shaft torques that
+        // map grows the energy of an oscillator by (1/2 - 1/(2n)) (omega dt)^2 per step
+        // (n = 4: unstable within a few thousand steps at omega dt = 0.15). With one
+        // substep it is the symplectic Euler rule, x += dt v_{n+1}, which conserves
+        // a modified energy.
         let params = IntegrationParameters {
             dt: dt_s,
+            num_solver_iterations: 1,
             ..IntegrationParameters::default()
         };
         let n = members.len();
