@@ -204,3 +204,62 @@ fn steady_speed_ratio_is_the_tooth_ratio() {
     assert!(d1 > 5.0, "{d1}");
     assert!((measured / ratio - 1.0).abs() < 1e-4, "{measured}");
 }
+
+use gearflex::contact::cross_check::{
+    backlash_crossing_time, contact_signals, spring_signals, window_stats,
+};
+
+#[test]
+fn spring_model_and_contact_path_agree() {
+    // (1) start-up from the coast flank under a torque: the backlash crossing time
+    let chain = Chain::new(&one_stage(8.74e-5, 0.0, 20.0)).unwrap();
+    let settings = RunSettings {
+        dt_s: 2e-6,
+        duration_s: 0.045,
+        sample_every: 1,
+    };
+    let c = contact_signals(&chain, &settings).unwrap();
+    let (s, _) = spring_signals(
+        &chain,
+        &RunSettings {
+            dt_s: 5e-6,
+            duration_s: 0.045,
+            sample_every: 1,
+        },
+    )
+    .unwrap();
+    let (tc, ts) = (
+        backlash_crossing_time(&c, 0).unwrap(),
+        backlash_crossing_time(&s, 0).unwrap(),
+    );
+    println!("backlash crossing: contact {tc:.6} s, spring {ts:.6} s");
+    assert!((tc / ts - 1.0).abs() < 0.02, "{tc} vs {ts}");
+    // (2) steady speed against a load: mesh-force rms
+    let chain = Chain::new(&one_stage_speed(30.0, 0.2)).unwrap();
+    let c = contact_signals(
+        &chain,
+        &RunSettings {
+            dt_s: 1e-6,
+            duration_s: 0.15,
+            sample_every: 10,
+        },
+    )
+    .unwrap();
+    let (s, model) = spring_signals(
+        &chain,
+        &RunSettings {
+            dt_s: 5e-6,
+            duration_s: 0.15,
+            sample_every: 2,
+        },
+    )
+    .unwrap();
+    let (mc, rc, sc) = window_stats(&c.t_s, &c.mesh_force_n[0], 0.05, 0.15);
+    let (ms, rs, ss) = window_stats(&s.t_s, &s.mesh_force_n[0], 0.05, 0.15);
+    println!("stiffness {:?}", model.stiffness);
+    println!("mesh force mean/rms/sd: contact {mc:.4} {rc:.4} {sc:.4} N, spring {ms:.4} {rs:.4} {ss:.4} N");
+    // the static force: 0.2 N m on gear 2 over its base radius
+    let f_static = 0.2 / (0.5 * 90.0 * 0.25e-3 * 20f64.to_radians().cos());
+    assert!((mc / f_static - 1.0).abs() < 0.02, "{mc} vs {f_static}");
+    assert!((rc / rs - 1.0).abs() < 0.05, "rms {rc} vs {rs}");
+}

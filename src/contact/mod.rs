@@ -19,7 +19,9 @@
 //! explicit, so the step must resolve the contact frequency (0.2-1 us at the seed-001
 //! scale).
 
+pub mod cross_check;
 pub mod gear_solid;
+pub mod spring_model;
 pub mod world;
 
 use crate::error::{Error, Result};
