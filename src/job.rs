@@ -90,7 +90,7 @@ pub fn run_config(model: &ModelFile) -> Result<(RunConfig, usize)> {
 }
 
 /// Write a file through `<path>.partial` and a rename, so no partial file looks complete.
-pub(crate) fn write_atomic(
+pub fn write_atomic(
     path: &Path,
     f: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> Result<()> {
@@ -109,7 +109,7 @@ pub(crate) fn write_atomic(
 }
 
 /// Draw a plot into `<path>.partial.png` and rename it into place.
-pub(crate) fn plot_atomic(path: &Path, f: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
+pub fn plot_atomic(path: &Path, f: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
     let tmp = path.with_extension("partial.png");
     f(&tmp)?;
     std::fs::rename(&tmp, path).map_err(|e| Error::Io {

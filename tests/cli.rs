@@ -349,3 +349,44 @@ fn simplify_command_compares_and_names_bad_input() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("M9"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn run_contact_writes_named_columns() {
+    let dir = std::env::temp_dir().join(format!("gearflex_cli_contact_{}", std::process::id()));
+    for kind in ["rapier", "spring"] {
+        let d = dir.join(kind);
+        let out = gf(&[
+            "run",
+            "--contact",
+            kind,
+            "--duration-s",
+            "0.01",
+            "--out",
+            d.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let csv = std::fs::read_to_string(d.join("contact.csv")).unwrap();
+        let head = csv.lines().next().unwrap();
+        assert_eq!(
+            head,
+            "t_s,speed:motor,speed:gear1,speed:gear2,speed:gear3,speed:gear4,speed:load,force:stage1,force:stage2"
+        );
+        assert!(csv.lines().count() > 100);
+        assert!(d.join("speeds.png").is_file() && d.join("mesh_force.png").is_file());
+    }
+    let out = gf(&[
+        "run",
+        "--contact",
+        "adams",
+        "--out",
+        dir.join("x").to_str().unwrap(),
+    ]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--contact"));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -104,7 +104,8 @@ fn free_flight_across_the_backlash_takes_the_kinematic_time() {
     let spec = one_stage(8.74e-5, 0.0, 20.0);
     let chain = Chain::new(&spec).unwrap();
     let j = chain.inertias_kg_m2[0] + chain.inertias_kg_m2[1];
-    let dtheta = 15.48e-6 / 2.25e-3;
+    // the circular backlash angle less the start clearance
+    let dtheta = (1.0 - gearflex::contact::COAST_START_CLEARANCE) * 15.48e-6 / 2.25e-3;
     let t_expected = (2.0 * dtheta * j / 8.74e-5).sqrt();
     let r = run(
         &chain,
@@ -262,4 +263,50 @@ fn spring_model_and_contact_path_agree() {
     let f_static = 0.2 / (0.5 * 90.0 * 0.25e-3 * 20f64.to_radians().cos());
     assert!((mc / f_static - 1.0).abs() < 0.02, "{mc} vs {f_static}");
     assert!((rc / rs - 1.0).abs() < 0.05, "rms {rc} vs {rs}");
+}
+
+#[test]
+fn bad_chains_are_refused_by_name() {
+    let base = gearflex::contact::SEED001_TOML;
+    let err = |text: &str| match ChainSpec::parse(text, "c.toml").and_then(|s| Chain::new(&s)) {
+        Ok(_) => panic!("accepted"),
+        Err(e) => e.to_string(),
+    };
+    // a missing shaft
+    let t = base.replacen(
+        "[[shafts]]\nstiffness_nm_per_rad = 20.0\ndamping_nm_s_per_rad = 1e-5\n",
+        "",
+        1,
+    );
+    assert!(err(&t).contains("stages + 1 = 3 shafts"), "{}", err(&t));
+    // a backlash that leaves no tooth
+    let t = base.replace("backlash_m = 15.48e-6", "backlash_m = 4e-4");
+    let e = err(&t);
+    assert!(
+        e.contains("stages[0].pinion (gear1)") && e.contains("pointed"),
+        "{e}"
+    );
+    // a negative impact stiffness
+    let t = base.replace("stiffness = 4.7e9", "stiffness = -4.7e9");
+    assert!(
+        err(&t).contains("stages[0].impact.stiffness"),
+        "{}",
+        err(&t)
+    );
+    // an unknown key, with its line
+    let t = base.replace(
+        "motor_inertia_kg_m2 = 1e-5",
+        "motor_inertia_kg_m2 = 1e-5\nmotor_mass = 1.0",
+    );
+    let e = err(&t);
+    assert!(
+        e.contains("c.toml") && e.contains("motor_mass") && e.contains("line"),
+        "{e}"
+    );
+    // too few teeth
+    let t = base.replace(
+        "teeth = 18, face_width_m = 3e-3",
+        "teeth = 5, face_width_m = 3e-3",
+    );
+    assert!(err(&t).contains("teeth"), "{}", err(&t));
 }

@@ -115,8 +115,11 @@ fn mesh_modes(
 #[derive(Subcommand)]
 enum Cmd {
     /// Run the run-up of a model file (default: the built-in seed-004 pair) and write CSV and PNG outputs.
+    /// With --contact, MODEL is a gear-chain file (see `models/seed001_contact.toml`,
+    /// the default) run on the rapier/parry contact path or on its spring model.
     Run {
-        /// Model file (TOML). Omit for the built-in seed-004 model.
+        /// Model file (TOML). Omit for the built-in seed-004 model (or, with --contact,
+        /// the built-in seed-001 chain).
         model: Option<PathBuf>,
         /// Output directory.
         #[arg(long, default_value = "out")]
@@ -124,6 +127,16 @@ enum Cmd {
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
+        /// `rapier`: the contact path (3D involute teeth, IMPACT law); `spring`: the
+        /// chain's spring model (TVMS + backlash), for the cross-check.
+        #[arg(long)]
+        contact: Option<String>,
+        /// Contact runs: simulated time [s].
+        #[arg(long, default_value_t = 0.2)]
+        duration_s: f64,
+        /// Contact runs: time step [s] (default 2e-6 for rapier, 1e-5 for spring).
+        #[arg(long)]
+        dt_s: Option<f64>,
     },
     /// Print natural frequencies [Hz]: of a model file's assembled system (mean mesh
     /// stiffness), or of a solid mesh (.msh / .inp) with --free or --bearings.
@@ -285,10 +298,168 @@ fn spinner(msg: &'static str, quiet: bool) -> indicatif::ProgressBar {
     b
 }
 
+/// `gearflex run --contact rapier|spring`: a gear chain on the contact path or its
+/// spring model; writes `contact.csv` (columns `speed:<member>` [rad/s],
+/// `force:<stage>` [N]) and plots, atomically.
+fn run_contact(
+    model: &Option<PathBuf>,
+    out: &std::path::Path,
+    quiet: bool,
+    kind: &str,
+    duration_s: f64,
+    dt_s: Option<f64>,
+) -> gearflex::error::Result<()> {
+    use gearflex::contact::{cross_check, Chain, ChainSpec, RunSettings};
+    use gearflex::error::Error;
+    let spec = match model {
+        Some(p) => ChainSpec::load(p)?,
+        None => ChainSpec::seed001(),
+    };
+    let chain = Chain::new(&spec)?;
+    let (dt, label) = match kind {
+        "rapier" => (dt_s.unwrap_or(2e-6), "contact path (rapier/parry, IMPACT)"),
+        "spring" => (dt_s.unwrap_or(1e-5), "spring model (TVMS + backlash)"),
+        other => {
+            return Err(Error::param(
+                "--contact",
+                format!("`{other}`: say `rapier` or `spring`"),
+            ))
+        }
+    };
+    let steps = (duration_s / dt).round() as usize;
+    let every = (steps / 20000).max(1);
+    let settings = RunSettings {
+        dt_s: dt,
+        duration_s,
+        sample_every: every,
+    };
+    println!(
+        "{}: {label}, {duration_s} s at dt {dt} s ({steps} steps)",
+        spec.name
+    );
+    let signals = if kind == "rapier" {
+        let bar = if quiet {
+            indicatif::ProgressBar::hidden()
+        } else {
+            indicatif::ProgressBar::new(1000)
+        };
+        let r =
+            gearflex::contact::run(&chain, &settings, |f| bar.set_position((f * 1000.0) as u64))?;
+        bar.finish_and_clear();
+        println!(
+            "wall {:.2} s: {:.2} us per step, {:.2} us per tooth-pair query, {:.2} queries per step",
+            r.wall_s,
+            1e6 * r.wall_s / r.steps as f64,
+            1e6 * r.contact_wall_s / r.queries.max(1) as f64,
+            r.queries as f64 / r.steps as f64
+        );
+        cross_check::Signals {
+            label: label.into(),
+            t_s: r.t_s,
+            speeds_rad_s: r.speeds_rad_s,
+            angles_rad: r.angles_rad,
+            mesh_force_n: r.mesh_force_n,
+            wall_s: r.wall_s,
+            steps: r.steps,
+        }
+    } else {
+        let (s, model) = cross_check::spring_signals(&chain, &settings)?;
+        for (i, (k1, k2, eps)) in model.stiffness.iter().enumerate() {
+            println!(
+                "stage {}: single {k1:.4e} N/m, double {k2:.4e} N/m, contact ratio {eps:.3}",
+                i + 1
+            );
+        }
+        println!("wall {:.2} s", s.wall_s);
+        s
+    };
+    std::fs::create_dir_all(out).map_err(|e| Error::Io {
+        path: out.display().to_string(),
+        source: e,
+    })?;
+    let mut csv = String::from("t_s");
+    for n in &chain.names {
+        csv.push_str(&format!(",speed:{n}"));
+    }
+    for i in 0..chain.meshes.len() {
+        csv.push_str(&format!(",force:stage{}", i + 1));
+    }
+    csv.push('\n');
+    for k in 0..signals.t_s.len() {
+        csv.push_str(&format!("{:.9}", signals.t_s[k]));
+        for w in &signals.speeds_rad_s {
+            csv.push_str(&format!(",{:.9e}", w[k]));
+        }
+        for f in &signals.mesh_force_n {
+            csv.push_str(&format!(",{:.6e}", f[k]));
+        }
+        csv.push('\n');
+    }
+    let path = out.join("contact.csv");
+    gearflex::job::write_atomic(&path, |w| w.write_all(csv.as_bytes()))?;
+    println!("wrote {}", path.display());
+    use gearflex::signal::plot::{line_plot, Series};
+    let series: Vec<Series> = chain
+        .names
+        .iter()
+        .zip(&signals.speeds_rad_s)
+        .map(|(n, w)| Series {
+            label: n,
+            x: &signals.t_s,
+            y: w,
+        })
+        .collect();
+    let p = out.join("speeds.png");
+    gearflex::job::plot_atomic(&p, |tmp| {
+        line_plot(
+            tmp,
+            &format!("{}: member speeds", spec.name),
+            "time [s]",
+            "speed [rad/s]",
+            &series,
+        )
+    })?;
+    println!("wrote {}", p.display());
+    let labels: Vec<String> = (1..=chain.meshes.len())
+        .map(|i| format!("stage {i}"))
+        .collect();
+    let series: Vec<Series> = labels
+        .iter()
+        .zip(&signals.mesh_force_n)
+        .map(|(l, f)| Series {
+            label: l,
+            x: &signals.t_s,
+            y: f,
+        })
+        .collect();
+    let p = out.join("mesh_force.png");
+    gearflex::job::plot_atomic(&p, |tmp| {
+        line_plot(
+            tmp,
+            &format!("{}: tooth force per stage", spec.name),
+            "time [s]",
+            "force [N]",
+            &series,
+        )
+    })?;
+    println!("wrote {}", p.display());
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let r = match cli.cmd {
-        Cmd::Run { model, out, quiet } => {
+        Cmd::Run {
+            model,
+            out,
+            quiet,
+            contact: Some(path_kind),
+            duration_s,
+            dt_s,
+        } => run_contact(&model, &out, quiet, &path_kind, duration_s, dt_s),
+        Cmd::Run {
+            model, out, quiet, ..
+        } => {
             // the built-in job runs two cases: seed 004's damping, and beta = 5e-6 s
             let cases: gearflex::error::Result<Vec<(ModelFile, PathBuf)>> = match &model {
                 Some(_) => load(&model).map(|m| vec![(m, out.clone())]),

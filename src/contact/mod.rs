@@ -29,6 +29,11 @@ use gear_solid::{GearSolid, MeshGeometry};
 use serde::Deserialize;
 use std::f64::consts::PI;
 
+/// Gap left between the coast flanks by `start_on_coast_flank`, as a fraction of the
+/// backlash (0.1 %: 15 nm for seed 001's first stage, against the few nm the tooth
+/// polygons' vertices stand outside the involute).
+pub const COAST_START_CLEARANCE: f64 = 1e-3;
+
 /// Built-in seed-001 two-stage space drive.
 pub const SEED001_TOML: &str = include_str!("../../models/seed001_contact.toml");
 
@@ -125,8 +130,9 @@ pub struct StageSpec {
     /// Direction of the centre line from pinion to gear [deg].
     #[serde(default)]
     pub centre_line_angle_deg: f64,
-    /// Start with the pinion's coast flank touching (the whole backlash to cross
-    /// before the drive flanks meet, as in seed 001's start-up) instead of centred.
+    /// Start with the pinion's coast flank touching (the whole backlash, less
+    /// [`COAST_START_CLEARANCE`], to cross before the drive flanks meet, as in seed 001's
+    /// start-up) instead of centred.
     #[serde(default)]
     pub start_on_coast_flank: bool,
 }
@@ -339,8 +345,13 @@ impl Chain {
             let mut mesh =
                 MeshGeometry::new(s1, s2, centre, st.centre_line_angle_deg.to_radians(), z);
             if st.start_on_coast_flank {
-                // turn the pinion back by half the backlash angle: coast flanks touch
-                mesh.phase_rad[0] -= 0.5 * st.backlash_m / rp1;
+                // turn the pinion back by half the backlash angle, less
+                // COAST_START_CLEARANCE of it: the coast flanks all but touch (the
+                // polygon vertices sit a few nm outside the involute, see gear_solid)
+                // ("back" against the pinion's forward sense: stage s turns it by (-1)^s)
+                let forward = if s % 2 == 0 { 1.0 } else { -1.0 };
+                mesh.phase_rad[0] -=
+                    forward * 0.5 * (1.0 - 2.0 * COAST_START_CLEARANCE) * st.backlash_m / rp1;
             }
             let (ip, ig) = (names.len(), names.len() + 1);
             names.push(st.pinion.name.clone());

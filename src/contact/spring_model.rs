@@ -11,7 +11,7 @@
 //! `k_1 = k^(1/e) F^(1 - 1/e)`, `k_2 = 2 k^(1/e) (F/2)^(1 - 1/e)`,
 //!
 //! laid out as a single/double-contact square wave with the double-contact share
-//! `eps - 1` of the pair's transverse contact ratio. Backlash along the line of action
+//! `eps - 1` of the pair's transverse contact ratio (ramps of 2 % of a cycle between). Backlash along the line of action
 //! `j_t cos(alpha)`; mesh damping `c_max eps` (the IMPACT damping of the `eps` pairs in
 //! contact on average). Angles are physical (counter-clockwise positive), and the
 //! compression of stage s is `delta = sigma (r_bp theta_p + r_bg theta_g)` with `sigma`
@@ -27,6 +27,10 @@ use crate::tooth::geometry::PairGeometry;
 use crate::tooth::tvms::TvmsTable;
 use crate::train::lumped::{CompliancePart, LumpedSystem, MeshElement, TimeLoad};
 use std::sync::Arc;
+
+/// Width of the ramps between single and double contact in the spring model's
+/// stiffness wave [mesh cycles].
+pub const SPRING_RAMP_CYCLES: f64 = 0.02;
 
 /// The spring model and the map from its DOFs to the chain's members.
 pub struct SpringModel {

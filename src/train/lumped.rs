@@ -79,6 +79,29 @@ impl MeshElement {
         1.0 / c
     }
 
+    /// Derivatives of the stiffness with respect to the phase DOFs, `(dof, dk/dq)`
+    /// [N/m per rad]: `k = 1/C`, `dk/dq = k^2 sum_p (w_p / k_p^2) dk_p/dphi
+    /// cycles_per_rad`, the table slopes by central differences (1e-4 cycles).
+    pub fn stiffness_slopes(&self, q: &[f64], torque_hint_n: f64) -> Vec<(usize, f64)> {
+        let k = self.stiffness_n_per_m(q, torque_hint_n);
+        let h = 1e-4;
+        self.parts
+            .iter()
+            .filter(|p| p.cycles_per_rad != 0.0)
+            .map(|p| {
+                let pos = q[p.phase_dof] * p.cycles_per_rad;
+                let t = torque_hint_n * p.base_radius_m;
+                let kp = p.table.stiffness(pos, t);
+                let dkp =
+                    (p.table.stiffness(pos + h, t) - p.table.stiffness(pos - h, t)) / (2.0 * h);
+                (
+                    p.phase_dof,
+                    k * k * p.weight / (kp * kp) * dkp * p.cycles_per_rad,
+                )
+            })
+            .collect()
+    }
+
     /// Time-mean stiffness [N/m]: `1 / sum w_p / kbar_p` (each table's mean over its cycle).
     pub fn mean_stiffness_n_per_m(&self) -> f64 {
         1.0 / self
@@ -190,7 +213,7 @@ impl LumpedSystem {
         q: &[f64],
         v: &[f64],
         hint: &[f64],
-    ) -> (Vec<f64>, Vec<f64>, Vec<(f64, f64, bool)>) {
+    ) -> (Vec<f64>, Vec<f64>, Vec<(f64, f64, bool, f64)>) {
         let mut g = vec![0.0; q.len()];
         let mut forces = Vec::with_capacity(self.meshes.len());
         let mut tangents = Vec::with_capacity(self.meshes.len());
@@ -215,7 +238,7 @@ impl LumpedSystem {
                 g[i] += a * f;
             }
             forces.push(f);
-            tangents.push((k * slope + c * dsd * dd, c * sd, slope > 0.0));
+            tangents.push((k * slope + c * dsd * dd, c * sd, slope > 0.0, gap));
         }
         (forces, g, tangents)
     }
@@ -346,24 +369,30 @@ impl LumpedSystem {
             }
             let (mut a, mut v) = (vec![0.0; n], vec![0.0; n]);
             // residual R(q) = f - M a - C v - K q - g(q, v) and the Newton matrix
-            let eval =
-                |q: &[f64], a: &mut [f64], v: &mut [f64], r: &mut [f64]| -> (f64, Vec<f64>) {
-                    for i in 0..n {
-                        a[i] = c0 * (q[i] - s.q[i]) - c1 * s.v[i] - c2 * s.a[i];
-                        v[i] = s.v[i] + dt_s * ((1.0 - gamma) * s.a[i] + gamma * a[i]);
-                    }
-                    let (_, g, tang) = self.mesh_terms(q, v, &hint);
-                    let ma = crate::linalg::matvec(&self.mass, a);
-                    let cvv = crate::linalg::matvec(&self.damping, v);
-                    let kq = crate::linalg::matvec(&self.stiffness, q);
-                    let mut norm = 0.0;
-                    for i in 0..n {
-                        r[i] = f[i] - ma[i] - cvv[i] - kq[i] - g[i];
-                        norm += r[i] * r[i];
-                    }
-                    let per = tang.iter().map(|&(k, c, _)| k + cv * c).collect();
-                    (norm.sqrt(), per)
-                };
+            // (the tangent scalars per mesh, and each mesh's gap g for the slope terms)
+            #[allow(clippy::type_complexity)]
+            let eval = |q: &[f64],
+                        a: &mut [f64],
+                        v: &mut [f64],
+                        r: &mut [f64]|
+             -> (f64, (Vec<f64>, Vec<f64>)) {
+                for i in 0..n {
+                    a[i] = c0 * (q[i] - s.q[i]) - c1 * s.v[i] - c2 * s.a[i];
+                    v[i] = s.v[i] + dt_s * ((1.0 - gamma) * s.a[i] + gamma * a[i]);
+                }
+                let (_, g, tang) = self.mesh_terms(q, v, &hint);
+                let ma = crate::linalg::matvec(&self.mass, a);
+                let cvv = crate::linalg::matvec(&self.damping, v);
+                let kq = crate::linalg::matvec(&self.stiffness, q);
+                let mut norm = 0.0;
+                for i in 0..n {
+                    r[i] = f[i] - ma[i] - cvv[i] - kq[i] - g[i];
+                    norm += r[i] * r[i];
+                }
+                let per: Vec<f64> = tang.iter().map(|&(k, c, _, _)| k + cv * c).collect();
+                let gaps: Vec<f64> = tang.iter().map(|t| t.3).collect();
+                (norm.sqrt(), (per, gaps))
+            };
             let mut converged = false;
             let (mut norm, mut per) = eval(&q, &mut a, &mut v, &mut r);
             let mut trial = vec![0.0; n];
@@ -371,7 +400,19 @@ impl LumpedSystem {
             for _it in 0..40 {
                 stats.newton_iterations += 1;
                 let mut jm = j0.clone();
-                self.add_mesh_matrix(&mut jm, &per);
+                self.add_mesh_matrix(&mut jm, &per.0);
+                // the stiffness moves with the mesh position: dF/dq_phase = g dk/dq_phase
+                for (e, m) in self.meshes.iter().enumerate() {
+                    let gap = per.1[e];
+                    if gap == 0.0 {
+                        continue;
+                    }
+                    for (dof, dk) in m.stiffness_slopes(&q, hint[e]) {
+                        for &(i, ai) in &m.coeffs {
+                            jm[(i, dof)] += ai * gap * dk;
+                        }
+                    }
+                }
                 let lu = jm.partial_piv_lu();
                 let rhs = Matrix::from_fn(n, 1, |i, _| r[i]);
                 let dq = lu.solve(&rhs);
@@ -401,12 +442,23 @@ impl LumpedSystem {
                     }
                     lambda *= 0.5;
                 }
-                if lambda * step_max <= 1e-10 * scale || step_max < 1e-15 {
+                // converged: the update is small against the step's own motion, or at
+                // the round-off of the coordinates (a train near standstill moves by
+                // less per step than f64 resolves relative to its angles)
+                let qmax = q.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+                if lambda * step_max <= 1e-10 * scale + 1e-14 * qmax || step_max < 1e-15 {
                     converged = true;
                     break;
                 }
             }
             if !converged {
+                if std::env::var("GEARFLEX_DEBUG").is_ok() {
+                    let d: Vec<f64> = self.meshes.iter().map(|m| m.delta(&q)).collect();
+                    eprintln!(
+                        "no convergence at t {t}: residual {norm:e}, deltas {d:?}, v {:?}",
+                        v
+                    );
+                }
                 return Err(Error::Diverged {
                     time_s: t,
                     step,
@@ -418,7 +470,7 @@ impl LumpedSystem {
             // forces at the converged state
             let (fm, _, tang) = self.mesh_terms(&q, &v, &hint);
             let _ = forces;
-            if tang.iter().any(|&(_, _, touching)| !touching) {
+            if tang.iter().any(|t| !t.2) {
                 stats.steps_with_contact_loss += 1;
             }
             hint.clone_from(&fm);
