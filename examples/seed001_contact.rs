@@ -10,7 +10,7 @@
 
 use gearflex::contact::cross_check::{
     backlash_crossing_time, contact_signals, reverse_peak, speed_ratio, spring_signals,
-    window_stats, Signals,
+    spring_signals_at, window_stats, Signals,
 };
 use gearflex::contact::{Chain, ChainSpec, DriveSpec, RunSettings};
 use gearflex::signal::plot::{line_plot, Series};
@@ -298,7 +298,12 @@ fn main() -> gearflex::error::Result<()> {
             }
             let chain = Chain::new(&spec)?;
             let c = contact_signals(&chain, &contact_settings(6.0))?;
-            let (s, _) = spring_signals(&chain, &spring_settings(6.0))?;
+            // no steady load: the spring model is linearised at the contact path's rms
+            // tooth forces
+            let rms: Vec<f64> = (0..2)
+                .map(|st| window_stats(&c.t_s, &c.mesh_force_n[st], 0.0, 6.0).1)
+                .collect();
+            let (s, _) = spring_signals_at(&chain, &spring_settings(6.0), &rms)?;
             let (pc, tc) = reverse_peak(&smoothed(&c, 5, 2e-3), 5, 1.0);
             let (ps, ts) = reverse_peak(&smoothed(&s, 5, 2e-3), 5, 1.0);
             println!(

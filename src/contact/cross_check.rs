@@ -64,9 +64,22 @@ pub fn contact_signals(chain: &Chain, settings: &RunSettings) -> Result<Signals>
     })
 }
 
-/// Run the spring model (its own time step: it is implicit).
+/// Run the spring model (its own time step: it is implicit), linearised at the
+/// static tooth forces of [`mean_tooth_forces`].
 pub fn spring_signals(chain: &Chain, settings: &RunSettings) -> Result<(Signals, SpringModel)> {
-    let model = spring_model(chain, &mean_tooth_forces(chain))?;
+    spring_signals_at(chain, settings, &mean_tooth_forces(chain))
+}
+
+/// Run the spring model linearised at given tooth forces per stage [N] (for runs
+/// without a steady load, for example the contact path's rms tooth forces: the
+/// Hertzian secant stiffness of a lightly loaded pair is far softer than the
+/// stiffness the pair has in the run).
+pub fn spring_signals_at(
+    chain: &Chain,
+    settings: &RunSettings,
+    forces_n: &[f64],
+) -> Result<(Signals, SpringModel)> {
+    let model = spring_model(chain, forces_n)?;
     let n = chain.names.len();
     let q0 = model.initial_angles(chain);
     let v0 = vec![0.0; model.system.n_dofs()];

@@ -8,7 +8,8 @@
 //! [m] and carries
 //!
 //! `F_e = g(delta_e) / C_e(t) + s(g) c_e d(delta_e)/dt` (the damping only while in contact,
-//! faded in by `s = min(1, |g| / 0.1 um)` so that the force is continuous),
+//! faded in by `s = min(1, |g| / 0.1 um)` so that the force is continuous, and the
+//! total clipped so that the teeth push but never pull),
 //!
 //! with the backlash dead zone `g(delta) = delta` for `delta > 0` (drive flank),
 //! `0` for `-b <= delta <= 0` (the teeth apart), `delta + b` for `delta < -b` (coast flank)
@@ -233,12 +234,24 @@ impl LumpedSystem {
                 )
             };
             let c = m.damping_n_s_per_m;
-            let f = k * gap + c * sd * dd;
+            let mut f = k * gap + c * sd * dd;
+            let mut tangent = (k * slope + c * dsd * dd, c * sd);
+            // teeth push, never pull: a separating flank's damping cannot make the
+            // force adhesive (drive flank F >= 0, coast flank F <= 0)
+            if (gap > 0.0 && f < 0.0) || (gap < 0.0 && f > 0.0) {
+                f = 0.0;
+                tangent = (0.0, 0.0);
+            }
             for &(i, a) in &m.coeffs {
                 g[i] += a * f;
             }
             forces.push(f);
-            tangents.push((k * slope + c * dsd * dd, c * sd, slope > 0.0, gap));
+            tangents.push((
+                tangent.0,
+                tangent.1,
+                slope > 0.0,
+                if f == 0.0 { 0.0 } else { gap },
+            ));
         }
         (forces, g, tangents)
     }
@@ -394,6 +407,25 @@ impl LumpedSystem {
                 (norm.sqrt(), (per, gaps))
             };
             let mut converged = false;
+            // force scale of the step, for a residual-based convergence test
+            let force_ref = {
+                let ma = crate::linalg::matvec(&self.mass, &s.a);
+                let cvv = crate::linalg::matvec(&self.damping, &s.v);
+                let mesh: f64 = s.mesh_force_n.iter().map(|x| x.abs()).sum();
+                crate::linalg::dot(&f, &f).sqrt()
+                    + crate::linalg::dot(&ma, &ma).sqrt()
+                    + crate::linalg::dot(&cvv, &cvv).sqrt()
+                    + mesh
+            };
+            // round-off floor of the residual: the inertia term M c0 (q - q_n) loses
+            // the digits of q (a heavy, slow member bounds how far R can fall)
+            let roundoff = 64.0
+                * f64::EPSILON
+                * c0
+                * (0..n)
+                    .map(|i| (self.mass[(i, i)] * s.q[i]).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
             let (mut norm, mut per) = eval(&q, &mut a, &mut v, &mut r);
             let mut trial = vec![0.0; n];
             let mut r_trial = vec![0.0; n];
@@ -425,9 +457,26 @@ impl LumpedSystem {
                 if !step_max.is_finite() {
                     break;
                 }
-                // backtracking: halve the step until the residual falls (the mesh law
-                // is only piecewise smooth, where a full step can cycle)
-                let mut lambda = 1.0;
+                // a step that carries a mesh across a kink of its force law (teeth
+                // meeting or parting, either flank) stops just past the kink, so that the
+                // next iteration sees the tangent of the side it went to; then
+                // backtracking halves the step until the residual falls (a full step
+                // across several kinks can cycle)
+                let mut lambda: f64 = 1.0;
+                for m in &self.meshes {
+                    if m.backlash_m <= 0.0 {
+                        continue;
+                    }
+                    let d0 = m.delta(&q);
+                    let dd: f64 = m.coeffs.iter().map(|&(i, a)| a * dq[(i, 0)]).sum();
+                    for kink in [0.0, -m.backlash_m] {
+                        let (a0, a1) = (d0 - kink, d0 + dd - kink);
+                        if a0 != 0.0 && a0.signum() != a1.signum() && a1 != 0.0 {
+                            let l = a0 / (a0 - a1);
+                            lambda = lambda.min((l * (1.0 + 1e-6)).min(1.0));
+                        }
+                    }
+                }
                 loop {
                     for i in 0..n {
                         trial[i] = q[i] + lambda * dq[(i, 0)];
@@ -442,11 +491,16 @@ impl LumpedSystem {
                     }
                     lambda *= 0.5;
                 }
+
                 // converged: the update is small against the step's own motion, or at
                 // the round-off of the coordinates (a train near standstill moves by
                 // less per step than f64 resolves relative to its angles)
                 let qmax = q.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-                if lambda * step_max <= 1e-10 * scale + 1e-14 * qmax || step_max < 1e-15 {
+                if lambda * step_max <= 1e-10 * scale + 1e-14 * qmax
+                    || step_max < 1e-15
+                    || norm <= 1e-8 * force_ref
+                    || norm <= roundoff
+                {
                     converged = true;
                     break;
                 }
@@ -454,10 +508,9 @@ impl LumpedSystem {
             if !converged {
                 if std::env::var("GEARFLEX_DEBUG").is_ok() {
                     let d: Vec<f64> = self.meshes.iter().map(|m| m.delta(&q)).collect();
-                    eprintln!(
-                        "no convergence at t {t}: residual {norm:e}, deltas {d:?}, v {:?}",
-                        v
-                    );
+                    let dd: Vec<f64> = self.meshes.iter().map(|m| m.delta(&v)).collect();
+                    let (fm, _, tg) = self.mesh_terms(&q, &v, &hint);
+                    eprintln!("no convergence at t {t}: residual {norm:e}, deltas {d:?}, rates {dd:?}, forces {fm:?}, tangents {tg:?}");
                 }
                 return Err(Error::Diverged {
                     time_s: t,
