@@ -506,18 +506,19 @@ impl LumpedSystem {
                 }
             }
             if !converged {
-                if std::env::var("GEARFLEX_DEBUG").is_ok() {
-                    let d: Vec<f64> = self.meshes.iter().map(|m| m.delta(&q)).collect();
-                    let dd: Vec<f64> = self.meshes.iter().map(|m| m.delta(&v)).collect();
-                    let (fm, _, tg) = self.mesh_terms(&q, &v, &hint);
-                    eprintln!("no convergence at t {t}: residual {norm:e}, deltas {d:?}, rates {dd:?}, forces {fm:?}, tangents {tg:?}");
-                }
+                let state: Vec<String> = self
+                    .meshes
+                    .iter()
+                    .map(|m| format!("{}: delta {:.3e} m", m.name, m.delta(&q)))
+                    .collect();
                 return Err(Error::Diverged {
                     time_s: t,
                     step,
-                    reason: "Newton iterations on the mesh forces did not converge in 40 \
-                             iterations (reduce dt_s)"
-                        .into(),
+                    reason: format!(
+                        "Newton iterations on the mesh forces did not converge in 40 iterations \
+                         (residual {norm:.3e}; {}); reduce dt_s",
+                        state.join(", ")
+                    ),
                 });
             }
             // forces at the converged state
