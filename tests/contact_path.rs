@@ -39,21 +39,18 @@ fn contact_depth_is_the_involute_overlap() {
             let theta = [phi + depth / rb1, -phi * ratio];
             let (cs, _) = mesh.contacts(theta);
             assert!(!cs.is_empty(), "no contact at phi {phi}");
-            let mut inside = 0;
             for c in &cs {
                 let r = (c.point_m[0].powi(2) + c.point_m[1].powi(2)).sqrt();
                 let s = (r * r - rb1 * rb1).max(0.0).sqrt();
                 if s < s_a + margin || s > s_e - margin {
                     continue;
                 }
-                inside += 1;
                 tested += 1;
                 worst = worst.max((c.depth_m / depth - 1.0).abs());
                 // the normal is the line of action: 70 deg from the centre line
                 let cos = c.normal[0] * 0.3f64.cos() + c.normal[1] * 0.3f64.sin();
                 assert!((cos.abs().acos() - (90f64 - 20.0).to_radians()).abs() < 0.01, "normal {:?} s {s:e} range {s_a:e}..{s_e:e} depth {:e} of {depth:e} teeth {:?} phi {phi}", c.normal, c.depth_m, c.teeth);
             }
-            let _ = inside;
             if cs.iter().filter(|c| c.depth_m > 0.9 * depth).count() >= 2 {
                 two += 1;
             }

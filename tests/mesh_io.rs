@@ -172,7 +172,7 @@ fn generator_sets_lie_where_the_issue_puts_them() {
     assert!((seed004_gear_base_radius_m() - 0.12333).abs() < 1e-5);
     // thin web: 4 mm total thickness at r = 120 mm, 8 mm at r = 45 mm
     let web = &mesh.element_sets["web"];
-    let mut zmax_at = |r0: f64| {
+    let zmax_at = |r0: f64| {
         web.iter()
             .flat_map(|&e| mesh.elements[e].nodes.clone())
             .filter(|&n| (rz(n).0 - r0).abs() < 1e-9)

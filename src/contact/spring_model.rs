@@ -204,7 +204,7 @@ impl SpringModel {
         let mut q = vec![0.0; self.system.n_dofs()];
         // stage by stage from the motor side: shift the downstream members so that the
         // stage's compression starts at the contact path's value
-        for (s, (geom, _ip, ig, _)) in chain.meshes.iter().enumerate() {
+        for (s, (_, _, ig, _)) in chain.meshes.iter().enumerate() {
             let st = &chain.spec.stages[s];
             let b = self.backlash_loa_m[s];
             let target = if st.start_on_coast_flank {
@@ -214,11 +214,9 @@ impl SpringModel {
             };
             let m = &self.system.meshes[s];
             let now = m.delta(&q);
-            // move the gear (and everything after it) rigidly
-            let rbg = geom.gears[1].base_radius_m;
-            let coeff_g = m.coeffs[1].1;
-            let shift = (target - now) / coeff_g;
-            let _ = rbg;
+            // turn the gear (and everything after it, kinematically) so that the
+            // stage starts at the target compression
+            let shift = (target - now) / m.coeffs[1].1;
             for member in *ig..chain.names.len() {
                 if let Some(d) = self.dof_of_member[member] {
                     // members downstream turn by the kinematic ratio of the shift

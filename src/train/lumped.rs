@@ -523,7 +523,6 @@ impl LumpedSystem {
             }
             // forces at the converged state
             let (fm, _, tang) = self.mesh_terms(&q, &v, &hint);
-            let _ = forces;
             if tang.iter().any(|t| !t.2) {
                 stats.steps_with_contact_loss += 1;
             }
