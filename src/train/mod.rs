@@ -404,6 +404,12 @@ impl Train {
                     by,
                 })
         };
+        // every mesh names two known gears
+        for (e, me) in spec.meshes.iter().enumerate() {
+            let p = format!("meshes[{e}] ({})", me.name);
+            gear_index(&me.driver, format!("{p}.driver"))?;
+            gear_index(&me.driven, format!("{p}.driven"))?;
+        }
         // power path: follow the meshes from the motor's shaft
         let first = shaft_index(&m.shaft, "motor.shaft".into())?;
         let last = shaft_index(&o.shaft, "output.shaft".into())?;
