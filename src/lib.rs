@@ -13,4 +13,5 @@ pub mod signal;
 pub mod study;
 pub mod system;
 pub mod tooth;
+pub mod torsional;
 pub mod train;

@@ -319,7 +319,10 @@ fn bad_trains_are_refused_with_the_culprit_named() {
     let e = err_of(|s| s.gears[3].shaft = "S9".into());
     assert!(e.contains("S9") && e.contains("gears[3]"), "{e}");
     let e = err_of(|s| s.meshes[3].driver = "G55".into());
-    assert!(e.contains("G55") && e.contains("meshes[3] (M4).driver"), "{e}");
+    assert!(
+        e.contains("G55") && e.contains("meshes[3] (M4).driver"),
+        "{e}"
+    );
     let e = err_of(|s| s.meshes[2].driven = "G3".into());
     assert!(e.contains("meshes[2]") && e.contains("same shaft"), "{e}");
     let e = err_of(|s| s.meshes[1].driven = "G1".into());

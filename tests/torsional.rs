@@ -1,0 +1,184 @@
+//! Torsional model graphs (issue 5, first part): natural frequencies against closed
+//! forms and OpenTorsion 0.3.2 (`tests/reference/opentorsion/make_opentorsion_reference.py`
+//! -> `opentorsion.json`), and bad graphs.
+
+use gearflex::torsional::{TorsionalModel, TorsionalSpec};
+
+fn reference() -> serde_json::Value {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/reference/opentorsion/opentorsion.json"
+    ))
+    .unwrap();
+    serde_json::from_str(&text).unwrap()
+}
+
+fn freqs(v: &serde_json::Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+#[test]
+fn two_inertias_closed_form() {
+    let spec = TorsionalSpec::parse(
+        r#"
+name = "two"
+inertias = [{ name = "a", inertia_kg_m2 = 0.2 }, { name = "b", inertia_kg_m2 = 0.05 }]
+shafts = [{ name = "s", between = ["a", "b"], stiffness_nm_per_rad = 1.0e4 }]
+"#,
+        "two.toml",
+    )
+    .unwrap();
+    let (f, shapes) = TorsionalModel::new(&spec).unwrap().modes().unwrap();
+    let w = (1.0e4f64 * (1.0 / 0.2 + 1.0 / 0.05)).sqrt();
+    assert!(f[0].abs() < 1e-6);
+    assert!((f[1] / (w / std::f64::consts::TAU) - 1.0).abs() < 1e-12);
+    // the elastic mode: the inertias move against each other in the ratio -J_b/J_a
+    assert!((shapes[(0, 1)] / shapes[(1, 1)] + 0.05 / 0.2).abs() < 1e-10);
+}
+
+#[test]
+fn geared_chain_matches_opentorsion() {
+    // disk J0 -k1- gear J1 (R 20 mm) => gear J2 (R 60 mm) -k2- disk J3, as in the script
+    let spec = TorsionalSpec::parse(
+        r#"
+name = "chain4"
+inertias = [
+  { name = "d0", inertia_kg_m2 = 0.02 },
+  { name = "g1", inertia_kg_m2 = 0.005 },
+  { name = "g2", inertia_kg_m2 = 0.03 },
+  { name = "d3", inertia_kg_m2 = 0.1 },
+]
+shafts = [
+  { name = "k1", between = ["d0", "g1"], stiffness_nm_per_rad = 2.0e4 },
+  { name = "k2", between = ["g2", "d3"], stiffness_nm_per_rad = 5.0e4 },
+]
+gears = [{ name = "mesh", driver = "g1", driven = "g2", ratio = 0.3333333333333333 }]
+"#,
+        "chain4.toml",
+    )
+    .unwrap();
+    let (f, _) = TorsionalModel::new(&spec).unwrap().modes().unwrap();
+    let ot = freqs(&reference()["chain4_hz"]);
+    assert_eq!(f.len(), ot.len());
+    for (a, b) in f.iter().zip(&ot).skip(1) {
+        assert!((a / b - 1.0).abs() < 1e-3, "{a} vs OpenTorsion {b}");
+    }
+    println!("gearflex {f:?}\nOpenTorsion {ot:?}");
+}
+
+#[test]
+fn aalto_bench_matches_opentorsion() {
+    // the published 22-inertia model, read from the shared measured-data bundle (not
+    // in the repository); geared shafts twist by r theta_i - theta_(i+1)
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../shared/measured/aalto_testbench/parameters.toml"
+    );
+    let Ok(text) = std::fs::read_to_string(path) else {
+        eprintln!("SKIPPED: {path} is absent (the Aalto bundle lives outside the repository)");
+        return;
+    };
+    let p: toml::Value = toml::from_str(&text).unwrap();
+    let arr = |k: &str| -> Vec<f64> {
+        p[k].as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_float().or(x.as_integer().map(|i| i as f64)).unwrap())
+            .collect()
+    };
+    let j = arr("inertia_kgm2");
+    let k = arr("shaft_stiffness_Nm_per_rad");
+    let ratio: Vec<f64> = p["gear_ratio"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| {
+            let s = r.as_str().unwrap();
+            match s.split_once('/') {
+                Some((a, b)) => a.parse::<f64>().unwrap() / b.parse::<f64>().unwrap(),
+                None => s.parse().unwrap(),
+            }
+        })
+        .collect();
+    let mut toml = String::from("name = \"aalto\"\n");
+    for (i, ji) in j.iter().enumerate() {
+        toml.push_str(&format!(
+            "[[inertias]]\nname = \"J{i}\"\ninertia_kg_m2 = {ji:e}\n"
+        ));
+    }
+    for (i, ki) in k.iter().enumerate() {
+        toml.push_str(&format!(
+            "[[shafts]]\nname = \"k{i}\"\nbetween = [\"J{i}\", \"J{}\"]\nstiffness_nm_per_rad = {ki:e}\nratio = {:e}\n",
+            i + 1,
+            ratio[i]
+        ));
+    }
+    let spec = TorsionalSpec::parse(&toml, "aalto (generated)").unwrap();
+    let (f, _) = TorsionalModel::new(&spec).unwrap().modes().unwrap();
+    let ot = freqs(&reference()["aalto_hz"]);
+    assert_eq!(f.len(), 22);
+    let mut worst: f64 = 0.0;
+    for (a, b) in f.iter().zip(&ot).skip(1) {
+        worst = worst.max((a / b - 1.0).abs());
+    }
+    println!(
+        "first elastic modes {:?} Hz; worst relative difference to OpenTorsion {worst:e}",
+        &f[1..5]
+    );
+    assert!(worst < 1e-3, "{worst}");
+}
+
+#[test]
+fn bad_graphs_are_refused_by_name() {
+    let err = |text: &str| {
+        TorsionalSpec::parse(text, "t.toml")
+            .and_then(|s| TorsionalModel::new(&s))
+            .unwrap_err()
+            .to_string()
+    };
+    let e = err(r#"
+name = "x"
+inertias = [{ name = "a", inertia_kg_m2 = 0.0 }]
+"#);
+    assert!(e.contains("inertias[0] (a).inertia_kg_m2"), "{e}");
+    let e = err(r#"
+name = "x"
+inertias = [{ name = "a", inertia_kg_m2 = 1.0 }, { name = "b", inertia_kg_m2 = 1.0 }, { name = "c", inertia_kg_m2 = 1.0 }]
+gears = [
+  { name = "ab", driver = "a", driven = "b", ratio = 2.0 },
+  { name = "bc", driver = "b", driven = "c", ratio = 3.0 },
+  { name = "ca", driver = "c", driven = "a", ratio = 0.2 },
+]
+"#);
+    assert!(
+        e.contains("gears[2] (ca)") && e.contains("inconsistent"),
+        "{e}"
+    );
+    // the same loop with consistent ratios is accepted (one independent coordinate)
+    let spec = TorsionalSpec::parse(r#"
+name = "x"
+inertias = [{ name = "a", inertia_kg_m2 = 1.0 }, { name = "b", inertia_kg_m2 = 1.0 }, { name = "c", inertia_kg_m2 = 1.0 }]
+gears = [
+  { name = "ab", driver = "a", driven = "b", ratio = 2.0 },
+  { name = "bc", driver = "b", driven = "c", ratio = 3.0 },
+  { name = "ca", driver = "c", driven = "a", ratio = 0.16666666666666666 },
+]
+"#, "t.toml").unwrap();
+    assert_eq!(TorsionalModel::new(&spec).unwrap().independent.len(), 1);
+    let e = err(r#"
+name = "x"
+inertias = [{ name = "a", inertia_kg_m2 = 1.0 }]
+shafts = [{ name = "s", between = ["a", "z"], stiffness_nm_per_rad = 1.0 }]
+"#);
+    assert!(e.contains("`z`") && e.contains("shafts[0] (s)"), "{e}");
+    let e = err(r#"
+name = "x"
+inertias = [{ name = "a", inertia_kg_m2 = 1.0 }]
+shaft = []
+"#);
+    assert!(e.contains("t.toml") && e.contains("shaft"), "{e}");
+}
