@@ -390,3 +390,42 @@ fn run_contact_writes_named_columns() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("--contact"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn modes_of_a_torsional_graph_per_clutch_state() {
+    let dir = std::env::temp_dir().join(format!("gearflex_cli_tors_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join("c.toml");
+    std::fs::write(
+        &f,
+        r#"
+name = "clutch"
+inertias = [{ name = "a", inertia_kg_m2 = 0.2 }, { name = "b", inertia_kg_m2 = 0.05 }, { name = "c", inertia_kg_m2 = 0.15 }]
+shafts = [{ name = "s", between = ["a", "b"], stiffness_nm_per_rad = 1.0e4 }]
+clutches = [{ name = "bc", between = ["b", "c"] }]
+"#,
+    )
+    .unwrap();
+    let out = gf(&["modes", "--torsional", f.to_str().unwrap(), "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let states = v["states"].as_array().unwrap();
+    assert_eq!(states.len(), 2);
+    let open = states[0]["frequencies_hz"].as_array().unwrap();
+    let w = (1.0e4f64 * (1.0 / 0.2 + 1.0 / 0.05)).sqrt() / std::f64::consts::TAU;
+    assert!((open[2].as_f64().unwrap() / w - 1.0).abs() < 1e-10);
+    assert_eq!(states[1]["closed"][0], "bc");
+    std::fs::write(
+        &f,
+        "name = \"x\"\ninertias = [{ name = \"a\", inertia_kg_m2 = -1.0 }]\n",
+    )
+    .unwrap();
+    let out = gf(&["modes", "--torsional", f.to_str().unwrap()]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("inertias[0] (a).inertia_kg_m2"));
+    let _ = std::fs::remove_dir_all(&dir);
+}

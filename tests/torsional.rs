@@ -182,3 +182,77 @@ shaft = []
 "#);
     assert!(e.contains("t.toml") && e.contains("shaft"), "{e}");
 }
+
+#[test]
+fn clutch_states_change_the_modes_and_closing_conserves_momentum() {
+    let text = r#"
+name = "clutch"
+inertias = [
+  { name = "a", inertia_kg_m2 = 0.2 },
+  { name = "b", inertia_kg_m2 = 0.05 },
+  { name = "c", inertia_kg_m2 = 0.15 },
+]
+shafts = [{ name = "s", between = ["a", "b"], stiffness_nm_per_rad = 1.0e4 }]
+clutches = [
+  { name = "bc", between = ["b", "c"] },
+  { name = "brake", between = ["b", "b"], ground = true },
+]
+"#;
+    let spec = TorsionalSpec::parse(text, "clutch.toml").unwrap();
+    let tau = std::f64::consts::TAU;
+    let states = TorsionalModel::modes_per_clutch_state(&spec).unwrap();
+    assert_eq!(states.len(), 4);
+    for (state, f) in &states {
+        let elastic: Vec<f64> = f.iter().cloned().filter(|x| *x > 1e-3).collect();
+        let expected = match (state[0], state[1]) {
+            // open: a-b two-inertia mode, c free
+            (false, false) => (1.0e4f64 * (1.0 / 0.2 + 1.0 / 0.05)).sqrt() / tau,
+            // clutch closed: b and c turn together
+            (true, false) => (1.0e4f64 * (1.0 / 0.2 + 1.0 / 0.2)).sqrt() / tau,
+            // brake closed: a on the shaft to ground (c free when the clutch is open)
+            (false, true) | (true, true) => (1.0e4f64 / 0.2).sqrt() / tau,
+        };
+        assert_eq!(elastic.len(), 1, "{state:?}: {f:?}");
+        assert!(
+            (elastic[0] / expected - 1.0).abs() < 1e-10,
+            "{state:?}: {} vs {expected}",
+            elastic[0]
+        );
+    }
+    // closing the clutch with b at 100 rad/s and c at 20 rad/s: common speed by
+    // momentum, energy lost = J_b J_c / (J_b + J_c) dw^2 / 2
+    let closed = TorsionalModel::in_state(&spec, &[true, false]).unwrap();
+    let v = [50.0, 100.0, 20.0];
+    let after = closed.project_velocities(&v);
+    let w = (0.05 * 100.0 + 0.15 * 20.0) / 0.2;
+    assert!(
+        (after[1] - w).abs() < 1e-12 && (after[2] - w).abs() < 1e-12,
+        "{after:?}"
+    );
+    assert!((after[0] - 50.0).abs() < 1e-12);
+    let e = |v: &[f64]| 0.5 * (0.2 * v[0] * v[0] + 0.05 * v[1] * v[1] + 0.15 * v[2] * v[2]);
+    let lost = e(&v) - e(&after);
+    assert!(
+        (lost - 0.5 * 0.05 * 0.15 / 0.2 * 80.0f64.powi(2)).abs() < 1e-9,
+        "{lost}"
+    );
+    let momentum = |v: &[f64]| 0.2 * v[0] + 0.05 * v[1] + 0.15 * v[2];
+    assert!((momentum(&after) - momentum(&v)).abs() < 1e-12);
+    // a clutch that would lock a geared pair is refused by name in that state only
+    let locked = r#"
+name = "lock"
+inertias = [{ name = "a", inertia_kg_m2 = 1.0 }, { name = "b", inertia_kg_m2 = 1.0 }]
+gears = [{ name = "ab", driver = "a", driven = "b", ratio = 2.0 }]
+clutches = [{ name = "direct", between = ["a", "b"] }]
+"#;
+    let spec = TorsionalSpec::parse(locked, "lock.toml").unwrap();
+    let e = TorsionalModel::in_state(&spec, &[true])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("clutches[0] (direct)") && e.contains("locks"),
+        "{e}"
+    );
+    let states = TorsionalModel::modes_per_clutch_state(&spec).unwrap();
+    assert!(states[1].1.is_empty() && !states[0].1.is_empty());
+}

@@ -162,6 +162,10 @@ enum Cmd {
         /// Mesh: node sets held fixed (all DOFs), for example `feet` of a housing.
         #[arg(long, value_delimiter = ',')]
         clamped: Vec<String>,
+        /// MODEL is a torsional model graph (inertias, shafts, gears, clutches): its
+        /// natural frequencies in every clutch state.
+        #[arg(long)]
+        torsional: bool,
         #[command(flatten)]
         solid: SolidArgs,
     },
@@ -513,6 +517,7 @@ fn main() -> ExitCode {
             seats,
             clamped,
             solid,
+            ..
         } if is_mesh(&model) => {
             if !free && !bearings && clamped.is_empty() {
                 Err(gearflex::error::Error::param(
@@ -533,6 +538,63 @@ fn main() -> ExitCode {
                 r.map(|f| print_freqs(&f, json))
             }
         }
+        Cmd::Modes {
+            model,
+            json,
+            count,
+            torsional: true,
+            ..
+        } => (|| -> gearflex::error::Result<()> {
+            use gearflex::torsional::{TorsionalModel, TorsionalSpec};
+            let path = model.as_ref().ok_or_else(|| {
+                gearflex::error::Error::param("modes --torsional", "give the torsional model file")
+            })?;
+            let text = std::fs::read_to_string(path).map_err(|e| gearflex::error::Error::Io {
+                path: path.display().to_string(),
+                source: e,
+            })?;
+            let spec = TorsionalSpec::parse(&text, &path.display().to_string())?;
+            let states = TorsionalModel::modes_per_clutch_state(&spec)?;
+            let names: Vec<&str> = spec.clutches.iter().map(|c| c.name.as_str()).collect();
+            let mut out = Vec::new();
+            for (state, mut f) in states {
+                if let Some(c) = count {
+                    f.truncate(c);
+                }
+                let closed: Vec<&str> = names
+                    .iter()
+                    .zip(&state)
+                    .filter(|(_, s)| **s)
+                    .map(|(n, _)| *n)
+                    .collect();
+                if !json {
+                    println!(
+                        "clutches closed: [{}]{}",
+                        closed.join(", "),
+                        if f.is_empty() {
+                            " (locks the train)"
+                        } else {
+                            ""
+                        }
+                    );
+                    for (i, x) in f.iter().enumerate() {
+                        println!("{:4} {:14.4} Hz", i + 1, x);
+                    }
+                }
+                out.push(serde_json::json!({ "closed": closed, "frequencies_hz": f }));
+            }
+            if json {
+                if out.len() == 1 {
+                    println!(
+                        "{}",
+                        serde_json::json!({ "frequencies_hz": out[0]["frequencies_hz"] })
+                    );
+                } else {
+                    println!("{}", serde_json::json!({ "states": out }));
+                }
+            }
+            Ok(())
+        })(),
         Cmd::Modes {
             model, json, count, ..
         } => load(&model).and_then(|m| {

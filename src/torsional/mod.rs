@@ -68,6 +68,24 @@ pub struct GearPairSpec {
     pub ratio: f64,
 }
 
+/// A clutch or brake between two inertias (a brake: one of them is fixed to ground by
+/// a stiff shaft, or use `ground = true`). Closed, it is the rigid constraint
+/// `theta_a = theta_b` (or `theta_a = 0` for a brake to ground); open, it does nothing.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClutchSpec {
+    /// Name.
+    pub name: String,
+    /// The two inertias it joins (for a brake to ground: `[a, a]` with `ground = true`).
+    pub between: [String; 2],
+    /// A brake holding `between[0]` to ground.
+    #[serde(default)]
+    pub ground: bool,
+    /// Closed at the start.
+    #[serde(default)]
+    pub closed: bool,
+}
+
 /// A torsional model file.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -82,6 +100,9 @@ pub struct TorsionalSpec {
     /// Rigid gear pairs.
     #[serde(default)]
     pub gears: Vec<GearPairSpec>,
+    /// Clutches and brakes (they change the topology when they open or close).
+    #[serde(default)]
+    pub clutches: Vec<ClutchSpec>,
 }
 
 /// The assembled model.
@@ -113,6 +134,24 @@ impl TorsionalModel {
     /// different inertias with `k > 0`, `c >= 0`, `ratio > 0`; gear pairs with
     /// `ratio > 0` whose loops are consistent (the product of ratios round a loop is 1).
     pub fn new(spec: &TorsionalSpec) -> Result<Self> {
+        let closed: Vec<bool> = spec.clutches.iter().map(|c| c.closed).collect();
+        Self::in_state(spec, &closed)
+    }
+
+    /// Assemble with the clutches in the given states (`closed[i]` for
+    /// `spec.clutches[i]`): a closed clutch is a rigid pair of ratio 1, a closed brake
+    /// removes its inertia's coordinate.
+    pub fn in_state(spec: &TorsionalSpec, closed: &[bool]) -> Result<Self> {
+        if closed.len() != spec.clutches.len() {
+            return Err(Error::param(
+                "clutch states",
+                format!(
+                    "{} states for {} clutches",
+                    closed.len(),
+                    spec.clutches.len()
+                ),
+            ));
+        }
         let n = spec.inertias.len();
         if n == 0 {
             return Err(Error::param("inertias", "at least one inertia"));
@@ -229,10 +268,49 @@ impl TorsionalModel {
             // attach rb under ra: theta_rb = (ratio fa / fb) theta_ra
             root[rb] = (ra, gp.ratio * fa / fb);
         }
+        // clutches: closed ones join their inertias (ratio 1); closed brakes ground one
+        let mut grounded = vec![false; n];
+        for (c, cl) in spec.clutches.iter().enumerate() {
+            let p = format!("clutches[{c}] ({})", cl.name);
+            let a = index(&cl.between[0], format!("{p}.between"))?;
+            let b = index(&cl.between[1], format!("{p}.between"))?;
+            if !cl.ground && a == b {
+                return Err(Error::param(
+                    p,
+                    "joins an inertia to itself (a brake needs `ground = true`)",
+                ));
+            }
+            if !closed[c] {
+                continue;
+            }
+            if cl.ground {
+                grounded[a] = true;
+                continue;
+            }
+            let (ra, fa) = find(&mut root, a);
+            let (rb, fb) = find(&mut root, b);
+            if ra == rb {
+                if ((fb / fa) - 1.0).abs() > 1e-9 {
+                    return Err(Error::param(
+                        p,
+                        format!("closing it locks the train: `{}` already turns {:.6} times as fast as `{}`", cl.between[1], fb / fa, cl.between[0]),
+                    ));
+                }
+                continue;
+            }
+            root[rb] = (ra, fa / fb);
+        }
+        let mut ground_root = vec![false; n];
+        for i in 0..n {
+            if grounded[i] {
+                let (r, _) = find(&mut root, i);
+                ground_root[r] = true;
+            }
+        }
         let mut independent = Vec::new();
         let mut col = vec![usize::MAX; n];
         for i in 0..n {
-            if find(&mut root, i).0 == i {
+            if find(&mut root, i).0 == i && !ground_root[i] {
                 col[i] = independent.len();
                 independent.push(i);
             }
@@ -240,7 +318,9 @@ impl TorsionalModel {
         let mut transform = Matrix::zeros(n, independent.len());
         for i in 0..n {
             let (r, f) = find(&mut root, i);
-            transform[(i, col[r])] = f;
+            if col[r] != usize::MAX {
+                transform[(i, col[r])] = f;
+            }
         }
         Ok(TorsionalModel {
             names: spec.inertias.iter().map(|j| j.name.clone()).collect(),
@@ -250,6 +330,45 @@ impl TorsionalModel {
             transform,
             independent,
         })
+    }
+
+    /// Velocities [rad/s] just after a topology change to `self` from full velocities
+    /// `v` of another state: the M-orthogonal projection onto the new coordinates,
+    /// `phi' = (T^T M T)^-1 T^T M v`, which keeps the generalised momentum `T^T M v`
+    /// (a closing clutch conserves angular momentum and loses the kinetic energy of
+    /// the relative motion; a closing brake takes its member's momentum to ground).
+    pub fn project_velocities(&self, v: &[f64]) -> Vec<f64> {
+        let (m, _, _) = self.reduced();
+        let mv = crate::linalg::matvec(&self.mass, v);
+        let rhs = crate::linalg::matvec_t(&self.transform, &mv);
+        let phi = crate::linalg::lu_solve(&m, &rhs);
+        crate::linalg::matvec(&self.transform, &phi)
+    }
+
+    /// Natural frequencies [Hz] in every combination of clutch states, as
+    /// `(states, frequencies)` (at most 10 clutches: 1024 states).
+    pub fn modes_per_clutch_state(spec: &TorsionalSpec) -> Result<Vec<(Vec<bool>, Vec<f64>)>> {
+        let nc = spec.clutches.len();
+        if nc > 10 {
+            return Err(Error::param(
+                "clutches",
+                "more than 10 clutches: list the states you need",
+            ));
+        }
+        // the spec itself must be sound (all clutches open); afterwards the only
+        // failure a state can have is a clutch that locks the train
+        Self::in_state(spec, &vec![false; nc])?;
+        let mut out = Vec::new();
+        for bits in 0..(1usize << nc) {
+            let state: Vec<bool> = (0..nc).map(|i| bits >> i & 1 == 1).collect();
+            match Self::in_state(spec, &state) {
+                Ok(m) => out.push((state, m.modes()?.0)),
+                // a state that locks the train has no modes; say so by an empty list
+                Err(Error::Parameter { .. }) => out.push((state, vec![])),
+                Err(e) => return Err(e),
+            }
+        }
+        Ok(out)
     }
 
     /// Reduced matrices `(M_r, C_r, K_r)` in the independent coordinates.
