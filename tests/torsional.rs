@@ -256,3 +256,134 @@ clutches = [{ name = "direct", between = ["a", "b"] }]
     let states = TorsionalModel::modes_per_clutch_state(&spec).unwrap();
     assert!(states[1].1.is_empty() && !states[0].1.is_empty());
 }
+
+/// A planetary set (sun 36, ring 60 teeth: seed 003's first set, 1 + z_r/z_s = 2.667)
+/// with three planets, a motor on the sun and a load on the carrier, and brakes on
+/// the ring, the carrier and the sun.
+fn planetary_text() -> String {
+    r#"
+name = "planetary"
+inertias = [
+  { name = "motor", inertia_kg_m2 = 0.01 },
+  { name = "sun", inertia_kg_m2 = 0.002 },
+  { name = "ring", inertia_kg_m2 = 0.05 },
+  { name = "carrier", inertia_kg_m2 = 0.03 },
+  { name = "p1", inertia_kg_m2 = 0.0004 },
+  { name = "p2", inertia_kg_m2 = 0.0004 },
+  { name = "p3", inertia_kg_m2 = 0.0004 },
+  { name = "load", inertia_kg_m2 = 0.5 },
+]
+shafts = [
+  { name = "input", between = ["motor", "sun"], stiffness_nm_per_rad = 2.0e4 },
+  { name = "output", between = ["carrier", "load"], stiffness_nm_per_rad = 1.0e5 },
+]
+planetary = [{ name = "set1", sun = "sun", ring = "ring", carrier = "carrier", planets = ["p1", "p2", "p3"], sun_teeth = 36, ring_teeth = 60 }]
+clutches = [
+  { name = "ring brake", between = ["ring", "ring"], ground = true },
+  { name = "carrier brake", between = ["carrier", "carrier"], ground = true },
+  { name = "sun brake", between = ["sun", "sun"], ground = true },
+]
+"#
+    .to_string()
+}
+
+#[test]
+fn planetary_kinematics_is_willis_with_each_member_fixed() {
+    let spec = TorsionalSpec::parse(&planetary_text(), "planetary.toml").unwrap();
+    let (zs, zr) = (36.0, 60.0);
+    let zp = 0.5 * (zr - zs);
+    let col = |state: [bool; 3]| {
+        let m = TorsionalModel::in_state(&spec, &state).unwrap();
+        // motor, load and one set coordinate: the set's column moves sun/ring/carrier
+        let t = &m.transform;
+        let j = (0..t.ncols())
+            .max_by(|&a, &b| {
+                t[(3, a)]
+                    .abs()
+                    .max(t[(1, a)].abs())
+                    .total_cmp(&t[(3, b)].abs().max(t[(1, b)].abs()))
+            })
+            .unwrap();
+        (0..8).map(|i| t[(i, j)]).collect::<Vec<f64>>()
+    };
+    // ring fixed: carrier / sun = z_s / (z_s + z_r) (seed 003: 2.67:1)
+    let v = col([true, false, false]);
+    assert!(v[2].abs() < 1e-12);
+    assert!(
+        (v[1] / v[3] - (1.0 + zr / zs)).abs() < 1e-10,
+        "ratio {}",
+        v[1] / v[3]
+    );
+    assert!((v[1] / v[3] - 2.6667).abs() < 1e-4);
+    // planets spin relative to the carrier: (w_p - w_c) z_p = -(w_s - w_c) z_s
+    assert!(((v[4] - v[3]) * zp + (v[1] - v[3]) * zs).abs() < 1e-10 * v[1].abs());
+    // carrier fixed: ring / sun = -z_s / z_r
+    let v = col([false, true, false]);
+    assert!(v[3].abs() < 1e-12);
+    assert!((v[2] / v[1] + zs / zr).abs() < 1e-10);
+    // sun fixed: carrier / ring = z_r / (z_s + z_r)
+    let v = col([false, false, true]);
+    assert!(v[1].abs() < 1e-12);
+    assert!((v[3] / v[2] - zr / (zs + zr)).abs() < 1e-10);
+    // seed 003's second set: sun 24, ring 72 gives 4:1 with the ring fixed
+    let text = planetary_text().replace(
+        "sun_teeth = 36, ring_teeth = 60",
+        "sun_teeth = 24, ring_teeth = 72",
+    );
+    let spec2 = TorsionalSpec::parse(&text, "p2.toml").unwrap();
+    let m = TorsionalModel::in_state(&spec2, &[true, false, false]).unwrap();
+    let t = &m.transform;
+    let j = (0..t.ncols()).find(|&j| t[(1, j)].abs() > 1e-9).unwrap();
+    assert!((t[(1, j)] / t[(3, j)] - 4.0).abs() < 1e-10);
+    // bad tooth counts
+    let bad = planetary_text().replace("ring_teeth = 60", "ring_teeth = 61");
+    let e = TorsionalSpec::parse(&bad, "b.toml")
+        .and_then(|s| TorsionalModel::new(&s))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("planetary[0] (set1)") && e.contains("even"),
+        "{e}"
+    );
+}
+
+#[test]
+fn planetary_modes_with_the_ring_fixed_are_the_reflected_chain() {
+    // ring braked: sun, planets and carrier turn as one body; referred to the sun,
+    // J_eq = J_s + J_c g^2 + 3 J_p h^2 with g = z_s/(z_s+z_r), h = planet/sun speed;
+    // motor -k1- J_eq -(k2 g^2)- J_L g^2 is the free-free three-inertia chain
+    let spec = TorsionalSpec::parse(&planetary_text(), "planetary.toml").unwrap();
+    let m = TorsionalModel::in_state(&spec, &[true, false, false]).unwrap();
+    let (f, _) = m.modes().unwrap();
+    let (zs, zr): (f64, f64) = (36.0, 60.0);
+    let g = zs / (zs + zr);
+    let zp = 0.5 * (zr - zs);
+    let h = g - (zs / zp) * (1.0 - g); // w_p / w_s from (w_p - w_c) z_p = -(w_s - w_c) z_s
+    let (j1, j2, j3) = (
+        0.01,
+        0.002 + 0.03 * g * g + 3.0 * 0.0004 * h * h,
+        0.5 * g * g,
+    );
+    let (k1, k2) = (2.0e4, 1.0e5 * g * g);
+    let (a, b, c) = (
+        j1 * j2 * j3,
+        k1 * j3 * (j1 + j2) + k2 * j1 * (j2 + j3),
+        k1 * k2 * (j1 + j2 + j3),
+    );
+    let d = (b * b - 4.0 * a * c).sqrt();
+    let tau = std::f64::consts::TAU;
+    let expected = [
+        ((b - d) / (2.0 * a)).sqrt() / tau,
+        ((b + d) / (2.0 * a)).sqrt() / tau,
+    ];
+    assert_eq!(f.len(), 3, "{f:?}");
+    assert!(f[0].abs() < 1e-3);
+    for i in 0..2 {
+        assert!(
+            (f[i + 1] / expected[i] - 1.0).abs() < 1e-9,
+            "{} vs {}",
+            f[i + 1],
+            expected[i]
+        );
+    }
+}

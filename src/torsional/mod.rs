@@ -86,6 +86,32 @@ pub struct ClutchSpec {
     pub closed: bool,
 }
 
+/// A planetary set with rigid meshes: sun, ring, carrier and planets, tooth counts.
+/// Angles of the members are absolute in one common sense (counter-clockwise
+/// positive). Willis: `(omega_s - omega_c) z_s = -(omega_r - omega_c) z_r`; each
+/// planet spins relative to the carrier by `(omega_p - omega_c) z_p = -(omega_s -
+/// omega_c) z_s` with `z_p = (z_r - z_s) / 2`. The planets' orbital inertia
+/// (`N m_p r_c^2`) belongs in the carrier's inertia.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanetarySpec {
+    /// Name.
+    pub name: String,
+    /// Sun, ring and carrier inertias.
+    pub sun: String,
+    /// Ring.
+    pub ring: String,
+    /// Carrier.
+    pub carrier: String,
+    /// Planet inertias (their spin), one per planet; may be empty.
+    #[serde(default)]
+    pub planets: Vec<String>,
+    /// Sun teeth.
+    pub sun_teeth: u32,
+    /// Ring teeth (internal); `ring_teeth - sun_teeth` must be even (`z_p` an integer).
+    pub ring_teeth: u32,
+}
+
 /// A torsional model file.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -103,6 +129,9 @@ pub struct TorsionalSpec {
     /// Clutches and brakes (they change the topology when they open or close).
     #[serde(default)]
     pub clutches: Vec<ClutchSpec>,
+    /// Planetary sets (rigid meshes).
+    #[serde(default)]
+    pub planetary: Vec<PlanetarySpec>,
 }
 
 /// The assembled model.
@@ -118,7 +147,8 @@ pub struct TorsionalModel {
     pub stiffness: Matrix,
     /// `theta = T phi`: full from independent coordinates.
     pub transform: Matrix,
-    /// The inertia each independent coordinate is (the constraint's root).
+    /// For each independent coordinate, the inertia it is (the root of its rigid
+    /// group), or with planetary sets the inertia it moves most.
     pub independent: Vec<usize>,
 }
 
@@ -321,6 +351,80 @@ impl TorsionalModel {
             if col[r] != usize::MAX {
                 transform[(i, col[r])] = f;
             }
+        }
+        // planetary sets: linear constraints C theta = 0 on top of the pairs, solved
+        // in the pairs' coordinates: T <- T N with N the null space of C T
+        let mut rows: Vec<Vec<f64>> = Vec::new();
+        for (g, pl) in spec.planetary.iter().enumerate() {
+            let p = format!("planetary[{g}] ({})", pl.name);
+            let (zs, zr) = (pl.sun_teeth as f64, pl.ring_teeth as f64);
+            if pl.sun_teeth < 6
+                || pl.ring_teeth <= pl.sun_teeth + 6
+                || (pl.ring_teeth - pl.sun_teeth) % 2 != 0
+            {
+                return Err(Error::param(
+                    p,
+                    format!(
+                        "needs sun_teeth >= 6 and ring_teeth > sun_teeth + 6 with an even difference (planets of (z_r - z_s)/2 teeth), got {} and {}",
+                        pl.sun_teeth, pl.ring_teeth
+                    ),
+                ));
+            }
+            let s_ = index(&pl.sun, format!("{p}.sun"))?;
+            let r_ = index(&pl.ring, format!("{p}.ring"))?;
+            let c_ = index(&pl.carrier, format!("{p}.carrier"))?;
+            if s_ == r_ || s_ == c_ || r_ == c_ {
+                return Err(Error::param(
+                    p,
+                    "sun, ring and carrier must be three different inertias",
+                ));
+            }
+            let mut row = vec![0.0; n];
+            row[s_] += zs;
+            row[r_] += zr;
+            row[c_] -= zs + zr;
+            rows.push(row);
+            let zp = 0.5 * (zr - zs);
+            for (k, planet) in pl.planets.iter().enumerate() {
+                let q = index(planet, format!("{p}.planets[{k}]"))?;
+                let mut row = vec![0.0; n];
+                row[q] += zp;
+                row[s_] += zs;
+                row[c_] -= zp + zs;
+                rows.push(row);
+            }
+        }
+        let mut independent = independent;
+        let mut transform = transform;
+        if !rows.is_empty() {
+            let m = transform.ncols();
+            // C T, then its null space from the eigenvectors of (C T)^T (C T)
+            let ct = Matrix::from_fn(rows.len(), m, |i, j| {
+                (0..n).map(|k| rows[i][k] * transform[(k, j)]).sum()
+            });
+            let gram = ct.transpose() * &ct;
+            let evd = gram
+                .self_adjoint_eigen(faer::Side::Lower)
+                .map_err(|e| Error::Numerical(format!("planetary constraints: {e:?}")))?;
+            let lam = evd.S();
+            let top = (0..m)
+                .map(|i| lam[i].abs())
+                .fold(0.0f64, f64::max)
+                .max(1e-300);
+            let keep: Vec<usize> = (0..m).filter(|&i| lam[i].abs() <= 1e-12 * top).collect();
+            let u = evd.U();
+            let null = Matrix::from_fn(m, keep.len(), |i, j| u[(i, keep[j])]);
+            transform = &transform * &null;
+            // the coordinates are now combinations; report the first inertia each moves most
+            independent = (0..transform.ncols())
+                .map(|j| {
+                    (0..n)
+                        .max_by(|&a, &b| {
+                            transform[(a, j)].abs().total_cmp(&transform[(b, j)].abs())
+                        })
+                        .unwrap()
+                })
+                .collect();
         }
         Ok(TorsionalModel {
             names: spec.inertias.iter().map(|j| j.name.clone()).collect(),
