@@ -387,3 +387,134 @@ fn planetary_modes_with_the_ring_fixed_are_the_reflected_chain() {
         );
     }
 }
+
+/// Motor -k- pinion => (flexible mesh with backlash) => gear -k- load.
+fn meshed(backlash: f64, damping: f64) -> TorsionalSpec {
+    TorsionalSpec::parse(
+        &format!(
+            r#"
+name = "meshed"
+inertias = [
+  {{ name = "motor", inertia_kg_m2 = 0.01 }},
+  {{ name = "pinion", inertia_kg_m2 = 0.001 }},
+  {{ name = "gear", inertia_kg_m2 = 0.02 }},
+  {{ name = "load", inertia_kg_m2 = 0.2 }},
+]
+shafts = [
+  {{ name = "in", between = ["motor", "pinion"], stiffness_nm_per_rad = 5.0e3, damping_nm_s_per_rad = {damping} }},
+  {{ name = "out", between = ["gear", "load"], stiffness_nm_per_rad = 2.0e4, damping_nm_s_per_rad = {damping} }},
+]
+meshes = [{{ name = "m", driver = "pinion", driven = "gear", driver_base_radius_m = 0.02, driven_base_radius_m = 0.06, stiffness_n_per_m = 1.0e8, damping_n_s_per_m = {}, backlash_m = {backlash} }}]
+torques = [{{ inertia = "motor", torque_nm = 2.0 }}, {{ inertia = "load", torque_nm = -1.0 }}]
+"#,
+            10.0 * damping
+        ),
+        "meshed.toml",
+    )
+    .unwrap()
+}
+
+#[test]
+fn backlash_free_flight_takes_the_kinematic_time() {
+    // from rest on the coast flank (delta = -b): the motor torque turns motor and pinion
+    // through b / r_p before the drive flanks meet: t = sqrt(2 (b / r_p) J / T), with
+    // J = motor + pinion (their shaft barely twists at this acceleration)
+    let b = 50e-6;
+    let spec = meshed(b, 0.0);
+    let model = TorsionalModel::new(&spec).unwrap();
+    let sys = model.lumped_system(&spec).unwrap();
+    let n = sys.n_dofs();
+    // start with the pinion turned back by b / r_p: delta = -b; the motor with it
+    let mut q0 = vec![0.0; n];
+    q0[0] = -b / 0.02;
+    q0[1] = -b / 0.02;
+    assert!((sys.meshes[0].delta(&q0) + b).abs() < 1e-15);
+    // the load torque would turn the gear backwards: hold it out of this check by
+    // giving the motor torque only
+    let mut sys = sys;
+    sys.constant_load = vec![2.0, 0.0, 0.0, 0.0];
+    let dt = 1e-6;
+    let mut t_contact = None;
+    sys.integrate(q0, vec![0.0; n], 0.0, dt, 20_000, |_, s| {
+        if t_contact.is_none() && s.mesh_force_n[0] > 0.0 {
+            t_contact = Some(s.t_s);
+        }
+    })
+    .unwrap();
+    let expected = (2.0 * (b / 0.02) * 0.011 / 2.0f64).sqrt();
+    let t = t_contact.expect("drive flanks never met");
+    println!("contact at {t:.6} s, kinematic {expected:.6} s");
+    assert!((t / expected - 1.0).abs() < 0.01, "{t} vs {expected}");
+}
+
+#[test]
+fn energy_balance_of_a_damped_run() {
+    // linear mesh (no backlash), damped shafts and mesh: for Newmark's average
+    // acceleration the work of the torques equals the change of kinetic + strain
+    // energy plus the dissipated energy step by step (the discrete identity)
+    let mut spec = meshed(0.0, 20.0);
+    // damping to ground on the load: the spinning train dissipates
+    spec.inertias[3].damping_nm_s_per_rad = 0.5;
+    let model = TorsionalModel::new(&spec).unwrap();
+    let sys = model.lumped_system(&spec).unwrap();
+    let n = sys.n_dofs();
+    let f = sys.constant_load.clone();
+    let (mut work, mut lost) = (0.0, 0.0);
+    let mut prev: Option<(Vec<f64>, Vec<f64>)> = None;
+    let e0 = 0.0;
+    let mut e_end = 0.0;
+    sys.integrate(vec![0.0; n], vec![0.0; n], 0.0, 1e-5, 20_000, |_, s| {
+        if let Some((q, v)) = &prev {
+            let dq: Vec<f64> = (0..n).map(|i| s.q[i] - q[i]).collect();
+            let vbar: Vec<f64> = (0..n).map(|i| 0.5 * (s.v[i] + v[i])).collect();
+            work += gearflex::linalg::dot(&f, &dq);
+            let cv = gearflex::linalg::matvec(&sys.damping, &vbar);
+            lost += gearflex::linalg::dot(&cv, &dq);
+            // the mesh damping force c delta' over the step
+            let m = &sys.meshes[0];
+            lost += m.damping_n_s_per_m * m.delta(&vbar) * m.delta(&dq);
+        }
+        prev = Some((s.q.clone(), s.v.clone()));
+        e_end = sys.energy_j(&s.q, &s.v);
+    })
+    .unwrap();
+    let err = (work - (e_end - e0) - lost) / work;
+    println!("work {work:.6e} J, stored {e_end:.6e} J, dissipated {lost:.6e} J, balance {err:e}");
+    assert!(lost > 0.01 * work);
+    assert!(err.abs() < 1e-6, "{err}");
+}
+
+#[test]
+fn a_stiff_flexible_mesh_tends_to_the_rigid_gear_pair() {
+    // the geared 4-inertia chain with the rigid pair replaced by a mesh spring of base
+    // radii 20 / 60 mm: as k grows its two lowest elastic modes tend to OpenTorsion's
+    let text = |k: f64| {
+        format!(
+            r#"
+name = "chain4 flexible"
+inertias = [
+  {{ name = "d0", inertia_kg_m2 = 0.02 }},
+  {{ name = "g1", inertia_kg_m2 = 0.005 }},
+  {{ name = "g2", inertia_kg_m2 = 0.03 }},
+  {{ name = "d3", inertia_kg_m2 = 0.1 }},
+]
+shafts = [
+  {{ name = "k1", between = ["d0", "g1"], stiffness_nm_per_rad = 2.0e4 }},
+  {{ name = "k2", between = ["g2", "d3"], stiffness_nm_per_rad = 5.0e4 }},
+]
+meshes = [{{ name = "m", driver = "g1", driven = "g2", driver_base_radius_m = 0.02, driven_base_radius_m = 0.06, stiffness_n_per_m = {k:e} }}]
+"#
+        )
+    };
+    let ot = freqs(&reference()["chain4_hz"]);
+    let mut last = f64::MAX;
+    for k in [1e9, 1e10, 1e11] {
+        let spec = TorsionalSpec::parse(&text(k), "f.toml").unwrap();
+        let (f, _) = TorsionalModel::new(&spec).unwrap().modes().unwrap();
+        assert_eq!(f.len(), 4);
+        let err = (f[1] / ot[1] - 1.0).abs().max((f[2] / ot[2] - 1.0).abs());
+        assert!(err < last, "k {k:e}: {err} not below {last}");
+        last = err;
+    }
+    assert!(last < 1e-4, "{last}");
+}

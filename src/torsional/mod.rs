@@ -112,6 +112,43 @@ pub struct PlanetarySpec {
     pub ring_teeth: u32,
 }
 
+/// A flexible gear mesh between two inertias: a spring along the line of action with
+/// backlash (the lumped mesh element of [`crate::train::lumped`]), compressed by
+/// `delta = r_a theta_a - r_b theta_b` [m] (senses of rotation not tracked).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeshSpec {
+    /// Name.
+    pub name: String,
+    /// Driving inertia.
+    pub driver: String,
+    /// Driven inertia.
+    pub driven: String,
+    /// Base radius of the driver [m].
+    pub driver_base_radius_m: f64,
+    /// Base radius of the driven gear [m].
+    pub driven_base_radius_m: f64,
+    /// Mesh stiffness [N/m].
+    pub stiffness_n_per_m: f64,
+    /// Mesh damping [N s/m] (acting in contact).
+    #[serde(default)]
+    pub damping_n_s_per_m: f64,
+    /// Backlash along the line of action [m] (drive flank at delta = 0, coast flank at
+    /// delta = -b).
+    #[serde(default)]
+    pub backlash_m: f64,
+}
+
+/// A constant external torque on an inertia.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TorqueSpec {
+    /// The inertia.
+    pub inertia: String,
+    /// Torque [N m].
+    pub torque_nm: f64,
+}
+
 /// A torsional model file.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -132,6 +169,13 @@ pub struct TorsionalSpec {
     /// Planetary sets (rigid meshes).
     #[serde(default)]
     pub planetary: Vec<PlanetarySpec>,
+    /// Flexible gear meshes with backlash (time integration; the modal analysis takes
+    /// them in contact).
+    #[serde(default)]
+    pub meshes: Vec<MeshSpec>,
+    /// Constant torques.
+    #[serde(default)]
+    pub torques: Vec<TorqueSpec>,
 }
 
 /// The assembled model.
@@ -143,8 +187,11 @@ pub struct TorsionalModel {
     pub mass: Matrix,
     /// Damping [N m s/rad].
     pub damping: Matrix,
-    /// Stiffness [N m/rad].
+    /// Stiffness of shafts and couplings [N m/rad] (without the flexible meshes).
     pub stiffness: Matrix,
+    /// Stiffness of the flexible meshes in contact [N m/rad] (for the modal analysis;
+    /// time integration takes them as nonlinear elements instead).
+    pub mesh_stiffness: Matrix,
     /// `theta = T phi`: full from independent coordinates.
     pub transform: Matrix,
     /// For each independent coordinate, the inertia it is (the root of its rigid
@@ -254,6 +301,28 @@ impl TorsionalModel {
                 m[(a, b)] -= v * r;
                 m[(b, a)] -= v * r;
             }
+        }
+        // flexible meshes in contact, for the modal analysis
+        let mut mesh_stiffness = Matrix::zeros(n, n);
+        for (e, me) in spec.meshes.iter().enumerate() {
+            let p = format!("meshes[{e}] ({})", me.name);
+            let a = index(&me.driver, format!("{p}.driver"))?;
+            let b = index(&me.driven, format!("{p}.driven"))?;
+            if a == b {
+                return Err(Error::param(p, "driver and driven are the same inertia"));
+            }
+            let (ra, rb, k) = (
+                me.driver_base_radius_m,
+                me.driven_base_radius_m,
+                me.stiffness_n_per_m,
+            );
+            if !(ra > 0.0 && rb > 0.0 && k > 0.0 && (ra * rb * k).is_finite()) {
+                return Err(Error::param(p, "base radii and stiffness must be > 0"));
+            }
+            mesh_stiffness[(a, a)] += k * ra * ra;
+            mesh_stiffness[(b, b)] += k * rb * rb;
+            mesh_stiffness[(a, b)] -= k * ra * rb;
+            mesh_stiffness[(b, a)] -= k * ra * rb;
         }
         // rigid gears: each inertia expressed as ratio x its root's angle
         let mut root: Vec<(usize, f64)> = (0..n).map(|i| (i, 1.0)).collect();
@@ -431,6 +500,7 @@ impl TorsionalModel {
             mass,
             damping,
             stiffness,
+            mesh_stiffness,
             transform,
             independent,
         })
@@ -475,6 +545,98 @@ impl TorsionalModel {
         Ok(out)
     }
 
+    /// The model as a lumped system in the independent coordinates, with the flexible
+    /// meshes of `spec` as dead-zone mesh elements and its constant torques, for time
+    /// integration ([`crate::train::lumped::LumpedSystem::integrate`]); full angles are
+    /// `T q`.
+    pub fn lumped_system(
+        &self,
+        spec: &TorsionalSpec,
+    ) -> Result<crate::train::lumped::LumpedSystem> {
+        use crate::train::lumped::{CompliancePart, LumpedSystem, MeshElement};
+        let index = |name: &str, by: String| -> Result<usize> {
+            self.names
+                .iter()
+                .position(|n| n == name)
+                .ok_or_else(|| Error::UnknownName {
+                    kind: "inertia",
+                    name: name.to_string(),
+                    by,
+                })
+        };
+        let (m, c, k) = self.reduced();
+        let nr = m.nrows();
+        let mut meshes = Vec::new();
+        for (e, me) in spec.meshes.iter().enumerate() {
+            let p = format!("meshes[{e}] ({})", me.name);
+            let a = index(&me.driver, format!("{p}.driver"))?;
+            let b = index(&me.driven, format!("{p}.driven"))?;
+            for (v, n) in [
+                (me.driver_base_radius_m, "driver_base_radius_m"),
+                (me.driven_base_radius_m, "driven_base_radius_m"),
+                (me.stiffness_n_per_m, "stiffness_n_per_m"),
+            ] {
+                if !(v > 0.0 && v.is_finite()) {
+                    return Err(Error::param(format!("{p}.{n}"), "must be > 0"));
+                }
+            }
+            if !(me.damping_n_s_per_m >= 0.0 && me.backlash_m >= 0.0) {
+                return Err(Error::param(
+                    p,
+                    "damping_n_s_per_m and backlash_m must be >= 0",
+                ));
+            }
+            // delta = r_a theta_a - r_b theta_b = (r_a T[a,:] - r_b T[b,:]) q
+            let coeffs: Vec<(usize, f64)> = (0..nr)
+                .map(|j| {
+                    (
+                        j,
+                        me.driver_base_radius_m * self.transform[(a, j)]
+                            - me.driven_base_radius_m * self.transform[(b, j)],
+                    )
+                })
+                .filter(|(_, v)| *v != 0.0)
+                .collect();
+            meshes.push(MeshElement {
+                name: me.name.clone(),
+                coeffs,
+                parts: vec![CompliancePart {
+                    table: std::sync::Arc::new(crate::tooth::tvms::TvmsTable::constant(
+                        me.stiffness_n_per_m,
+                    )),
+                    weight: 1.0,
+                    phase_dof: 0,
+                    cycles_per_rad: 0.0,
+                    base_radius_m: me.driver_base_radius_m,
+                }],
+                backlash_m: me.backlash_m,
+                damping_n_s_per_m: me.damping_n_s_per_m,
+            });
+        }
+        let mut f = vec![0.0; self.names.len()];
+        for (t, tq) in spec.torques.iter().enumerate() {
+            let i = index(&tq.inertia, format!("torques[{t}]"))?;
+            if !tq.torque_nm.is_finite() {
+                return Err(Error::param(
+                    format!("torques[{t}].torque_nm"),
+                    "must be finite",
+                ));
+            }
+            f[i] += tq.torque_nm;
+        }
+        Ok(LumpedSystem {
+            dof_names: (0..nr)
+                .map(|j| format!("{}.phi", self.names[self.independent[j]]))
+                .collect(),
+            mass: m,
+            damping: c,
+            stiffness: k,
+            meshes,
+            constant_load: crate::linalg::matvec_t(&self.transform, &f),
+            loads: vec![],
+        })
+    }
+
     /// Reduced matrices `(M_r, C_r, K_r)` in the independent coordinates.
     pub fn reduced(&self) -> (Matrix, Matrix, Matrix) {
         (
@@ -484,10 +646,11 @@ impl TorsionalModel {
         )
     }
 
-    /// Undamped natural frequencies [Hz], ascending (rigid-body modes ~0), and the mode
-    /// shapes in the full coordinates (one column per mode, mass-normalised).
+    /// Undamped natural frequencies [Hz], ascending (rigid-body modes ~0), with the
+    /// flexible meshes in contact, and the mode shapes in the full coordinates (one column per mode, mass-normalised).
     pub fn modes(&self) -> Result<(Vec<f64>, Matrix)> {
         let (m, _, k) = self.reduced();
+        let k = k + congruence(&self.transform, &self.mesh_stiffness);
         let basis = generalized_eigen(&k, &m)?;
         let shapes = &self.transform * &basis.shapes;
         Ok((basis.frequencies_hz(), shapes))
