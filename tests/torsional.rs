@@ -518,3 +518,74 @@ meshes = [{{ name = "m", driver = "g1", driven = "g2", driver_base_radius_m = 0.
     }
     assert!(last < 1e-4, "{last}");
 }
+
+#[test]
+fn dormand_prince_with_events_agrees_with_newmark() {
+    // the backlash model from rest on the coast flank, motor torque only, 30 ms:
+    // free flight, impact, rattle in the backlash. The explicit adaptive path (events at
+    // every flank contact) and the implicit Newmark path must agree
+    use gearflex::integrate::dopri::{integrate_dopri, DopriSettings};
+    let b = 50e-6;
+    let spec = meshed(b, 0.0);
+    let model = TorsionalModel::new(&spec).unwrap();
+    let mut sys = model.lumped_system(&spec).unwrap();
+    sys.constant_load = vec![2.0, 0.0, 0.0, 0.0];
+    let n = sys.n_dofs();
+    let mut q0 = vec![0.0; n];
+    q0[0] = -b / 0.02;
+    q0[1] = -b / 0.02;
+    let t_end = 0.03;
+    let mut dp_end = (vec![], vec![]);
+    let settings = DopriSettings {
+        rtol: 1e-10,
+        atol: 1e-14,
+        ..DopriSettings::default()
+    };
+    let stats = integrate_dopri(
+        &sys,
+        &q0,
+        &vec![0.0; n],
+        0.0,
+        t_end,
+        &settings,
+        |_, q, v| {
+            dp_end = (q.to_vec(), v.to_vec());
+        },
+    )
+    .unwrap();
+    let expected = (2.0 * (b / 0.02) * 0.011 / 2.0f64).sqrt();
+    let first = stats.events_s[0];
+    println!(
+        "DP: {} accepted, {} rejected, {} events, first at {first:.7} s (kinematic {expected:.7} s)",
+        stats.accepted,
+        stats.rejected,
+        stats.events_s.len()
+    );
+    // the first event is the drive flanks meeting (the coast flanks part at t = 0+ too,
+    // exactly on the kink, which is not a sign change)
+    assert!(
+        (first / expected - 1.0).abs() < 2e-3,
+        "{first} vs {expected}"
+    );
+    let dt = 2e-7;
+    let mut nm_end = (vec![], vec![]);
+    sys.integrate(
+        q0.clone(),
+        vec![0.0; n],
+        0.0,
+        dt,
+        (t_end / dt).round() as usize,
+        |_, s| {
+            nm_end = (s.q.clone(), s.v.clone());
+        },
+    )
+    .unwrap();
+    for i in 0..n {
+        let (a, b) = (dp_end.1[i], nm_end.1[i]);
+        println!("speed {i}: DP {a:.6} Newmark {b:.6} rad/s");
+        assert!(
+            (a - b).abs() < 2e-3 * (a.abs() + b.abs()).max(1.0),
+            "dof {i}: {a} vs {b}"
+        );
+    }
+}

@@ -1,4 +1,6 @@
-//! Time integration: Newmark-family schemes and the gear-system run-up.
+//! Time integration: Newmark-family schemes, the gear-system run-up, and adaptive
+//! Dormand-Prince with events for lumped systems.
+pub mod dopri;
 pub mod newmark;
 pub mod runup;
 pub mod sparse_runup;

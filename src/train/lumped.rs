@@ -256,6 +256,12 @@ impl LumpedSystem {
         (forces, g, tangents)
     }
 
+    /// The meshes' generalised force `sum_e a_e F_e(q, v)` [N, N m] (the nonlinear term
+    /// of the equation of motion).
+    pub fn mesh_generalised_force(&self, q: &[f64], v: &[f64]) -> Vec<f64> {
+        self.mesh_terms(q, v, &vec![0.0; self.meshes.len()]).1
+    }
+
     /// Rank-one updates `s a a^T` of a matrix for every mesh.
     fn add_mesh_matrix(&self, j: &mut Matrix, per_mesh: &[f64]) {
         for (m, &s) in self.meshes.iter().zip(per_mesh) {
