@@ -141,9 +141,7 @@ impl Rhs<'_> {
                 }
                 yt[i] = acc;
             }
-            let (done, rest) = k.split_at_mut(st);
-            let _ = done;
-            self.eval(t + C[st] * h, &yt, &mut rest[0]);
+            self.eval(t + C[st] * h, &yt, &mut k[st]);
         }
         let mut y5 = y.to_vec();
         let mut err: f64 = 0.0;
