@@ -429,3 +429,65 @@ clutches = [{ name = "bc", between = ["b", "c"] }]
     assert!(String::from_utf8_lossy(&out.stderr).contains("inertias[0] (a).inertia_kg_m2"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn run_torsional_writes_speed_and_torque_columns() {
+    let dir = std::env::temp_dir().join(format!("gearflex_cli_trun_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join("m.toml");
+    std::fs::write(
+        &f,
+        r#"
+name = "meshed"
+inertias = [
+  { name = "motor", inertia_kg_m2 = 0.01 },
+  { name = "pinion", inertia_kg_m2 = 0.001 },
+  { name = "gear", inertia_kg_m2 = 0.02 },
+  { name = "load", inertia_kg_m2 = 0.2, damping_nm_s_per_rad = 0.5 },
+]
+shafts = [
+  { name = "in", between = ["motor", "pinion"], stiffness_nm_per_rad = 5.0e3, damping_nm_s_per_rad = 1.0 },
+  { name = "out", between = ["gear", "load"], stiffness_nm_per_rad = 2.0e4, damping_nm_s_per_rad = 1.0 },
+]
+meshes = [{ name = "m", driver = "pinion", driven = "gear", driver_base_radius_m = 0.02, driven_base_radius_m = 0.06, stiffness_n_per_m = 1.0e8, damping_n_s_per_m = 100.0, backlash_m = 5e-5 }]
+torques = [{ inertia = "motor", torque_nm = 2.0 }]
+"#,
+    )
+    .unwrap();
+    let o = dir.join("o");
+    let out = gf(&[
+        "run",
+        "--torsional",
+        f.to_str().unwrap(),
+        "--duration-s",
+        "1",
+        "--out",
+        o.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let csv = std::fs::read_to_string(o.join("torsional.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "t_s,speed:motor,speed:pinion,speed:gear,speed:load,torque:in,torque:out"
+    );
+    let last: Vec<f64> = csv
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    // the mesh ratio 20/60: the load turns a third as fast as the motor
+    assert!((last[1] / last[4] - 3.0).abs() < 1e-3, "{last:?}");
+    // torques: at most the motor's 2 N m on the input shaft; the output shaft carries
+    // the load's damping torque 0.5 w_L plus its inertia torque (the train accelerates)
+    assert!(last[5] > 0.0 && last[5] < 2.0);
+    assert!(last[6] > 0.5 * last[4] && last[6] < 3.0 * 2.0);
+    assert!(o.join("speeds.png").is_file());
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -134,9 +134,15 @@ enum Cmd {
         /// Contact runs: simulated time [s].
         #[arg(long, default_value_t = 0.2)]
         duration_s: f64,
-        /// Contact runs: time step [s] (default 2e-6 for rapier, 1e-5 for spring).
+        /// Contact runs: time step [s] (default 2e-6 for rapier, 1e-5 for spring;
+        /// 1e-5 for --torsional).
         #[arg(long)]
         dt_s: Option<f64>,
+        /// MODEL is a torsional graph: run it from rest under its torques (Newmark,
+        /// meshes with backlash) and write `torsional.csv` with columns
+        /// `speed:<inertia>` [rad/s] and `torque:<shaft>` [N m].
+        #[arg(long, conflicts_with = "contact")]
+        torsional: bool,
     },
     /// Print natural frequencies [Hz]: of a model file's assembled system (mean mesh
     /// stiffness), or of a solid mesh (.msh / .inp) with --free or --bearings.
@@ -450,6 +456,112 @@ fn run_contact(
     Ok(())
 }
 
+/// `gearflex run --torsional MODEL`: a torsional graph from rest under its constant
+/// torques, Newmark-Newton; `torsional.csv` (`speed:<inertia>`, `torque:<shaft>`) and
+/// a speed plot, written atomically.
+fn run_torsional(
+    model: &Option<PathBuf>,
+    out: &std::path::Path,
+    duration_s: f64,
+    dt_s: f64,
+) -> gearflex::error::Result<()> {
+    use gearflex::error::Error;
+    use gearflex::torsional::{TorsionalModel, TorsionalSpec};
+    let path = model
+        .as_ref()
+        .ok_or_else(|| Error::param("run --torsional", "give the torsional model file"))?;
+    let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
+        path: path.display().to_string(),
+        source: e,
+    })?;
+    let spec = TorsionalSpec::parse(&text, &path.display().to_string())?;
+    let m = TorsionalModel::new(&spec)?;
+    let sys = m.lumped_system(&spec)?;
+    if !(duration_s > 0.0 && dt_s > 0.0) {
+        return Err(Error::param("--duration-s / --dt-s", "must be positive"));
+    }
+    let steps = (duration_s / dt_s).round() as usize;
+    let every = (steps / 20000).max(1);
+    let n = sys.n_dofs();
+    let nf = m.names.len();
+    let mut csv = String::from("t_s");
+    for name in &m.names {
+        csv.push_str(&format!(",speed:{name}"));
+    }
+    for sh in &spec.shafts {
+        csv.push_str(&format!(",torque:{}", sh.name));
+    }
+    csv.push('\n');
+    let idx = |name: &str| m.names.iter().position(|x| x == name).unwrap();
+    let shafts: Vec<(usize, usize, f64, f64, f64)> = spec
+        .shafts
+        .iter()
+        .map(|s| {
+            (
+                idx(&s.between[0]),
+                idx(&s.between[1]),
+                s.stiffness_nm_per_rad,
+                s.damping_nm_s_per_rad,
+                s.ratio,
+            )
+        })
+        .collect();
+    let mut t_s = Vec::new();
+    let mut speeds = vec![Vec::new(); nf];
+    sys.integrate(vec![0.0; n], vec![0.0; n], 0.0, dt_s, steps, |step, st| {
+        if step % every != 0 {
+            return;
+        }
+        let q = gearflex::linalg::matvec(&m.transform, &st.q);
+        let v = gearflex::linalg::matvec(&m.transform, &st.v);
+        csv.push_str(&format!("{:.9}", st.t_s));
+        for (i, w) in v.iter().enumerate() {
+            csv.push_str(&format!(",{w:.9e}"));
+            speeds[i].push(*w);
+        }
+        for &(a, b, k, c, r) in &shafts {
+            let torque = k * (r * q[a] - q[b]) + c * (r * v[a] - v[b]);
+            csv.push_str(&format!(",{torque:.9e}"));
+        }
+        csv.push('\n');
+        t_s.push(st.t_s);
+    })?;
+    std::fs::create_dir_all(out).map_err(|e| Error::Io {
+        path: out.display().to_string(),
+        source: e,
+    })?;
+    let p = out.join("torsional.csv");
+    gearflex::job::write_atomic(&p, |w| w.write_all(csv.as_bytes()))?;
+    println!(
+        "{}: {steps} steps of {dt_s} s; wrote {}",
+        spec.name,
+        p.display()
+    );
+    use gearflex::signal::plot::{line_plot, Series};
+    let series: Vec<Series> = m
+        .names
+        .iter()
+        .zip(&speeds)
+        .map(|(l, y)| Series {
+            label: l,
+            x: &t_s,
+            y,
+        })
+        .collect();
+    let pp = out.join("speeds.png");
+    gearflex::job::plot_atomic(&pp, |tmp| {
+        line_plot(
+            tmp,
+            &format!("{}: speeds", spec.name),
+            "time [s]",
+            "speed [rad/s]",
+            &series,
+        )
+    })?;
+    println!("wrote {}", pp.display());
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let r = match cli.cmd {
@@ -460,7 +572,16 @@ fn main() -> ExitCode {
             contact: Some(path_kind),
             duration_s,
             dt_s,
+            ..
         } => run_contact(&model, &out, quiet, &path_kind, duration_s, dt_s),
+        Cmd::Run {
+            model,
+            out,
+            duration_s,
+            dt_s,
+            torsional: true,
+            ..
+        } => run_torsional(&model, &out, duration_s, dt_s.unwrap_or(1e-5)),
         Cmd::Run {
             model, out, quiet, ..
         } => {
