@@ -391,21 +391,28 @@ fn run_contact_writes_named_columns() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// A fresh temporary directory `gearflex_cli_<tag>_<pid>` with `file` holding `text`;
+/// returns (directory, file path).
+fn temp_model(tag: &str, file: &str, text: &str) -> (std::path::PathBuf, std::path::PathBuf) {
+    let dir = std::env::temp_dir().join(format!("gearflex_cli_{tag}_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join(file);
+    std::fs::write(&f, text).unwrap();
+    (dir, f)
+}
+
 #[test]
 fn modes_of_a_torsional_graph_per_clutch_state() {
-    let dir = std::env::temp_dir().join(format!("gearflex_cli_tors_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let f = dir.join("c.toml");
-    std::fs::write(
-        &f,
+    let (dir, f) = temp_model(
+        "tors",
+        "c.toml",
         r#"
 name = "clutch"
 inertias = [{ name = "a", inertia_kg_m2 = 0.2 }, { name = "b", inertia_kg_m2 = 0.05 }, { name = "c", inertia_kg_m2 = 0.15 }]
 shafts = [{ name = "s", between = ["a", "b"], stiffness_nm_per_rad = 1.0e4 }]
 clutches = [{ name = "bc", between = ["b", "c"] }]
 "#,
-    )
-    .unwrap();
+    );
     let out = gf(&["modes", "--torsional", f.to_str().unwrap(), "--json"]);
     assert!(
         out.status.success(),
@@ -432,11 +439,9 @@ clutches = [{ name = "bc", between = ["b", "c"] }]
 
 #[test]
 fn run_torsional_writes_speed_and_torque_columns() {
-    let dir = std::env::temp_dir().join(format!("gearflex_cli_trun_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let f = dir.join("m.toml");
-    std::fs::write(
-        &f,
+    let (dir, f) = temp_model(
+        "trun",
+        "m.toml",
         r#"
 name = "meshed"
 inertias = [
@@ -452,8 +457,7 @@ shafts = [
 meshes = [{ name = "m", driver = "pinion", driven = "gear", driver_base_radius_m = 0.02, driven_base_radius_m = 0.06, stiffness_n_per_m = 1.0e8, damping_n_s_per_m = 100.0, backlash_m = 5e-5 }]
 torques = [{ inertia = "motor", torque_nm = 2.0 }]
 "#,
-    )
-    .unwrap();
+    );
     let o = dir.join("o");
     let out = gf(&[
         "run",

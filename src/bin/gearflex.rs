@@ -409,27 +409,13 @@ fn run_contact(
     gearflex::job::write_atomic(&path, |w| w.write_all(csv.as_bytes()))?;
     println!("wrote {}", path.display());
     use gearflex::signal::plot::{line_plot, Series};
-    let series: Vec<Series> = chain
-        .names
-        .iter()
-        .zip(&signals.speeds_rad_s)
-        .map(|(n, w)| Series {
-            label: n,
-            x: &signals.t_s,
-            y: w,
-        })
-        .collect();
-    let p = out.join("speeds.png");
-    gearflex::job::plot_atomic(&p, |tmp| {
-        line_plot(
-            tmp,
-            &format!("{}: member speeds", spec.name),
-            "time [s]",
-            "speed [rad/s]",
-            &series,
-        )
-    })?;
-    println!("wrote {}", p.display());
+    speeds_plot(
+        &out.join("speeds.png"),
+        &format!("{}: member speeds", spec.name),
+        &chain.names,
+        &signals.t_s,
+        &signals.speeds_rad_s,
+    )?;
     let labels: Vec<String> = (1..=chain.meshes.len())
         .map(|i| format!("stage {i}"))
         .collect();
@@ -453,6 +439,31 @@ fn run_contact(
         )
     })?;
     println!("wrote {}", p.display());
+    Ok(())
+}
+
+/// One line per member: speed [rad/s] against time [s], drawn atomically.
+fn speeds_plot(
+    path: &std::path::Path,
+    title: &str,
+    names: &[String],
+    t_s: &[f64],
+    speeds: &[Vec<f64>],
+) -> gearflex::error::Result<()> {
+    use gearflex::signal::plot::{line_plot, Series};
+    let series: Vec<Series> = names
+        .iter()
+        .zip(speeds)
+        .map(|(l, y)| Series {
+            label: l,
+            x: t_s,
+            y,
+        })
+        .collect();
+    gearflex::job::plot_atomic(path, |tmp| {
+        line_plot(tmp, title, "time [s]", "speed [rad/s]", &series)
+    })?;
+    println!("wrote {}", path.display());
     Ok(())
 }
 
@@ -537,28 +548,13 @@ fn run_torsional(
         spec.name,
         p.display()
     );
-    use gearflex::signal::plot::{line_plot, Series};
-    let series: Vec<Series> = m
-        .names
-        .iter()
-        .zip(&speeds)
-        .map(|(l, y)| Series {
-            label: l,
-            x: &t_s,
-            y,
-        })
-        .collect();
-    let pp = out.join("speeds.png");
-    gearflex::job::plot_atomic(&pp, |tmp| {
-        line_plot(
-            tmp,
-            &format!("{}: speeds", spec.name),
-            "time [s]",
-            "speed [rad/s]",
-            &series,
-        )
-    })?;
-    println!("wrote {}", pp.display());
+    speeds_plot(
+        &out.join("speeds.png"),
+        &format!("{}: speeds", spec.name),
+        &m.names,
+        &t_s,
+        &speeds,
+    )?;
     Ok(())
 }
 
