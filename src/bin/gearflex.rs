@@ -357,21 +357,14 @@ fn run_contact(
             gearflex::contact::run(&chain, &settings, |f| bar.set_position((f * 1000.0) as u64))?;
         bar.finish_and_clear();
         println!(
-            "wall {:.2} s: {:.2} us per step, {:.2} us per tooth-pair query, {:.2} queries per step",
+            "wall {:.2} s: {:.2} us per step, {:.2} us per tooth-pair query, {:.2} queries per step, {} shaft(s) as rapier joint motors",
             r.wall_s,
             1e6 * r.wall_s / r.steps as f64,
             1e6 * r.contact_wall_s / r.queries.max(1) as f64,
-            r.queries as f64 / r.steps as f64
+            r.queries as f64 / r.steps as f64,
+            r.implicit_shafts
         );
-        cross_check::Signals {
-            label: label.into(),
-            t_s: r.t_s,
-            speeds_rad_s: r.speeds_rad_s,
-            angles_rad: r.angles_rad,
-            mesh_force_n: r.mesh_force_n,
-            wall_s: r.wall_s,
-            steps: r.steps,
-        }
+        cross_check::Signals::from_contact_run(r)
     } else {
         let (s, model) = cross_check::spring_signals(&chain, &settings)?;
         for (i, (k1, k2, eps)) in model.stiffness.iter().enumerate() {

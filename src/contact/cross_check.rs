@@ -50,18 +50,24 @@ pub fn mean_tooth_forces(chain: &Chain) -> Vec<f64> {
         .collect()
 }
 
+impl Signals {
+    /// The signals of a contact-path run.
+    pub fn from_contact_run(r: super::RunResult) -> Self {
+        Signals {
+            label: "contact (rapier/parry, IMPACT)".into(),
+            t_s: r.t_s,
+            speeds_rad_s: r.speeds_rad_s,
+            angles_rad: r.angles_rad,
+            mesh_force_n: r.mesh_force_n,
+            wall_s: r.wall_s,
+            steps: r.steps,
+        }
+    }
+}
+
 /// Run the contact path.
 pub fn contact_signals(chain: &Chain, settings: &RunSettings) -> Result<Signals> {
-    let r = run(chain, settings, |_| {})?;
-    Ok(Signals {
-        label: "contact (rapier/parry, IMPACT)".into(),
-        t_s: r.t_s,
-        speeds_rad_s: r.speeds_rad_s,
-        angles_rad: r.angles_rad,
-        mesh_force_n: r.mesh_force_n,
-        wall_s: r.wall_s,
-        steps: r.steps,
-    })
+    Ok(Signals::from_contact_run(run(chain, settings, |_| {})?))
 }
 
 /// Run the spring model (its own time step: it is implicit), linearised at the

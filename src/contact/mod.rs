@@ -51,24 +51,28 @@ pub struct ImpactLaw {
     pub damping_depth_m: f64,
 }
 
+/// ADAMS's cubic `STEP(x, x0, 0, x1, 1) = h^2 (3 - 2 h)`, `h = (x - x0)/(x1 - x0)`
+/// clamped to [0, 1]: the damping ramp of IMPACT and the speed-drive ramps.
+pub fn adams_step(x: f64, x0: f64, x1: f64) -> f64 {
+    let h = ((x - x0) / (x1 - x0)).clamp(0.0, 1.0);
+    h * h * (3.0 - 2.0 * h)
+}
+
 impl ImpactLaw {
-    /// Contact force [N] at penetration `depth_m` > 0 and penetration rate [m/s].
-    pub fn force_n(&self, depth_m: f64, rate_m_s: f64) -> f64 {
+    /// Contact force [N] at penetration `depth_m` > 0 and penetration rate [m/s],
+    /// and its elastic part `k delta^e` [N] (0, 0 out of contact).
+    pub fn force_parts_n(&self, depth_m: f64, rate_m_s: f64) -> (f64, f64) {
         if depth_m <= 0.0 {
-            return 0.0;
+            return (0.0, 0.0);
         }
-        let h = (depth_m / self.damping_depth_m).min(1.0);
-        let c = self.max_damping_n_s_per_m * h * h * (3.0 - 2.0 * h);
-        (self.stiffness * depth_m.powf(self.exponent) + c * rate_m_s).max(0.0)
+        let c = self.max_damping_n_s_per_m * adams_step(depth_m, 0.0, self.damping_depth_m);
+        let elastic = self.stiffness * depth_m.powf(self.exponent);
+        ((elastic + c * rate_m_s).max(0.0), elastic)
     }
 
-    /// Elastic energy `k delta^(e+1) / (e+1)` [J].
-    pub fn elastic_energy_j(&self, depth_m: f64) -> f64 {
-        if depth_m <= 0.0 {
-            0.0
-        } else {
-            self.stiffness * depth_m.powf(self.exponent + 1.0) / (self.exponent + 1.0)
-        }
+    /// Contact force [N] at penetration `depth_m` > 0 and penetration rate [m/s].
+    pub fn force_n(&self, depth_m: f64, rate_m_s: f64) -> f64 {
+        self.force_parts_n(depth_m, rate_m_s).0
     }
 
     fn validate(&self, what: &str) -> Result<()> {
@@ -408,13 +412,9 @@ impl Chain {
                 ramp_s,
                 brake_at_s,
             } => {
-                let step = |x: f64, x0: f64, x1: f64| -> f64 {
-                    let h = ((x - x0) / (x1 - x0)).clamp(0.0, 1.0);
-                    h * h * (3.0 - 2.0 * h)
-                };
-                let mut w = speed_rad_s * step(t, 0.0, ramp_s);
+                let mut w = speed_rad_s * adams_step(t, 0.0, ramp_s);
                 if let Some(tb) = brake_at_s {
-                    w -= speed_rad_s * step(t, tb, tb + ramp_s);
+                    w -= speed_rad_s * adams_step(t, tb, tb + ramp_s);
                 }
                 Some(w)
             }
@@ -441,8 +441,6 @@ pub struct MeshState {
     pub force_n: f64,
     /// Tooth pairs in contact.
     pub pairs: usize,
-    /// Deepest penetration [m].
-    pub max_depth_m: f64,
 }
 
 /// Output of a run.
@@ -575,20 +573,18 @@ pub fn run(
                 let v1 = [-omega[*ip] * r1[1], omega[*ip] * r1[0]];
                 let v2 = [-omega[*ig] * r2[1], omega[*ig] * r2[0]];
                 let rate = (v1[0] - v2[0]) * c.normal[0] + (v1[1] - v2[1]) * c.normal[1];
-                let f = law.force_n(c.depth_m, rate);
+                let (f, elastic_n) = law.force_parts_n(c.depth_m, rate);
                 // +F n on gear 2, -F n on gear 1: torques about the axes
                 let cross = |r: [f64; 2], f: [f64; 2]| r[0] * f[1] - r[1] * f[0];
                 let fv = [f * c.normal[0], f * c.normal[1]];
                 torques[*ig] += cross(r2, fv);
                 torques[*ip] -= cross(r1, fv);
-                let elastic = law.elastic_energy_j(c.depth_m);
-                contact_energy += elastic;
+                // elastic energy k delta^(e+1)/(e+1) from the elastic force just computed
+                contact_energy += elastic_n * c.depth_m / (law.exponent + 1.0);
                 st.force_n += f;
                 st.pairs += 1;
-                st.max_depth_m = st.max_depth_m.max(c.depth_m);
                 // damping power: only the damping part of F does negative work
-                let fd = f - law.stiffness * c.depth_m.powf(law.exponent);
-                out.contact_dissipation_j += fd * rate * settings.dt_s;
+                out.contact_dissipation_j += (f - elastic_n) * rate * settings.dt_s;
             }
             states[m] = st;
         }

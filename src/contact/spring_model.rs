@@ -141,25 +141,30 @@ pub fn spring_model(chain: &Chain, mean_force_n: &[f64]) -> Result<SpringModel> 
             face_width_m: st.pinion.face_width_m.min(st.gear.face_width_m),
         };
         let eps = g.transverse_contact_ratio();
-        let f = mean_force_n[s].max(1e-9);
+        let f = mean_force_n[s];
+        if !(f > 0.0 && f.is_finite()) {
+            return Err(crate::error::Error::param(
+                format!("stages[{s}] tooth force"),
+                format!(
+                    "the spring model is linearised at the mean tooth force, got {f} N: with \
+                     neither a load torque nor a torque drive, give the forces \
+                     (cross_check::spring_signals_at, e.g. the contact path's rms)"
+                ),
+            ));
+        }
         let inv_e = 1.0 / law.exponent;
         let k1 = law.stiffness.powf(inv_e) * f.powf(1.0 - inv_e);
         let k2 = 2.0 * law.stiffness.powf(inv_e) * (0.5 * f).powf(1.0 - inv_e);
-        let dz = (eps - 1.0).clamp(0.0, 1.0);
-        let np = 400;
-        let positions: Vec<f64> = (0..np).map(|i| i as f64 / np as f64).collect();
-        let row: Vec<f64> = positions
-            .iter()
-            .map(|&p| if p < dz { k2 } else { k1 })
-            .collect();
-        let table = TvmsTable {
-            positions,
-            torques_nm: vec![0.0],
-            stiffness_n_per_m: vec![row],
-            label: format!(
+        let table = TvmsTable::single_double_wave(
+            k1,
+            k2,
+            eps,
+            SPRING_RAMP_CYCLES,
+            400,
+            format!(
                 "IMPACT secant at {f:.3} N: single {k1:.4e}, double {k2:.4e} N/m, eps {eps:.3}"
             ),
-        };
+        );
         let sigma = chain.speed_ratio(*ip).signum();
         let (rbp, rbg) = (geom.gears[0].base_radius_m, geom.gears[1].base_radius_m);
         let (dp, dg) = (dof_of_member[*ip].unwrap(), dof_of_member[*ig].unwrap());

@@ -128,11 +128,6 @@ impl World {
         self.bodies[self.handles[i]].set_angvel(vector![0.0, 0.0, w_rad_s], true);
     }
 
-    /// Set the initial speed of any member [rad/s].
-    pub fn set_initial_speed(&mut self, i: usize, w_rad_s: f64) {
-        self.set_speed(i, w_rad_s);
-    }
-
     /// Apply the torques [N m] about z for the next step (replacing the last ones).
     pub fn set_torques(&mut self, torques_nm: &[f64]) {
         for (h, &t) in self.handles.iter().zip(torques_nm) {

@@ -85,16 +85,6 @@ const A: [[f64; 6]; 7] = [
         11.0 / 84.0,
     ],
 ];
-/// Fifth-order weights (the last row of A: first same as last).
-const B5: [f64; 7] = [
-    35.0 / 384.0,
-    0.0,
-    500.0 / 1113.0,
-    125.0 / 192.0,
-    -2187.0 / 6784.0,
-    11.0 / 84.0,
-    0.0,
-];
 /// Fourth-order weights.
 const B4: [f64; 7] = [
     5179.0 / 57600.0,
@@ -148,7 +138,8 @@ impl Rhs<'_> {
         for i in 0..m {
             let (mut d5, mut d4) = (0.0, 0.0);
             for st in 0..7 {
-                d5 += B5[st] * k[st][i];
+                // fifth-order weights: the last row of A (first same as last), 0 for stage 7
+                d5 += if st < 6 { A[6][st] } else { 0.0 } * k[st][i];
                 d4 += B4[st] * k[st][i];
             }
             y5[i] += h * d5;

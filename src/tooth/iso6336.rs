@@ -48,25 +48,14 @@ pub const STANDIN_RAMP_CYCLES: f64 = 0.05;
 pub fn standin_table(g: &PairGeometry, n: usize) -> TvmsTable {
     let eps = g.transverse_contact_ratio();
     let k1 = mean_mesh_stiffness(g) / eps;
-    let dz = (eps - 1.0).clamp(0.0, 1.0);
-    let positions: Vec<f64> = (0..n).map(|i| i as f64 / n as f64).collect();
-    let h = 0.5 * STANDIN_RAMP_CYCLES;
-    // fraction of double contact in one cycle: ramps centred at q = 0 (up) and q = dz (down)
-    let row: Vec<f64> = positions
-        .iter()
-        .map(|&p| {
-            let q = if p > 0.5 * (1.0 + dz) { p - 1.0 } else { p };
-            let up = ((q + h) / (2.0 * h)).clamp(0.0, 1.0);
-            let down = ((dz + h - q) / (2.0 * h)).clamp(0.0, 1.0);
-            k1 * (1.0 + up.min(down))
-        })
-        .collect();
-    TvmsTable {
-        positions,
-        torques_nm: vec![0.0],
-        stiffness_n_per_m: vec![row],
-        label: format!(
+    TvmsTable::single_double_wave(
+        k1,
+        2.0 * k1,
+        eps,
+        STANDIN_RAMP_CYCLES,
+        n,
+        format!(
             "STAND-IN TVMS (ISO 6336-1 mean c_gamma_alpha, single/double square wave, eps_alpha = {eps:.3}, k1 = {k1:.4e} N/m)"
         ),
-    }
+    )
 }

@@ -127,6 +127,39 @@ impl TvmsTable {
         })
     }
 
+    /// A single/double-contact wave, independent of torque: `k_single` [N/m] for a share
+    /// `2 - eps` of the mesh cycle, `k_double` for `eps - 1`, double contact starting at
+    /// position 0, with linear ramps of `ramp_cycles` centred on the transitions (the
+    /// ramps keep the mean), sampled at `n` positions per cycle.
+    pub fn single_double_wave(
+        k_single: f64,
+        k_double: f64,
+        contact_ratio: f64,
+        ramp_cycles: f64,
+        n: usize,
+        label: String,
+    ) -> Self {
+        let dz = (contact_ratio - 1.0).clamp(0.0, 1.0);
+        let positions: Vec<f64> = (0..n).map(|i| i as f64 / n as f64).collect();
+        let h = 0.5 * ramp_cycles;
+        // fraction of double contact: ramps centred at q = 0 (up) and q = dz (down)
+        let row: Vec<f64> = positions
+            .iter()
+            .map(|&p| {
+                let q = if p > 0.5 * (1.0 + dz) { p - 1.0 } else { p };
+                let up = ((q + h) / (2.0 * h)).clamp(0.0, 1.0);
+                let down = ((dz + h - q) / (2.0 * h)).clamp(0.0, 1.0);
+                k_single + (k_double - k_single) * up.min(down)
+            })
+            .collect();
+        TvmsTable {
+            positions,
+            torques_nm: vec![0.0],
+            stiffness_n_per_m: vec![row],
+            label,
+        }
+    }
+
     /// A constant stiffness `k` [N/m].
     pub fn constant(k_n_per_m: f64) -> Self {
         TvmsTable {

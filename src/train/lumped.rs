@@ -388,13 +388,14 @@ impl LumpedSystem {
             }
             let (mut a, mut v) = (vec![0.0; n], vec![0.0; n]);
             // residual R(q) = f - M a - C v - K q - g(q, v) and the Newton matrix
-            // (the tangent scalars per mesh, and each mesh's gap g for the slope terms)
+            // (the tangent scalars per mesh, each mesh's gap g for the slope terms, and the
+            // force scale of the residual)
             #[allow(clippy::type_complexity)]
             let eval = |q: &[f64],
                         a: &mut [f64],
                         v: &mut [f64],
                         r: &mut [f64]|
-             -> (f64, (Vec<f64>, Vec<f64>)) {
+             -> (f64, (Vec<f64>, Vec<f64>, f64)) {
                 for i in 0..n {
                     a[i] = c0 * (q[i] - s.q[i]) - c1 * s.v[i] - c2 * s.a[i];
                     v[i] = s.v[i] + dt_s * ((1.0 - gamma) * s.a[i] + gamma * a[i]);
@@ -403,26 +404,20 @@ impl LumpedSystem {
                 let ma = crate::linalg::matvec(&self.mass, a);
                 let cvv = crate::linalg::matvec(&self.damping, v);
                 let kq = crate::linalg::matvec(&self.stiffness, q);
-                let mut norm = 0.0;
+                // residual norm, and the size of the terms it balances (the force
+                // scale of the residual-based convergence test)
+                let (mut norm, mut scale) = (0.0, 0.0);
                 for i in 0..n {
                     r[i] = f[i] - ma[i] - cvv[i] - kq[i] - g[i];
                     norm += r[i] * r[i];
+                    scale +=
+                        f[i] * f[i] + ma[i] * ma[i] + cvv[i] * cvv[i] + kq[i] * kq[i] + g[i] * g[i];
                 }
                 let per: Vec<f64> = tang.iter().map(|&(k, c, _, _)| k + cv * c).collect();
                 let gaps: Vec<f64> = tang.iter().map(|t| t.3).collect();
-                (norm.sqrt(), (per, gaps))
+                (norm.sqrt(), (per, gaps, scale.sqrt()))
             };
             let mut converged = false;
-            // force scale of the step, for a residual-based convergence test
-            let force_ref = {
-                let ma = crate::linalg::matvec(&self.mass, &s.a);
-                let cvv = crate::linalg::matvec(&self.damping, &s.v);
-                let mesh: f64 = s.mesh_force_n.iter().map(|x| x.abs()).sum();
-                crate::linalg::dot(&f, &f).sqrt()
-                    + crate::linalg::dot(&ma, &ma).sqrt()
-                    + crate::linalg::dot(&cvv, &cvv).sqrt()
-                    + mesh
-            };
             // round-off floor of the residual: the inertia term M c0 (q - q_n) loses
             // the digits of q (a heavy, slow member bounds how far R can fall)
             let roundoff = 64.0
@@ -504,7 +499,7 @@ impl LumpedSystem {
                 let qmax = q.iter().fold(0.0f64, |m, x| m.max(x.abs()));
                 if lambda * step_max <= 1e-10 * scale + 1e-14 * qmax
                     || step_max < 1e-15
-                    || norm <= 1e-8 * force_ref
+                    || norm <= 1e-8 * per.2
                     || norm <= roundoff
                 {
                     converged = true;
