@@ -1,4 +1,5 @@
-//! Adaptive Dormand-Prince 5(4) for lumped systems ([`crate::train::lumped`]), with
+//! Adaptive Dormand-Prince 5(4) for any [`EventSystem`] and for lumped systems
+//! ([`crate::train::lumped`]), with
 //! event location at the kinks of the mesh force law (teeth meeting or parting on
 //! either flank), the explicit counterpart of the implicit Newmark-Newton path.
 //!
@@ -96,14 +97,212 @@ const B4: [f64; 7] = [
     1.0 / 40.0,
 ];
 
+/// A first-order system `y' = f(t, y)` with event functions: the sign changes of
+/// `events(t, y)` over a step are the events the integrators locate.
+pub trait EventSystem {
+    /// Number of states.
+    fn dim(&self) -> usize;
+    /// The leading states under error control (the rest, for example accumulated
+    /// energies, ride along).
+    fn controlled(&self) -> usize {
+        self.dim()
+    }
+    /// `dy = f(t, y)`.
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]);
+    /// Event function values at `(t, y)`, appended to `out` (cleared by the caller);
+    /// their number must not change between calls of one stint.
+    fn events(&mut self, t: f64, y: &[f64], out: &mut Vec<f64>);
+}
+
+/// How an [`Dopri::advance`] ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StintEnd {
+    /// `t_end` reached.
+    Reached,
+    /// Events located: the state is just past them (within the event tolerance);
+    /// the indices of the event functions that changed sign.
+    Event(Vec<usize>),
+}
+
+/// Dormand-Prince 5(4) with its work arrays, for any [`EventSystem`].
+pub struct Dopri {
+    /// Settings.
+    pub settings: DopriSettings,
+    /// The step the next `advance` starts with [s].
+    pub h_s: f64,
+    k: Vec<Vec<f64>>,
+    yt: Vec<f64>,
+    y5: Vec<f64>,
+    ym: Vec<f64>,
+    e0: Vec<f64>,
+    e1: Vec<f64>,
+}
+
+impl Dopri {
+    /// Work arrays for `dim` states; checks the settings.
+    pub fn new(dim: usize, settings: DopriSettings) -> Result<Self> {
+        for (v, name) in [
+            (settings.rtol, "rtol"),
+            (settings.atol, "atol"),
+            (settings.h_init_s, "h_init_s"),
+            (settings.h_max_s, "h_max_s"),
+            (settings.event_tolerance_s, "event_tolerance_s"),
+        ] {
+            if !(v > 0.0 && v.is_finite()) {
+                return Err(Error::param(name, "must be positive"));
+            }
+        }
+        Ok(Dopri {
+            settings,
+            h_s: settings.h_init_s,
+            k: vec![vec![0.0; dim]; 7],
+            yt: vec![0.0; dim],
+            y5: vec![0.0; dim],
+            ym: vec![0.0; dim],
+            e0: Vec::new(),
+            e1: Vec::new(),
+        })
+    }
+
+    /// One DP step of `h` from `(t, y)` into `out`; returns the error norm.
+    fn step<S: EventSystem>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        y: &[f64],
+        h: f64,
+        to_mid: bool,
+    ) -> f64 {
+        let m = y.len();
+        let nc = sys.controlled();
+        for st in 0..7 {
+            for i in 0..m {
+                let mut acc = y[i];
+                for j in 0..st {
+                    acc += h * A[st][j] * self.k[j][i];
+                }
+                self.yt[i] = acc;
+            }
+            let (k, yt) = (&mut self.k[st][..m], &self.yt[..m]);
+            sys.rhs(t + C[st] * h, yt, k);
+        }
+        let out = if to_mid { &mut self.ym } else { &mut self.y5 };
+        let mut err: f64 = 0.0;
+        for i in 0..m {
+            let (mut d5, mut d4) = (0.0, 0.0);
+            for st in 0..7 {
+                // fifth-order weights: the last row of A (first same as last), 0 for stage 7
+                d5 += if st < 6 { A[6][st] } else { 0.0 } * self.k[st][i];
+                d4 += B4[st] * self.k[st][i];
+            }
+            out[i] = y[i] + h * d5;
+            if i < nc {
+                let sc = self.settings.atol + self.settings.rtol * y[i].abs().max(out[i].abs());
+                err = err.max((h * (d5 - d4)).abs() / sc);
+            }
+        }
+        err
+    }
+
+    /// Integrate `(t, y)` towards `t_end_s`, calling `observe(t, y)` after every
+    /// accepted step. Stops at `t_end_s` or at the first located event: a sign change
+    /// of an event function over an accepted step is bisected on the step length
+    /// (fresh steps from the step's start) to `event_tolerance_s`, and `(t, y)` is
+    /// left just past it, so no step straddles it.
+    pub fn advance<S: EventSystem>(
+        &mut self,
+        sys: &mut S,
+        t: &mut f64,
+        y: &mut [f64],
+        t_end_s: f64,
+        stats: &mut DopriStats,
+        observe: &mut dyn FnMut(f64, &[f64]),
+    ) -> Result<StintEnd> {
+        let s = self.settings;
+        while *t < t_end_s {
+            let h = self.h_s.min(t_end_s - *t).min(s.h_max_s);
+            let last = h >= t_end_s - *t;
+            if h < 1e-15 * t_end_s.abs().max(1.0) {
+                *t = t_end_s;
+                break;
+            }
+            let err = self.step(sys, *t, y, h, false);
+            if !err.is_finite() {
+                return Err(Error::Diverged {
+                    time_s: *t,
+                    step: stats.accepted,
+                    reason: "non-finite state in Dormand-Prince step".into(),
+                });
+            }
+            if err > 1.0 {
+                stats.rejected += 1;
+                self.h_s = h * (0.9 * err.powf(-0.2)).clamp(0.2, 1.0);
+                continue;
+            }
+            self.e0.clear();
+            sys.events(*t, y, &mut self.e0);
+            self.e1.clear();
+            sys.events(*t + h, &self.y5[..y.len()], &mut self.e1);
+            let mut hit = sign_changes(&self.e0, &self.e1);
+            let grow = if err > 0.0 {
+                (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
+            } else {
+                5.0
+            };
+            if hit.is_empty() {
+                *t = if last { t_end_s } else { *t + h };
+                y.copy_from_slice(&self.y5[..y.len()]);
+                stats.accepted += 1;
+                observe(*t, y);
+                self.h_s = h * grow;
+                continue;
+            }
+            // bisect; y5 keeps the state at the upper end
+            let (mut lo, mut hi) = (0.0, h);
+            while hi - lo > s.event_tolerance_s {
+                let mid = 0.5 * (lo + hi);
+                self.step(sys, *t, y, mid, true);
+                self.e1.clear();
+                sys.events(*t + mid, &self.ym[..y.len()], &mut self.e1);
+                let c = sign_changes(&self.e0, &self.e1);
+                if c.is_empty() {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                    hit = c;
+                    std::mem::swap(&mut self.y5, &mut self.ym);
+                }
+            }
+            *t += hi;
+            y.copy_from_slice(&self.y5[..y.len()]);
+            stats.accepted += 1;
+            stats.events_s.push(*t);
+            observe(*t, y);
+            self.h_s = h.max(s.h_init_s);
+            return Ok(StintEnd::Event(hit));
+        }
+        Ok(StintEnd::Reached)
+    }
+}
+
+/// Indices of the event functions that changed sign from `e0` to `e1` (or reached 0).
+pub(crate) fn sign_changes(e0: &[f64], e1: &[f64]) -> Vec<usize> {
+    (0..e0.len().min(e1.len()))
+        .filter(|&i| e0[i] * e1[i] < 0.0 || (e0[i] != 0.0 && e1[i] == 0.0))
+        .collect()
+}
+
 struct Rhs<'a> {
     sys: &'a LumpedSystem,
     lu: faer::linalg::solvers::PartialPivLu<f64>,
     n: usize,
 }
 
-impl Rhs<'_> {
-    fn eval(&self, t: f64, y: &[f64], out: &mut [f64]) {
+impl EventSystem for Rhs<'_> {
+    fn dim(&self) -> usize {
+        2 * self.n
+    }
+    fn rhs(&mut self, t: f64, y: &[f64], out: &mut [f64]) {
         let n = self.n;
         let (q, v) = y.split_at(n);
         let f = self.sys.external_load(t);
@@ -117,49 +316,17 @@ impl Rhs<'_> {
             out[n + i] = a[(i, 0)];
         }
     }
-
-    /// One DP step of `h` from `(t, y)`: the fifth-order solution and the error norm.
-    fn step(&self, t: f64, y: &[f64], h: f64, s: &DopriSettings) -> (Vec<f64>, f64) {
-        let m = y.len();
-        let mut k = vec![vec![0.0; m]; 7];
-        let mut yt = vec![0.0; m];
-        for st in 0..7 {
-            for i in 0..m {
-                let mut acc = y[i];
-                for j in 0..st {
-                    acc += h * A[st][j] * k[j][i];
-                }
-                yt[i] = acc;
+    /// The functions `delta_e(q)` and `delta_e(q) + b_e` of every mesh with backlash.
+    fn events(&mut self, _t: f64, y: &[f64], e: &mut Vec<f64>) {
+        let q = &y[..self.n];
+        for m in &self.sys.meshes {
+            if m.backlash_m > 0.0 {
+                let d = m.delta(q);
+                e.push(d);
+                e.push(d + m.backlash_m);
             }
-            self.eval(t + C[st] * h, &yt, &mut k[st]);
-        }
-        let mut y5 = y.to_vec();
-        let mut err: f64 = 0.0;
-        for i in 0..m {
-            let (mut d5, mut d4) = (0.0, 0.0);
-            for st in 0..7 {
-                // fifth-order weights: the last row of A (first same as last), 0 for stage 7
-                d5 += if st < 6 { A[6][st] } else { 0.0 } * k[st][i];
-                d4 += B4[st] * k[st][i];
-            }
-            y5[i] += h * d5;
-            let sc = s.atol + s.rtol * y[i].abs().max(y5[i].abs());
-            err = err.max((h * (d5 - d4)).abs() / sc);
-        }
-        (y5, err)
-    }
-}
-
-fn event_values(sys: &LumpedSystem, q: &[f64]) -> Vec<f64> {
-    let mut e = Vec::new();
-    for m in &sys.meshes {
-        if m.backlash_m > 0.0 {
-            let d = m.delta(q);
-            e.push(d);
-            e.push(d + m.backlash_m);
         }
     }
-    e
 }
 
 /// Integrate from `(q0, v0)` at `t0_s` to `t_end_s`; `observe(t, q, v)` after every
@@ -180,84 +347,24 @@ pub fn integrate_dopri(
             format!("expected {n} values"),
         ));
     }
-    for (v, name) in [
-        (settings.rtol, "rtol"),
-        (settings.atol, "atol"),
-        (settings.h_init_s, "h_init_s"),
-        (settings.h_max_s, "h_max_s"),
-    ] {
-        if !(v > 0.0 && v.is_finite()) {
-            return Err(Error::param(name, "must be positive"));
-        }
-    }
     if !(t_end_s > t0_s) {
         return Err(Error::param("t_end_s", "must be after t0_s"));
     }
-    let rhs = Rhs {
+    let mut rhs = Rhs {
         sys,
         lu: sys.mass.partial_piv_lu(),
         n,
     };
+    let mut dp = Dopri::new(2 * n, *settings)?;
+    dp.h_s = settings.h_init_s.min(t_end_s - t0_s);
     let mut y: Vec<f64> = q0.iter().chain(v0).copied().collect();
     let mut t = t0_s;
-    let mut h = settings.h_init_s.min(t_end_s - t0_s);
     let mut stats = DopriStats::default();
     observe(t, &y[..n], &y[n..]);
-    while t < t_end_s {
-        h = h.min(t_end_s - t).min(settings.h_max_s);
-        if h < 1e-15 * t_end_s.abs().max(1.0) {
-            break;
-        }
-        let (y1, err) = rhs.step(t, &y, h, settings);
-        if !err.is_finite() {
-            return Err(Error::Diverged {
-                time_s: t,
-                step: stats.accepted,
-                reason: "non-finite state in Dormand-Prince step".into(),
-            });
-        }
-        if err > 1.0 {
-            stats.rejected += 1;
-            h *= (0.9 * err.powf(-0.2)).clamp(0.2, 1.0);
-            continue;
-        }
-        // an event inside the step: bisect the step length, restart from the event
-        let e0 = event_values(sys, &y[..n]);
-        let e1 = event_values(sys, &y1[..n]);
-        let crossing = e0.iter().zip(&e1).any(|(a, b)| a * b < 0.0);
-        let (y_new, h_taken) = if crossing {
-            let (mut lo, mut hi) = (0.0, h);
-            let mut y_hi = y1.clone();
-            while hi - lo > settings.event_tolerance_s {
-                let mid = 0.5 * (lo + hi);
-                let (ym, _) = rhs.step(t, &y, mid, settings);
-                let em = event_values(sys, &ym[..n]);
-                if e0.iter().zip(&em).any(|(a, b)| a * b < 0.0) {
-                    hi = mid;
-                    y_hi = ym;
-                } else {
-                    lo = mid;
-                }
-            }
-            stats.events_s.push(t + hi);
-            (y_hi, hi)
-        } else {
-            (y1, h)
-        };
-        t += h_taken;
-        y = y_new;
-        stats.accepted += 1;
-        observe(t, &y[..n], &y[n..]);
-        let grow = if err > 0.0 {
-            (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
-        } else {
-            5.0
-        };
-        h = if crossing {
-            h.max(settings.h_init_s)
-        } else {
-            h * grow
-        };
+    let mut obs = |t: f64, y: &[f64]| observe(t, &y[..n], &y[n..]);
+    // the force law itself switches at the kinks: just restart after each event
+    while dp.advance(&mut rhs, &mut t, &mut y, t_end_s, &mut stats, &mut obs)? != StintEnd::Reached
+    {
     }
     Ok(stats)
 }

@@ -1,4 +1,5 @@
 //! Signals: dynamic factor per mesh cycle, short-time Fourier transform, plots.
+pub mod bundle;
 pub mod dynamic_factor;
 pub mod orders;
 pub mod plot;

@@ -19,6 +19,11 @@ use crate::error::{Error, Result};
 use crate::linalg::{congruence, generalized_eigen, Matrix};
 use serde::Deserialize;
 
+pub mod drive;
+pub mod induction;
+pub mod load;
+pub mod sim;
+
 /// An inertia (disc, rotor, gear).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -30,6 +35,9 @@ pub struct InertiaSpec {
     /// Viscous damping to ground [N m s/rad].
     #[serde(default)]
     pub damping_nm_s_per_rad: f64,
+    /// Speed at the start of a simulation [rad/s] (projected onto the constraints).
+    #[serde(default)]
+    pub initial_speed_rad_s: f64,
 }
 
 /// A shaft or coupling between two inertias.
@@ -84,6 +92,53 @@ pub struct ClutchSpec {
     /// Closed at the start.
     #[serde(default)]
     pub closed: bool,
+    /// Slipping (kinetic) torque capacity [N m]: a closing clutch slips at this torque
+    /// until the slip speed reaches zero, then sticks while it can hold the torque.
+    /// Without it the clutch is rigid: it closes at once, conserving angular momentum.
+    #[serde(default)]
+    pub kinetic_nm: Option<f64>,
+    /// Static (sticking) torque capacity [N m] (default: `kinetic_nm`).
+    #[serde(default)]
+    pub static_nm: Option<f64>,
+    /// Commands: at `at_s` the clutch is told to close or open (simulation only).
+    #[serde(default)]
+    pub schedule: Vec<ClutchCommand>,
+}
+
+/// A clutch command of a simulation.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClutchCommand {
+    /// Time [s].
+    pub at_s: f64,
+    /// Close (true) or open (false).
+    pub closed: bool,
+}
+
+/// Coulomb plus viscous friction (seed 003 Eqs. 15-16) on an inertia against ground
+/// or between two inertias: while the slip speed `s = omega_a - omega_b` is not zero
+/// the torque on `a` is `-kinetic_nm sign(s) - viscous s` (and the opposite on `b`);
+/// at `s = 0` the element sticks as long as the torque it must carry stays within
+/// `static_nm` (seed 003's saturation `T_c = T_s sat(T_app / T_s)`). Sticking and
+/// slipping are hybrid states; the transitions are located as events.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FrictionSpec {
+    /// Name (output `torque:<name>`).
+    pub name: String,
+    /// The inertia.
+    pub inertia: String,
+    /// The other inertia (default: ground).
+    #[serde(default)]
+    pub other: Option<String>,
+    /// Kinetic (Coulomb) torque [N m].
+    pub kinetic_nm: f64,
+    /// Static torque [N m] (>= kinetic; default kinetic).
+    #[serde(default)]
+    pub static_nm: Option<f64>,
+    /// Viscous coefficient `k_v` [N m s/rad] (seed 003 Eq. 16), acting while slipping.
+    #[serde(default)]
+    pub viscous_nm_s_per_rad: f64,
 }
 
 /// A planetary set with rigid meshes: sun, ring, carrier and planets, tooth counts.
@@ -110,6 +165,42 @@ pub struct PlanetarySpec {
     pub sun_teeth: u32,
     /// Ring teeth (internal); `ring_teeth - sun_teeth` must be even (`z_p` an integer).
     pub ring_teeth: u32,
+    /// Flexible meshes instead of the rigid Willis constraint (needs the planets).
+    #[serde(default)]
+    pub mesh: Option<PlanetaryMeshSpec>,
+}
+
+/// The flexible meshes of a planetary set: per planet a sun-planet and a ring-planet
+/// spring along the line of action. With absolute angles (one common sense) the
+/// compressions are
+/// `delta_sp = r_bs theta_s + r_bp,s theta_p - (r_bs + r_bp,s) theta_c` and
+/// `delta_rp = r_br theta_r - r_bp,r theta_p - (r_br - r_bp,r) theta_c`,
+/// with the planet base radii from the tooth ratios (`r_bp,s = r_bs z_p / z_s`,
+/// `r_bp,r = r_br z_p / z_r`, so that the two meshes stay kinematically consistent
+/// when the pressure angles differ) and `r_bs + r_bp,s = r_c cos alpha_s`,
+/// `r_br - r_bp,r = r_c cos alpha_r` (seed 000 Eq. 1's carrier terms). `M`, `C`, `K`
+/// are the Hessians of the kinetic, dissipation and potential energies in these
+/// coordinates, as in seed 003.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanetaryMeshSpec {
+    /// Sun base radius [m].
+    pub sun_base_radius_m: f64,
+    /// Ring base radius [m].
+    pub ring_base_radius_m: f64,
+    /// Sun-planet mesh stiffness [N/m].
+    pub sun_planet_stiffness_n_per_m: f64,
+    /// Ring-planet mesh stiffness [N/m].
+    pub ring_planet_stiffness_n_per_m: f64,
+    /// Sun-planet mesh damping [N s/m].
+    #[serde(default)]
+    pub sun_planet_damping_n_s_per_m: f64,
+    /// Ring-planet mesh damping [N s/m].
+    #[serde(default)]
+    pub ring_planet_damping_n_s_per_m: f64,
+    /// Backlash of each mesh along its line of action [m].
+    #[serde(default)]
+    pub backlash_m: f64,
 }
 
 /// A flexible gear mesh between two inertias: a spring along the line of action with
@@ -137,6 +228,23 @@ pub struct MeshSpec {
     /// delta = -b).
     #[serde(default)]
     pub backlash_m: f64,
+    /// Mesh efficiency [-] (default 1): the driver feels `F / eta` while power flows
+    /// from it to the driven gear and `F eta` when it flows back (seed 000 Eq. 1 puts
+    /// `eta` on the input shaft; here it sits on the mesh, and the lost power is
+    /// counted as dissipated).
+    #[serde(default = "one")]
+    pub efficiency: f64,
+    /// Driver teeth: with `double_contact_stiffness_n_per_m` and `contact_ratio` the
+    /// mesh stiffness is the single/double-contact wave of period one tooth of the
+    /// driver (`stiffness_n_per_m` in single contact).
+    #[serde(default)]
+    pub driver_teeth: Option<u32>,
+    /// Stiffness in double contact [N/m].
+    #[serde(default)]
+    pub double_contact_stiffness_n_per_m: Option<f64>,
+    /// Transverse contact ratio [-] (1..2).
+    #[serde(default)]
+    pub contact_ratio: Option<f64>,
 }
 
 /// A constant external torque on an inertia.
@@ -176,6 +284,18 @@ pub struct TorsionalSpec {
     /// Constant torques.
     #[serde(default)]
     pub torques: Vec<TorqueSpec>,
+    /// Time-varying loads (simulation).
+    #[serde(default)]
+    pub loads: Vec<load::LoadSpec>,
+    /// Drives: speed sources, PI speed control, induction machines under DTC.
+    #[serde(default)]
+    pub drives: Vec<drive::DriveSpec>,
+    /// Coulomb and viscous friction elements.
+    #[serde(default)]
+    pub frictions: Vec<FrictionSpec>,
+    /// Directory that relative file names (measured loads) are taken from.
+    #[serde(skip)]
+    pub base_dir: Option<std::path::PathBuf>,
 }
 
 /// The assembled model.
@@ -204,6 +324,223 @@ impl TorsionalSpec {
     pub fn parse(text: &str, file: &str) -> Result<Self> {
         crate::system::model::parse_toml(text, file)
     }
+
+    /// Read and parse a model file; relative file names in it are taken from its
+    /// directory.
+    pub fn load(path: &std::path::Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
+            path: path.display().to_string(),
+            source: e,
+        })?;
+        let mut s = Self::parse(&text, &path.display().to_string())?;
+        s.base_dir = path.parent().map(|p| p.to_path_buf());
+        Ok(s)
+    }
+
+    /// The clutches and the friction elements as one list of lockable elements, in
+    /// that order, as clutch specs (a friction to ground is a brake). The simulation's
+    /// hybrid states are closed/open flags over this list.
+    pub fn lockable(&self) -> Vec<ClutchSpec> {
+        let mut v = self.clutches.clone();
+        for f in &self.frictions {
+            v.push(ClutchSpec {
+                name: f.name.clone(),
+                between: [
+                    f.inertia.clone(),
+                    f.other.clone().unwrap_or_else(|| f.inertia.clone()),
+                ],
+                ground: f.other.is_none(),
+                closed: false,
+                kinetic_nm: Some(f.kinetic_nm),
+                static_nm: f.static_nm,
+                schedule: vec![],
+            });
+        }
+        v
+    }
+}
+
+/// A mesh spring along a line of action over the full angles: compression
+/// `delta = sum c_i theta_i` [m], force `F(delta, delta')` with a dead zone of
+/// `backlash_m` (seed 003 Eqs. 13-14), stiffness constant or a single/double-contact
+/// wave read at `cycles = sum p_i theta_i + phase0` mesh cycles.
+#[derive(Debug, Clone)]
+pub struct MeshLine {
+    /// Name.
+    pub name: String,
+    /// `d delta / d theta_i` [m/rad].
+    pub coeffs: Vec<(usize, f64)>,
+    /// Stiffness table (positions in mesh cycles).
+    pub table: std::sync::Arc<crate::tooth::tvms::TvmsTable>,
+    /// Mesh cycles per radian of each inertia, and the phase [cycles].
+    pub phase: (Vec<(usize, f64)>, f64),
+    /// Damping in contact [N s/m].
+    pub damping_n_s_per_m: f64,
+    /// Backlash [m].
+    pub backlash_m: f64,
+    /// Efficiency and the driver's coefficient index in `coeffs` (1: none).
+    pub efficiency: f64,
+    /// Mean stiffness [N/m] (modal analysis).
+    pub mean_stiffness_n_per_m: f64,
+}
+
+impl MeshLine {
+    /// Compression [m].
+    pub fn delta(&self, theta: &[f64]) -> f64 {
+        self.coeffs.iter().map(|&(i, c)| c * theta[i]).sum()
+    }
+    /// Stiffness at the current mesh position [N/m].
+    pub fn stiffness(&self, theta: &[f64]) -> f64 {
+        if self.phase.0.is_empty() {
+            return self.mean_stiffness_n_per_m;
+        }
+        let cyc: f64 = self.phase.0.iter().map(|&(i, p)| p * theta[i]).sum::<f64>() + self.phase.1;
+        self.table.stiffness(cyc.rem_euclid(1.0), 0.0)
+    }
+}
+
+/// The flexible meshes of `spec` (gear meshes, then the planetary sets' meshes) over
+/// the full angles; `index` finds inertias by name.
+fn mesh_lines(
+    spec: &TorsionalSpec,
+    index: &dyn Fn(&str, String) -> Result<usize>,
+) -> Result<Vec<MeshLine>> {
+    use crate::tooth::tvms::TvmsTable;
+    use std::sync::Arc;
+    let mut out = Vec::new();
+    for (e, me) in spec.meshes.iter().enumerate() {
+        let p = format!("meshes[{e}] ({})", me.name);
+        let a = index(&me.driver, format!("{p}.driver"))?;
+        let b = index(&me.driven, format!("{p}.driven"))?;
+        if a == b {
+            return Err(Error::param(p, "driver and driven are the same inertia"));
+        }
+        for (v, n) in [
+            (me.driver_base_radius_m, "driver_base_radius_m"),
+            (me.driven_base_radius_m, "driven_base_radius_m"),
+            (me.stiffness_n_per_m, "stiffness_n_per_m"),
+        ] {
+            if !(v > 0.0 && v.is_finite()) {
+                return Err(Error::param(
+                    format!("{p}.{n}"),
+                    format!("must be > 0, got {v}"),
+                ));
+            }
+        }
+        if !(me.damping_n_s_per_m >= 0.0 && me.backlash_m >= 0.0) {
+            return Err(Error::param(
+                p,
+                "damping_n_s_per_m and backlash_m must be >= 0",
+            ));
+        }
+        if !(me.efficiency > 0.0 && me.efficiency <= 1.0) {
+            return Err(Error::param(format!("{p}.efficiency"), "must be in (0, 1]"));
+        }
+        let (table, phase) = match (me.double_contact_stiffness_n_per_m, me.contact_ratio, me.driver_teeth) {
+            (None, None, _) => (TvmsTable::constant(me.stiffness_n_per_m), (vec![], 0.0)),
+            (Some(kd), Some(eps), Some(z)) => {
+                if !(kd > 0.0 && kd.is_finite() && (1.0..2.0).contains(&eps) && z >= 6) {
+                    return Err(Error::param(
+                        p,
+                        "the mesh wave needs double_contact_stiffness_n_per_m > 0, 1 <= contact_ratio < 2 and driver_teeth >= 6",
+                    ));
+                }
+                (
+                    TvmsTable::single_double_wave(me.stiffness_n_per_m, kd, eps, 0.05, 400, me.name.clone()),
+                    (vec![(a, z as f64 / (2.0 * std::f64::consts::PI))], 0.0),
+                )
+            }
+            _ => {
+                return Err(Error::param(
+                    p,
+                    "a stiffness wave needs all of double_contact_stiffness_n_per_m, contact_ratio and driver_teeth",
+                ))
+            }
+        };
+        let mean = table.mean_stiffness(0.0);
+        out.push(MeshLine {
+            name: me.name.clone(),
+            coeffs: vec![(a, me.driver_base_radius_m), (b, -me.driven_base_radius_m)],
+            table: Arc::new(table),
+            phase,
+            damping_n_s_per_m: me.damping_n_s_per_m,
+            backlash_m: me.backlash_m,
+            efficiency: me.efficiency,
+            mean_stiffness_n_per_m: mean,
+        });
+    }
+    for (g, pl) in spec.planetary.iter().enumerate() {
+        let Some(pm) = &pl.mesh else { continue };
+        let p = format!("planetary[{g}] ({}).mesh", pl.name);
+        if pl.planets.is_empty() {
+            return Err(Error::param(
+                p,
+                "flexible planetary meshes need the planets listed",
+            ));
+        }
+        for (v, n) in [
+            (pm.sun_base_radius_m, "sun_base_radius_m"),
+            (pm.ring_base_radius_m, "ring_base_radius_m"),
+            (
+                pm.sun_planet_stiffness_n_per_m,
+                "sun_planet_stiffness_n_per_m",
+            ),
+            (
+                pm.ring_planet_stiffness_n_per_m,
+                "ring_planet_stiffness_n_per_m",
+            ),
+        ] {
+            if !(v > 0.0 && v.is_finite()) {
+                return Err(Error::param(format!("{p}.{n}"), "must be > 0"));
+            }
+        }
+        if !(pm.sun_planet_damping_n_s_per_m >= 0.0
+            && pm.ring_planet_damping_n_s_per_m >= 0.0
+            && pm.backlash_m >= 0.0)
+        {
+            return Err(Error::param(p, "dampings and backlash must be >= 0"));
+        }
+        let (zs, zr) = (pl.sun_teeth as f64, pl.ring_teeth as f64);
+        let zp = 0.5 * (zr - zs);
+        let s_ = index(&pl.sun, format!("{p}.sun"))?;
+        let r_ = index(&pl.ring, format!("{p}.ring"))?;
+        let c_ = index(&pl.carrier, format!("{p}.carrier"))?;
+        let (rbs, rbr) = (pm.sun_base_radius_m, pm.ring_base_radius_m);
+        let (rps, rpr) = (rbs * zp / zs, rbr * zp / zr);
+        let np = pl.planets.len() as f64;
+        for (k, planet) in pl.planets.iter().enumerate() {
+            let q = index(
+                planet,
+                format!("{}.planets[{k}]", p.trim_end_matches(".mesh")),
+            )?;
+            for (flank, coeffs, kk, cc) in [
+                (
+                    "sp",
+                    vec![(s_, rbs), (q, rps), (c_, -(rbs + rps))],
+                    pm.sun_planet_stiffness_n_per_m,
+                    pm.sun_planet_damping_n_s_per_m,
+                ),
+                (
+                    "rp",
+                    vec![(r_, rbr), (q, -rpr), (c_, -(rbr - rpr))],
+                    pm.ring_planet_stiffness_n_per_m,
+                    pm.ring_planet_damping_n_s_per_m,
+                ),
+            ] {
+                out.push(MeshLine {
+                    name: format!("{}.{flank}{}", pl.name, k + 1),
+                    coeffs,
+                    table: Arc::new(TvmsTable::constant(kk)),
+                    phase: (vec![], k as f64 * zs / np),
+                    damping_n_s_per_m: cc,
+                    backlash_m: pm.backlash_m,
+                    efficiency: 1.0,
+                    mean_stiffness_n_per_m: kk,
+                });
+            }
+        }
+    }
+    Ok(out)
 }
 
 impl TorsionalModel {
@@ -219,14 +556,16 @@ impl TorsionalModel {
     /// `spec.clutches[i]`): a closed clutch is a rigid pair of ratio 1, a closed brake
     /// removes its inertia's coordinate.
     pub fn in_state(spec: &TorsionalSpec, closed: &[bool]) -> Result<Self> {
-        if closed.len() != spec.clutches.len() {
+        Self::with_locks(spec, &spec.clutches, closed)
+    }
+
+    /// Assemble with `locks` (clutches, brakes, stuck friction elements: see
+    /// [`TorsionalSpec::lockable`]) closed where `closed[i]`; `spec.clutches` is ignored.
+    pub fn with_locks(spec: &TorsionalSpec, locks: &[ClutchSpec], closed: &[bool]) -> Result<Self> {
+        if closed.len() != locks.len() {
             return Err(Error::param(
                 "clutch states",
-                format!(
-                    "{} states for {} clutches",
-                    closed.len(),
-                    spec.clutches.len()
-                ),
+                format!("{} states for {} clutches", closed.len(), locks.len()),
             ));
         }
         let n = spec.inertias.len();
@@ -302,27 +641,15 @@ impl TorsionalModel {
                 m[(b, a)] -= v * r;
             }
         }
-        // flexible meshes in contact, for the modal analysis
+        // flexible meshes in contact at their mean stiffness, for the modal analysis:
+        // the Hessian of sum k_e delta_e^2 / 2, delta_e = c_e . theta
         let mut mesh_stiffness = Matrix::zeros(n, n);
-        for (e, me) in spec.meshes.iter().enumerate() {
-            let p = format!("meshes[{e}] ({})", me.name);
-            let a = index(&me.driver, format!("{p}.driver"))?;
-            let b = index(&me.driven, format!("{p}.driven"))?;
-            if a == b {
-                return Err(Error::param(p, "driver and driven are the same inertia"));
+        for line in mesh_lines(spec, &index)? {
+            for &(i, ci) in &line.coeffs {
+                for &(j, cj) in &line.coeffs {
+                    mesh_stiffness[(i, j)] += line.mean_stiffness_n_per_m * ci * cj;
+                }
             }
-            let (ra, rb, k) = (
-                me.driver_base_radius_m,
-                me.driven_base_radius_m,
-                me.stiffness_n_per_m,
-            );
-            if !(ra > 0.0 && rb > 0.0 && k > 0.0 && (ra * rb * k).is_finite()) {
-                return Err(Error::param(p, "base radii and stiffness must be > 0"));
-            }
-            mesh_stiffness[(a, a)] += k * ra * ra;
-            mesh_stiffness[(b, b)] += k * rb * rb;
-            mesh_stiffness[(a, b)] -= k * ra * rb;
-            mesh_stiffness[(b, a)] -= k * ra * rb;
         }
         // rigid gears: each inertia expressed as ratio x its root's angle
         let mut root: Vec<(usize, f64)> = (0..n).map(|i| (i, 1.0)).collect();
@@ -369,8 +696,12 @@ impl TorsionalModel {
         }
         // clutches: closed ones join their inertias (ratio 1); closed brakes ground one
         let mut grounded = vec![false; n];
-        for (c, cl) in spec.clutches.iter().enumerate() {
-            let p = format!("clutches[{c}] ({})", cl.name);
+        for (c, cl) in locks.iter().enumerate() {
+            let p = if c < spec.clutches.len() {
+                format!("clutches[{c}] ({})", cl.name)
+            } else {
+                format!("frictions[{}] ({})", c - spec.clutches.len(), cl.name)
+            };
             let a = index(&cl.between[0], format!("{p}.between"))?;
             let b = index(&cl.between[1], format!("{p}.between"))?;
             if !cl.ground && a == b {
@@ -427,6 +758,7 @@ impl TorsionalModel {
         for (g, pl) in spec.planetary.iter().enumerate() {
             let p = format!("planetary[{g}] ({})", pl.name);
             let (zs, zr) = (pl.sun_teeth as f64, pl.ring_teeth as f64);
+            let flexible = pl.mesh.is_some();
             if pl.sun_teeth < 6
                 || pl.ring_teeth <= pl.sun_teeth + 6
                 || (pl.ring_teeth - pl.sun_teeth) % 2 != 0
@@ -447,6 +779,10 @@ impl TorsionalModel {
                     p,
                     "sun, ring and carrier must be three different inertias",
                 ));
+            }
+            if flexible {
+                // the meshes (in `mesh_lines`) carry the kinematics
+                continue;
             }
             let mut row = vec![0.0; n];
             row[s_] += zs;

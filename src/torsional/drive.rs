@@ -1,0 +1,276 @@
+//! Drives of a torsional model (`[[drives]]`, tagged by `kind`):
+//!
+//! - `speed`: a speed source, the servo torque `T = k (theta_ref - theta) + c (omega_ref
+//!   - omega)` towards the reference `omega_ref(t)` (a ramp from 0 over `ramp_s` to
+//!   `speed_rad_s`) and its integral `theta_ref`. It is a stiff spring-damper to a
+//!   moving reference, not a kinematic constraint: choose `k`, `c` well above the
+//!   drivetrain's own (the servo's frequency `sqrt(k / J)` above the modes of
+//!   interest); the implicit integrator copes with the stiffness.
+//! - `pi_speed`: a torque source under PI speed control, sampled every `sample_s`:
+//!   `T = kp e + ki int e`, `e = omega_ref - omega`, clamped to `+-torque_limit_nm`
+//!   (integration stopped while clamped); the torque is held between samples.
+//! - `induction_dtc`: an induction machine under direct torque control
+//!   ([`super::induction`]).
+
+use super::induction::{InductionDtc, InductionDtcSpec};
+use crate::error::{Error, Result};
+use serde::Deserialize;
+
+/// A drive in a model file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum DriveSpec {
+    /// A speed source (servo spring-damper to a reference).
+    Speed {
+        /// Name (output `torque:<name>`).
+        name: String,
+        /// Inertia driven.
+        inertia: String,
+        /// Reference speed [rad/s].
+        speed_rad_s: f64,
+        /// Ramp time from 0 [s].
+        #[serde(default)]
+        ramp_s: f64,
+        /// Servo stiffness [N m/rad].
+        stiffness_nm_per_rad: f64,
+        /// Servo damping [N m s/rad].
+        damping_nm_s_per_rad: f64,
+    },
+    /// A PI speed controller acting as a torque source.
+    PiSpeed {
+        /// Name (output `torque:<name>`).
+        name: String,
+        /// Inertia driven (and whose speed is measured).
+        inertia: String,
+        /// Reference speed [rad/s].
+        speed_rad_s: f64,
+        /// Ramp time from 0 [s].
+        #[serde(default)]
+        ramp_s: f64,
+        /// Proportional gain [N m s/rad].
+        kp: f64,
+        /// Integral gain [N m/rad].
+        #[serde(default)]
+        ki: f64,
+        /// Torque limit [N m].
+        torque_limit_nm: f64,
+        /// Sampling period [s] (default 1e-4).
+        #[serde(default = "default_pi_sample")]
+        sample_s: f64,
+    },
+    /// An induction machine under DTC.
+    InductionDtc(InductionDtcSpec),
+}
+
+fn default_pi_sample() -> f64 {
+    1e-4
+}
+
+impl DriveSpec {
+    /// Name.
+    pub fn name(&self) -> &str {
+        match self {
+            DriveSpec::Speed { name, .. } | DriveSpec::PiSpeed { name, .. } => name,
+            DriveSpec::InductionDtc(s) => &s.name,
+        }
+    }
+    /// The inertia it drives.
+    pub fn inertia(&self) -> &str {
+        match self {
+            DriveSpec::Speed { inertia, .. } | DriveSpec::PiSpeed { inertia, .. } => inertia,
+            DriveSpec::InductionDtc(s) => &s.rotor,
+        }
+    }
+}
+
+fn ramp(w: f64, ramp_s: f64, t: f64) -> (f64, f64) {
+    // (omega_ref, theta_ref)
+    if ramp_s > 0.0 && t < ramp_s {
+        (w * t / ramp_s, 0.5 * w * t * t / ramp_s)
+    } else if ramp_s > 0.0 {
+        (w, w * (t - 0.5 * ramp_s))
+    } else {
+        (w, w * t)
+    }
+}
+
+/// A sampled PI speed controller with a torque clamp: `T = kp e + ki int e` clamped
+/// to `+-limit`; the integral stops while the output is clamped in the direction of
+/// the error (anti-windup by conditional integration).
+#[derive(Debug, Clone)]
+pub struct SpeedPi {
+    /// [N m s/rad].
+    pub kp: f64,
+    /// [N m/rad].
+    pub ki: f64,
+    /// [N m].
+    pub limit: f64,
+    /// Sampling period [s].
+    pub sample: f64,
+    /// Integral of the speed error [rad].
+    pub integral: f64,
+}
+
+impl SpeedPi {
+    /// The torque for speed error `e` [rad/s] at one sample.
+    pub fn update(&mut self, e: f64) -> f64 {
+        let trial = self.kp * e + self.ki * (self.integral + e * self.sample);
+        if trial.abs() < self.limit || trial.signum() != e.signum() {
+            self.integral += e * self.sample;
+        }
+        (self.kp * e + self.ki * self.integral).clamp(-self.limit, self.limit)
+    }
+}
+
+/// A drive ready to run.
+#[derive(Debug, Clone)]
+pub enum Drive {
+    /// Speed source: `(speed, ramp, k, c)`.
+    Speed(f64, f64, f64, f64),
+    /// PI torque source.
+    Pi {
+        /// Reference speed [rad/s].
+        speed: f64,
+        /// Ramp [s].
+        ramp: f64,
+        /// Controller.
+        pi: SpeedPi,
+        /// Held torque [N m].
+        torque: f64,
+    },
+    /// Induction machine (four flux states in the simulation state).
+    Induction(Box<InductionDtc>),
+}
+
+impl Drive {
+    /// Check a drive spec (`by` names it).
+    pub fn new(spec: &DriveSpec, by: &str) -> Result<Self> {
+        let pos = |v: f64, n: &str| -> Result<()> {
+            if v > 0.0 && v.is_finite() {
+                Ok(())
+            } else {
+                Err(Error::param(
+                    format!("{by}.{n}"),
+                    format!("must be > 0, got {v}"),
+                ))
+            }
+        };
+        let nonneg = |v: f64, n: &str| -> Result<()> {
+            if v >= 0.0 && v.is_finite() {
+                Ok(())
+            } else {
+                Err(Error::param(
+                    format!("{by}.{n}"),
+                    format!("must be >= 0, got {v}"),
+                ))
+            }
+        };
+        Ok(match spec {
+            DriveSpec::Speed {
+                speed_rad_s,
+                ramp_s,
+                stiffness_nm_per_rad,
+                damping_nm_s_per_rad,
+                ..
+            } => {
+                if !speed_rad_s.is_finite() {
+                    return Err(Error::param(format!("{by}.speed_rad_s"), "must be finite"));
+                }
+                nonneg(*ramp_s, "ramp_s")?;
+                pos(*stiffness_nm_per_rad, "stiffness_nm_per_rad")?;
+                nonneg(*damping_nm_s_per_rad, "damping_nm_s_per_rad")?;
+                Drive::Speed(
+                    *speed_rad_s,
+                    *ramp_s,
+                    *stiffness_nm_per_rad,
+                    *damping_nm_s_per_rad,
+                )
+            }
+            DriveSpec::PiSpeed {
+                speed_rad_s,
+                ramp_s,
+                kp,
+                ki,
+                torque_limit_nm,
+                sample_s,
+                ..
+            } => {
+                if !speed_rad_s.is_finite() {
+                    return Err(Error::param(format!("{by}.speed_rad_s"), "must be finite"));
+                }
+                nonneg(*ramp_s, "ramp_s")?;
+                pos(*kp, "kp")?;
+                nonneg(*ki, "ki")?;
+                pos(*torque_limit_nm, "torque_limit_nm")?;
+                pos(*sample_s, "sample_s")?;
+                Drive::Pi {
+                    speed: *speed_rad_s,
+                    ramp: *ramp_s,
+                    pi: SpeedPi {
+                        kp: *kp,
+                        ki: *ki,
+                        limit: *torque_limit_nm,
+                        sample: *sample_s,
+                        integral: 0.0,
+                    },
+                    torque: 0.0,
+                }
+            }
+            DriveSpec::InductionDtc(s) => Drive::Induction(Box::new(InductionDtc::new(s, by)?)),
+        })
+    }
+
+    /// Continuous states it adds to the simulation.
+    pub fn n_states(&self) -> usize {
+        match self {
+            Drive::Induction(_) => 4,
+            _ => 0,
+        }
+    }
+
+    /// Its sampling period [s], if it is sampled.
+    pub fn sample_s(&self) -> Option<f64> {
+        match self {
+            Drive::Speed(..) => None,
+            Drive::Pi { pi, .. } => Some(pi.sample),
+            Drive::Induction(m) => Some(m.spec.sample_s),
+        }
+    }
+
+    /// Torque on its inertia [N m] at time `t`, angle `theta`, speed `omega`, with its
+    /// states `x`.
+    pub fn torque_nm(&self, t: f64, theta: f64, omega: f64, x: &[f64]) -> f64 {
+        match self {
+            Drive::Speed(w, r, k, c) => {
+                let (wr, th) = ramp(*w, *r, t);
+                k * (th - theta) + c * (wr - omega)
+            }
+            Drive::Pi { torque, .. } => *torque,
+            Drive::Induction(m) => m.torque_nm(x),
+        }
+    }
+
+    /// State derivatives.
+    pub fn derivatives(&self, omega: f64, x: &[f64], dx: &mut [f64]) {
+        if let Drive::Induction(m) = self {
+            m.derivatives(x, omega, dx);
+        }
+    }
+
+    /// One control sample at `t`.
+    pub fn sample(&mut self, t: f64, omega: f64, x: &[f64]) {
+        match self {
+            Drive::Speed(..) => {}
+            Drive::Pi {
+                speed,
+                ramp: r,
+                pi,
+                torque,
+            } => {
+                let (wr, _) = ramp(*speed, *r, t);
+                *torque = pi.update(wr - omega);
+            }
+            Drive::Induction(m) => m.sample(t, x, omega),
+        }
+    }
+}

@@ -1,0 +1,497 @@
+//! The hybrid torsional simulation (issue 5): closed forms, conservation laws, the
+//! two integrators against each other, DTC bands, bad input.
+use gearflex::integrate::implicit::TrapezoidSettings;
+use gearflex::torsional::sim::{simulate, Integrator, SimSettings};
+use gearflex::torsional::{TorsionalModel, TorsionalSpec};
+use std::f64::consts::PI;
+
+fn spec(text: &str) -> TorsionalSpec {
+    TorsionalSpec::parse(text, "test.toml").unwrap()
+}
+
+#[test]
+fn step_torque_on_two_inertias_closed_form() {
+    // undamped: shaft torque T J_b/(J_a+J_b) (1 - cos w t), w^2 = k (1/J_a + 1/J_b)
+    let s = spec(
+        r#"
+name = "two"
+inertias = [{ name = "a", inertia_kg_m2 = 0.2 }, { name = "b", inertia_kg_m2 = 0.05 }]
+shafts = [{ name = "s", between = ["a", "b"], stiffness_nm_per_rad = 1.0e4 }]
+loads = [{ kind = "constant", inertia = "a", torque_nm = 10.0 }]
+"#,
+    );
+    let r = simulate(&s, &SimSettings::dopri(0.2, 1e-3, 1e-10)).unwrap();
+    let w = (1.0e4f64 * (1.0 / 0.2 + 1.0 / 0.05)).sqrt();
+    let tq = r.column("torque:s").unwrap();
+    let mut worst: f64 = 0.0;
+    for (k, &t) in r.time_s.iter().enumerate() {
+        let exact = 10.0 * 0.05 / 0.25 * (1.0 - (w * t).cos());
+        worst = worst.max((tq[k] - exact).abs());
+    }
+    assert!(worst < 1e-6 * 4.0, "worst {worst}");
+    // rigid-body speed T t / (J_a + J_b) at the end, from the mean of the two speeds
+    let (wa, wb) = (r.column("speed:a").unwrap(), r.column("speed:b").unwrap());
+    let k = r.time_s.len() - 1;
+    let mean = (0.2 * wa[k] + 0.05 * wb[k]) / 0.25;
+    assert!((mean - 10.0 * 0.2 / 0.25).abs() < 1e-8, "{mean}");
+}
+
+#[test]
+fn closing_clutch_conserves_angular_momentum() {
+    // rigid clutch: common speed J_a w_a / (J_a + J_b) at once, the relative kinetic
+    // energy J_a J_b / (J_a + J_b) dw^2 / 2 lost; a friction clutch of capacity T_k
+    // slips for dw / (T_k (1/J_a + 1/J_b)) and loses the same energy in friction
+    for (capacity, name) in [("", "rigid"), ("kinetic_nm = 2.0,", "friction")] {
+        let s = spec(&format!(
+            r#"
+name = "clutch"
+inertias = [{{ name = "a", inertia_kg_m2 = 0.3, initial_speed_rad_s = 10.0 }}, {{ name = "b", inertia_kg_m2 = 0.1 }}]
+clutches = [{{ name = "c", between = ["a", "b"], {capacity} schedule = [{{ at_s = 0.1, closed = true }}] }}]
+"#
+        ));
+        let r = simulate(&s, &SimSettings::dopri(1.0, 1e-3, 1e-10)).unwrap();
+        let (wa, wb) = (r.column("speed:a").unwrap(), r.column("speed:b").unwrap());
+        let k = r.time_s.len() - 1;
+        let common = 0.3 * 10.0 / 0.4;
+        assert!(
+            (wa[k] - common).abs() < 1e-9 && (wb[k] - common).abs() < 1e-9,
+            "{name}: {} {}",
+            wa[k],
+            wb[k]
+        );
+        let lost = 0.5 * 0.3 * 0.1 / 0.4 * 100.0;
+        let e = r.energy;
+        let total = e.dissipated_j + e.impact_loss_j;
+        assert!(
+            (total - lost).abs() < 1e-8 * lost,
+            "{name}: lost {total} vs {lost}"
+        );
+        if name == "friction" {
+            let t_lock = 0.1 + 10.0 / (2.0 * (1.0 / 0.3 + 1.0 / 0.1));
+            let stick = r
+                .events
+                .iter()
+                .find(|(_, s)| s.contains("sticks"))
+                .expect("the clutch sticks");
+            assert!(
+                (stick.0 - t_lock).abs() < 1e-8,
+                "locked at {} vs {t_lock}",
+                stick.0
+            );
+        }
+    }
+}
+
+fn stick_slip_run(amplitude: f64) -> gearflex::torsional::sim::SimResult {
+    let s = spec(&format!(
+        r#"
+name = "stickslip"
+inertias = [{{ name = "a", inertia_kg_m2 = 0.5 }}]
+frictions = [{{ name = "f", inertia = "a", kinetic_nm = 4.0, static_nm = 5.0 }}]
+loads = [{{ kind = "sines", inertia = "a", components = [{{ amplitude_nm = {amplitude}, frequency_hz = 1.0 }}] }}]
+"#
+    ));
+    simulate(&s, &SimSettings::dopri(1.0, 1e-3, 1e-11)).unwrap()
+}
+
+#[test]
+fn stick_slip_under_a_sine_torque() {
+    // J = 0.5 with T_s 5, T_k 4 to ground, T(t) = A sin(2 pi t): stuck until
+    // A sin(2 pi t_b) = 5, then J w' = A sin(2 pi t) - 4 until w = 0; there it sticks
+    // if |T| < 5, else it slips back with J w' = A sin(2 pi t) + 4
+    for amplitude in [10.0, 6.0] {
+        let r = stick_slip_run(amplitude);
+        let tb = (5.0 / amplitude as f64).asin() / (2.0 * PI);
+        let brk = r
+            .events
+            .iter()
+            .find(|(_, s)| s.contains("breaks loose"))
+            .unwrap()
+            .0;
+        assert!(
+            (brk - tb).abs() < 1e-8,
+            "A {amplitude}: break-away at {brk} vs {tb}"
+        );
+        let w = |t: f64, t0: f64, tk: f64| {
+            (((2.0 * PI * t0).cos() - (2.0 * PI * t).cos()) * amplitude / (2.0 * PI)
+                - tk * (t - t0))
+                / 0.5
+        };
+        let sp = r.column("speed:a").unwrap();
+        let t_zero = bisect(|t| w(t, tb, 4.0), tb + 0.05, 0.99);
+        for (k, &t) in r.time_s.iter().enumerate() {
+            if t > tb && t < t_zero {
+                assert!(
+                    (sp[k] - w(t, tb, 4.0)).abs() < 1e-7,
+                    "t {t}: {} vs {}",
+                    sp[k],
+                    w(t, tb, 4.0)
+                );
+            }
+        }
+        let load = amplitude * (2.0 * PI * t_zero).sin();
+        let (tz, what) = r.events.iter().find(|(t, _)| *t > brk + 1e-6).unwrap();
+        assert!(
+            (tz - t_zero).abs() < 1e-7,
+            "A {amplitude}: w = 0 at {tz} vs {t_zero}"
+        );
+        if load.abs() < 5.0 {
+            assert!(
+                what.contains("sticks"),
+                "A {amplitude}: {what} with load {load}"
+            );
+        } else {
+            assert!(
+                what.contains("reverses"),
+                "A {amplitude}: {what} with load {load}"
+            );
+            for (k, &t) in r.time_s.iter().enumerate() {
+                if t > t_zero + 1e-3 && t < 0.95 {
+                    let exact = w(t, t_zero, -4.0);
+                    assert!(
+                        (sp[k] - exact).abs() < 1e-7,
+                        "back: t {t}: {} vs {exact}",
+                        sp[k]
+                    );
+                }
+            }
+        }
+        // the work of the load goes into friction and kinetic energy
+        let e = r.energy;
+        assert!(
+            e.residual_j().abs() < 1e-8 * e.input_j.abs().max(1.0),
+            "{e:?}"
+        );
+    }
+}
+
+fn bisect(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
+    let fa = f(a);
+    for _ in 0..200 {
+        let m = 0.5 * (a + b);
+        if f(m) * fa > 0.0 {
+            a = m;
+        } else {
+            b = m;
+        }
+    }
+    0.5 * (a + b)
+}
+
+const GEARED: &str = r#"
+name = "geared"
+inertias = [
+  { name = "motor", inertia_kg_m2 = 0.02 },
+  { name = "pinion", inertia_kg_m2 = 0.002 },
+  { name = "wheel", inertia_kg_m2 = 0.01 },
+  { name = "load", inertia_kg_m2 = 0.2, damping_nm_s_per_rad = 0.05 },
+]
+shafts = [
+  { name = "input", between = ["motor", "pinion"], stiffness_nm_per_rad = 2.0e3, damping_nm_s_per_rad = 0.05 },
+  { name = "output", between = ["wheel", "load"], stiffness_nm_per_rad = 5.0e3, damping_nm_s_per_rad = 0.1 },
+]
+meshes = [{ name = "m", driver = "pinion", driven = "wheel", driver_base_radius_m = 0.02,
+            driven_base_radius_m = 0.05, stiffness_n_per_m = 2.0e7, damping_n_s_per_m = 300.0, backlash_m = 2.0e-5 }]
+frictions = [{ name = "bearing", inertia = "load", kinetic_nm = 0.5, static_nm = 0.6, viscous_nm_s_per_rad = 0.01 }]
+loads = [
+  { kind = "step", inertia = "motor", before_nm = 0.0, after_nm = 2.0, at_s = 0.0 },
+  { kind = "sines", inertia = "motor", components = [{ amplitude_nm = 1.5, frequency_hz = 3.0 }] },
+]
+"#;
+
+#[test]
+fn energy_balance_of_a_damped_geared_run() {
+    let s = spec(GEARED);
+    let r = simulate(&s, &SimSettings::dopri(1.0, 1e-3, 1e-10)).unwrap();
+    let e = r.energy;
+    assert!(e.input_j > 1.0, "{e:?}");
+    assert!(
+        e.residual_j().abs() < 1e-6 * e.input_j,
+        "{e:?} residual {}",
+        e.residual_j()
+    );
+    assert!(
+        r.stats.events_s.len() > 2,
+        "backlash and friction events expected"
+    );
+}
+
+#[test]
+fn dopri_and_trapezoid_agree() {
+    let s = spec(GEARED);
+    let a = simulate(&s, &SimSettings::dopri(0.5, 1e-3, 1e-10)).unwrap();
+    let mut set = SimSettings::dopri(0.5, 1e-3, 1e-10);
+    set.integrator = Integrator::Trapezoid(TrapezoidSettings {
+        h_s: 2e-6,
+        ..TrapezoidSettings::default()
+    });
+    let b = simulate(&s, &set).unwrap();
+    for ch in ["speed:motor", "speed:load", "torque:output"] {
+        let (x, y) = (a.column(ch).unwrap(), b.column(ch).unwrap());
+        let scale = x.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        let worst = x
+            .iter()
+            .zip(y)
+            .map(|(p, q)| (p - q).abs())
+            .fold(0.0, f64::max);
+        eprintln!("{ch}: worst difference {worst:.3e} of {scale:.3e}");
+        assert!(worst < 2e-5 * scale, "{ch}: {worst} of {scale}");
+    }
+}
+
+#[test]
+fn free_flight_across_the_backlash_takes_the_kinematic_time() {
+    // pinion J under torque T crosses the angle b / r_b: t = sqrt(2 (b / r_b) J / T)
+    let s = spec(
+        r#"
+name = "flight"
+inertias = [{ name = "p", inertia_kg_m2 = 0.001 }, { name = "w", inertia_kg_m2 = 0.1 }]
+meshes = [{ name = "m", driver = "p", driven = "w", driver_base_radius_m = 0.01,
+            driven_base_radius_m = 0.04, stiffness_n_per_m = 1.0e8, backlash_m = 5.0e-5 }]
+loads = [{ kind = "constant", inertia = "p", torque_nm = 0.2 }]
+clutches = []
+"#,
+    );
+    // start on the coast flank: delta = -b at theta = 0 needs an offset; instead
+    // the pinion starts in the middle of the gap? No: delta = 0 at rest is the drive
+    // flank, so reverse the torque and let it cross to the coast flank.
+    let mut s2 = s.clone();
+    s2.loads[0] = toml::from_str(
+        r#"kind = "constant"
+inertia = "p"
+torque_nm = -0.2"#,
+    )
+    .unwrap();
+    let r = simulate(&s2, &SimSettings::dopri(0.1, 1e-3, 1e-11)).unwrap();
+    let first = r
+        .stats
+        .events_s
+        .iter()
+        .copied()
+        .find(|&t| t > 1e-9)
+        .unwrap();
+    let exact = (2.0 * (5.0e-5 / 0.01) * 0.001 / 0.2f64).sqrt();
+    assert!((first - exact).abs() < 1e-8, "{first} vs {exact}");
+    let _ = s;
+}
+
+#[test]
+fn pi_speed_control_removes_the_steady_error() {
+    let s = spec(
+        r#"
+name = "pi"
+inertias = [{ name = "m", inertia_kg_m2 = 0.05 }, { name = "l", inertia_kg_m2 = 0.5 }]
+shafts = [{ name = "s", between = ["m", "l"], stiffness_nm_per_rad = 5.0e3, damping_nm_s_per_rad = 1.0 }]
+drives = [{ kind = "pi_speed", name = "drive", inertia = "m", speed_rad_s = 100.0, ramp_s = 0.5,
+            kp = 5.0, ki = 20.0, torque_limit_nm = 50.0 }]
+loads = [{ kind = "constant", inertia = "l", torque_nm = -10.0 }]
+"#,
+    );
+    let r = simulate(&s, &SimSettings::dopri(5.0, 1e-3, 1e-8)).unwrap();
+    let k = r.time_s.len() - 1;
+    let w = r.column("speed:m").unwrap()[k];
+    assert!((w - 100.0).abs() < 1e-3, "{w}");
+    // the drive carries the load in steady state
+    let tq = r.column("torque:drive").unwrap()[k];
+    assert!((tq - 10.0).abs() < 1e-2, "{tq}");
+}
+
+#[test]
+fn dtc_keeps_torque_and_flux_in_their_bands() {
+    // the machine of seed 000 Table 1 on a viscous load at a fixed torque reference
+    let s = spec(
+        r#"
+name = "dtc"
+inertias = [{ name = "rotor", inertia_kg_m2 = 0.0918, damping_nm_s_per_rad = 0.5 }]
+[[drives]]
+kind = "induction_dtc"
+name = "motor"
+rotor = "rotor"
+stator_resistance_ohm = 0.1846
+rotor_resistance_ohm = 0.2153
+stator_leakage_h = 0.0018
+rotor_leakage_h = 0.0018
+magnetizing_h = 0.0653
+torque_limit_nm = 200.0
+torque_ref_nm = 50.0
+"#,
+    );
+    let r = simulate(&s, &SimSettings::dopri(0.6, 25e-6, 1e-7)).unwrap();
+    let (tq, fl) = (
+        r.column("torque:motor").unwrap(),
+        r.column("flux:motor").unwrap(),
+    );
+    // bound on the excursion beyond a band over one 25 us sample: flux |u| T_s,
+    // torque 3/2 p L_m/D |psi_r| |u| T_s plus the speed term (an over-estimate)
+    let u = 2.0 / 3.0 * 540.0;
+    let (ls, lr, lm) = (0.0671, 0.0671, 0.0653);
+    let d = ls * lr - lm * lm;
+    let ts = 25e-6;
+    let dflux = u * ts;
+    let dtorque = 1.5 * 2.0 * lm / d * 1.0 * u * ts * 1.5;
+    let mut count = 0usize;
+    for (k, &t) in r.time_s.iter().enumerate() {
+        if t < 0.3 {
+            continue;
+        }
+        count += 1;
+        assert!(
+            (fl[k] - 0.95).abs() <= 0.01 + dflux,
+            "flux {} at {t}",
+            fl[k]
+        );
+        assert!(
+            (tq[k] - 50.0).abs() <= 2.0 + dtorque,
+            "torque {} at {t}",
+            tq[k]
+        );
+    }
+    assert!(count > 10000);
+    let mean = tq
+        .iter()
+        .zip(&r.time_s)
+        .filter(|(_, t)| **t >= 0.3)
+        .map(|(v, _)| v)
+        .sum::<f64>()
+        / count as f64;
+    assert!((mean - 50.0).abs() < 2.0, "mean torque {mean}");
+}
+
+#[test]
+fn flexible_planetary_matches_the_moving_frame_formulation() {
+    // our meshes in absolute angles against seed 000 Eq. 1's form: sun, ring and planet
+    // angles relative to the carrier; built here by hand from the energies
+    let (zs, zr) = (24.0, 72.0);
+    let zp = 0.5 * (zr - zs);
+    let (rbs, rbr) = (0.03, 0.09);
+    let (ksp, krp) = (4.0e8, 5.0e8);
+    let (js, jr, jc, jp) = (0.01, 0.2, 0.1, 0.002);
+    let s = spec(&format!(
+        r#"
+name = "planetary"
+inertias = [
+  {{ name = "s", inertia_kg_m2 = {js} }}, {{ name = "r", inertia_kg_m2 = {jr} }},
+  {{ name = "c", inertia_kg_m2 = {jc} }}, {{ name = "p1", inertia_kg_m2 = {jp} }},
+  {{ name = "p2", inertia_kg_m2 = {jp} }}, {{ name = "p3", inertia_kg_m2 = {jp} }},
+  {{ name = "in", inertia_kg_m2 = 0.05 }},
+]
+shafts = [{{ name = "in", between = ["in", "s"], stiffness_nm_per_rad = 2.0e4 }},
+          {{ name = "ring", between = ["r", "in"], stiffness_nm_per_rad = 1.0e6 }}]
+[[planetary]]
+name = "ps"
+sun = "s"
+ring = "r"
+carrier = "c"
+planets = ["p1", "p2", "p3"]
+sun_teeth = {zs}
+ring_teeth = {zr}
+mesh = {{ sun_base_radius_m = {rbs}, ring_base_radius_m = {rbr}, sun_planet_stiffness_n_per_m = {ksp}, ring_planet_stiffness_n_per_m = {krp} }}
+"#
+    ));
+    let ours = TorsionalModel::new(&s).unwrap().modes().unwrap().0;
+    // moving frame: u = (theta_s - theta_c, theta_r - theta_c, theta_p_n - theta_c, theta_c, theta_in)
+    let (rps, rpr) = (rbs * zp / zs, rbr * zp / zr);
+    let nd = 7;
+    let mut m = gearflex::linalg::Matrix::zeros(nd, nd);
+    let mut k = gearflex::linalg::Matrix::zeros(nd, nd);
+    // theta = B u; full order (s, r, c, p1, p2, p3, in), u = (u_s, u_r, u_p1..3, theta_c, theta_in)
+    let mut bm = gearflex::linalg::Matrix::zeros(7, nd);
+    bm[(0, 0)] = 1.0;
+    bm[(1, 1)] = 1.0;
+    for n in 0..3 {
+        bm[(3 + n, 2 + n)] = 1.0;
+    }
+    for i in [0, 1, 2, 3, 4, 5] {
+        bm[(i, 5)] = 1.0;
+    }
+    bm[(6, 6)] = 1.0;
+    let inert = [js, jr, jc, jp, jp, jp, 0.05];
+    for i in 0..7 {
+        for p in 0..nd {
+            for q in 0..nd {
+                m[(p, q)] += bm[(i, p)] * inert[i] * bm[(i, q)];
+            }
+        }
+    }
+    // meshes in relative coordinates (Eq. 1: F r_b on sun, ring, planet, and the
+    // carrier terms r_c cos(alpha) drop out of the relative compressions)
+    let mut add = |c: &[(usize, f64)], kk: f64| {
+        for &(i, a) in c {
+            for &(j, bb) in c {
+                k[(i, j)] += kk * a * bb;
+            }
+        }
+    };
+    for n in 0..3 {
+        add(&[(0, rbs), (2 + n, rps)], ksp);
+        add(&[(1, rbr), (2 + n, -rpr)], krp);
+    }
+    // shafts: in -> sun (theta_s = u0 + u5), ring to input (theta_r = u1 + u5)
+    add(&[(6, 1.0), (0, -1.0), (5, -1.0)], 2.0e4);
+    add(&[(1, 1.0), (5, 1.0), (6, -1.0)], 1.0e6);
+    let theirs = gearflex::linalg::generalized_eigen(&k, &m)
+        .unwrap()
+        .frequencies_hz();
+    for (a, b) in ours.iter().zip(&theirs).skip(1) {
+        assert!((a / b - 1.0).abs() < 1e-9, "{ours:?} vs {theirs:?}");
+    }
+}
+
+#[test]
+fn bad_simulation_input_is_named() {
+    let base = r#"
+name = "bad"
+inertias = [{ name = "a", inertia_kg_m2 = 0.2 }]
+"#;
+    let e = simulate(
+        &spec(&format!("{base}frictions = [{{ name = \"f\", inertia = \"a\", kinetic_nm = 2.0, static_nm = 1.0 }}]")),
+        &SimSettings::dopri(0.1, 1e-3, 1e-8),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("frictions[0] (f)") && e.contains("static_nm"),
+        "{e}"
+    );
+    let e = simulate(
+        &spec(&format!(
+            "{base}clutches = [{{ name = \"c\", between = [\"a\", \"x\"] }}]"
+        )),
+        &SimSettings::dopri(0.1, 1e-3, 1e-8),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("`x`"), "{e}");
+    let dir = std::env::temp_dir().join(format!("gearflex_sim_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("load.csv"), "time,torque:a\n0,1\n1,2\n").unwrap();
+    std::fs::write(
+        dir.join("m.toml"),
+        format!("{base}loads = [{{ kind = \"csv\", inertia = \"a\", file = \"load.csv\", column = \"torque:b\" }}]"),
+    )
+    .unwrap();
+    let s = TorsionalSpec::load(&dir.join("m.toml")).unwrap();
+    let e = simulate(&s, &SimSettings::dopri(0.5, 1e-3, 1e-8))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("loads[0].column") && e.contains("torque:b") && e.contains("torque:a"),
+        "{e}"
+    );
+    // a csv load read from the model's directory, interpolated
+    std::fs::write(
+        dir.join("m.toml"),
+        format!("{base}loads = [{{ kind = \"csv\", inertia = \"a\", file = \"load.csv\", column = \"torque:a\" }}]"),
+    )
+    .unwrap();
+    let s = TorsionalSpec::load(&dir.join("m.toml")).unwrap();
+    let r = simulate(&s, &SimSettings::dopri(1.0, 1e-2, 1e-10)).unwrap();
+    // w = int (1 + t) dt / J = (t + t^2/2) / 0.2
+    let w = *r.column("speed:a").unwrap().last().unwrap();
+    assert!((w - 1.5 / 0.2).abs() < 1e-8, "{w}");
+    let e = simulate(&s, &SimSettings::dopri(2.0, 1e-2, 1e-10))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("covers"), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
+}
