@@ -474,18 +474,38 @@ torques = [{ inertia = "motor", torque_nm = 2.0 }]
         String::from_utf8_lossy(&out.stderr)
     );
     let csv = std::fs::read_to_string(o.join("torsional.csv")).unwrap();
-    let mut lines = csv.lines();
+    let head: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
     assert_eq!(
-        lines.next().unwrap(),
-        "t_s,speed:motor,speed:pinion,speed:gear,speed:load,torque:in,torque:out"
+        &head[..5],
+        [
+            "time",
+            "speed:motor",
+            "speed:pinion",
+            "speed:gear",
+            "speed:load"
+        ]
     );
-    let last: Vec<f64> = csv
+    let col = |n: &str| head.iter().position(|h| *h == n).unwrap();
+    let row: Vec<f64> = csv
         .lines()
         .last()
         .unwrap()
         .split(',')
         .map(|x| x.parse().unwrap())
         .collect();
+    let last: Vec<f64> = [
+        "time",
+        "speed:motor",
+        "speed:pinion",
+        "speed:gear",
+        "speed:load",
+        "torque:in",
+        "torque:out",
+    ]
+    .iter()
+    .map(|n| row[col(n)])
+    .collect();
+    assert!(o.join("events.csv").is_file());
     // the mesh ratio 20/60: the load turns a third as fast as the motor
     assert!((last[1] / last[4] - 3.0).abs() < 1e-3, "{last:?}");
     // torques: at most the motor's 2 N m on the input shaft; the output shaft carries

@@ -134,15 +134,21 @@ enum Cmd {
         /// Contact runs: simulated time [s].
         #[arg(long, default_value_t = 0.2)]
         duration_s: f64,
-        /// Contact runs: time step [s] (default 2e-6 for rapier, 1e-5 for spring;
-        /// 1e-5 for --torsional).
+        /// Contact runs: time step [s] (default 2e-6 for rapier, 1e-5 for spring);
+        /// torsional runs: output interval [s] (default 1e-4).
         #[arg(long)]
         dt_s: Option<f64>,
-        /// MODEL is a torsional graph: run it from rest under its torques (Newmark,
-        /// meshes with backlash) and write `torsional.csv` with columns
-        /// `speed:<inertia>` [rad/s] and `torque:<shaft>` [N m].
+        /// MODEL is a torsional model: simulate it from its initial speeds with its
+        /// loads, drives, clutch schedules and friction (adaptive Dormand-Prince with
+        /// events) and write `torsional.csv` (`speed:<inertia>` [rad/s],
+        /// `torque:<shaft|clutch|friction|drive>` [N m], `force:<mesh>` [N], ...) and
+        /// `events.csv`.
         #[arg(long, conflicts_with = "contact")]
         torsional: bool,
+        /// Torsional runs: use the implicit trapezoidal rule with this step [s]
+        /// (stiff models) instead of Dormand-Prince.
+        #[arg(long)]
+        implicit_step_s: Option<f64>,
     },
     /// Print natural frequencies [Hz]: of a model file's assembled system (mean mesh
     /// stiffness), or of a solid mesh (.msh / .inp) with --free or --bearings.
@@ -460,92 +466,79 @@ fn speeds_plot(
     Ok(())
 }
 
-/// `gearflex run --torsional MODEL`: a torsional graph from rest under its constant
-/// torques, Newmark-Newton; `torsional.csv` (`speed:<inertia>`, `torque:<shaft>`) and
-/// a speed plot, written atomically.
+/// `gearflex run --torsional MODEL`: the hybrid simulation of a torsional model
+/// (`torsional::sim`): `torsional.csv` (`time`, `speed:<inertia>`, `angle:<inertia>`,
+/// `torque:<shaft | clutch | friction | drive>`, `force:<mesh>`, `current:<drive>`,
+/// `flux:<drive>`), `events.csv`, a speed plot, written atomically.
 fn run_torsional(
     model: &Option<PathBuf>,
     out: &std::path::Path,
+    quiet: bool,
     duration_s: f64,
     dt_s: f64,
+    implicit_step_s: Option<f64>,
 ) -> gearflex::error::Result<()> {
     use gearflex::error::Error;
-    use gearflex::torsional::{TorsionalModel, TorsionalSpec};
+    use gearflex::torsional::sim::{simulate, Integrator, SimSettings};
+    use gearflex::torsional::TorsionalSpec;
     let path = model
         .as_ref()
         .ok_or_else(|| Error::param("run --torsional", "give the torsional model file"))?;
-    let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
-        path: path.display().to_string(),
-        source: e,
-    })?;
-    let spec = TorsionalSpec::parse(&text, &path.display().to_string())?;
-    let m = TorsionalModel::new(&spec)?;
-    let sys = m.lumped_system(&spec)?;
+    let spec = TorsionalSpec::load(path)?;
     if !(duration_s > 0.0 && dt_s > 0.0) {
         return Err(Error::param("--duration-s / --dt-s", "must be positive"));
     }
-    let steps = (duration_s / dt_s).round() as usize;
-    let every = (steps / 20000).max(1);
-    let n = sys.n_dofs();
-    let nf = m.names.len();
-    let mut csv = String::from("t_s");
-    for name in &m.names {
-        csv.push_str(&format!(",speed:{name}"));
+    let mut settings = SimSettings::dopri(duration_s, dt_s, 1e-8);
+    settings.progress = !quiet;
+    if let Some(h) = implicit_step_s {
+        settings.integrator =
+            Integrator::Trapezoid(gearflex::integrate::implicit::TrapezoidSettings {
+                h_s: h,
+                ..Default::default()
+            });
     }
-    for sh in &spec.shafts {
-        csv.push_str(&format!(",torque:{}", sh.name));
-    }
-    csv.push('\n');
-    let idx = |name: &str| m.names.iter().position(|x| x == name).unwrap();
-    let shafts: Vec<(usize, usize, f64, f64, f64)> = spec
-        .shafts
-        .iter()
-        .map(|s| {
-            (
-                idx(&s.between[0]),
-                idx(&s.between[1]),
-                s.stiffness_nm_per_rad,
-                s.damping_nm_s_per_rad,
-                s.ratio,
-            )
-        })
-        .collect();
-    let mut t_s = Vec::new();
-    let mut speeds = vec![Vec::new(); nf];
-    sys.integrate(vec![0.0; n], vec![0.0; n], 0.0, dt_s, steps, |step, st| {
-        if step % every != 0 {
-            return;
-        }
-        let q = gearflex::linalg::matvec(&m.transform, &st.q);
-        let v = gearflex::linalg::matvec(&m.transform, &st.v);
-        csv.push_str(&format!("{:.9}", st.t_s));
-        for (i, w) in v.iter().enumerate() {
-            csv.push_str(&format!(",{w:.9e}"));
-            speeds[i].push(*w);
-        }
-        for &(a, b, k, c, r) in &shafts {
-            let torque = k * (r * q[a] - q[b]) + c * (r * v[a] - v[b]);
-            csv.push_str(&format!(",{torque:.9e}"));
-        }
-        csv.push('\n');
-        t_s.push(st.t_s);
-    })?;
+    let wall = std::time::Instant::now();
+    let r = simulate(&spec, &settings)?;
+    let wall = wall.elapsed().as_secs_f64();
     std::fs::create_dir_all(out).map_err(|e| Error::Io {
         path: out.display().to_string(),
         source: e,
     })?;
     let p = out.join("torsional.csv");
-    gearflex::job::write_atomic(&p, |w| w.write_all(csv.as_bytes()))?;
+    gearflex::job::write_atomic(&p, |w| w.write_all(r.to_csv().as_bytes()))?;
+    let mut ev = String::from("time,event\n");
+    for (t, what) in &r.events {
+        ev.push_str(&format!("{t:.9},{what}\n"));
+    }
+    gearflex::job::write_atomic(&out.join("events.csv"), |w| w.write_all(ev.as_bytes()))?;
+    let e = r.energy;
     println!(
-        "{}: {steps} steps of {dt_s} s; wrote {}",
+        "{}: {duration_s} s simulated in {wall:.2} s ({} steps, {} rejected, {} located events, {} transitions); wrote {}",
         spec.name,
+        r.stats.accepted,
+        r.stats.rejected,
+        r.stats.events_s.len(),
+        r.events.len(),
         p.display()
     );
+    println!(
+        "energy: input {:.6e} J = dissipated {:.6e} + clutch impacts {:.6e} + stored change {:.6e} (residual {:.2e} J)",
+        e.input_j,
+        e.dissipated_j,
+        e.impact_loss_j,
+        e.stored_end_j - e.stored_start_j,
+        e.residual_j()
+    );
+    let names: Vec<String> = spec.inertias.iter().map(|j| j.name.clone()).collect();
+    let speeds: Vec<Vec<f64>> = names
+        .iter()
+        .map(|n| r.column(&format!("speed:{n}")).map(|c| c.to_vec()))
+        .collect::<gearflex::error::Result<_>>()?;
     speeds_plot(
         &out.join("speeds.png"),
         &format!("{}: speeds", spec.name),
-        &m.names,
-        &t_s,
+        &names,
+        &r.time_s,
         &speeds,
     )?;
     Ok(())
@@ -566,11 +559,20 @@ fn main() -> ExitCode {
         Cmd::Run {
             model,
             out,
+            quiet,
             duration_s,
             dt_s,
             torsional: true,
+            implicit_step_s,
             ..
-        } => run_torsional(&model, &out, duration_s, dt_s.unwrap_or(1e-5)),
+        } => run_torsional(
+            &model,
+            &out,
+            quiet,
+            duration_s,
+            dt_s.unwrap_or(1e-4),
+            implicit_step_s,
+        ),
         Cmd::Run {
             model, out, quiet, ..
         } => {

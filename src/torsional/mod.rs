@@ -900,53 +900,52 @@ impl TorsionalModel {
                     by,
                 })
         };
+        if !(spec.loads.is_empty() && spec.drives.is_empty() && spec.frictions.is_empty())
+            || spec
+                .clutches
+                .iter()
+                .any(|c| c.kinetic_nm.is_some() || !c.schedule.is_empty())
+        {
+            return Err(Error::param(
+                "lumped_system",
+                "loads, drives, friction and clutch schedules need the hybrid simulation (torsional::sim::simulate)",
+            ));
+        }
         let (m, c, k) = self.reduced();
         let nr = m.nrows();
         let mut meshes = Vec::new();
-        for (e, me) in spec.meshes.iter().enumerate() {
-            let p = format!("meshes[{e}] ({})", me.name);
-            let a = index(&me.driver, format!("{p}.driver"))?;
-            let b = index(&me.driven, format!("{p}.driven"))?;
-            for (v, n) in [
-                (me.driver_base_radius_m, "driver_base_radius_m"),
-                (me.driven_base_radius_m, "driven_base_radius_m"),
-                (me.stiffness_n_per_m, "stiffness_n_per_m"),
-            ] {
-                if !(v > 0.0 && v.is_finite()) {
-                    return Err(Error::param(format!("{p}.{n}"), "must be > 0"));
-                }
-            }
-            if !(me.damping_n_s_per_m >= 0.0 && me.backlash_m >= 0.0) {
+        for line in mesh_lines(spec, &index)? {
+            if !line.phase.0.is_empty() || line.efficiency < 1.0 {
                 return Err(Error::param(
-                    p,
-                    "damping_n_s_per_m and backlash_m must be >= 0",
+                    format!("meshes ({})", line.name),
+                    "a stiffness wave or an efficiency needs the hybrid simulation (torsional::sim::simulate)",
                 ));
             }
-            // delta = r_a theta_a - r_b theta_b = (r_a T[a,:] - r_b T[b,:]) q
+            // delta = c . theta = (c . T) q
             let coeffs: Vec<(usize, f64)> = (0..nr)
                 .map(|j| {
                     (
                         j,
-                        me.driver_base_radius_m * self.transform[(a, j)]
-                            - me.driven_base_radius_m * self.transform[(b, j)],
+                        line.coeffs
+                            .iter()
+                            .map(|&(i, ci)| ci * self.transform[(i, j)])
+                            .sum::<f64>(),
                     )
                 })
                 .filter(|(_, v)| *v != 0.0)
                 .collect();
             meshes.push(MeshElement {
-                name: me.name.clone(),
+                name: line.name.clone(),
                 coeffs,
                 parts: vec![CompliancePart {
-                    table: std::sync::Arc::new(crate::tooth::tvms::TvmsTable::constant(
-                        me.stiffness_n_per_m,
-                    )),
+                    table: line.table.clone(),
                     weight: 1.0,
                     phase_dof: 0,
                     cycles_per_rad: 0.0,
-                    base_radius_m: me.driver_base_radius_m,
+                    base_radius_m: line.coeffs[0].1.abs(),
                 }],
-                backlash_m: me.backlash_m,
-                damping_n_s_per_m: me.damping_n_s_per_m,
+                backlash_m: line.backlash_m,
+                damping_n_s_per_m: line.damping_n_s_per_m,
             });
         }
         let mut f = vec![0.0; self.names.len()];

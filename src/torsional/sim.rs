@@ -754,6 +754,15 @@ pub fn simulate(spec: &TorsionalSpec, settings: &SimSettings) -> Result<SimResul
         });
     }
     let mut loads = Vec::new();
+    for (k, tq) in spec.torques.iter().enumerate() {
+        let by = format!("torques[{k}]");
+        let i = index(&tq.inertia, by.clone())?;
+        let l = super::load::LoadSpec::Constant {
+            inertia: tq.inertia.clone(),
+            torque_nm: tq.torque_nm,
+        };
+        loads.push(Load::new(&l, i, &by, None)?);
+    }
     for (k, l) in spec.loads.iter().enumerate() {
         let by = format!("loads[{k}]");
         let i = index(l.inertia(), by.clone())?;
