@@ -12,9 +12,12 @@ use gearflex::torsional::{TorsionalModel, TorsionalSpec};
 use std::path::PathBuf;
 
 fn main() -> gearflex::error::Result<()> {
-    let path = std::env::args().nth(1).map(PathBuf::from).unwrap_or_else(|| {
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/seed003_two_speed.toml")
-    });
+    let path = std::env::args()
+        .nth(1)
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/seed003_two_speed.toml")
+        });
     let spec = TorsionalSpec::load(&path)?;
     let out = PathBuf::from("out/seed003");
     std::fs::create_dir_all(&out).map_err(|e| gearflex::error::Error::Io {
@@ -64,14 +67,35 @@ fn main() -> gearflex::error::Result<()> {
     let mean_stuck = stuck.iter().sum::<f64>() / stuck.len().max(1) as f64;
     let e = r.energy;
 
-    println!("seed 003 shift test ({}; assumptions in its header)", path.display());
+    println!(
+        "seed 003 shift test ({}; assumptions in its header)",
+        path.display()
+    );
     println!("{:<44} {:>14} {:>14}", "", "paper", "gearflex");
-    println!("{:<44} {:>14} {:>14.3}", "ratio, ring clutch 1 held (mean |w_in|/|w_out|)", "2.67", ratio1);
-    println!("{:<44} {:>14} {:>14.3}", "ratio, ring clutch 2 held", "4", ratio2);
-    println!("{:<44} {:>14} {:>14.1}", "peak input speed, first ratio [rpm]", "267", in1);
-    println!("{:<44} {:>14} {:>14.1}", "peak output speed, first ratio [rpm]", "100", out1);
-    println!("{:<44} {:>14} {:>14.1}", "peak input speed, second ratio [rpm]", "267", in2);
-    println!("{:<44} {:>14} {:>14.1}", "peak output speed, second ratio [rpm]", "67", out2);
+    println!(
+        "{:<44} {:>14} {:>14.3}",
+        "ratio, ring clutch 1 held (mean |w_in|/|w_out|)", "2.67", ratio1
+    );
+    println!(
+        "{:<44} {:>14} {:>14.3}",
+        "ratio, ring clutch 2 held", "4", ratio2
+    );
+    println!(
+        "{:<44} {:>14} {:>14.1}",
+        "peak input speed, first ratio [rpm]", "267", in1
+    );
+    println!(
+        "{:<44} {:>14} {:>14.1}",
+        "peak output speed, first ratio [rpm]", "100", out1
+    );
+    println!(
+        "{:<44} {:>14} {:>14.1}",
+        "peak input speed, second ratio [rpm]", "267", in2
+    );
+    println!(
+        "{:<44} {:>14} {:>14.1}",
+        "peak output speed, second ratio [rpm]", "67", out2
+    );
     println!(
         "{:<44} {:>14} {:>14.3}",
         format!("standstill at a reversal [s] ({} of them)", stuck.len()),
@@ -116,9 +140,15 @@ fn main() -> gearflex::error::Result<()> {
         e.stored_end_j - e.stored_start_j,
         e.residual_j()
     );
-    gearflex::job::write_atomic(&out.join("torsional.csv"), |w| w.write_all(r.to_csv().as_bytes()))?;
+    gearflex::job::write_atomic(&out.join("torsional.csv"), |w| {
+        w.write_all(r.to_csv().as_bytes())
+    })?;
     let to_rpm = |c: &[f64]| c.iter().map(|v| v * rpm).collect::<Vec<f64>>();
-    let (a, b, c) = (to_rpm(w_in), to_rpm(w_out), to_rpm(r.column("speed:ring2")?));
+    let (a, b, c) = (
+        to_rpm(w_in),
+        to_rpm(w_out),
+        to_rpm(r.column("speed:ring2")?),
+    );
     let p = out.join("speeds.png");
     gearflex::job::plot_atomic(&p, |tmp| {
         line_plot(
@@ -127,12 +157,28 @@ fn main() -> gearflex::error::Result<()> {
             "time [s]",
             "speed [rpm]",
             &[
-                Series { label: "input (sun)", x: t, y: &a },
-                Series { label: "output (carrier)", x: t, y: &b },
-                Series { label: "ring 2", x: t, y: &c },
+                Series {
+                    label: "input (sun)",
+                    x: t,
+                    y: &a,
+                },
+                Series {
+                    label: "output (carrier)",
+                    x: t,
+                    y: &b,
+                },
+                Series {
+                    label: "ring 2",
+                    x: t,
+                    y: &c,
+                },
             ],
         )
     })?;
-    println!("wrote {} and {}", out.join("torsional.csv").display(), p.display());
+    println!(
+        "wrote {} and {}",
+        out.join("torsional.csv").display(),
+        p.display()
+    );
     Ok(())
 }

@@ -3,4 +3,5 @@ pub mod bundle;
 pub mod dynamic_factor;
 pub mod orders;
 pub mod plot;
+pub mod spectrum;
 pub mod stft;

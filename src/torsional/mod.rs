@@ -20,6 +20,7 @@ use crate::linalg::{congruence, generalized_eigen, Matrix};
 use serde::Deserialize;
 
 pub mod drive;
+pub mod equivalent_damping;
 pub mod induction;
 pub mod load;
 pub mod sim;
@@ -40,7 +41,11 @@ pub struct InertiaSpec {
     pub initial_speed_rad_s: f64,
 }
 
-/// A shaft or coupling between two inertias.
+/// The reserved name of the fixed end of a shaft to ground (`between = ["ring", "ground"]`).
+pub const GROUND: &str = "ground";
+
+/// A shaft or coupling between two inertias, or from an inertia to ground
+/// (`between = [a, "ground"]`: a torsional support).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ShaftSpec {
@@ -577,6 +582,12 @@ impl TorsionalModel {
             if spec.inertias[..i].iter().any(|o| o.name == j.name) {
                 return Err(Error::param(p, "duplicate name"));
             }
+            if j.name == GROUND {
+                return Err(Error::param(
+                    p,
+                    "`ground` is reserved for shaft ends fixed to ground",
+                ));
+            }
             if !(j.inertia_kg_m2 > 0.0 && j.inertia_kg_m2.is_finite()) {
                 return Err(Error::param(
                     format!("{p}.inertia_kg_m2"),
@@ -610,8 +621,12 @@ impl TorsionalModel {
         for (s, sh) in spec.shafts.iter().enumerate() {
             let p = format!("shafts[{s}] ({})", sh.name);
             let a = index(&sh.between[0], p.clone())?;
-            let b = index(&sh.between[1], p.clone())?;
-            if a == b {
+            let b = if sh.between[1] == GROUND {
+                None
+            } else {
+                Some(index(&sh.between[1], p.clone())?)
+            };
+            if Some(a) == b {
                 return Err(Error::param(p, "joins an inertia to itself"));
             }
             if !(sh.stiffness_nm_per_rad > 0.0 && sh.stiffness_nm_per_rad.is_finite()) {
@@ -636,9 +651,11 @@ impl TorsionalModel {
                 (&mut damping, sh.damping_nm_s_per_rad),
             ] {
                 m[(a, a)] += v * r * r;
-                m[(b, b)] += v;
-                m[(a, b)] -= v * r;
-                m[(b, a)] -= v * r;
+                if let Some(b) = b {
+                    m[(b, b)] += v;
+                    m[(a, b)] -= v * r;
+                    m[(b, a)] -= v * r;
+                }
             }
         }
         // flexible meshes in contact at their mean stiffness, for the modal analysis:

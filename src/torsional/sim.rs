@@ -164,6 +164,10 @@ impl SimResult {
     }
 }
 
+/// Speed band over which a mesh efficiency switches with the direction of the power
+/// flow [rad/s].
+pub const EFFICIENCY_SPEED_BAND_RAD_S: f64 = 1e-2;
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Lock {
     /// A clutch not engaged.
@@ -210,7 +214,7 @@ struct Hybrid<'a> {
     n: usize,
     mass: Vec<f64>,
     ground_c: Vec<f64>,
-    shafts: Vec<(usize, usize, f64, f64, f64)>,
+    shafts: Vec<(usize, Option<usize>, f64, f64, f64)>,
     meshes: Vec<MeshLine>,
     elements: Vec<Element>,
     state: Vec<Lock>,
@@ -370,11 +374,13 @@ impl<'a> Hybrid<'a> {
             }
         }
         for &(a, b, k, c, r) in &self.shafts {
-            let tw = r * th[a] - th[b];
-            let rate = r * om[a] - om[b];
+            let tw = r * th[a] - b.map_or(0.0, |b| th[b]);
+            let rate = r * om[a] - b.map_or(0.0, |b| om[b]);
             let tq = k * tw + c * rate;
             f[a] -= r * tq;
-            f[b] += tq;
+            if let Some(b) = b {
+                f[b] += tq;
+            }
             p_diss += c * rate * rate;
         }
         for ml in &self.meshes {
@@ -384,12 +390,12 @@ impl<'a> Hybrid<'a> {
             for (k, &(i, c)) in ml.coeffs.iter().enumerate() {
                 let mut g = force * c;
                 if k == 0 && ml.efficiency < 1.0 {
-                    // the driver: power flowing out of it costs 1/eta, back in gives eta
-                    let loss = if g * om[i] > 0.0 {
-                        1.0 / ml.efficiency
-                    } else {
-                        ml.efficiency
-                    };
+                    // the driver: power flowing out of it costs 1/eta, back in gives
+                    // eta; the switch is smoothed over EFFICIENCY_SPEED_BAND (the
+                    // factor eta^-x, x = sign(F c) tanh(omega / band)), else a driver
+                    // near standstill under load chatters between the two
+                    let x = g.signum() * (om[i] / EFFICIENCY_SPEED_BAND_RAD_S).tanh();
+                    let loss = ml.efficiency.powf(-x);
                     p_diss += g * om[i] * (loss - 1.0);
                     g *= loss;
                 }
@@ -436,7 +442,7 @@ impl<'a> Hybrid<'a> {
             e += 0.5 * self.mass[i] * om[i] * om[i];
         }
         for &(a, b, k, _, r) in &self.shafts {
-            let tw = r * th[a] - th[b];
+            let tw = r * th[a] - b.map_or(0.0, |b| th[b]);
             e += 0.5 * k * tw * tw;
         }
         for ml in &self.meshes {
@@ -796,7 +802,11 @@ pub fn simulate(spec: &TorsionalSpec, settings: &SimSettings) -> Result<SimResul
         .map(|s| {
             Ok((
                 index(&s.between[0], s.name.clone())?,
-                index(&s.between[1], s.name.clone())?,
+                if s.between[1] == super::GROUND {
+                    None
+                } else {
+                    Some(index(&s.between[1], s.name.clone())?)
+                },
                 s.stiffness_nm_per_rad,
                 s.damping_nm_s_per_rad,
                 s.ratio,
@@ -1109,7 +1119,8 @@ fn record(h: &mut Hybrid, spec: &TorsionalSpec, t: f64, y: &[f64], columns: &mut
         c += 1;
     }
     for &(a, b, k, d, r) in &h.shafts {
-        columns[c].push(k * (r * h.th[a] - h.th[b]) + d * (r * h.om[a] - h.om[b]));
+        let (tb, wb) = b.map_or((0.0, 0.0), |b| (h.th[b], h.om[b]));
+        columns[c].push(k * (r * h.th[a] - tb) + d * (r * h.om[a] - wb));
         c += 1;
     }
     for ml in &h.meshes {
