@@ -192,6 +192,10 @@ struct Element {
 
 struct ModeData {
     t: Matrix,
+    /// The nonzeros of each row of `T` (the hot loops read these).
+    t_rows: Vec<Vec<(usize, f64)>>,
+    /// `a` row-major.
+    a_flat: Vec<f64>,
     /// `(T^T M T)^-1 T^T`.
     a: Matrix,
     /// `(T^T M T)^-1 T^T M`: the M-orthogonal projection onto the mode.
@@ -322,8 +326,22 @@ impl<'a> Hybrid<'a> {
         } else {
             Matrix::zeros(0, n)
         };
+        let t_rows = (0..n)
+            .map(|i| {
+                (0..m)
+                    .filter(|&j| t[(i, j)] != 0.0)
+                    .map(|j| (j, t[(i, j)]))
+                    .collect()
+            })
+            .collect();
+        let a_flat = (0..m)
+            .flat_map(|j| (0..n).map(move |i| (j, i)))
+            .map(|(j, i)| a[(j, i)])
+            .collect();
         let md = Rc::new(ModeData {
             t,
+            t_rows,
+            a_flat,
             a,
             p,
             g_pinv,
@@ -335,15 +353,11 @@ impl<'a> Hybrid<'a> {
 
     fn full(&mut self, y: &[f64]) {
         let m = self.m();
-        let t = &self.mode.t;
-        for i in 0..self.n {
+        for (i, row) in self.mode.t_rows.iter().enumerate() {
             let (mut th, mut om) = (self.theta0[i], 0.0);
-            for j in 0..m {
-                let tij = t[(i, j)];
-                if tij != 0.0 {
-                    th += tij * y[j];
-                    om += tij * y[m + j];
-                }
+            for &(j, tij) in row {
+                th += tij * y[j];
+                om += tij * y[m + j];
             }
             self.th[i] = th;
             self.om[i] = om;
@@ -626,14 +640,15 @@ impl EventSystem for Hybrid<'_> {
         self.full(y);
         let x = &y[2 * m..2 * m + self.nx];
         let (p_in, p_diss) = self.forces(t, x);
-        let mode = &self.mode;
+        let n = self.n;
+        let a = &self.mode.a_flat;
         for j in 0..m {
             dy[j] = y[m + j];
-            let mut acc = 0.0;
-            for i in 0..self.n {
-                acc += mode.a[(j, i)] * self.f[i];
-            }
-            dy[m + j] = acc;
+            dy[m + j] = a[j * n..(j + 1) * n]
+                .iter()
+                .zip(&self.f)
+                .map(|(a, f)| a * f)
+                .sum();
         }
         for (i, d, off) in &self.drives {
             let k = d.n_states();
@@ -658,11 +673,14 @@ impl EventSystem for Hybrid<'_> {
             }
         }
         let m = self.m();
-        let x: Vec<f64> = y[2 * m..2 * m + self.nx].to_vec();
+        let mut x: Vec<f64> = Vec::new();
         for e in 0..self.elements.len() {
             match self.state[e] {
                 Lock::Slipping(_) => out.push(self.slip(e)),
                 Lock::Locked if !self.elements[e].rigid => {
+                    if x.is_empty() {
+                        x = y[2 * m..2 * m + self.nx].to_vec();
+                    }
                     let lam = self.lambda(t, &x, e);
                     out.push(self.elements[e].static_ - lam.abs());
                 }
@@ -844,6 +862,8 @@ pub fn simulate(spec: &TorsionalSpec, settings: &SimSettings) -> Result<SimResul
         cache: HashMap::new(),
         mode: Rc::new(ModeData {
             t: Matrix::zeros(0, 0),
+            t_rows: vec![],
+            a_flat: vec![],
             a: Matrix::zeros(0, 0),
             p: Matrix::zeros(0, 0),
             g_pinv: Matrix::zeros(0, 0),

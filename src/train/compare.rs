@@ -198,8 +198,14 @@ fn signal_error(c: &[f64], s: &[f64]) -> SignalError {
     }
 }
 
-/// Run one model on the scenario.
-pub fn run_model(train: &Train, model: &Model, sc: &Scenario) -> Result<RunResult> {
+/// The system of `model` with the scenario's load, and its initial state: rigid
+/// rotation at the rated speed (every body at its speed ratio times the motor's) on
+/// the static deflection under the loads at t = 0 `(system, q0, v0)`.
+pub fn initial_state(
+    train: &Train,
+    model: &Model,
+    sc: &Scenario,
+) -> Result<(super::lumped::LumpedSystem, Vec<f64>, Vec<f64>)> {
     sc.validate()?;
     let mut sys = model.system.clone();
     let t0 = train.rated_output_torque_nm();
@@ -209,7 +215,6 @@ pub fn run_model(train: &Train, model: &Model, sc: &Scenario) -> Result<RunResul
         f: Arc::new(move |t| -sc2.load_torque_nm(t0, t)),
     });
     let n = sys.n_dofs();
-    // rigid rotation at the rated speed: every body at its speed ratio times the motor's
     let w = train.rated_speed_rad_s();
     let mut v0 = vec![0.0; n];
     v0[model.motor_dof] = w;
@@ -225,6 +230,13 @@ pub fn run_model(train: &Train, model: &Model, sc: &Scenario) -> Result<RunResul
         f[i] -= cv[i];
     }
     let q0 = sys.static_deflection(&f, model.motor_dof)?;
+    Ok((sys, q0, v0))
+}
+
+/// Run one model on the scenario.
+pub fn run_model(train: &Train, model: &Model, sc: &Scenario) -> Result<RunResult> {
+    let (sys, q0, v0) = initial_state(train, model, sc)?;
+    let n = sys.n_dofs();
     let steps = (sc.duration_s / sc.dt_s).round() as usize;
     let cap = steps / sc.sample_every + 2;
     let mut out = RunResult {
