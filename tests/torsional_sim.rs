@@ -495,3 +495,78 @@ inertias = [{ name = "a", inertia_kg_m2 = 0.2 }]
     assert!(e.contains("covers"), "{e}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_tvms_table_file_drives_the_mesh_stiffness() {
+    // a ste.json table k(p) = k0 (1 + 0.2 sin 2 pi p) at two torques: its mean is k0,
+    // so the modes equal those of a constant k0 mesh; the run reads the table
+    let dir = std::env::temp_dir().join(format!("gearflex_tvms_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let k0 = 2.0e8;
+    let n = 40;
+    let row: Vec<String> = (0..n)
+        .map(|i| {
+            format!(
+                "{:e}",
+                k0 * (1.0 + 0.2 * (2.0 * PI * i as f64 / n as f64).sin())
+            )
+        })
+        .collect();
+    let pos: Vec<String> = (0..n).map(|i| format!("{}", i as f64 / n as f64)).collect();
+    std::fs::write(
+        dir.join("ste.json"),
+        format!(
+            r#"{{"format": "gearflex-ste-1", "positions": [{}], "per_torque": [{{"torque_nm": 0.0, "k_n_per_m": [{}]}}, {{"torque_nm": 100.0, "k_n_per_m": [{}]}}]}}"#,
+            pos.join(","),
+            row.join(","),
+            row.join(",")
+        ),
+    )
+    .unwrap();
+    let model = |mesh: &str| {
+        format!(
+            r#"
+name = "table"
+inertias = [{{ name = "p", inertia_kg_m2 = 0.002 }}, {{ name = "w", inertia_kg_m2 = 0.02 }}, {{ name = "l", inertia_kg_m2 = 0.5 }}]
+shafts = [{{ name = "s", between = ["w", "l"], stiffness_nm_per_rad = 1.0e4 }}]
+meshes = [{{ name = "m", driver = "p", driven = "w", driver_base_radius_m = 0.02, driven_base_radius_m = 0.05, stiffness_n_per_m = {k0:e}{mesh} }}]
+loads = [{{ kind = "constant", inertia = "p", torque_nm = 5.0 }}]
+"#
+        )
+    };
+    std::fs::write(
+        dir.join("m.toml"),
+        model(", tvms_table = \"ste.json\", driver_teeth = 20"),
+    )
+    .unwrap();
+    let with_table = TorsionalSpec::load(&dir.join("m.toml")).unwrap();
+    let constant = spec(&model(""));
+    let a = TorsionalModel::new(&with_table).unwrap().modes().unwrap().0;
+    let b = TorsionalModel::new(&constant).unwrap().modes().unwrap().0;
+    for (x, y) in a.iter().zip(&b).skip(1) {
+        assert!((x / y - 1.0).abs() < 1e-9, "{a:?} vs {b:?}");
+    }
+    let r = simulate(&with_table, &SimSettings::dopri(0.2, 1e-3, 1e-8)).unwrap();
+    let f = r.column("force:m").unwrap();
+    // the wave modulates the mesh force: its range exceeds the constant mesh's
+    let c = simulate(&constant, &SimSettings::dopri(0.2, 1e-3, 1e-8)).unwrap();
+    let range = |v: &[f64]| {
+        v[50..].iter().fold(f64::MIN, |m, x| m.max(*x))
+            - v[50..].iter().fold(f64::MAX, |m, x| m.min(*x))
+    };
+    assert!(
+        range(f) > range(c.column("force:m").unwrap()),
+        "{} vs {}",
+        range(f),
+        range(c.column("force:m").unwrap())
+    );
+    std::fs::write(dir.join("m.toml"), model(", tvms_table = \"ste.json\"")).unwrap();
+    let e = TorsionalModel::new(&TorsionalSpec::load(&dir.join("m.toml")).unwrap())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("tvms_table") && e.contains("driver_teeth"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

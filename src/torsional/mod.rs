@@ -250,6 +250,13 @@ pub struct MeshSpec {
     /// Transverse contact ratio [-] (1..2).
     #[serde(default)]
     pub contact_ratio: Option<f64>,
+    /// A TVMS table instead: a `ste.json` written by `gearflex ste` (relative to the
+    /// model file; positions in mesh cycles of the driver, rows per pinion torque).
+    /// Needs `driver_teeth`; `stiffness_n_per_m` is then only a fallback for checks.
+    /// The torque row is read at the torque `k(pos, 0) delta r_driver` of the
+    /// current compression (one fixed-point pass).
+    #[serde(default)]
+    pub tvms_table: Option<String>,
 }
 
 /// A constant external torque on an inertia.
@@ -394,13 +401,20 @@ impl MeshLine {
     pub fn delta(&self, theta: &[f64]) -> f64 {
         self.coeffs.iter().map(|&(i, c)| c * theta[i]).sum()
     }
-    /// Stiffness at the current mesh position [N/m].
+    /// Stiffness at the current mesh position [N/m]; a table with torque rows is read
+    /// at the driver torque `k(pos, 0) delta r_driver` of the current compression.
     pub fn stiffness(&self, theta: &[f64]) -> f64 {
         if self.phase.0.is_empty() {
             return self.mean_stiffness_n_per_m;
         }
         let cyc: f64 = self.phase.0.iter().map(|&(i, p)| p * theta[i]).sum::<f64>() + self.phase.1;
-        self.table.stiffness(cyc.rem_euclid(1.0), 0.0)
+        let pos = cyc.rem_euclid(1.0);
+        let k0 = self.table.stiffness(pos, 0.0);
+        if self.table.torques_nm.len() == 1 {
+            return k0;
+        }
+        let torque = k0 * self.delta(theta).abs() * self.coeffs[0].1.abs();
+        self.table.stiffness(pos, torque)
     }
 }
 
@@ -441,25 +455,46 @@ fn mesh_lines(
         if !(me.efficiency > 0.0 && me.efficiency <= 1.0) {
             return Err(Error::param(format!("{p}.efficiency"), "must be in (0, 1]"));
         }
-        let (table, phase) = match (me.double_contact_stiffness_n_per_m, me.contact_ratio, me.driver_teeth) {
-            (None, None, _) => (TvmsTable::constant(me.stiffness_n_per_m), (vec![], 0.0)),
-            (Some(kd), Some(eps), Some(z)) => {
-                if !(kd > 0.0 && kd.is_finite() && (1.0..2.0).contains(&eps) && z >= 6) {
-                    return Err(Error::param(
-                        p,
-                        "the mesh wave needs double_contact_stiffness_n_per_m > 0, 1 <= contact_ratio < 2 and driver_teeth >= 6",
-                    ));
-                }
-                (
-                    TvmsTable::single_double_wave(me.stiffness_n_per_m, kd, eps, 0.05, 400, me.name.clone()),
-                    (vec![(a, z as f64 / (2.0 * std::f64::consts::PI))], 0.0),
-                )
-            }
-            _ => {
+        let cycles = |z: u32| vec![(a, z as f64 / (2.0 * std::f64::consts::PI))];
+        let (table, phase) = if let Some(file) = &me.tvms_table {
+            let Some(z) = me.driver_teeth else {
+                return Err(Error::param(
+                    format!("{p}.tvms_table"),
+                    "needs driver_teeth (the table's period is one tooth)",
+                ));
+            };
+            if me.double_contact_stiffness_n_per_m.is_some() || me.contact_ratio.is_some() {
                 return Err(Error::param(
                     p,
-                    "a stiffness wave needs all of double_contact_stiffness_n_per_m, contact_ratio and driver_teeth",
-                ))
+                    "give either tvms_table or the single/double-contact wave, not both",
+                ));
+            }
+            let path = match &spec.base_dir {
+                Some(d) => d.join(file),
+                None => std::path::PathBuf::from(file),
+            };
+            (crate::tooth::tables::read_json(&path)?, (cycles(z), 0.0))
+        } else {
+            match (me.double_contact_stiffness_n_per_m, me.contact_ratio, me.driver_teeth) {
+                (None, None, _) => (TvmsTable::constant(me.stiffness_n_per_m), (vec![], 0.0)),
+                (Some(kd), Some(eps), Some(z)) => {
+                    if !(kd > 0.0 && kd.is_finite() && (1.0..2.0).contains(&eps) && z >= 6) {
+                        return Err(Error::param(
+                            p,
+                            "the mesh wave needs double_contact_stiffness_n_per_m > 0, 1 <= contact_ratio < 2 and driver_teeth >= 6",
+                        ));
+                    }
+                    (
+                        TvmsTable::single_double_wave(me.stiffness_n_per_m, kd, eps, 0.05, 400, me.name.clone()),
+                        (cycles(z), 0.0),
+                    )
+                }
+                _ => {
+                    return Err(Error::param(
+                        p,
+                        "a stiffness wave needs all of double_contact_stiffness_n_per_m, contact_ratio and driver_teeth",
+                    ))
+                }
             }
         };
         let mean = table.mean_stiffness(0.0);
