@@ -7,7 +7,7 @@
 //! | `step` | `before_nm` until `at_s`, then `after_nm` (a linear ramp over `rise_s` if given) |
 //! | `pulse` | `base_nm + peak_nm sin(pi (t - start_s) / duration_s)` inside the pulse (a half-sine shock), `base_nm` outside |
 //! | `sines` | `mean_nm + sum a_k sin(2 pi f_k t + phi_k)` |
-//! | `csv` | `scale * column(t) + offset_nm`, linear between samples, from a bundle file (a header row, time [s] first) |
+//! | `csv` | `scale * column(t) + offset_nm`, linear between samples, from a bundle file (a header row, time [s] first; or `headerless = true` with columns `c1` = time, `c2`, ...) |
 //!
 //! Several loads on one inertia add.
 
@@ -45,6 +45,9 @@ pub struct CsvLoadSpec {
     /// Added after scaling [N m].
     #[serde(default)]
     pub offset_nm: f64,
+    /// The file has no header row: its columns are named `c1` (time), `c2`, ...
+    #[serde(default)]
+    pub headerless: bool,
 }
 
 fn one() -> f64 {
@@ -195,7 +198,11 @@ impl Load {
                     Some(d) => d.join(&c.file),
                     None => Path::new(&c.file).to_path_buf(),
                 };
-                let b = Bundle::read(&path)?;
+                let b = if c.headerless {
+                    Bundle::read_headerless(&path)?
+                } else {
+                    Bundle::read(&path)?
+                };
                 let col = b
                     .column(&c.column)
                     .map_err(|e| Error::param(format!("{by}.column"), e.to_string()))?
