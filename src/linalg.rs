@@ -90,6 +90,37 @@ pub fn matvec(a: &Matrix, x: &[f64]) -> Vec<f64> {
     y
 }
 
+/// The nonzeros of a dense matrix by row, for repeated products with a sparse
+/// matrix (banded lumped systems).
+#[derive(Debug, Clone)]
+pub struct SparseRows {
+    rows: Vec<Vec<(usize, f64)>>,
+}
+
+impl SparseRows {
+    /// The nonzeros of `a`.
+    pub fn from_dense(a: &Matrix) -> Self {
+        SparseRows {
+            rows: (0..a.nrows())
+                .map(|i| {
+                    (0..a.ncols())
+                        .filter(|&j| a[(i, j)] != 0.0)
+                        .map(|j| (j, a[(i, j)]))
+                        .collect()
+                })
+                .collect(),
+        }
+    }
+
+    /// `y = A x`.
+    pub fn mul(&self, x: &[f64]) -> Vec<f64> {
+        self.rows
+            .iter()
+            .map(|r| r.iter().map(|&(j, v)| v * x[j]).sum())
+            .collect()
+    }
+}
+
 /// `y = A^T x`.
 pub fn matvec_t(a: &Matrix, x: &[f64]) -> Vec<f64> {
     (0..a.ncols())
@@ -109,4 +140,23 @@ pub fn congruence(t: &Matrix, a: &Matrix) -> Matrix {
 /// Dot product.
 pub fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sparse_rows_multiply_like_the_dense_matrix() {
+        let a = Matrix::from_fn(5, 5, |i, j| {
+            if (i as i64 - j as i64).abs() <= 1 {
+                (1 + i + 2 * j) as f64
+            } else {
+                0.0
+            }
+        });
+        let x = [1.0, -2.0, 0.5, 3.0, -1.5];
+        let (d, s) = (matvec(&a, &x), SparseRows::from_dense(&a).mul(&x));
+        assert!(d.iter().zip(&s).all(|(p, q)| (p - q).abs() < 1e-14));
+    }
 }

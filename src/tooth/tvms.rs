@@ -176,10 +176,10 @@ impl TvmsTable {
             return row[0];
         }
         let p = pos.rem_euclid(1.0);
-        // find interval [p_i, p_{i+1}) periodically
-        let i = match self.positions.iter().rposition(|&x| x <= p) {
-            Some(i) => i,
-            None => n - 1, // p below the first point: wrap from the last
+        // find interval [p_i, p_{i+1}) periodically (positions ascend strictly)
+        let i = match self.positions.partition_point(|&x| x <= p) {
+            0 => n - 1, // p below the first point: wrap from the last
+            k => k - 1,
         };
         let (p0, k0) = (self.positions[i], row[i]);
         let (p1, k1) = if i + 1 < n {

@@ -376,6 +376,11 @@ impl LumpedSystem {
                 j0[(r, c)] += c0 * self.mass[(r, c)] + cv * self.damping[(r, c)];
             }
         }
+        let (m_sp, c_sp, k_sp) = (
+            crate::linalg::SparseRows::from_dense(&self.mass),
+            crate::linalg::SparseRows::from_dense(&self.damping),
+            crate::linalg::SparseRows::from_dense(&self.stiffness),
+        );
         let mut stats = IntegrationStats::default();
         let mut q = s.q.clone();
         let mut r = vec![0.0; n];
@@ -401,9 +406,9 @@ impl LumpedSystem {
                     v[i] = s.v[i] + dt_s * ((1.0 - gamma) * s.a[i] + gamma * a[i]);
                 }
                 let (_, g, tang) = self.mesh_terms(q, v, &hint);
-                let ma = crate::linalg::matvec(&self.mass, a);
-                let cvv = crate::linalg::matvec(&self.damping, v);
-                let kq = crate::linalg::matvec(&self.stiffness, q);
+                let ma = m_sp.mul(a);
+                let cvv = c_sp.mul(v);
+                let kq = k_sp.mul(q);
                 // residual norm, and the size of the terms it balances (the force
                 // scale of the residual-based convergence test)
                 let (mut norm, mut scale) = (0.0, 0.0);
