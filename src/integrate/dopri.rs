@@ -44,16 +44,8 @@ impl Default for DopriSettings {
     }
 }
 
-/// Counters of an adaptive run.
-#[derive(Debug, Clone, Default)]
-pub struct DopriStats {
-    /// Accepted steps.
-    pub accepted: usize,
-    /// Rejected steps.
-    pub rejected: usize,
-    /// Times of the located events [s] (a mesh reaching a kink of its force law).
-    pub events_s: Vec<f64>,
-}
+use super::events::{EventStepper, StepKernel};
+pub use super::events::{EventSystem, StepStats as DopriStats, StintEnd};
 
 const C: [f64; 7] = [0.0, 0.2, 0.3, 0.8, 8.0 / 9.0, 1.0, 1.0];
 const A: [[f64; 6]; 7] = [
@@ -97,45 +89,21 @@ const B4: [f64; 7] = [
     1.0 / 40.0,
 ];
 
-/// A first-order system `y' = f(t, y)` with event functions: the sign changes of
-/// `events(t, y)` over a step are the events the integrators locate.
-pub trait EventSystem {
-    /// Number of states.
-    fn dim(&self) -> usize;
-    /// The leading states under error control (the rest, for example accumulated
-    /// energies, ride along).
-    fn controlled(&self) -> usize {
-        self.dim()
-    }
-    /// `dy = f(t, y)`.
-    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]);
-    /// Event function values at `(t, y)`, appended to `out` (cleared by the caller);
-    /// their number must not change between calls of one stint.
-    fn events(&mut self, t: f64, y: &[f64], out: &mut Vec<f64>);
-}
+/// Dormand-Prince 5(4) for any [`EventSystem`], with event location.
+pub type Dopri = EventStepper<DopriKernel>;
 
-/// How an [`Dopri::advance`] ended.
-#[derive(Debug, Clone, PartialEq)]
-pub enum StintEnd {
-    /// `t_end` reached.
-    Reached,
-    /// Events located: the state is just past them (within the event tolerance);
-    /// the indices of the event functions that changed sign.
-    Event(Vec<usize>),
-}
-
-/// Dormand-Prince 5(4) with its work arrays, for any [`EventSystem`].
-pub struct Dopri {
+/// The Dormand-Prince step and its step-size policy. The seventh stage is evaluated at
+/// the step's end (first same as last): after an accepted step it is the next step's
+/// first stage, so a step costs six evaluations of `f` while nothing interrupts.
+pub struct DopriKernel {
     /// Settings.
     pub settings: DopriSettings,
-    /// The step the next `advance` starts with [s].
+    /// The step the next try starts with [s].
     pub h_s: f64,
     k: Vec<Vec<f64>>,
     yt: Vec<f64>,
-    y5: Vec<f64>,
-    ym: Vec<f64>,
-    e0: Vec<f64>,
-    e1: Vec<f64>,
+    /// `k[0]` holds `f(t, y)` of the current state.
+    first_stage: bool,
 }
 
 impl Dopri {
@@ -152,30 +120,46 @@ impl Dopri {
                 return Err(Error::param(name, "must be positive"));
             }
         }
-        Ok(Dopri {
-            settings,
-            h_s: settings.h_init_s,
-            k: vec![vec![0.0; dim]; 7],
-            yt: vec![0.0; dim],
-            y5: vec![0.0; dim],
-            ym: vec![0.0; dim],
-            e0: Vec::new(),
-            e1: Vec::new(),
-        })
+        Ok(EventStepper::with_kernel(
+            DopriKernel {
+                settings,
+                h_s: settings.h_init_s,
+                k: vec![vec![0.0; dim]; 7],
+                yt: vec![0.0; dim],
+                first_stage: false,
+            },
+            dim,
+        ))
+    }
+}
+
+impl StepKernel for DopriKernel {
+    fn proposed_h(&self) -> f64 {
+        self.h_s.min(self.settings.h_max_s)
     }
 
-    /// One DP step of `h` from `(t, y)` into `out`; returns the error norm.
     fn step<S: EventSystem>(
         &mut self,
         sys: &mut S,
         t: f64,
         y: &[f64],
         h: f64,
-        to_mid: bool,
-    ) -> f64 {
+        out: &mut [f64],
+    ) -> Result<f64> {
         let m = y.len();
+        if self.k[0].len() < m {
+            for k in &mut self.k {
+                k.resize(m, 0.0);
+            }
+            self.yt.resize(m, 0.0);
+            self.first_stage = false;
+        }
+        if !self.first_stage {
+            sys.rhs(t, y, &mut self.k[0][..m]);
+            self.first_stage = true;
+        }
         let nc = sys.controlled();
-        for st in 0..7 {
+        for st in 1..7 {
             for i in 0..m {
                 let mut acc = y[i];
                 for j in 0..st {
@@ -186,7 +170,6 @@ impl Dopri {
             let (k, yt) = (&mut self.k[st][..m], &self.yt[..m]);
             sys.rhs(t + C[st] * h, yt, k);
         }
-        let out = if to_mid { &mut self.ym } else { &mut self.y5 };
         let mut err: f64 = 0.0;
         for i in 0..m {
             let (mut d5, mut d4) = (0.0, 0.0);
@@ -201,95 +184,43 @@ impl Dopri {
                 err = err.max((h * (d5 - d4)).abs() / sc);
             }
         }
-        err
-    }
-
-    /// Integrate `(t, y)` towards `t_end_s`, calling `observe(t, y)` after every
-    /// accepted step. Stops at `t_end_s` or at the first located event: a sign change
-    /// of an event function over an accepted step is bisected on the step length
-    /// (fresh steps from the step's start) to `event_tolerance_s`, and `(t, y)` is
-    /// left just past it, so no step straddles it.
-    pub fn advance<S: EventSystem>(
-        &mut self,
-        sys: &mut S,
-        t: &mut f64,
-        y: &mut [f64],
-        t_end_s: f64,
-        stats: &mut DopriStats,
-        observe: &mut dyn FnMut(f64, &[f64]),
-    ) -> Result<StintEnd> {
-        let s = self.settings;
-        while *t < t_end_s {
-            let h = self.h_s.min(t_end_s - *t).min(s.h_max_s);
-            let last = h >= t_end_s - *t;
-            if h < 1e-15 * t_end_s.abs().max(1.0) {
-                *t = t_end_s;
-                break;
-            }
-            let err = self.step(sys, *t, y, h, false);
-            if !err.is_finite() {
-                return Err(Error::Diverged {
-                    time_s: *t,
-                    step: stats.accepted,
-                    reason: "non-finite state in Dormand-Prince step".into(),
-                });
-            }
-            if err > 1.0 {
-                stats.rejected += 1;
-                self.h_s = h * (0.9 * err.powf(-0.2)).clamp(0.2, 1.0);
-                continue;
-            }
-            self.e0.clear();
-            sys.events(*t, y, &mut self.e0);
-            self.e1.clear();
-            sys.events(*t + h, &self.y5[..y.len()], &mut self.e1);
-            let mut hit = sign_changes(&self.e0, &self.e1);
-            let grow = if err > 0.0 {
-                (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
-            } else {
-                5.0
-            };
-            if hit.is_empty() {
-                *t = if last { t_end_s } else { *t + h };
-                y.copy_from_slice(&self.y5[..y.len()]);
-                stats.accepted += 1;
-                observe(*t, y);
-                self.h_s = h * grow;
-                continue;
-            }
-            // bisect; y5 keeps the state at the upper end
-            let (mut lo, mut hi) = (0.0, h);
-            while hi - lo > s.event_tolerance_s {
-                let mid = 0.5 * (lo + hi);
-                self.step(sys, *t, y, mid, true);
-                self.e1.clear();
-                sys.events(*t + mid, &self.ym[..y.len()], &mut self.e1);
-                let c = sign_changes(&self.e0, &self.e1);
-                if c.is_empty() {
-                    lo = mid;
-                } else {
-                    hi = mid;
-                    hit = c;
-                    std::mem::swap(&mut self.y5, &mut self.ym);
-                }
-            }
-            *t += hi;
-            y.copy_from_slice(&self.y5[..y.len()]);
-            stats.accepted += 1;
-            stats.events_s.push(*t);
-            observe(*t, y);
-            self.h_s = h.max(s.h_init_s);
-            return Ok(StintEnd::Event(hit));
+        if !err.is_finite() {
+            return Err(Error::Diverged {
+                time_s: t,
+                step: 0,
+                reason: "non-finite state in Dormand-Prince step".into(),
+            });
         }
-        Ok(StintEnd::Reached)
+        Ok(err)
     }
-}
 
-/// Indices of the event functions that changed sign from `e0` to `e1` (or reached 0).
-pub(crate) fn sign_changes(e0: &[f64], e1: &[f64]) -> Vec<usize> {
-    (0..e0.len().min(e1.len()))
-        .filter(|&i| e0[i] * e1[i] < 0.0 || (e0[i] != 0.0 && e1[i] == 0.0))
-        .collect()
+    fn rejected(&mut self, h: f64, err: f64) {
+        self.h_s = h * (0.9 * err.powf(-0.2)).clamp(0.2, 1.0);
+    }
+
+    fn accepted(&mut self, h: f64, err: f64) {
+        // the last stage, f at the step's end, is the next step's first
+        self.k.swap(0, 6);
+        let grow = if err > 0.0 {
+            (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
+        } else {
+            5.0
+        };
+        self.h_s = h * grow;
+    }
+
+    fn after_event(&mut self, h: f64) {
+        self.first_stage = false;
+        self.h_s = h.max(self.settings.h_init_s);
+    }
+
+    fn restart(&mut self) {
+        self.first_stage = false;
+    }
+
+    fn event_tolerance_s(&self) -> f64 {
+        self.settings.event_tolerance_s
+    }
 }
 
 struct Rhs<'a> {
@@ -356,7 +287,7 @@ pub fn integrate_dopri(
         n,
     };
     let mut dp = Dopri::new(2 * n, *settings)?;
-    dp.h_s = settings.h_init_s.min(t_end_s - t0_s);
+    dp.kernel.h_s = settings.h_init_s.min(t_end_s - t0_s);
     let mut y: Vec<f64> = q0.iter().chain(v0).copied().collect();
     let mut t = t0_s;
     let mut stats = DopriStats::default();

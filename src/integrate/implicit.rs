@@ -2,15 +2,13 @@
 //! [`Dopri`](super::dopri::Dopri) with the same event handling.
 //!
 //! One step of `h` solves `y1 = y0 + h/2 (f(t0, y0) + f(t0 + h, y1))` by Newton
-//! iterations with the finite-difference Jacobian `J = df/dy` at the step's start
-//! (`(I - h/2 J) dy = -r`). The rule is A-stable and second order; on a mechanical
+//! iterations with a finite-difference Jacobian `J = df/dy` (`(I - h/2 J) dy = -r`),
+//! kept across steps while the iterations converge fast. The rule is A-stable and second order; on a mechanical
 //! system it is Newmark's average-acceleration scheme in first-order form, so a step
 //! may be far longer than the period of the stiffest mode. Steps are fixed (`h_s`),
-//! shortened only to land on `t_end` and to locate events: a sign change of an event
-//! function over a step is bisected on the step length (fresh steps from the step's
-//! start) to `event_tolerance_s`, and `(t, y)` is left just past it.
+//! shortened only to land on `t_end` and to locate events ([`super::events`]).
 
-use super::dopri::{sign_changes, DopriStats, EventSystem, StintEnd};
+use super::events::{EventStepper, EventSystem, StepKernel};
 use crate::error::{Error, Result};
 use crate::linalg::Matrix;
 use faer::linalg::solvers::Solve;
@@ -42,17 +40,21 @@ impl Default for TrapezoidSettings {
     }
 }
 
-/// The trapezoidal rule with its work arrays.
-pub struct Trapezoid {
+/// The trapezoidal rule with event location.
+pub type Trapezoid = EventStepper<TrapezoidKernel>;
+
+/// The trapezoidal step. The Jacobian is kept from step to step (modified Newton) and
+/// taken afresh when the previous step needed more than two iterations, when the
+/// iterations slow down, and after a restart (an event or a change of the system).
+pub struct TrapezoidKernel {
     /// Settings.
     pub settings: TrapezoidSettings,
     f0: Vec<f64>,
     f1: Vec<f64>,
-    y1: Vec<f64>,
-    ym: Vec<f64>,
     yp: Vec<f64>,
-    e0: Vec<f64>,
-    e1: Vec<f64>,
+    jac: Option<Matrix>,
+    /// The iteration matrix's factors and the step they are for.
+    lu: Option<(f64, faer::linalg::solvers::PartialPivLu<f64>)>,
 }
 
 impl Trapezoid {
@@ -68,81 +70,105 @@ impl Trapezoid {
                 return Err(Error::param(name, "must be positive"));
             }
         }
-        Ok(Trapezoid {
-            settings,
-            f0: vec![0.0; dim],
-            f1: vec![0.0; dim],
-            y1: vec![0.0; dim],
-            ym: vec![0.0; dim],
-            yp: vec![0.0; dim],
-            e0: Vec::new(),
-            e1: Vec::new(),
-        })
+        Ok(EventStepper::with_kernel(
+            TrapezoidKernel {
+                settings,
+                f0: vec![0.0; dim],
+                f1: vec![0.0; dim],
+                yp: vec![0.0; dim],
+                jac: None,
+                lu: None,
+            },
+            dim,
+        ))
+    }
+}
+
+/// `J = df/dy` at `(t, y)` by forward differences, `fy = f(t, y)` given.
+fn fd_jacobian<S: EventSystem>(
+    sys: &mut S,
+    t: f64,
+    y: &[f64],
+    fy: &[f64],
+    yp: &mut [f64],
+    fp: &mut [f64],
+) -> Matrix {
+    let n = y.len();
+    let mut jac = Matrix::zeros(n, n);
+    yp.copy_from_slice(y);
+    for j in 0..n {
+        let d = 1e-7 * y[j].abs().max(1e-6);
+        yp[j] = y[j] + d;
+        sys.rhs(t, yp, fp);
+        for i in 0..n {
+            jac[(i, j)] = (fp[i] - fy[i]) / d;
+        }
+        yp[j] = y[j];
+    }
+    jac
+}
+
+/// `(I - h/2 J)` factorised.
+fn iteration_matrix(jac: &Matrix, h: f64) -> faer::linalg::solvers::PartialPivLu<f64> {
+    let n = jac.nrows();
+    Matrix::from_fn(n, n, |i, j| {
+        let v = -0.5 * h * jac[(i, j)];
+        if i == j {
+            1.0 + v
+        } else {
+            v
+        }
+    })
+    .partial_piv_lu()
+}
+
+impl StepKernel for TrapezoidKernel {
+    fn proposed_h(&self) -> f64 {
+        self.settings.h_s
     }
 
-    /// One step of `h` from `(t, y)` into `y1` (or `ym` when `to_mid`).
     fn step<S: EventSystem>(
         &mut self,
         sys: &mut S,
         t: f64,
         y: &[f64],
         h: f64,
-        to_mid: bool,
-    ) -> Result<()> {
+        out: &mut [f64],
+    ) -> Result<f64> {
         let n = y.len();
+        if self.f0.len() < n {
+            self.f0.resize(n, 0.0);
+            self.f1.resize(n, 0.0);
+            self.yp.resize(n, 0.0);
+        }
+        if self.jac.as_ref().is_some_and(|j| j.nrows() != n) {
+            self.jac = None;
+        }
         let (f0, f1, yp) = (&mut self.f0[..n], &mut self.f1[..n], &mut self.yp[..n]);
         sys.rhs(t, y, f0);
-        // Jacobian by forward differences at the step's start
-        let mut jac = Matrix::zeros(n, n);
-        yp.copy_from_slice(y);
-        for j in 0..n {
-            let d = 1e-7 * y[j].abs().max(1e-6);
-            yp[j] = y[j] + d;
-            sys.rhs(t, yp, f1);
-            for i in 0..n {
-                jac[(i, j)] = (f1[i] - f0[i]) / d;
-            }
-            yp[j] = y[j];
+        if self.jac.is_none() {
+            self.jac = Some(fd_jacobian(sys, t, y, f0, yp, f1));
+            self.lu = None;
         }
-        let iter_matrix = |jac: &Matrix| {
-            Matrix::from_fn(n, n, |i, j| {
-                if i == j {
-                    1.0 - 0.5 * h * jac[(i, j)]
-                } else {
-                    -0.5 * h * jac[(i, j)]
-                }
-            })
-            .partial_piv_lu()
-        };
-        let mut lu = iter_matrix(&jac);
+        if self.lu.as_ref().is_none_or(|(hl, _)| *hl != h) {
+            self.lu = Some((h, iteration_matrix(self.jac.as_ref().unwrap(), h)));
+        }
         // explicit Euler predictor
-        let out = if to_mid {
-            &mut self.ym[..n]
-        } else {
-            &mut self.y1[..n]
-        };
         for i in 0..n {
             out[i] = y[i] + h * f0[i];
         }
         let nc = sys.controlled();
         for it in 0..self.settings.max_newton {
-            if it > 0 && it % 4 == 0 {
-                // slow convergence (a kink of the force law inside the step): a fresh
-                // Jacobian at the iterate
-                yp.copy_from_slice(out);
+            if it >= 3 && it % 3 == 0 {
+                // slow convergence (a stale Jacobian, or a kink of the force law inside
+                // the step): a fresh Jacobian at the iterate
                 sys.rhs(t + h, out, f1);
                 let fr = f1.to_vec();
-                for j in 0..n {
-                    let d = 1e-7 * out[j].abs().max(1e-6);
-                    yp[j] = out[j] + d;
-                    sys.rhs(t + h, yp, f1);
-                    for i in 0..n {
-                        jac[(i, j)] = (f1[i] - fr[i]) / d;
-                    }
-                    yp[j] = out[j];
-                }
-                lu = iter_matrix(&jac);
+                let jac = fd_jacobian(sys, t + h, out, &fr, yp, f1);
+                self.lu = Some((h, iteration_matrix(&jac, h)));
+                self.jac = Some(jac);
             }
+            let lu = &self.lu.as_ref().unwrap().1;
             sys.rhs(t + h, out, f1);
             let r = Matrix::from_fn(n, 1, |i, _| -(out[i] - y[i] - 0.5 * h * (f0[i] + f1[i])));
             let r0: f64 = (0..nc).map(|i| r[(i, 0)].abs()).fold(0.0, f64::max);
@@ -176,7 +202,11 @@ impl Trapezoid {
                 lam *= 0.5;
             }
             if norm <= 1.0 {
-                return Ok(());
+                if it >= 2 {
+                    // the next step starts with a fresh Jacobian
+                    self.jac = None;
+                }
+                return Ok(0.0);
             }
         }
         Err(Error::Diverged {
@@ -189,60 +219,11 @@ impl Trapezoid {
         })
     }
 
-    /// Integrate `(t, y)` towards `t_end_s` (see the module doc); `observe(t, y)` after
-    /// every step.
-    pub fn advance<S: EventSystem>(
-        &mut self,
-        sys: &mut S,
-        t: &mut f64,
-        y: &mut [f64],
-        t_end_s: f64,
-        stats: &mut DopriStats,
-        observe: &mut dyn FnMut(f64, &[f64]),
-    ) -> Result<StintEnd> {
-        let s = self.settings;
-        while *t < t_end_s {
-            let last = s.h_s >= t_end_s - *t;
-            let h = s.h_s.min(t_end_s - *t);
-            if h < 1e-15 * t_end_s.abs().max(1.0) {
-                *t = t_end_s;
-                break;
-            }
-            self.step(sys, *t, y, h, false)?;
-            self.e0.clear();
-            sys.events(*t, y, &mut self.e0);
-            self.e1.clear();
-            sys.events(*t + h, &self.y1[..y.len()], &mut self.e1);
-            let mut hit = sign_changes(&self.e0, &self.e1);
-            if hit.is_empty() {
-                *t = if last { t_end_s } else { *t + h };
-                y.copy_from_slice(&self.y1[..y.len()]);
-                stats.accepted += 1;
-                observe(*t, y);
-                continue;
-            }
-            let (mut lo, mut hi) = (0.0, h);
-            while hi - lo > s.event_tolerance_s {
-                let mid = 0.5 * (lo + hi);
-                self.step(sys, *t, y, mid, true)?;
-                self.e1.clear();
-                sys.events(*t + mid, &self.ym[..y.len()], &mut self.e1);
-                let c = sign_changes(&self.e0, &self.e1);
-                if c.is_empty() {
-                    lo = mid;
-                } else {
-                    hi = mid;
-                    hit = c;
-                    std::mem::swap(&mut self.y1, &mut self.ym);
-                }
-            }
-            *t += hi;
-            y.copy_from_slice(&self.y1[..y.len()]);
-            stats.accepted += 1;
-            stats.events_s.push(*t);
-            observe(*t, y);
-            return Ok(StintEnd::Event(hit));
-        }
-        Ok(StintEnd::Reached)
+    fn restart(&mut self) {
+        self.jac = None;
+    }
+
+    fn event_tolerance_s(&self) -> f64 {
+        self.settings.event_tolerance_s
     }
 }

@@ -52,6 +52,11 @@ pub enum Integrator {
     Trapezoid(TrapezoidSettings),
 }
 
+enum Stepper {
+    Dopri(Dopri),
+    Trapezoid(Trapezoid),
+}
+
 /// Settings of a simulation.
 #[derive(Debug, Clone, Copy)]
 pub struct SimSettings {
@@ -931,13 +936,9 @@ pub fn simulate(spec: &TorsionalSpec, settings: &SimSettings) -> Result<SimResul
     let mut time_s = Vec::with_capacity(n_out as usize + 1);
 
     let dim_max = 2 * n + nx + 2;
-    let mut dopri = match settings.integrator {
-        Integrator::Dopri(s) => Some(Dopri::new(dim_max, s)?),
-        _ => None,
-    };
-    let mut trap = match settings.integrator {
-        Integrator::Trapezoid(s) => Some(Trapezoid::new(dim_max, s)?),
-        _ => None,
+    let mut stepper = match settings.integrator {
+        Integrator::Dopri(s) => Stepper::Dopri(Dopri::new(dim_max, s)?),
+        Integrator::Trapezoid(s) => Stepper::Trapezoid(Trapezoid::new(dim_max, s)?),
     };
     let mut stats = DopriStats::default();
     let bar = if settings.progress {
@@ -1045,12 +1046,9 @@ pub fn simulate(spec: &TorsionalSpec, settings: &SimSettings) -> Result<SimResul
             }
         }
         let mut obs = |_t: f64, _y: &[f64]| {};
-        let end = if let Some(d) = dopri.as_mut() {
-            d.advance(&mut h, &mut t, &mut y, stop, &mut stats, &mut obs)
-        } else {
-            trap.as_mut()
-                .unwrap()
-                .advance(&mut h, &mut t, &mut y, stop, &mut stats, &mut obs)
+        let end = match &mut stepper {
+            Stepper::Dopri(d) => d.advance(&mut h, &mut t, &mut y, stop, &mut stats, &mut obs),
+            Stepper::Trapezoid(d) => d.advance(&mut h, &mut t, &mut y, stop, &mut stats, &mut obs),
         }?;
         if let StintEnd::Event(idx) = end {
             if (t - chatter.1).abs() < 1e-9 {
