@@ -150,13 +150,11 @@ fn main() -> gearflex::error::Result<()> {
         );
         let t_end =
             (motor.time_s[motor.time_s.len() - 1]).min(sensor.time_s[rows - 1] - lag) - 1e-3;
-        let mut toml_loads = String::new();
         let mfile = dir.join(format!("{set}_motor.csv"));
-        toml_loads.push_str(&format!(
+        toml.push_str(&format!(
             "[[loads]]\nkind = \"csv\"\ninertia = \"J0\"\nfile = \"{f}\"\ncolumn = \"c3\"\nheaderless = true\n[[loads]]\nkind = \"csv\"\ninertia = \"J21\"\nfile = \"{f}\"\ncolumn = \"c5\"\nheaderless = true\nscale = -1.0\n",
             f = mfile.display()
         ));
-        toml.push_str(&toml_loads);
         let spec = TorsionalSpec::parse(&toml, "aalto (generated)")?;
         let dt = 2.5e-4;
         let r = simulate(&spec, &SimSettings::dopri(t_end, dt, 1e-7))?;

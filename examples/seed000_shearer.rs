@@ -180,7 +180,6 @@ fn main() -> gearflex::error::Result<()> {
             .iter()
             .map(|v| v / 10.0)
             .collect();
-        let cur10 = smooth.clone();
         gearflex::job::plot_atomic(&p, |tmp| {
             line_plot(
                 tmp,
@@ -201,7 +200,7 @@ fn main() -> gearflex::error::Result<()> {
                     Series {
                         label: "stator RMS current (50 ms avg)",
                         x: t,
-                        y: &cur10,
+                        y: &smooth,
                     },
                 ],
             )

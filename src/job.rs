@@ -89,6 +89,17 @@ pub fn run_config(model: &ModelFile) -> Result<(RunConfig, usize)> {
     Ok((cfg, r.csv_every))
 }
 
+/// A progress bar of `len` units with the indicatif `template` and message `msg`.
+pub fn progress_bar(len: u64, template: &str, msg: &str) -> indicatif::ProgressBar {
+    let b = indicatif::ProgressBar::new(len);
+    b.set_style(
+        indicatif::ProgressStyle::with_template(template)
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    b.set_message(msg.to_string());
+    b
+}
+
 /// Write a file through `<path>.partial` and a rename, so no partial file looks complete.
 pub fn write_atomic(
     path: &Path,
@@ -144,19 +155,13 @@ pub fn run_job_full(model: &ModelFile, out_dir: &Path, progress: bool) -> Result
         source: e,
     })?;
     let steps = cfg.steps();
-    let bar = if progress {
-        let b = indicatif::ProgressBar::new(steps as u64);
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{msg} [{bar:40}] {pos}/{len} steps, {per_sec}, ETA {eta}",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        b.set_message(model.name.clone());
-        Some(b)
-    } else {
-        None
-    };
+    let bar = progress.then(|| {
+        progress_bar(
+            steps as u64,
+            "{msg} [{bar:40}] {pos}/{len} steps, {per_sec}, ETA {eta}",
+            &model.name,
+        )
+    });
     let t0 = std::time::Instant::now();
     let mut cb = |done: usize, _total: usize| {
         if let Some(b) = &bar {

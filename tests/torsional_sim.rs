@@ -241,28 +241,20 @@ fn dopri_and_trapezoid_agree() {
 
 #[test]
 fn free_flight_across_the_backlash_takes_the_kinematic_time() {
-    // pinion J under torque T crosses the angle b / r_b: t = sqrt(2 (b / r_b) J / T)
+    // at rest the teeth touch on the drive flank (delta = 0); a negative torque on the
+    // pinion carries it across the gap to the coast flank, the angle b / r_b, in
+    // t = sqrt(2 (b / r_b) J / |T|)
     let s = spec(
         r#"
 name = "flight"
 inertias = [{ name = "p", inertia_kg_m2 = 0.001 }, { name = "w", inertia_kg_m2 = 0.1 }]
 meshes = [{ name = "m", driver = "p", driven = "w", driver_base_radius_m = 0.01,
             driven_base_radius_m = 0.04, stiffness_n_per_m = 1.0e8, backlash_m = 5.0e-5 }]
-loads = [{ kind = "constant", inertia = "p", torque_nm = 0.2 }]
-clutches = []
+loads = [{ kind = "constant", inertia = "p", torque_nm = -0.2 }]
 "#,
     );
-    // start on the coast flank: delta = -b at theta = 0 needs an offset; instead
-    // the pinion starts in the middle of the gap? No: delta = 0 at rest is the drive
-    // flank, so reverse the torque and let it cross to the coast flank.
-    let mut s2 = s.clone();
-    s2.loads[0] = toml::from_str(
-        r#"kind = "constant"
-inertia = "p"
-torque_nm = -0.2"#,
-    )
-    .unwrap();
-    let r = simulate(&s2, &SimSettings::dopri(0.1, 1e-3, 1e-11)).unwrap();
+    let r = simulate(&s, &SimSettings::dopri(0.1, 1e-3, 1e-11)).unwrap();
+    // the first event after leaving the drive flank: the coast flank reached
     let first = r
         .stats
         .events_s
@@ -272,7 +264,6 @@ torque_nm = -0.2"#,
         .unwrap();
     let exact = (2.0 * (5.0e-5 / 0.01) * 0.001 / 0.2f64).sqrt();
     assert!((first - exact).abs() < 1e-8, "{first} vs {exact}");
-    let _ = s;
 }
 
 #[test]

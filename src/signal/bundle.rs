@@ -126,21 +126,28 @@ impl Bundle {
 
     /// The values of channel `name`, or an error listing the channels there are.
     pub fn column(&self, name: &str) -> Result<&[f64]> {
-        self.names
-            .iter()
-            .position(|n| n == name)
-            .map(|i| self.columns[i].as_slice())
-            .ok_or_else(|| {
-                Error::param(
-                    format!("column `{name}`"),
-                    format!(
-                        "not in {} (its columns: time, {})",
-                        self.source,
-                        self.names.join(", ")
-                    ),
-                )
-            })
+        named_column(&self.names, &self.columns, name, &self.source)
     }
+}
+
+/// Column `name` of `columns` (named by `names`), or an error listing the columns of
+/// `what` (a file, a run).
+pub fn named_column<'a>(
+    names: &[String],
+    columns: &'a [Vec<f64>],
+    name: &str,
+    what: &str,
+) -> Result<&'a [f64]> {
+    names
+        .iter()
+        .position(|n| n == name)
+        .map(|i| columns[i].as_slice())
+        .ok_or_else(|| {
+            Error::param(
+                format!("column `{name}`"),
+                format!("not in {what} (its columns: time, {})", names.join(", ")),
+            )
+        })
 }
 
 /// Linear interpolation in a sampled signal; outside `[t_0, t_last]` the end values

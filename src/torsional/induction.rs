@@ -239,12 +239,6 @@ impl InductionDtc {
         dx[3] = -self.spec.rotor_resistance_ohm * ir[1] + we * x[2];
     }
 
-    /// Electrical power into the machine [W]: `3/2 u_s . i_s`.
-    pub fn electrical_power_w(&self, x: &[f64]) -> f64 {
-        let (is, _) = self.currents(x);
-        1.5 * (self.voltage_v[0] * is[0] + self.voltage_v[1] * is[1])
-    }
-
     /// The speed reference at time `t` [rad/s].
     pub fn speed_ref(&self, t: f64) -> Option<f64> {
         self.spec.speed_ref_rad_s.map(|w| {

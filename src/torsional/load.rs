@@ -14,7 +14,6 @@
 use crate::error::{Error, Result};
 use crate::signal::bundle::{interpolate, Bundle};
 use serde::Deserialize;
-use std::path::Path;
 
 /// One sine component.
 #[derive(Debug, Clone, Deserialize)]
@@ -132,8 +131,14 @@ pub struct Load {
 }
 
 impl Load {
-    /// Check `spec` (named `by` in errors) and read its file (relative to `base_dir`).
-    pub fn new(spec: &LoadSpec, inertia: usize, by: &str, base_dir: Option<&Path>) -> Result<Self> {
+    /// Check `spec` (named `by` in errors) and read its file (relative to `model`'s
+    /// file).
+    pub fn new(
+        spec: &LoadSpec,
+        inertia: usize,
+        by: &str,
+        model: &super::TorsionalSpec,
+    ) -> Result<Self> {
         let finite = |v: f64, n: &str| -> Result<()> {
             if v.is_finite() {
                 Ok(())
@@ -194,10 +199,7 @@ impl Load {
             LoadSpec::Csv(c) => {
                 finite(c.scale, "scale")?;
                 finite(c.offset_nm, "offset_nm")?;
-                let path = match base_dir {
-                    Some(d) => d.join(&c.file),
-                    None => Path::new(&c.file).to_path_buf(),
-                };
+                let path = model.resolve(&c.file);
                 let b = if c.headerless {
                     Bundle::read_headerless(&path)?
                 } else {

@@ -329,6 +329,13 @@ pub struct TorsionalModel {
     /// For each independent coordinate, the inertia it is (the root of its rigid
     /// group), or with planetary sets the inertia it moves most.
     pub independent: Vec<usize>,
+    /// Gradients `g` (over the full angles) of the rigid constraints `g . theta = 0`:
+    /// gear pairs, closed clutches and brakes, rigid planetary sets (Willis and planet
+    /// spin). `M theta'' = f + sum lambda_j g_j`.
+    pub constraints: Vec<Vec<f64>>,
+    /// For each lock (clutch, brake, friction element), its row of `constraints` when
+    /// closed.
+    pub lock_constraint: Vec<Option<usize>>,
 }
 
 impl TorsionalSpec {
@@ -340,13 +347,29 @@ impl TorsionalSpec {
     /// Read and parse a model file; relative file names in it are taken from its
     /// directory.
     pub fn load(path: &std::path::Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
-            path: path.display().to_string(),
-            source: e,
-        })?;
-        let mut s = Self::parse(&text, &path.display().to_string())?;
+        let mut s: Self = crate::system::model::load_toml(path)?;
         s.base_dir = path.parent().map(|p| p.to_path_buf());
         Ok(s)
+    }
+
+    /// A file named in the model, relative to the model file's directory.
+    pub fn resolve(&self, file: &str) -> std::path::PathBuf {
+        match &self.base_dir {
+            Some(d) => d.join(file),
+            None => std::path::PathBuf::from(file),
+        }
+    }
+
+    /// The index of inertia `name`, or an error naming `by`, the reference.
+    pub fn inertia_index(&self, name: &str, by: String) -> Result<usize> {
+        self.inertias
+            .iter()
+            .position(|j| j.name == name)
+            .ok_or_else(|| Error::UnknownName {
+                kind: "inertia",
+                name: name.to_string(),
+                by,
+            })
     }
 
     /// The clutches and the friction elements as one list of lockable elements, in
@@ -400,6 +423,17 @@ impl MeshLine {
     /// Compression [m].
     pub fn delta(&self, theta: &[f64]) -> f64 {
         self.coeffs.iter().map(|&(i, c)| c * theta[i]).sum()
+    }
+    /// Compression beyond the dead zone [m]: `delta` on the drive flank (`delta > 0`),
+    /// `delta + b` on the coast flank (`delta < -b`), else 0 (seed 003 Eq. 14).
+    pub fn penetration(&self, delta: f64) -> f64 {
+        if delta > 0.0 {
+            delta
+        } else if delta < -self.backlash_m {
+            delta + self.backlash_m
+        } else {
+            0.0
+        }
     }
     /// Stiffness at the current mesh position [N/m]; a table with torque rows is read
     /// at the driver torque `k(pos, 0) delta r_driver` of the current compression.
@@ -469,11 +503,10 @@ fn mesh_lines(
                     "give either tvms_table or the single/double-contact wave, not both",
                 ));
             }
-            let path = match &spec.base_dir {
-                Some(d) => d.join(file),
-                None => std::path::PathBuf::from(file),
-            };
-            (crate::tooth::tables::read_json(&path)?, (cycles(z), 0.0))
+            (
+                crate::tooth::tables::read_json(&spec.resolve(file))?,
+                (cycles(z), 0.0),
+            )
         } else {
             match (me.double_contact_stiffness_n_per_m, me.contact_ratio, me.driver_teeth) {
                 (None, None, _) => (TvmsTable::constant(me.stiffness_n_per_m), (vec![], 0.0)),
@@ -636,16 +669,7 @@ impl TorsionalModel {
                 ));
             }
         }
-        let index = |name: &str, by: String| -> Result<usize> {
-            spec.inertias
-                .iter()
-                .position(|j| j.name == name)
-                .ok_or_else(|| Error::UnknownName {
-                    kind: "inertia",
-                    name: name.to_string(),
-                    by,
-                })
-        };
+        let index = |name: &str, by: String| spec.inertia_index(name, by);
         let mut mass = Matrix::zeros(n, n);
         let mut damping = Matrix::zeros(n, n);
         let mut stiffness = Matrix::zeros(n, n);
@@ -703,6 +727,10 @@ impl TorsionalModel {
                 }
             }
         }
+        // gradients of every rigid constraint (gear pairs, rigid planetary sets, closed
+        // locks) over the full angles, for the constraint torques
+        let mut constraints: Vec<Vec<f64>> = Vec::new();
+        let mut lock_constraint: Vec<Option<usize>> = vec![None; locks.len()];
         // rigid gears: each inertia expressed as ratio x its root's angle
         let mut root: Vec<(usize, f64)> = (0..n).map(|i| (i, 1.0)).collect();
         fn find(root: &mut Vec<(usize, f64)>, i: usize) -> (usize, f64) {
@@ -724,6 +752,10 @@ impl TorsionalModel {
             if !(gp.ratio > 0.0 && gp.ratio.is_finite()) {
                 return Err(Error::param(format!("{p}.ratio"), "must be > 0"));
             }
+            let mut grad = vec![0.0; n];
+            grad[a] -= gp.ratio;
+            grad[b] += 1.0;
+            constraints.push(grad);
             let (ra, fa) = find(&mut root, a); // theta_a = fa theta_ra
             let (rb, fb) = find(&mut root, b); // theta_b = fb theta_rb
             if ra == rb {
@@ -765,6 +797,13 @@ impl TorsionalModel {
             if !closed[c] {
                 continue;
             }
+            let mut grad = vec![0.0; n];
+            grad[a] += 1.0;
+            if !cl.ground {
+                grad[b] -= 1.0;
+            }
+            lock_constraint[c] = Some(constraints.len());
+            constraints.push(grad);
             if cl.ground {
                 grounded[a] = true;
                 continue;
@@ -851,6 +890,7 @@ impl TorsionalModel {
                 rows.push(row);
             }
         }
+        constraints.extend(rows.iter().cloned());
         let mut independent = independent;
         let mut transform = transform;
         if !rows.is_empty() {
@@ -891,6 +931,8 @@ impl TorsionalModel {
             mesh_stiffness,
             transform,
             independent,
+            constraints,
+            lock_constraint,
         })
     }
 
@@ -942,16 +984,7 @@ impl TorsionalModel {
         spec: &TorsionalSpec,
     ) -> Result<crate::train::lumped::LumpedSystem> {
         use crate::train::lumped::{CompliancePart, LumpedSystem, MeshElement};
-        let index = |name: &str, by: String| -> Result<usize> {
-            self.names
-                .iter()
-                .position(|n| n == name)
-                .ok_or_else(|| Error::UnknownName {
-                    kind: "inertia",
-                    name: name.to_string(),
-                    by,
-                })
-        };
+        let index = |name: &str, by: String| spec.inertia_index(name, by);
         if !(spec.loads.is_empty() && spec.drives.is_empty() && spec.frictions.is_empty())
             || spec
                 .clutches

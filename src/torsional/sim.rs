@@ -138,16 +138,12 @@ pub struct SimResult {
 impl SimResult {
     /// The channel `name`, or an error listing the channels.
     pub fn column(&self, name: &str) -> Result<&[f64]> {
-        self.names
-            .iter()
-            .position(|n| n == name)
-            .map(|i| self.columns[i].as_slice())
-            .ok_or_else(|| {
-                Error::param(
-                    format!("channel `{name}`"),
-                    format!("not an output; outputs: {}", self.names.join(", ")),
-                )
-            })
+        crate::signal::bundle::named_column(
+            &self.names,
+            &self.columns,
+            name,
+            "the simulation's outputs",
+        )
     }
 
     /// The channels as CSV text (first column `time`).
@@ -199,10 +195,8 @@ struct ModeData {
     t: Matrix,
     /// The nonzeros of each row of `T` (the hot loops read these).
     t_rows: Vec<Vec<(usize, f64)>>,
-    /// `a` row-major.
+    /// `(T^T M T)^-1 T^T`, row-major.
     a_flat: Vec<f64>,
-    /// `(T^T M T)^-1 T^T`.
-    a: Matrix,
     /// `(T^T M T)^-1 T^T M`: the M-orthogonal projection onto the mode.
     p: Matrix,
     /// `G^+` rows, and for every lockable element its row (if locked).
@@ -268,47 +262,8 @@ impl<'a> Hybrid<'a> {
         };
         let a = &inv * t.transpose();
         let p = &inv * mt.transpose();
-        // constraint gradients
-        let mut cols: Vec<Vec<f64>> = Vec::new();
-        let idx = |name: &str| tm.names.iter().position(|x| x == name).unwrap_or(0);
-        for g in &self.spec.gears {
-            let mut c = vec![0.0; n];
-            c[idx(&g.driver)] -= g.ratio;
-            c[idx(&g.driven)] += 1.0;
-            cols.push(c);
-        }
-        for pl in &self.spec.planetary {
-            if pl.mesh.is_some() {
-                continue;
-            }
-            let (zs, zr) = (pl.sun_teeth as f64, pl.ring_teeth as f64);
-            let (s_, r_, c_) = (idx(&pl.sun), idx(&pl.ring), idx(&pl.carrier));
-            let mut c = vec![0.0; n];
-            c[s_] += zs;
-            c[r_] += zr;
-            c[c_] -= zs + zr;
-            cols.push(c);
-            let zp = 0.5 * (zr - zs);
-            for planet in &pl.planets {
-                let mut c = vec![0.0; n];
-                c[idx(planet)] += zp;
-                c[s_] += zs;
-                c[c_] -= zp + zs;
-                cols.push(c);
-            }
-        }
-        let mut lock_row = vec![None; self.elements.len()];
-        for (e, el) in self.elements.iter().enumerate() {
-            if key[e] {
-                let mut c = vec![0.0; n];
-                c[el.a] += 1.0;
-                if let Some(b) = el.b {
-                    c[b] -= 1.0;
-                }
-                lock_row[e] = Some(cols.len());
-                cols.push(c);
-            }
-        }
+        let cols = &tm.constraints;
+        let lock_row = tm.lock_constraint.clone();
         let nc = cols.len();
         let g = Matrix::from_fn(n, nc, |i, j| cols[j][i]);
         let g_pinv = if nc > 0 {
@@ -347,7 +302,6 @@ impl<'a> Hybrid<'a> {
             t,
             t_rows,
             a_flat,
-            a,
             p,
             g_pinv,
             lock_row,
@@ -403,8 +357,7 @@ impl<'a> Hybrid<'a> {
             p_diss += c * rate * rate;
         }
         for ml in &self.meshes {
-            let (force, el) = mesh_force(ml, th, om);
-            let rate: f64 = ml.coeffs.iter().map(|&(i, c)| c * om[i]).sum();
+            let (force, el, rate) = mesh_force(ml, th, om);
             p_diss += (force - el) * rate;
             for (k, &(i, c)) in ml.coeffs.iter().enumerate() {
                 let mut g = force * c;
@@ -437,19 +390,22 @@ impl<'a> Hybrid<'a> {
 
     /// Constraint multiplier of locked element `e` at the current full state.
     fn lambda(&mut self, t: f64, x: &[f64], e: usize) -> f64 {
-        let Some(row) = self.mode.lock_row[e] else {
+        let Some(row_g) = self.mode.lock_row[e] else {
             return 0.0;
         };
         self.forces(t, x);
-        let mode = &self.mode;
-        let m = mode.t.ncols();
-        let qdd: Vec<f64> = (0..m)
-            .map(|j| (0..self.n).map(|i| mode.a[(j, i)] * self.f[i]).sum())
+        let (mode, n) = (&self.mode, self.n);
+        let qdd: Vec<f64> = mode
+            .a_flat
+            .chunks(n)
+            .map(|a| a.iter().zip(&self.f).map(|(a, f)| a * f).sum())
             .collect();
-        (0..self.n)
-            .map(|i| {
-                let acc: f64 = (0..m).map(|j| mode.t[(i, j)] * qdd[j]).sum();
-                mode.g_pinv[(row, i)] * (self.mass[i] * acc - self.f[i])
+        mode.t_rows
+            .iter()
+            .enumerate()
+            .map(|(i, row)| {
+                let acc: f64 = row.iter().map(|&(j, tij)| tij * qdd[j]).sum();
+                mode.g_pinv[(row_g, i)] * (self.mass[i] * acc - self.f[i])
             })
             .sum()
     }
@@ -465,14 +421,7 @@ impl<'a> Hybrid<'a> {
             e += 0.5 * k * tw * tw;
         }
         for ml in &self.meshes {
-            let d = ml.delta(th);
-            let c = if d > 0.0 {
-                d
-            } else if d < -ml.backlash_m {
-                d + ml.backlash_m
-            } else {
-                0.0
-            };
+            let c = ml.penetration(ml.delta(th));
             e += 0.5 * ml.stiffness(th) * c * c;
         }
         e
@@ -613,24 +562,25 @@ impl<'a> Hybrid<'a> {
 
 /// Mesh force `F` [N] and its elastic part, dead zone of the backlash (seed 003
 /// Eq. 14): drive flank `F = max(k delta + s c delta', 0)` for `delta > 0`, coast flank
-/// `F = min(k (delta + b) + s c delta', 0)` for `delta < -b`, else 0. The damping
+/// `F = min(k (delta + b) + s c delta', 0)` for `delta < -b`, else 0. Returns the
+/// force, its elastic part and `delta'`. The damping
 /// fades in over the first [`CONTACT_DAMPING_RAMP_M`] of contact
 /// (`s = min(1, penetration / 0.1 um)`, as in the lumped trains) so that `F` is
 /// continuous and the implicit equations have a solution at the flanks.
-fn mesh_force(ml: &MeshLine, th: &[f64], om: &[f64]) -> (f64, f64) {
-    let d = ml.delta(th);
+fn mesh_force(ml: &MeshLine, th: &[f64], om: &[f64]) -> (f64, f64, f64) {
+    let pen = ml.penetration(ml.delta(th));
     let rate: f64 = ml.coeffs.iter().map(|&(i, c)| c * om[i]).sum();
-    let ramp = |pen: f64| (pen / CONTACT_DAMPING_RAMP_M).min(1.0);
-    if d > 0.0 {
-        let el = ml.stiffness(th) * d;
-        ((el + ramp(d) * ml.damping_n_s_per_m * rate).max(0.0), el)
-    } else if d < -ml.backlash_m {
-        let pen = d + ml.backlash_m;
-        let el = ml.stiffness(th) * pen;
-        ((el + ramp(-pen) * ml.damping_n_s_per_m * rate).min(0.0), el)
-    } else {
-        (0.0, 0.0)
+    if pen == 0.0 {
+        return (0.0, 0.0, rate);
     }
+    let el = ml.stiffness(th) * pen;
+    let damping = (pen.abs() / CONTACT_DAMPING_RAMP_M).min(1.0) * ml.damping_n_s_per_m * rate;
+    let force = if pen > 0.0 {
+        (el + damping).max(0.0)
+    } else {
+        (el + damping).min(0.0)
+    };
+    (force, el, rate)
 }
 
 impl EventSystem for Hybrid<'_> {
@@ -708,16 +658,7 @@ pub fn simulate(spec: &TorsionalSpec, settings: &SimSettings) -> Result<SimResul
             "must be > 0 and at most the duration",
         ));
     }
-    let index = |name: &str, by: String| -> Result<usize> {
-        base.names
-            .iter()
-            .position(|x| x == name)
-            .ok_or_else(|| Error::UnknownName {
-                kind: "inertia",
-                name: name.to_string(),
-                by,
-            })
-    };
+    let index = |name: &str, by: String| spec.inertia_index(name, by);
     let locks = spec.lockable();
     let mut elements = Vec::new();
     for (e, l) in locks.iter().enumerate() {
@@ -790,12 +731,12 @@ pub fn simulate(spec: &TorsionalSpec, settings: &SimSettings) -> Result<SimResul
             inertia: tq.inertia.clone(),
             torque_nm: tq.torque_nm,
         };
-        loads.push(Load::new(&l, i, &by, None)?);
+        loads.push(Load::new(&l, i, &by, spec)?);
     }
     for (k, l) in spec.loads.iter().enumerate() {
         let by = format!("loads[{k}]");
         let i = index(l.inertia(), by.clone())?;
-        let ld = Load::new(l, i, &by, spec.base_dir.as_deref())?;
+        let ld = Load::new(l, i, &by, spec)?;
         if let Some((t0, t1, file)) = ld.data_span() {
             if t0 > 0.0 + 1e-12 || t1 < settings.duration_s - 1e-12 {
                 return Err(Error::param(
@@ -869,7 +810,6 @@ pub fn simulate(spec: &TorsionalSpec, settings: &SimSettings) -> Result<SimResul
             t: Matrix::zeros(0, 0),
             t_rows: vec![],
             a_flat: vec![],
-            a: Matrix::zeros(0, 0),
             p: Matrix::zeros(0, 0),
             g_pinv: Matrix::zeros(0, 0),
             lock_row: vec![],
@@ -941,19 +881,13 @@ pub fn simulate(spec: &TorsionalSpec, settings: &SimSettings) -> Result<SimResul
         Integrator::Trapezoid(s) => Stepper::Trapezoid(Trapezoid::new(dim_max, s)?),
     };
     let mut stats = DopriStats::default();
-    let bar = if settings.progress {
-        let b = indicatif::ProgressBar::new(1000);
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{msg} [{bar:40}] {percent}% simulated, ETA {eta}",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        b.set_message(spec.name.clone());
-        Some(b)
-    } else {
-        None
-    };
+    let bar = settings.progress.then(|| {
+        crate::job::progress_bar(
+            1000,
+            "{msg} [{bar:40}] {percent}% simulated, ETA {eta}",
+            &spec.name,
+        )
+    });
 
     let mut t = 0.0;
     let mut k_out: u64 = 0;
@@ -1013,9 +947,10 @@ pub fn simulate(spec: &TorsionalSpec, settings: &SimSettings) -> Result<SimResul
                     if next_sample[k] as f64 * p <= t + eps {
                         let (i, off) = (h.drives[k].0, h.drives[k].2);
                         let ns = h.drives[k].1.n_states();
-                        let x: Vec<f64> = y[2 * m + off..2 * m + off + ns].to_vec();
                         let w = h.om[i];
-                        h.drives[k].1.sample(t, w, &x);
+                        h.drives[k]
+                            .1
+                            .sample(t, w, &y[2 * m + off..2 * m + off + ns]);
                         next_sample[k] += 1;
                     }
                 }
@@ -1151,11 +1086,7 @@ fn record(h: &mut Hybrid, spec: &TorsionalSpec, t: f64, y: &[f64], columns: &mut
             Lock::Slipping(dir) => {
                 -(dir * h.elements[e].kinetic + h.elements[e].viscous * h.slip(e))
             }
-            Lock::Locked => {
-                let lam = h.lambda(t, &x, e);
-                h.full(y);
-                lam
-            }
+            Lock::Locked => h.lambda(t, &x, e),
         };
         columns[c].push(v);
         c += 1;
