@@ -561,3 +561,108 @@ loads = [{{ kind = "constant", inertia = "p", torque_nm = 5.0 }}]
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A pinion and a wheel on a stiff mesh, the teeth started on the coast flank by the
+/// wheel's initial angle, a constant torque on the pinion.
+const COAST_START: &str = r#"
+name = "coast_start"
+inertias = [{ name = "p", inertia_kg_m2 = 1.0e-6 }, { name = "w", inertia_kg_m2 = 1.0e-4, initial_angle_rad = 1.249999999e-3 }]
+meshes = [{ name = "m", driver = "p", driven = "w", driver_base_radius_m = 0.005,
+            driven_base_radius_m = 0.02, stiffness_n_per_m = 5.0e8, damping_n_s_per_m = 5.0, backlash_m = 2.5e-5 }]
+loads = [{ kind = "constant", inertia = "p", torque_nm = 1.0e-3 }]
+"#;
+
+#[test]
+fn initial_angles_start_a_mesh_on_its_coast_flank() {
+    // delta(0) = -r_w theta_w = -b (1 - 4e-10): the pinion crosses the whole backlash,
+    // the angle b / r_p, in sqrt(2 (b / r_p) J_p / T)
+    let s = spec(COAST_START);
+    let r = simulate(&s, &SimSettings::dopri(0.02, 1e-4, 1e-9)).unwrap();
+    let first = r.stats.events_s[0];
+    let exact = (2.0 * (2.5e-5 / 0.005) * 1.0e-6 / 1.0e-3f64).sqrt();
+    assert!((first - exact).abs() < 1e-8, "{first} vs {exact}");
+}
+
+#[test]
+fn trapezoid_shortens_steps_through_rebounding_impacts() {
+    // seed 001's first impact: the tooth contact lasts ~1 us, far shorter than
+    // h_s = 1e-5 s. Newton fails where the impact rebounds inside a step; the step is
+    // retried shorter instead of stopping the run (it used to stop at 0.0397 s)
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/seed001_space_drive.toml");
+    let s = TorsionalSpec::load(&path).unwrap();
+    let mut set = SimSettings::dopri(0.045, 1e-5, 1e-9);
+    set.integrator = Integrator::Trapezoid(TrapezoidSettings {
+        h_s: 1e-5,
+        ..TrapezoidSettings::default()
+    });
+    let b = simulate(&s, &set).unwrap();
+    assert!(b.stats.rejected > 0, "no step was retried");
+    let a = simulate(&s, &SimSettings::dopri(0.045, 1e-5, 1e-9)).unwrap();
+    // the first contact by event location, the same in both
+    assert!((a.stats.events_s[0] - b.stats.events_s[0]).abs() < 1e-8);
+    // the geared momentum J_m w_m + J_1 w_1 + i_1 (J_2 w_2 + J_3 w_3) + i_1 i_2 (J_4 w_4
+    // + J_L w_L), i the base-radius ratios: its rate is the motor torque whatever the
+    // shafts and meshes do, exactly for both integrators (a linear invariant)
+    let i1 = s.meshes[0].driver_base_radius_m / s.meshes[0].driven_base_radius_m;
+    let i2 = s.meshes[1].driver_base_radius_m / s.meshes[1].driven_base_radius_m;
+    let weights = [1.0, 1.0, i1, i1, i1 * i2, i1 * i2];
+    let k = a.time_s.len() - 1;
+    let exact = s.torques[0].torque_nm * a.time_s[k];
+    for (name, r) in [("dopri", &a), ("trapezoid", &b)] {
+        let g: f64 = s
+            .inertias
+            .iter()
+            .zip(weights)
+            .map(|(j, w)| w * j.inertia_kg_m2 * r.column(&format!("speed:{}", j.name)).unwrap()[k])
+            .sum();
+        assert!((g - exact).abs() < 1e-6 * exact, "{name}: {g} vs {exact}");
+    }
+}
+
+#[test]
+fn a_braking_speed_drive_holds_the_closed_form_angle() {
+    // ramp 0 -> 10 rad/s over 0.1 s, brake at 1 s over 0.2 s: the reference angle ends
+    // at 10 (1 - 0.1/2 + 0.2/2) = 10.5 rad; the stiff servo holds the motor there
+    let s = spec(
+        r#"
+name = "brake"
+inertias = [{ name = "m", inertia_kg_m2 = 0.01 }, { name = "l", inertia_kg_m2 = 0.1 }]
+shafts = [{ name = "s", between = ["m", "l"], stiffness_nm_per_rad = 100.0, damping_nm_s_per_rad = 0.5 }]
+drives = [{ kind = "speed", name = "servo", inertia = "m", speed_rad_s = 10.0, ramp_s = 0.1,
+            stiffness_nm_per_rad = 1.0e6, damping_nm_s_per_rad = 200.0, stop_at_s = 1.0, stop_ramp_s = 0.2 }]
+"#,
+    );
+    let r = simulate(&s, &SimSettings::dopri(3.0, 1e-3, 1e-9)).unwrap();
+    let k = r.time_s.len() - 1;
+    let th = r.column("angle:m").unwrap()[k];
+    // servo error: the shaft torque over the servo stiffness, < 100 * 1 rad / 1e6
+    assert!((th - 10.5).abs() < 1e-3, "{th}");
+    assert!(r.column("speed:m").unwrap()[k].abs() < 1e-2);
+    let at_half = r.time_s.iter().position(|&t| t >= 0.5).unwrap();
+    assert!((r.column("speed:m").unwrap()[at_half] - 10.0).abs() < 0.1);
+}
+
+#[test]
+fn seed001_model_file_crosses_its_backlash_in_the_kinematic_time() {
+    // models/seed001_space_drive.toml starts both meshes on their coast flanks: gear 1
+    // and the motor accelerate freely across pair 1's backlash (6.88e-3 rad)
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/seed001_space_drive.toml");
+    let s = TorsionalSpec::load(&path).unwrap();
+    let r = simulate(&s, &SimSettings::dopri(0.045, 1e-5, 1e-7)).unwrap();
+    let f = r.column("force:pair1").unwrap();
+    let k = f.iter().position(|&v| v > 0.0).unwrap();
+    let j = s.inertias[0].inertia_kg_m2 + s.inertias[1].inertia_kg_m2;
+    let angle = s.meshes[0].backlash_m / s.meshes[0].driver_base_radius_m;
+    let exact = (2.0 * angle * j / s.torques[0].torque_nm).sqrt();
+    // the gear oscillates on its 20 N m/rad shaft; the sample grid is 1e-5 s
+    assert!(
+        (r.time_s[k] - exact).abs() < 2e-3 * exact,
+        "{} vs {exact}",
+        r.time_s[k]
+    );
+    // the paper's 6.88e-3 rad and 0.0387 s
+    assert!((angle - 6.88e-3).abs() < 1e-5);
+    assert!((exact - 0.0387).abs() < 0.03 * 0.0387);
+}

@@ -52,7 +52,8 @@ pub struct StepStats {
 pub trait StepKernel {
     /// The step to try next [s] (the stepper clips it to `t_end`).
     fn proposed_h(&self) -> f64;
-    /// One step of `h` from `(t, y)` into `out`; the error norm (`<= 1`: acceptable).
+    /// One step of `h` from `(t, y)` into `out`; the error norm (`<= 1`: acceptable;
+    /// infinite: the step failed, for example an implicit solve did not converge).
     fn step<S: EventSystem>(
         &mut self,
         sys: &mut S,
@@ -150,7 +151,16 @@ impl<K: StepKernel> EventStepper<K> {
             let (mut lo, mut hi) = (0.0, h);
             while hi - lo > self.kernel.event_tolerance_s() {
                 let mid = 0.5 * (lo + hi);
-                self.kernel.step(sys, *t, y, mid, &mut self.ym[..n])?;
+                if self
+                    .kernel
+                    .step(sys, *t, y, mid, &mut self.ym[..n])?
+                    .is_infinite()
+                {
+                    // the kernel failed on a step inside one it took (an implicit
+                    // kernel's Newton): keep the bracket found so far (the event lies
+                    // in it) and stop refining
+                    break;
+                }
                 self.e1.clear();
                 sys.events(*t + mid, &self.ym[..n], &mut self.e1);
                 let c = sign_changes(&self.e0, &self.e1);

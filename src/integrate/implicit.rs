@@ -5,8 +5,13 @@
 //! iterations with a finite-difference Jacobian `J = df/dy` (`(I - h/2 J) dy = -r`),
 //! kept across steps while the iterations converge fast. The rule is A-stable and second order; on a mechanical
 //! system it is Newmark's average-acceleration scheme in first-order form, so a step
-//! may be far longer than the period of the stiffest mode. Steps are fixed (`h_s`),
-//! shortened only to land on `t_end` and to locate events ([`super::events`]).
+//! may be far longer than the period of the stiffest mode. Steps are `h_s`, shortened
+//! to land on `t_end`, to locate events ([`super::events`]), and where Newton fails:
+//! a step whose iterations do not converge is rejected and retried at a quarter of its
+//! length (down to `min_step_s`); the step doubles back after every accepted one.
+//! Newton fails where a force-law kink is crossed back and forth inside one step, for
+//! example a tooth contact that rebounds faster than `h_s` (an impact through the
+//! backlash): there the steps shrink to the impact's time scale.
 
 use super::events::{EventStepper, EventSystem, StepKernel};
 use crate::error::{Error, Result};
@@ -24,8 +29,11 @@ pub struct TrapezoidSettings {
     pub atol: f64,
     /// Events located to this time [s].
     pub event_tolerance_s: f64,
-    /// Newton iterations before the step is declared divergent.
+    /// Newton iterations before the step is rejected.
     pub max_newton: usize,
+    /// Shortest step tried after Newton failures [s]; below it the run stops with an
+    /// error (default `1e-6 h_s`).
+    pub min_step_s: Option<f64>,
 }
 
 impl Default for TrapezoidSettings {
@@ -36,6 +44,7 @@ impl Default for TrapezoidSettings {
             atol: 1e-13,
             event_tolerance_s: 1e-10,
             max_newton: 30,
+            min_step_s: None,
         }
     }
 }
@@ -55,6 +64,8 @@ pub struct TrapezoidKernel {
     jac: Option<Matrix>,
     /// The iteration matrix's factors and the step they are for.
     lu: Option<(f64, faer::linalg::solvers::PartialPivLu<f64>)>,
+    /// The step to try next [s] (`h_s` unless Newton failed recently).
+    h_next: f64,
 }
 
 impl Trapezoid {
@@ -70,6 +81,11 @@ impl Trapezoid {
                 return Err(Error::param(name, "must be positive"));
             }
         }
+        if let Some(h) = settings.min_step_s {
+            if !(h > 0.0 && h <= settings.h_s) {
+                return Err(Error::param("min_step_s", "must be positive and <= h_s"));
+            }
+        }
         Ok(EventStepper::with_kernel(
             TrapezoidKernel {
                 settings,
@@ -78,6 +94,7 @@ impl Trapezoid {
                 yp: vec![0.0; dim],
                 jac: None,
                 lu: None,
+                h_next: settings.h_s,
             },
             dim,
         ))
@@ -124,7 +141,7 @@ fn iteration_matrix(jac: &Matrix, h: f64) -> faer::linalg::solvers::PartialPivLu
 
 impl StepKernel for TrapezoidKernel {
     fn proposed_h(&self) -> f64 {
-        self.settings.h_s
+        self.h_next
     }
 
     fn step<S: EventSystem>(
@@ -209,14 +226,30 @@ impl StepKernel for TrapezoidKernel {
                 return Ok(0.0);
             }
         }
+        // not converged: reject (the stepper retries at `rejected`'s shorter step)
+        let h_min = self.settings.min_step_s.unwrap_or(1e-6 * self.settings.h_s);
+        if h > h_min {
+            self.jac = None;
+            return Ok(f64::INFINITY);
+        }
         Err(Error::Diverged {
             time_s: t,
             step: 0,
             reason: format!(
-                "trapezoidal Newton iterations did not converge in {} iterations at h = {h:e} s",
+                "trapezoidal Newton iterations did not converge in {} iterations at h = {h:e} s \
+                 (the shortest step allowed)",
                 self.settings.max_newton
             ),
         })
+    }
+
+    fn rejected(&mut self, h: f64, _err: f64) {
+        let h_min = self.settings.min_step_s.unwrap_or(1e-6 * self.settings.h_s);
+        self.h_next = (0.25 * h).max(h_min);
+    }
+
+    fn accepted(&mut self, _h: f64, _err: f64) {
+        self.h_next = (2.0 * self.h_next).min(self.settings.h_s);
     }
 
     fn restart(&mut self) {

@@ -128,6 +128,162 @@ impl Bundle {
     pub fn column(&self, name: &str) -> Result<&[f64]> {
         named_column(&self.names, &self.columns, name, &self.source)
     }
+
+    /// The samples with `t0_s <= t <= t1_s` (an error if fewer than two).
+    pub fn window(&self, t0_s: f64, t1_s: f64) -> Result<Bundle> {
+        let keep: Vec<usize> = (0..self.time_s.len())
+            .filter(|&i| self.time_s[i] >= t0_s && self.time_s[i] <= t1_s)
+            .collect();
+        if keep.len() < 2 {
+            return Err(Error::param(
+                format!("window {t0_s}..{t1_s} s"),
+                format!(
+                    "holds {} samples of {} (its time runs {} to {} s)",
+                    keep.len(),
+                    self.source,
+                    self.time_s[0],
+                    self.time_s[self.time_s.len() - 1]
+                ),
+            ));
+        }
+        Ok(Bundle {
+            source: self.source.clone(),
+            time_s: keep.iter().map(|&i| self.time_s[i]).collect(),
+            names: self.names.clone(),
+            columns: self
+                .columns
+                .iter()
+                .map(|c| keep.iter().map(|&i| c[i]).collect())
+                .collect(),
+        })
+    }
+
+    /// Resampled at `t_0 + k dt_s` by linear interpolation (no anti-alias filter:
+    /// downsample only signals without content above the new Nyquist frequency).
+    pub fn resample(&self, dt_s: f64) -> Result<Bundle> {
+        if !(dt_s > 0.0 && dt_s.is_finite()) {
+            return Err(Error::param(
+                "dt_s",
+                format!("must be positive, got {dt_s}"),
+            ));
+        }
+        let (t0, t1) = (self.time_s[0], self.time_s[self.time_s.len() - 1]);
+        let n = ((t1 - t0) / dt_s + 1e-9).floor() as usize + 1;
+        let time_s: Vec<f64> = (0..n).map(|k| t0 + k as f64 * dt_s).collect();
+        let columns = self
+            .columns
+            .iter()
+            .map(|c| {
+                let mut hint = 0;
+                time_s
+                    .iter()
+                    .map(|&t| interpolate(&self.time_s, c, t, &mut hint))
+                    .collect()
+            })
+            .collect();
+        Ok(Bundle {
+            source: self.source.clone(),
+            time_s,
+            names: self.names.clone(),
+            columns,
+        })
+    }
+
+    /// Channel `name` with its least-squares line `a + b t` removed (`linear`), or
+    /// its mean.
+    pub fn detrended(&self, name: &str, linear: bool) -> Result<Vec<f64>> {
+        let x = self.column(name)?;
+        Ok(detrend(&self.time_s, x, linear))
+    }
+
+    /// Channel `name` shifted `lag_s` earlier: the returned value at `t` is the
+    /// channel at `t + lag_s` (end values held), aligning a sensor that lags.
+    pub fn advanced(&self, name: &str, lag_s: f64) -> Result<Vec<f64>> {
+        let x = self.column(name)?;
+        let mut hint = 0;
+        Ok(self
+            .time_s
+            .iter()
+            .map(|&t| interpolate(&self.time_s, x, t + lag_s, &mut hint))
+            .collect())
+    }
+
+    /// Every channel named `<quantity>:<element>` with a known quantity (`speed`,
+    /// `angle`, `torque`, `force`, `accel`, `current`, `flux`) and an element that
+    /// `known(element)` accepts; the first that is not, named with the reason.
+    pub fn check_channels(&self, known: impl Fn(&str, &str) -> bool) -> Result<()> {
+        const QUANTITIES: [&str; 7] = [
+            "speed", "angle", "torque", "force", "accel", "current", "flux",
+        ];
+        for (i, n) in self.names.iter().enumerate() {
+            let col = i + 2;
+            let Some((q, e)) = n.split_once(':') else {
+                return Err(Error::ModelFile {
+                    file: self.source.clone(),
+                    reason: format!("column {col} `{n}`: expected `<quantity>:<element>`"),
+                });
+            };
+            if !QUANTITIES.contains(&q) {
+                return Err(Error::ModelFile {
+                    file: self.source.clone(),
+                    reason: format!(
+                        "column {col} `{n}`: unknown quantity `{q}` (known: {})",
+                        QUANTITIES.join(", ")
+                    ),
+                });
+            }
+            if !known(q, e) {
+                return Err(Error::ModelFile {
+                    file: self.source.clone(),
+                    reason: format!("column {col} `{n}`: the model has no element `{e}` for `{q}`"),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// `x` with its least-squares line over `t` removed (`linear`), or its mean.
+pub fn detrend(t: &[f64], x: &[f64], linear: bool) -> Vec<f64> {
+    let n = x.len() as f64;
+    let mx = x.iter().sum::<f64>() / n;
+    if !linear {
+        return x.iter().map(|v| v - mx).collect();
+    }
+    let mt = t.iter().sum::<f64>() / n;
+    let (mut stt, mut stx) = (0.0, 0.0);
+    for (ti, xi) in t.iter().zip(x) {
+        stt += (ti - mt) * (ti - mt);
+        stx += (ti - mt) * (xi - mx);
+    }
+    let b = if stt > 0.0 { stx / stt } else { 0.0 };
+    t.iter()
+        .zip(x)
+        .map(|(ti, xi)| xi - mx - b * (ti - mt))
+        .collect()
+}
+
+/// Normalised root-mean-square error `100 rms(model - measured) / (max - min of
+/// measured)` [%] (0 if the measured channel is constant and matched; `inf` if it is
+/// constant and not).
+pub fn nrmse_percent(model: &[f64], measured: &[f64]) -> f64 {
+    let n = model.len().min(measured.len());
+    let rms = ((0..n)
+        .map(|i| (model[i] - measured[i]).powi(2))
+        .sum::<f64>()
+        / n as f64)
+        .sqrt();
+    let (lo, hi) = measured[..n]
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(*v), b.max(*v)));
+    let range = hi - lo;
+    if range > 0.0 {
+        100.0 * rms / range
+    } else if rms == 0.0 {
+        0.0
+    } else {
+        f64::INFINITY
+    }
 }
 
 /// Column `name` of `columns` (named by `names`), or an error listing the columns of
@@ -182,6 +338,54 @@ fn read_text(path: &Path) -> Result<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn window_resample_detrend_advance() {
+        let text: String = std::iter::once("time,speed:a,torque:s".to_string())
+            .chain((0..=100).map(|i| {
+                let t = i as f64 * 0.01;
+                format!("{t},{},{}", 1.0 + 2.0 * t, (t * 3.0).sin())
+            }))
+            .collect::<Vec<_>>()
+            .join("\n");
+        let b = Bundle::parse(&text, "x.csv", true).unwrap();
+        let w = b.window(0.2, 0.5).unwrap();
+        assert_eq!(w.time_s.len(), 31);
+        assert!((w.column("speed:a").unwrap()[0] - 1.4).abs() < 1e-12);
+        assert!(b.window(2.0, 3.0).is_err());
+        // a line is resampled exactly
+        let r = b.resample(0.003).unwrap();
+        for (t, v) in r.time_s.iter().zip(r.column("speed:a").unwrap()) {
+            assert!((v - (1.0 + 2.0 * t)).abs() < 1e-12);
+        }
+        assert!(b
+            .detrended("speed:a", true)
+            .unwrap()
+            .iter()
+            .all(|v| v.abs() < 1e-12));
+        let m = b.detrended("speed:a", false).unwrap();
+        assert!((m[0] + 1.0).abs() < 1e-12 && (m[100] - 1.0).abs() < 1e-12);
+        let a = b.advanced("speed:a", 0.05).unwrap();
+        assert!((a[10] - (1.0 + 2.0 * 0.15)).abs() < 1e-12);
+        assert!((a[100] - 3.0).abs() < 1e-12);
+        // channel names against a model
+        b.check_channels(|q, e| (q == "speed" && e == "a") || (q == "torque" && e == "s"))
+            .unwrap();
+        let e = b
+            .check_channels(|q, e| q == "speed" && e == "a")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("column 3") && e.contains("torque:s"), "{e}");
+        let c = Bundle::parse("time,spd:a\n0,1\n1,2\n", "y.csv", true).unwrap();
+        assert!(c
+            .check_channels(|_, _| true)
+            .unwrap_err()
+            .to_string()
+            .contains("spd"));
+        assert!(
+            (nrmse_percent(&[1.0, 2.0], &[1.0, 3.0]) - 100.0 * 0.5f64.sqrt() / 2.0).abs() < 1e-12
+        );
+    }
 
     #[test]
     fn bad_rows_are_named() {

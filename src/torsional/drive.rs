@@ -2,7 +2,8 @@
 //!
 //! - `speed`: a speed source, the servo torque `T = k (theta_ref - theta) + c (omega_ref
 //!   - omega)` towards the reference `omega_ref(t)` (a ramp from 0 over `ramp_s` to
-//!   `speed_rad_s`) and its integral `theta_ref`. It is a stiff spring-damper to a
+//!   `speed_rad_s`; with `stop_at_s` a ramp back to 0 over `stop_ramp_s`) and its
+//!   integral `theta_ref`. It is a stiff spring-damper to a
 //!   moving reference, not a kinematic constraint: choose `k`, `c` well above the
 //!   drivetrain's own (the servo's frequency `sqrt(k / J)` above the modes of
 //!   interest); the implicit integrator copes with the stiffness.
@@ -35,6 +36,12 @@ pub enum DriveSpec {
         stiffness_nm_per_rad: f64,
         /// Servo damping [N m s/rad].
         damping_nm_s_per_rad: f64,
+        /// Braking: the reference falls back to 0 from this time [s] ...
+        #[serde(default)]
+        stop_at_s: Option<f64>,
+        /// ... over this ramp [s] (default 0: a step).
+        #[serde(default)]
+        stop_ramp_s: f64,
     },
     /// A PI speed controller acting as a torque source.
     PiSpeed {
@@ -57,6 +64,12 @@ pub enum DriveSpec {
         /// Sampling period [s] (default 1e-4).
         #[serde(default = "default_pi_sample")]
         sample_s: f64,
+        /// Braking: the reference falls back to 0 from this time [s] ...
+        #[serde(default)]
+        stop_at_s: Option<f64>,
+        /// ... over this ramp [s] (default 0: a step).
+        #[serde(default)]
+        stop_ramp_s: f64,
     },
     /// An induction machine under DTC.
     InductionDtc(InductionDtcSpec),
@@ -85,12 +98,42 @@ impl DriveSpec {
 
 fn ramp(w: f64, ramp_s: f64, t: f64) -> (f64, f64) {
     // (omega_ref, theta_ref)
-    if ramp_s > 0.0 && t < ramp_s {
+    if t <= 0.0 {
+        (0.0, 0.0)
+    } else if ramp_s > 0.0 && t < ramp_s {
         (w * t / ramp_s, 0.5 * w * t * t / ramp_s)
     } else if ramp_s > 0.0 {
         (w, w * (t - 0.5 * ramp_s))
     } else {
         (w, w * t)
+    }
+}
+
+/// A speed reference: a ramp from 0 to `speed` [rad/s] over `ramp` [s], held, and with
+/// `stop_at` a ramp back to 0 over `stop_ramp` [s] (the sum of two ramps, so the angle
+/// reference `theta_ref = int omega_ref dt` [rad] stays exact).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpeedProfile {
+    /// Held speed [rad/s].
+    pub speed: f64,
+    /// Ramp up [s].
+    pub ramp: f64,
+    /// Start of the ramp down [s].
+    pub stop_at: Option<f64>,
+    /// Ramp down [s].
+    pub stop_ramp: f64,
+}
+
+impl SpeedProfile {
+    /// `(omega_ref [rad/s], theta_ref [rad])` at `t` [s].
+    pub fn at(&self, t: f64) -> (f64, f64) {
+        let (mut w, mut th) = ramp(self.speed, self.ramp, t);
+        if let Some(t0) = self.stop_at {
+            let (w1, th1) = ramp(self.speed, self.stop_ramp, t - t0);
+            w -= w1;
+            th -= th1;
+        }
+        (w, th)
     }
 }
 
@@ -122,17 +165,52 @@ impl SpeedPi {
     }
 }
 
+/// Check a speed reference's numbers (`by` names the drive).
+fn check_profile(
+    speed: f64,
+    ramp_s: f64,
+    stop_at: Option<f64>,
+    stop_ramp: f64,
+    by: &str,
+) -> Result<SpeedProfile> {
+    if !speed.is_finite() {
+        return Err(Error::param(format!("{by}.speed_rad_s"), "must be finite"));
+    }
+    for (v, n) in [(ramp_s, "ramp_s"), (stop_ramp, "stop_ramp_s")] {
+        if !(v >= 0.0 && v.is_finite()) {
+            return Err(Error::param(
+                format!("{by}.{n}"),
+                format!("must be >= 0, got {v}"),
+            ));
+        }
+    }
+    if let Some(t0) = stop_at {
+        if !(t0 >= ramp_s && t0.is_finite()) {
+            return Err(Error::param(
+                format!("{by}.stop_at_s"),
+                format!(
+                    "must be finite and not before the end of the ramp up ({ramp_s} s), got {t0}"
+                ),
+            ));
+        }
+    }
+    Ok(SpeedProfile {
+        speed,
+        ramp: ramp_s,
+        stop_at,
+        stop_ramp,
+    })
+}
+
 /// A drive ready to run.
 #[derive(Debug, Clone)]
 pub enum Drive {
-    /// Speed source: `(speed, ramp, k, c)`.
-    Speed(f64, f64, f64, f64),
+    /// Speed source: `(reference, k, c)`.
+    Speed(SpeedProfile, f64, f64),
     /// PI torque source.
     Pi {
-        /// Reference speed [rad/s].
-        speed: f64,
-        /// Ramp [s].
-        ramp: f64,
+        /// Reference speed.
+        profile: SpeedProfile,
         /// Controller.
         pi: SpeedPi,
         /// Held torque [N m].
@@ -171,20 +249,14 @@ impl Drive {
                 ramp_s,
                 stiffness_nm_per_rad,
                 damping_nm_s_per_rad,
+                stop_at_s,
+                stop_ramp_s,
                 ..
             } => {
-                if !speed_rad_s.is_finite() {
-                    return Err(Error::param(format!("{by}.speed_rad_s"), "must be finite"));
-                }
-                nonneg(*ramp_s, "ramp_s")?;
+                let profile = check_profile(*speed_rad_s, *ramp_s, *stop_at_s, *stop_ramp_s, by)?;
                 pos(*stiffness_nm_per_rad, "stiffness_nm_per_rad")?;
                 nonneg(*damping_nm_s_per_rad, "damping_nm_s_per_rad")?;
-                Drive::Speed(
-                    *speed_rad_s,
-                    *ramp_s,
-                    *stiffness_nm_per_rad,
-                    *damping_nm_s_per_rad,
-                )
+                Drive::Speed(profile, *stiffness_nm_per_rad, *damping_nm_s_per_rad)
             }
             DriveSpec::PiSpeed {
                 speed_rad_s,
@@ -193,19 +265,17 @@ impl Drive {
                 ki,
                 torque_limit_nm,
                 sample_s,
+                stop_at_s,
+                stop_ramp_s,
                 ..
             } => {
-                if !speed_rad_s.is_finite() {
-                    return Err(Error::param(format!("{by}.speed_rad_s"), "must be finite"));
-                }
-                nonneg(*ramp_s, "ramp_s")?;
+                let profile = check_profile(*speed_rad_s, *ramp_s, *stop_at_s, *stop_ramp_s, by)?;
                 pos(*kp, "kp")?;
                 nonneg(*ki, "ki")?;
                 pos(*torque_limit_nm, "torque_limit_nm")?;
                 pos(*sample_s, "sample_s")?;
                 Drive::Pi {
-                    speed: *speed_rad_s,
-                    ramp: *ramp_s,
+                    profile,
                     pi: SpeedPi {
                         kp: *kp,
                         ki: *ki,
@@ -241,8 +311,8 @@ impl Drive {
     /// states `x`.
     pub fn torque_nm(&self, t: f64, theta: f64, omega: f64, x: &[f64]) -> f64 {
         match self {
-            Drive::Speed(w, r, k, c) => {
-                let (wr, th) = ramp(*w, *r, t);
+            Drive::Speed(p, k, c) => {
+                let (wr, th) = p.at(t);
                 k * (th - theta) + c * (wr - omega)
             }
             Drive::Pi { torque, .. } => *torque,
@@ -262,15 +332,44 @@ impl Drive {
         match self {
             Drive::Speed(..) => {}
             Drive::Pi {
-                speed,
-                ramp: r,
+                profile,
                 pi,
                 torque,
             } => {
-                let (wr, _) = ramp(*speed, *r, t);
+                let (wr, _) = profile.at(t);
                 *torque = pi.update(wr - omega);
             }
             Drive::Induction(m) => m.sample(t, x, omega),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::SpeedProfile;
+
+    #[test]
+    fn speed_profile_angle_is_the_integral_of_its_speed() {
+        let p = SpeedProfile {
+            speed: 3.0,
+            ramp: 0.4,
+            stop_at: Some(2.0),
+            stop_ramp: 0.25,
+        };
+        // midpoint quadrature of omega_ref against theta_ref
+        let n = 200_000;
+        let dt = 3.0 / n as f64;
+        let mut th = 0.0;
+        for i in 0..n {
+            th += p.at((i as f64 + 0.5) * dt).0 * dt;
+            if i % 20_000 == 19_999 {
+                let t = (i + 1) as f64 * dt;
+                assert!((th - p.at(t).1).abs() < 1e-6, "{t}: {th} vs {}", p.at(t).1);
+            }
+        }
+        // closed form of the final angle: w (t_stop - ramp / 2 + stop_ramp / 2)
+        assert!((p.at(3.0).1 - 3.0 * (2.0 - 0.2 + 0.125)).abs() < 1e-12);
+        assert_eq!(p.at(2.5).0, 0.0);
+        assert_eq!(p.at(1.0).0, 3.0);
     }
 }

@@ -39,6 +39,11 @@ pub struct InertiaSpec {
     /// Speed at the start of a simulation [rad/s] (projected onto the constraints).
     #[serde(default)]
     pub initial_speed_rad_s: f64,
+    /// Angle at the start of a simulation [rad] (default 0; sets where each mesh
+    /// starts inside its backlash: a mesh's compression is `r_a theta_a - r_b theta_b`).
+    /// A closed clutch or a rigid gear pair then holds the relative angle it starts with.
+    #[serde(default)]
+    pub initial_angle_rad: f64,
 }
 
 /// The reserved name of the fixed end of a shaft to ground (`between = ["ring", "ground"]`).

@@ -814,7 +814,7 @@ pub fn simulate(spec: &TorsionalSpec, settings: &SimSettings) -> Result<SimResul
             g_pinv: Matrix::zeros(0, 0),
             lock_row: vec![],
         }),
-        theta0: vec![0.0; n],
+        theta0: spec.inertias.iter().map(|j| j.initial_angle_rad).collect(),
         ev_map: vec![],
         th: vec![0.0; n],
         om: vec![0.0; n],

@@ -1,0 +1,398 @@
+//! Seed 001's two-stage space drive as a torsional model (its Eqs. 1-8: motor, four
+//! gears, load, three shafts, two meshes with backlash) on the hybrid torsional
+//! simulation: start-up through the backlash under a constant motor torque, steady
+//! running at 0.10472 rad/s, and braking at 35 s with and without backlash. Prints the
+//! paper's numbers beside ours and writes `out/seed001_space_drive/` (CSV and plots).
+//!
+//! Run: `cargo run --release --example seed001_space_drive [model.toml]`
+//! (default `models/seed001_space_drive.toml`, whose header lists every assumption;
+//! about 40 s: four runs on two threads; Dormand-Prince steps at the tooth contacts'
+//! time scale, ~0.3 us, because it is the integrator that keeps the rattle through the
+//! backlash right; see the README's torsional section).
+
+use gearflex::signal::plot::{line_plot, Series};
+use gearflex::torsional::drive::DriveSpec;
+use gearflex::torsional::sim::{simulate, SimResult, SimSettings};
+use gearflex::torsional::TorsionalSpec;
+use std::path::PathBuf;
+
+/// The motor speed of the steady and braking runs [rad/s] (seed 001 section 4.2).
+const W0: f64 = 0.10472;
+/// The braking time [s] (the paper brakes at 35 s after a start-up; we start in steady
+/// running, so the 35 s of it are left out).
+const BRAKE_S: f64 = 0.5;
+/// Simulated after braking [s].
+const AFTER_S: f64 = 6.5;
+/// The steady run [s].
+const STEADY_S: f64 = 4.0;
+
+/// A model in steady running at the paper's motor speed: every inertia at its
+/// kinematic speed (ratio 5 x 20), the meshes on their drive flanks, the motor on the
+/// speed drive (0.10472 rad/s from t = 0; with `brake_at_s`, back to 0 over 0.01 s,
+/// the paper's STEP), and `load_nm` on the load with the shafts and meshes pre-set to
+/// its static deflection (so that the run starts in equilibrium). `backlash` false
+/// sets both backlashes to 0.
+fn steady_state(
+    spec: &TorsionalSpec,
+    backlash: bool,
+    load_nm: f64,
+    brake_at_s: Option<f64>,
+) -> gearflex::error::Result<TorsionalSpec> {
+    let mut s = spec.clone();
+    s.torques.clear();
+    let servo_k = 1e3;
+    s.drives.push(DriveSpec::Speed {
+        name: "servo".into(),
+        inertia: "motor".into(),
+        speed_rad_s: W0,
+        ramp_s: 0.0,
+        // servo 1e4 rad/s on the 1e-5 kg m^2 motor, 0.7 of critical
+        stiffness_nm_per_rad: servo_k,
+        damping_nm_s_per_rad: 0.14,
+        stop_at_s: brake_at_s,
+        stop_ramp_s: 0.01,
+    });
+    if !backlash {
+        for m in &mut s.meshes {
+            m.backlash_m = 0.0;
+        }
+    }
+    let r1 = s.meshes[0].driver_base_radius_m / s.meshes[0].driven_base_radius_m;
+    let r2 = s.meshes[1].driver_base_radius_m / s.meshes[1].driven_base_radius_m;
+    let speeds = [W0, W0, W0 * r1, W0 * r1, W0 * r1 * r2, W0 * r1 * r2];
+    for (j, w) in s.inertias.iter_mut().zip(speeds) {
+        j.initial_speed_rad_s = w;
+    }
+    // static deflection: (K_shafts + K_meshes + servo) theta = f
+    let model = gearflex::torsional::TorsionalModel::new(&s)?;
+    let n = model.names.len();
+    let k = gearflex::linalg::Matrix::from_fn(n, n, |i, j| {
+        model.stiffness[(i, j)]
+            + model.mesh_stiffness[(i, j)]
+            + if i == 0 && j == 0 { servo_k } else { 0.0 }
+    });
+    let mut f = gearflex::linalg::Matrix::zeros(n, 1);
+    f[(n - 1, 0)] = load_nm;
+    use faer::linalg::solvers::Solve;
+    let theta = k.partial_piv_lu().solve(&f);
+    for (i, j) in s.inertias.iter_mut().enumerate() {
+        j.initial_angle_rad = theta[(i, 0)];
+    }
+    if load_nm != 0.0 {
+        s.loads.push(gearflex::torsional::load::LoadSpec::Constant {
+            inertia: "load".into(),
+            torque_nm: load_nm,
+        });
+    }
+    Ok(s)
+}
+
+/// The first time at which `x` exceeds `level`.
+fn first_above(t: &[f64], x: &[f64], level: f64) -> f64 {
+    t.iter()
+        .zip(x)
+        .find(|(_, v)| **v > level)
+        .map_or(f64::NAN, |(t, _)| *t)
+}
+
+/// Centred moving average over `width_s` (the impact rattle removed).
+fn smoothed(t: &[f64], x: &[f64], width_s: f64) -> Vec<f64> {
+    let dt = t[1] - t[0];
+    let h = ((0.5 * width_s / dt).round() as usize).max(1);
+    (0..x.len())
+        .map(|i| {
+            let (a, b) = (i.saturating_sub(h), (i + h + 1).min(x.len()));
+            x[a..b].iter().sum::<f64>() / (b - a) as f64
+        })
+        .collect()
+}
+
+/// The minimum of `x` over `[t0, t1]`: (value, time).
+fn min_in(t: &[f64], x: &[f64], t0: f64, t1: f64) -> (f64, f64) {
+    t.iter()
+        .zip(x)
+        .filter(|(t, _)| **t >= t0 && **t <= t1)
+        .fold((f64::INFINITY, f64::NAN), |m, (t, v)| {
+            if *v < m.0 {
+                (*v, *t)
+            } else {
+                m
+            }
+        })
+}
+
+fn main() -> gearflex::error::Result<()> {
+    let path = std::env::args()
+        .nth(1)
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/seed001_space_drive.toml")
+        });
+    let spec = TorsionalSpec::load(&path)?;
+    let out = PathBuf::from("out/seed001_space_drive");
+    std::fs::create_dir_all(&out).map_err(|e| gearflex::error::Error::Io {
+        path: out.display().to_string(),
+        source: e,
+    })?;
+    let wall = std::time::Instant::now();
+    let timed = |f: &(dyn Fn() -> gearflex::error::Result<SimResult> + Sync)| {
+        let w = std::time::Instant::now();
+        f().map(|r| (r, w.elapsed().as_secs_f64()))
+    };
+    // steady running: 1 N m on the load (the paper's section 4.3 load), the meshes'
+    // single/double-contact waves (ASSUMED: 18-tooth drivers, contact ratio 1.6, double
+    // contact twice the single-contact stiffness)
+    let mut steady_spec = steady_state(&spec, true, -1.0, None)?;
+    for m in &mut steady_spec.meshes {
+        m.driver_teeth = Some(18);
+        m.contact_ratio = Some(1.6);
+        m.double_contact_stiffness_n_per_m = Some(2.0 * m.stiffness_n_per_m);
+    }
+    let with_spec = steady_state(&spec, true, 0.0, Some(BRAKE_S))?;
+    let without_spec = steady_state(&spec, false, 0.0, Some(BRAKE_S))?;
+    let runs = std::thread::scope(|sc| {
+        let a = sc.spawn(|| timed(&|| simulate(&spec, &SimSettings::dopri(1.0, 1e-5, 1e-7))));
+        let b = sc.spawn(|| {
+            timed(&|| {
+                simulate(
+                    &with_spec,
+                    &SimSettings::dopri(BRAKE_S + AFTER_S, 1e-3, 1e-6),
+                )
+            })
+        });
+        let c = sc.spawn(|| {
+            timed(&|| {
+                simulate(
+                    &without_spec,
+                    &SimSettings::dopri(BRAKE_S + AFTER_S, 1e-3, 1e-6),
+                )
+            })
+        });
+        let d = timed(&|| simulate(&steady_spec, &SimSettings::dopri(STEADY_S, 1e-3, 1e-6)));
+        [a.join().unwrap(), b.join().unwrap(), c.join().unwrap(), d]
+    });
+    let [up, with, without, steady] = runs;
+    let ((up, w_up), (with, w_with), (without, w_without), (steady, w_steady)) =
+        (up?, with?, without?, steady?);
+    println!(
+        "seed 001 space drive, torsional model ({}; assumptions in its header)",
+        path.display()
+    );
+    println!(
+        "wall time {:.1} s, four runs on two threads (start-up 1 s: {w_up:.1} s; steady {STEADY_S} s: {w_steady:.1} s; braking {} s: {w_with:.1} / {w_without:.1} s)",
+        wall.elapsed().as_secs_f64(),
+        BRAKE_S + AFTER_S
+    );
+
+    // start-up
+    let t = &up.time_s;
+    let g1 = up.column("speed:gear1")?;
+    let a1 = up.column("angle:gear1")?;
+    let f1 = up.column("force:pair1")?;
+    let g2 = up.column("speed:gear2")?;
+    let torque = spec.torques[0].torque_nm;
+    let j_m = spec.inertias[0].inertia_kg_m2 + spec.inertias[1].inertia_kg_m2;
+    let b1 = spec.meshes[0].backlash_m / spec.meshes[0].driver_base_radius_m;
+    let t_kin = (2.0 * b1 * j_m / torque).sqrt();
+    let t_hit = first_above(t, f1, 0.0);
+    let k_hit = t.iter().position(|&x| x >= t_hit).unwrap_or(0);
+    let g2_start = first_above(t, g2, 1e-4);
+    let g1s = smoothed(t, g1, 2e-3);
+    let (neg, t_neg) = min_in(t, &g1s, t_hit, 1.0);
+    println!("\nstart-up: {torque:e} N m on the motor, both meshes on their coast flanks, 1 s");
+    println!("{:<56} {:>12} {:>12}", "", "paper", "gearflex");
+    println!(
+        "{:<56} {:>12} {:>12.5}",
+        "gear 1 crosses the backlash, first contact [s]", "0.0387", t_hit
+    );
+    println!(
+        "{:<56} {:>12} {:>12.5}",
+        "  kinematics sqrt(2 b J / T), motor + gear 1 [s]", "", t_kin
+    );
+    println!(
+        "{:<56} {:>12} {:>12.4}",
+        "  kinematic speed there, T t / J [rad/s]",
+        "",
+        torque * t_kin / j_m
+    );
+    println!(
+        "{:<56} {:>12} {:>12.3e}",
+        "gear 1 angle crossed [rad]",
+        "6.88e-3",
+        a1[k_hit] - a1[0]
+    );
+    println!(
+        "{:<56} {:>12} {:>12.4}",
+        "gear 1 speed just before first contact [rad/s]",
+        "0.3381",
+        g1[k_hit.saturating_sub(1)]
+    );
+    println!(
+        "{:<56} {:>12} {:>12.5}",
+        "gear 2 starts to turn (> 1e-4 rad/s) [s]", "0.0389", g2_start
+    );
+    println!(
+        "{:<56} {:>12} {:>12.4}",
+        "gear 1 negative peak (2 ms average) [rad/s]", "-0.0878", neg
+    );
+    println!("{:<56} {:>12} {:>12.4}", "  at [s]", "0.1948", t_neg);
+    println!(
+        "{:<56} {:>12} {:>12.2e}",
+        "energy residual / input [-]",
+        "",
+        up.energy.residual_j() / up.energy.input_j
+    );
+
+    // steady running
+    let ts = &steady.time_s;
+    let stats = |x: &[f64]| {
+        let (mut sum, mut sq, mut cnt, mut hi, mut lo) = (0.0, 0.0, 0.0, f64::MIN, f64::MAX);
+        for (tt, w) in ts.iter().zip(x) {
+            if *tt >= 1.0 {
+                sum += w;
+                sq += w * w;
+                cnt += 1.0;
+                hi = hi.max(*w);
+                lo = lo.min(*w);
+            }
+        }
+        let mean = sum / cnt;
+        (mean, (sq / cnt - mean * mean).max(0.0).sqrt(), lo, hi)
+    };
+    let (mean, sd, _, hi) = stats(steady.column("speed:load")?);
+    let (f2, _, _, _) = stats(steady.column("force:pair2")?);
+    let (f1m, _, _, _) = stats(steady.column("force:pair1")?);
+    let (rb2, rb3, rb4) = (
+        spec.meshes[0].driven_base_radius_m,
+        spec.meshes[1].driver_base_radius_m,
+        spec.meshes[1].driven_base_radius_m,
+    );
+    println!(
+        "\nsteady running: motor at {W0} rad/s, 1 N m on the load, mesh stiffness waves, {STEADY_S} s (statistics after 1 s)"
+    );
+    println!("{:<56} {:>12} {:>12}", "", "paper", "gearflex");
+    println!(
+        "{:<56} {:>12} {:>12.5e}",
+        "load mean speed [rad/s] (kinematic 1.0472e-3)", "1.0472e-3", mean
+    );
+    println!(
+        "{:<56} {:>12} {:>12.5e}",
+        "load maximum speed [rad/s]", "1.078e-3", hi
+    );
+    println!(
+        "{:<56} {:>12} {:>12.3}",
+        "  above the mean [%]",
+        "2.94",
+        100.0 * (hi / mean - 1.0)
+    );
+    println!("{:<56} {:>12} {:>12.3e}", "load speed sd [rad/s]", "", sd);
+    println!(
+        "{:<56} {:>12.4} {:>12.4}",
+        "pair 2 mean tooth force [N] (left: statics 1 N m / r_b4)",
+        1.0 / rb4,
+        f2
+    );
+    println!(
+        "{:<56} {:>12.4} {:>12.4}",
+        "pair 1 mean tooth force [N] (left: statics r_b3/(r_b2 r_b4))",
+        rb3 / rb2 / rb4,
+        f1m
+    );
+
+    // braking
+    println!(
+        "\nbraking from steady running (no load) at {BRAKE_S} s over 0.01 s (paper: at 35 s); load reverse peak = first minimum of its speed"
+    );
+    println!("{:<56} {:>12} {:>12}", "", "paper", "gearflex");
+    let mut peaks = Vec::new();
+    for (label, r, paper) in [
+        ("with backlash", &with, "4.755"),
+        ("without backlash", &without, "3.83"),
+    ] {
+        let w = r.column("speed:load")?;
+        let (v, at) = min_in(&r.time_s, w, BRAKE_S, BRAKE_S + AFTER_S);
+        peaks.push(at);
+        println!(
+            "{:<56} {:>12} {:>12.3}",
+            format!("{label}: reverse peak, time after braking [s]"),
+            paper,
+            at - BRAKE_S
+        );
+        println!(
+            "{:<56} {:>12} {:>12.3e}",
+            "  value [rad/s]",
+            if label == "with backlash" {
+                "-8.76e-4"
+            } else {
+                ""
+            },
+            v
+        );
+        println!(
+            "{:<56} {:>12} {:>12.2e}",
+            "  energy residual / input [-]",
+            "",
+            r.energy.residual_j() / r.energy.input_j.abs().max(1e-300)
+        );
+    }
+    println!(
+        "{:<56} {:>12.3} {:>12.3}",
+        "delay by the backlash [s]",
+        39.755 - 38.83,
+        peaks[0] - peaks[1]
+    );
+    // the kinematic part of that delay: the load coasting at its speed across both
+    // backlashes, referred to its angle: (b1 r_b3 / r_b2 + b2) / r_b4
+    let lag = (spec.meshes[0].backlash_m / rb2 * rb3 + spec.meshes[1].backlash_m)
+        / rb4
+        / (W0 * spec.meshes[0].driver_base_radius_m / rb2 * rb3 / rb4);
+    println!(
+        "{:<56} {:>12} {:>12.3}",
+        "  free coasting across both backlashes at 1.047e-3 rad/s [s]", "", lag
+    );
+
+    // files
+    for (name, r) in [
+        ("startup.csv", &up),
+        ("steady.csv", &steady),
+        ("braking_backlash.csv", &with),
+        ("braking_no_backlash.csv", &without),
+    ] {
+        let p = out.join(name);
+        std::fs::write(&p, r.to_csv()).map_err(|e| gearflex::error::Error::Io {
+            path: p.display().to_string(),
+            source: e,
+        })?;
+    }
+    line_plot(
+        &out.join("startup_gear1.png"),
+        "start-up: gear 1 speed (2 ms average)",
+        "time [s]",
+        "speed [rad/s]",
+        &[Series {
+            label: "gear 1",
+            x: t,
+            y: &g1s,
+        }],
+    )?;
+    line_plot(
+        &out.join("braking_load.png"),
+        "braking at 0.5 s: load speed",
+        "time [s]",
+        "speed [rad/s]",
+        &[
+            Series {
+                label: "with backlash",
+                x: &with.time_s,
+                y: with.column("speed:load")?,
+            },
+            Series {
+                label: "without backlash",
+                x: &without.time_s,
+                y: without.column("speed:load")?,
+            },
+        ],
+    )?;
+    println!("\nwrote {}", out.display());
+    Ok(())
+}
