@@ -5,6 +5,7 @@ pub mod contact;
 pub mod error;
 pub mod fe;
 pub mod housing;
+pub mod identify;
 pub mod integrate;
 pub mod job;
 pub mod linalg;

@@ -129,6 +129,24 @@ impl Bundle {
         named_column(&self.names, &self.columns, name, &self.source)
     }
 
+    /// As CSV text with a header row (`time` first), full precision.
+    pub fn to_csv(&self) -> String {
+        let mut s = String::from("time");
+        for n in &self.names {
+            s.push(',');
+            s.push_str(n);
+        }
+        s.push('\n');
+        for (i, t) in self.time_s.iter().enumerate() {
+            s.push_str(&format!("{t:e}"));
+            for c in &self.columns {
+                s.push_str(&format!(",{:e}", c[i]));
+            }
+            s.push('\n');
+        }
+        s
+    }
+
     /// The samples with `t0_s <= t <= t1_s` (an error if fewer than two).
     pub fn window(&self, t0_s: f64, t1_s: f64) -> Result<Bundle> {
         let keep: Vec<usize> = (0..self.time_s.len())

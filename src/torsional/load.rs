@@ -7,6 +7,7 @@
 //! | `step` | `before_nm` until `at_s`, then `after_nm` (a linear ramp over `rise_s` if given) |
 //! | `pulse` | `base_nm + peak_nm sin(pi (t - start_s) / duration_s)` inside the pulse (a half-sine shock), `base_nm` outside |
 //! | `sines` | `mean_nm + sum a_k sin(2 pi f_k t + phi_k)` |
+//! | `table` | `torque_nm` at `time_s`, linear between (in place; measured inputs) |
 //! | `csv` | `scale * column(t) + offset_nm`, linear between samples, from a bundle file (a header row, time [s] first; or `headerless = true` with columns `c1` = time, `c2`, ...) |
 //!
 //! Several loads on one inertia add.
@@ -105,6 +106,16 @@ pub enum LoadSpec {
     },
     /// A channel of a bundle file.
     Csv(CsvLoadSpec),
+    /// A sampled torque given in place (linear between samples; `gearflex identify`
+    /// passes measured input channels this way).
+    Table {
+        /// Inertia it acts on.
+        inertia: String,
+        /// Sample times [s], increasing.
+        time_s: Vec<f64>,
+        /// [N m].
+        torque_nm: Vec<f64>,
+    },
 }
 
 impl LoadSpec {
@@ -114,7 +125,8 @@ impl LoadSpec {
             LoadSpec::Constant { inertia, .. }
             | LoadSpec::Step { inertia, .. }
             | LoadSpec::Pulse { inertia, .. }
-            | LoadSpec::Sines { inertia, .. } => inertia,
+            | LoadSpec::Sines { inertia, .. }
+            | LoadSpec::Table { inertia, .. } => inertia,
             LoadSpec::Csv(c) => &c.inertia,
         }
     }
@@ -211,6 +223,31 @@ impl Load {
                     .to_vec();
                 data = Some((b.time_s, col, path.display().to_string()));
             }
+            LoadSpec::Table {
+                time_s, torque_nm, ..
+            } => {
+                if time_s.len() != torque_nm.len() || time_s.len() < 2 {
+                    return Err(Error::param(
+                        by,
+                        format!(
+                            "a table needs as many torques as times, at least two ({} / {})",
+                            torque_nm.len(),
+                            time_s.len()
+                        ),
+                    ));
+                }
+                for k in 0..time_s.len() {
+                    if !(time_s[k].is_finite() && torque_nm[k].is_finite())
+                        || (k > 0 && time_s[k] <= time_s[k - 1])
+                    {
+                        return Err(Error::param(
+                            format!("{by}[{k}]"),
+                            "times must increase and values be finite",
+                        ));
+                    }
+                }
+                data = Some((time_s.clone(), torque_nm.clone(), format!("{by} (table)")));
+            }
         }
         Ok(Load {
             inertia,
@@ -278,6 +315,10 @@ impl Load {
             LoadSpec::Csv(c) => {
                 let (ts, vs, _) = self.data.as_ref().expect("csv data read in Load::new");
                 c.scale * interpolate(ts, vs, t, &mut self.hint) + c.offset_nm
+            }
+            LoadSpec::Table { .. } => {
+                let (ts, vs, _) = self.data.as_ref().expect("table data checked in Load::new");
+                interpolate(ts, vs, t, &mut self.hint)
             }
         }
     }

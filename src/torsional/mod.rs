@@ -310,6 +310,10 @@ pub struct TorsionalSpec {
     /// Coulomb and viscous friction elements.
     #[serde(default)]
     pub frictions: Vec<FrictionSpec>,
+    /// What `gearflex identify` matches and fits (measured inputs, outputs, the
+    /// equivalent parameters to calibrate; [`crate::identify::IdentifySpec`]).
+    #[serde(default)]
+    pub identify: Option<crate::identify::IdentifySpec>,
     /// Directory that relative file names (measured loads) are taken from.
     #[serde(skip)]
     pub base_dir: Option<std::path::PathBuf>,

@@ -1,0 +1,204 @@
+//! The effect catalogue: model components that a nominal torsional model may lack,
+//! each with a location (an element of the model) and parameters in SI units. An
+//! effect is added to a [`TorsionalSpec`] by [`Effect::apply`]; its parameters are
+//! what the calibration fits.
+//!
+//! | kind | location | parameters | added as |
+//! |---|---|---|---|
+//! | `viscous_damping` | inertia | `c` [N m s/rad] | damping to ground |
+//! | `coulomb_friction` | inertia | `T` [N m] | a `[[frictions]]` element to ground, static = kinetic = `T` |
+//! | `backlash` | mesh | `b` [m] | added to the mesh's backlash along the line of action |
+//! | `mesh_stiffness` | mesh | `scale` [-] | the mesh stiffness (and double-contact stiffness) times `scale` |
+//! | `shaft_stiffness` | shaft | `scale` [-] | the shaft stiffness times `scale` (a support stiffness when the shaft goes to ground) |
+//! | `torque_ripple` | inertia | `a`, `b` [N m], `f` [Hz] | `a sin(2 pi f t) + b cos(2 pi f t)` on the inertia (for example from the drive) |
+
+use crate::error::{Error, Result};
+use crate::torsional::load::{LoadSpec, SineSpec};
+use crate::torsional::{FrictionSpec, TorsionalSpec};
+use serde::Serialize;
+
+/// Kinds of effect.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EffectKind {
+    /// Viscous damping to ground at an inertia.
+    ViscousDamping,
+    /// Coulomb friction to ground at an inertia.
+    CoulombFriction,
+    /// Backlash of a mesh.
+    Backlash,
+    /// Mesh stiffness scale.
+    MeshStiffness,
+    /// Shaft (or support) stiffness scale.
+    ShaftStiffness,
+    /// An external torque ripple at one frequency on an inertia.
+    TorqueRipple,
+}
+
+impl EffectKind {
+    /// Every kind.
+    pub const ALL: [EffectKind; 6] = [
+        EffectKind::ViscousDamping,
+        EffectKind::CoulombFriction,
+        EffectKind::Backlash,
+        EffectKind::MeshStiffness,
+        EffectKind::ShaftStiffness,
+        EffectKind::TorqueRipple,
+    ];
+
+    /// The name used in model files and reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            EffectKind::ViscousDamping => "viscous_damping",
+            EffectKind::CoulombFriction => "coulomb_friction",
+            EffectKind::Backlash => "backlash",
+            EffectKind::MeshStiffness => "mesh_stiffness",
+            EffectKind::ShaftStiffness => "shaft_stiffness",
+            EffectKind::TorqueRipple => "torque_ripple",
+        }
+    }
+
+    /// Parse a name (an error lists the kinds).
+    pub fn parse(s: &str) -> Result<Self> {
+        Self::ALL
+            .into_iter()
+            .find(|k| k.name() == s)
+            .ok_or_else(|| {
+                Error::param(
+                    format!("effect kind `{s}`"),
+                    format!(
+                        "unknown (known: {})",
+                        Self::ALL.map(|k| k.name()).join(", ")
+                    ),
+                )
+            })
+    }
+
+    /// Names of its parameters, with units.
+    pub fn parameter_names(self) -> &'static [&'static str] {
+        match self {
+            EffectKind::ViscousDamping => &["c_nm_s_per_rad"],
+            EffectKind::CoulombFriction => &["torque_nm"],
+            EffectKind::Backlash => &["backlash_m"],
+            EffectKind::MeshStiffness | EffectKind::ShaftStiffness => &["scale"],
+            EffectKind::TorqueRipple => &["sin_amplitude_nm", "cos_amplitude_nm", "frequency_hz"],
+        }
+    }
+}
+
+/// An effect at a location with its parameters.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Effect {
+    /// What it is.
+    pub kind: EffectKind,
+    /// Where: an inertia, shaft or mesh name.
+    pub location: String,
+    /// Its parameters (see [`EffectKind::parameter_names`]).
+    pub parameters: Vec<f64>,
+}
+
+impl Effect {
+    /// Add the effect to `spec` (an error if the location does not exist there).
+    pub fn apply(&self, spec: &mut TorsionalSpec) -> Result<()> {
+        let p = &self.parameters;
+        let loc = &self.location;
+        let missing = |what: &str| {
+            Error::param(
+                format!("{} at `{loc}`", self.kind.name()),
+                format!("the model has no {what} `{loc}`"),
+            )
+        };
+        match self.kind {
+            EffectKind::ViscousDamping => {
+                let j = spec
+                    .inertias
+                    .iter_mut()
+                    .find(|j| &j.name == loc)
+                    .ok_or_else(|| missing("inertia"))?;
+                j.damping_nm_s_per_rad += p[0];
+            }
+            EffectKind::CoulombFriction => {
+                if !spec.inertias.iter().any(|j| &j.name == loc) {
+                    return Err(missing("inertia"));
+                }
+                if p[0] > 0.0 {
+                    spec.frictions.push(FrictionSpec {
+                        name: format!("identified_friction_{loc}"),
+                        inertia: loc.clone(),
+                        other: None,
+                        kinetic_nm: p[0],
+                        static_nm: None,
+                        viscous_nm_s_per_rad: 0.0,
+                    });
+                }
+            }
+            EffectKind::Backlash => {
+                let m = spec
+                    .meshes
+                    .iter_mut()
+                    .find(|m| &m.name == loc)
+                    .ok_or_else(|| missing("mesh"))?;
+                m.backlash_m += p[0];
+            }
+            EffectKind::MeshStiffness => {
+                let m = spec
+                    .meshes
+                    .iter_mut()
+                    .find(|m| &m.name == loc)
+                    .ok_or_else(|| missing("mesh"))?;
+                m.stiffness_n_per_m *= p[0];
+                if let Some(k) = m.double_contact_stiffness_n_per_m.as_mut() {
+                    *k *= p[0];
+                }
+            }
+            EffectKind::ShaftStiffness => {
+                let s = spec
+                    .shafts
+                    .iter_mut()
+                    .find(|s| &s.name == loc)
+                    .ok_or_else(|| missing("shaft"))?;
+                s.stiffness_nm_per_rad *= p[0];
+            }
+            EffectKind::TorqueRipple => {
+                if !spec.inertias.iter().any(|j| &j.name == loc) {
+                    return Err(missing("inertia"));
+                }
+                spec.loads.push(LoadSpec::Sines {
+                    inertia: loc.clone(),
+                    mean_nm: 0.0,
+                    components: vec![
+                        SineSpec {
+                            amplitude_nm: p[0],
+                            frequency_hz: p[2],
+                            phase_rad: 0.0,
+                        },
+                        SineSpec {
+                            amplitude_nm: p[1],
+                            frequency_hz: p[2],
+                            phase_rad: std::f64::consts::FRAC_PI_2,
+                        },
+                    ],
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// The parameters as `name = value` pairs (the report's form).
+    pub fn named_parameters(&self) -> Vec<(String, f64)> {
+        let mut out: Vec<(String, f64)> = self
+            .kind
+            .parameter_names()
+            .iter()
+            .zip(&self.parameters)
+            .map(|(n, v)| (n.to_string(), *v))
+            .collect();
+        if self.kind == EffectKind::TorqueRipple {
+            out.push((
+                "amplitude_nm".into(),
+                self.parameters[0].hypot(self.parameters[1]),
+            ));
+        }
+        out
+    }
+}

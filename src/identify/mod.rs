@@ -1,0 +1,1030 @@
+//! The closed loop: residual -> missing effect -> added effect -> error before and after.
+//!
+//! A torsional model file with an `[identify]` section names the measured channels
+//! that drive the model (`inputs`: a `torque:<x>` column applied on an inertia) and
+//! the channels to match (`outputs`: `speed:<inertia>`, `torque:<shaft>`, ...; the
+//! simulation's own column names). [`identify`] then
+//! 1. simulates the nominal model driven by the measured inputs (the implicit
+//!    trapezoidal rule at the data's sampling step, so that the residual is a smooth
+//!    function of the parameters) and calibrates the declared equivalent parameters
+//!    (`calibrate`, effects of the catalogue at fixed locations);
+//! 2. analyses the residual ([`residual`]: NRMSE per channel, spectral lines against
+//!    the kinematics, time-domain signatures);
+//! 3. builds the candidates of the effect catalogue ([`effects`]) at every location of
+//!    the model (torque ripples at the frequencies of the residual's two strongest
+//!    lines that neither the kinematics nor the inputs' own lines explain), screens
+//!    each (one-parameter effects on a log-spaced grid over their plausible range,
+//!    ripples by two Levenberg-Marquardt iterations), fits the best three fully
+//!    ([`crate::calibrate::levenberg_marquardt`], clarabel trust-region steps), and
+//!    ranks them by the Bayesian information criterion gain on the training window,
+//!    `dBIC = N ln(SSR_0 / SSR_1) - k ln N` (N residuals, k parameters);
+//! 4. accepts the best only if `dBIC > 10` ("very strong" evidence on the Kass-Raftery
+//!    scale) and it lowers the squared error on the held-out window (the last
+//!    `hold_out_fraction` of the record, never fitted) by at least
+//!    `min_holdout_improvement` (default 10 %). The first guards against a spurious
+//!    effect fitted to noise on the training window (that gains about `k` in
+//!    `N ln(...)` and loses `k ln N`), the second against one that fits the training
+//!    window and fails to predict. Measured on the synthetic cases of
+//!    `tests/identify.rs`: the best spurious candidate on noise alone gains under 1 %
+//!    on the held-out window, a small friction fitted to the chaotic rattle left
+//!    after a backlash was found gains 8.7 %, and the true effects gain 84-99 %; 10 %
+//!    of the squared error (5 % of the rms) separates them;
+//! 5. repeats until nothing is accepted or `max_effects` are in, then refits
+//!    everything together and reports the error before and after.
+//!
+//! Residuals are scaled per channel by the channel's standard deviation on the
+//! training window, so that speeds and torques weigh alike.
+
+pub mod effects;
+pub mod report;
+pub mod residual;
+pub mod synthetic;
+
+use crate::calibrate::{levenberg_marquardt, Fit, LmSettings};
+use crate::error::{Error, Result};
+use crate::integrate::implicit::TrapezoidSettings;
+use crate::signal::bundle::{nrmse_percent, Bundle};
+use crate::torsional::load::LoadSpec;
+use crate::torsional::sim::{simulate, Integrator, SimSettings};
+use crate::torsional::TorsionalSpec;
+use effects::{Effect, EffectKind};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// The `[identify]` section of a torsional model file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct IdentifySpec {
+    /// Measured channels applied as torques on inertias.
+    pub inputs: Vec<InputSpec>,
+    /// Channels to match (simulation column names, present in the data).
+    pub outputs: Vec<String>,
+    /// Equivalent parameters to calibrate before looking for effects.
+    #[serde(default)]
+    pub calibrate: Vec<ParameterSpec>,
+    /// The last fraction of the record held out (default 0.3).
+    #[serde(default = "default_hold_out")]
+    pub hold_out_fraction: f64,
+    /// Integration step [s] (default: the data's sampling step).
+    #[serde(default)]
+    pub step_s: Option<f64>,
+    /// Effects added at most (default 3).
+    #[serde(default = "default_max_effects")]
+    pub max_effects: usize,
+    /// Relative reduction of the held-out squared error an effect must bring
+    /// (default 0.10; see the module doc).
+    #[serde(default = "default_margin")]
+    pub min_holdout_improvement: f64,
+    /// Effect kinds considered (default all of the catalogue).
+    #[serde(default)]
+    pub kinds: Option<Vec<String>>,
+    /// Residual samples per channel at most (the data are decimated to it for the
+    /// fits; default 1000).
+    #[serde(default = "default_samples")]
+    pub samples_per_channel: usize,
+}
+
+fn default_hold_out() -> f64 {
+    0.3
+}
+fn default_max_effects() -> usize {
+    3
+}
+fn default_margin() -> f64 {
+    0.10
+}
+fn default_samples() -> usize {
+    1000
+}
+fn one() -> f64 {
+    1.0
+}
+
+/// A measured input: channel `channel` times `scale` applied on `inertia` [N m].
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InputSpec {
+    /// Column of the data.
+    pub channel: String,
+    /// Inertia it acts on.
+    pub inertia: String,
+    /// Factor to N m (default 1).
+    #[serde(default = "one")]
+    pub scale: f64,
+}
+
+/// An equivalent parameter to calibrate: an effect of the catalogue at a location.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParameterSpec {
+    /// Effect kind (`viscous_damping`, `shaft_stiffness`, ...).
+    pub kind: String,
+    /// Element.
+    pub location: String,
+}
+
+/// One candidate's outcome in a round.
+#[derive(Debug, Clone, Serialize)]
+pub struct CandidateScore {
+    /// The effect as fitted.
+    pub effect: Effect,
+    /// Scaled `1/2 SSR` on the training window after the fit.
+    pub cost: f64,
+    /// BIC gain against the model without it.
+    pub delta_bic: f64,
+    /// Relative reduction of the held-out squared error (None if not fitted fully).
+    pub holdout_improvement: Option<f64>,
+}
+
+/// An effect accepted into the model, with its evidence.
+#[derive(Debug, Clone, Serialize)]
+pub struct FoundEffect {
+    /// Kind.
+    pub kind: EffectKind,
+    /// Location.
+    pub location: String,
+    /// Parameters by name [SI].
+    pub parameters: std::collections::BTreeMap<String, f64>,
+    /// Their standard deviations (linearised).
+    pub sd: std::collections::BTreeMap<String, f64>,
+    /// BIC gain when it was accepted.
+    pub delta_bic: f64,
+    /// Held-out squared-error reduction when it was accepted.
+    pub holdout_improvement: f64,
+    /// Residual lines it explains (their labels before).
+    pub explained_lines: Vec<residual::ResidualLine>,
+    /// Other candidates of its round that explain the data nearly as well (a BIC
+    /// gain within 1 % of its own, fitted fully): where the data cannot tell the
+    /// locations or kinds apart, for example two shafts in series with a light
+    /// inertia between them.
+    pub alternatives: Vec<CandidateScore>,
+}
+
+/// What [`identify`] found.
+#[derive(Debug, Clone, Serialize)]
+pub struct Report {
+    /// The model's name.
+    pub model: String,
+    /// The data's source.
+    pub data: String,
+    /// Output channels.
+    pub channels: Vec<String>,
+    /// NRMSE [% of the measured range] of the nominal model, per channel (whole record).
+    pub nrmse_before: std::collections::BTreeMap<String, f64>,
+    /// After calibration and the added effects.
+    pub nrmse_after: std::collections::BTreeMap<String, f64>,
+    /// On the held-out window only.
+    pub nrmse_holdout_before: std::collections::BTreeMap<String, f64>,
+    /// See `nrmse_holdout_before`.
+    pub nrmse_holdout_after: std::collections::BTreeMap<String, f64>,
+    /// The calibrated equivalent parameters.
+    pub calibrated: Vec<FoundEffect>,
+    /// The effects added, in order.
+    pub effects: Vec<FoundEffect>,
+    /// Every round's ranking (best first).
+    pub rounds: Vec<Vec<CandidateScore>>,
+    /// Labelled residual lines of the nominal model.
+    pub lines_before: Vec<residual::ResidualLine>,
+    /// And of the final model.
+    pub lines_after: Vec<residual::ResidualLine>,
+    /// Time-domain signatures, nominal.
+    pub signatures_before: Vec<residual::Signature>,
+    /// And final.
+    pub signatures_after: Vec<residual::Signature>,
+    /// Simulations run.
+    pub simulations: usize,
+    /// Wall time [s].
+    pub wall_s: f64,
+    /// The time series behind the plots (not in the JSON).
+    #[serde(skip)]
+    pub series: ReportSeries,
+}
+
+/// Measured and simulated channels at the data's times.
+#[derive(Debug, Clone, Default)]
+pub struct ReportSeries {
+    /// [s], from 0.
+    pub time_s: Vec<f64>,
+    /// Per output channel.
+    pub measured: Vec<Vec<f64>>,
+    /// The nominal model.
+    pub before: Vec<Vec<f64>>,
+    /// The identified model.
+    pub after: Vec<Vec<f64>>,
+}
+
+/// A model, its data and the windows.
+pub struct Problem {
+    /// The nominal model with the measured inputs as table loads.
+    pub spec: TorsionalSpec,
+    /// The identify section.
+    pub config: IdentifySpec,
+    /// The data, time shifted to start at 0, uniformly sampled.
+    pub data: Bundle,
+    /// Measured output columns (aligned with `config.outputs`).
+    pub measured: Vec<Vec<f64>>,
+    /// Channel scales (standard deviation on the training window).
+    pub scale: Vec<f64>,
+    /// Decimated sample indices of the training and held-out windows.
+    pub train: Vec<usize>,
+    /// See `train`.
+    pub hold: Vec<usize>,
+    /// Sampling step [s].
+    pub dt_s: f64,
+    /// Frequencies of the inputs' own spectral lines [Hz] (a residual line there may
+    /// be an error of the input path, not an excitation the model lacks).
+    pub input_lines_hz: Vec<f64>,
+    sims: AtomicUsize,
+}
+
+impl Problem {
+    /// Set up from a model (with `[identify]`) and a data bundle.
+    pub fn new(spec: &TorsionalSpec, data: &Bundle) -> Result<Self> {
+        let config = spec.identify.clone().ok_or_else(|| {
+            Error::param(
+                "identify",
+                format!(
+                    "model `{}` has no [identify] section naming its inputs and outputs",
+                    spec.name
+                ),
+            )
+        })?;
+        if !(config.hold_out_fraction > 0.0 && config.hold_out_fraction < 0.9) {
+            return Err(Error::param(
+                "identify.hold_out_fraction",
+                "must lie in (0, 0.9)",
+            ));
+        }
+        if config.outputs.is_empty() {
+            return Err(Error::param("identify.outputs", "names no channel"));
+        }
+        // channel names against the model
+        let known = |q: &str, e: &str| match q {
+            "speed" | "angle" => spec.inertias.iter().any(|j| j.name == e),
+            "torque" => {
+                spec.shafts.iter().any(|s| s.name == e)
+                    || spec.inertias.iter().any(|j| j.name == e)
+                    || spec.frictions.iter().any(|f| f.name == e)
+                    || spec.clutches.iter().any(|c| c.name == e)
+                    || spec.drives.iter().any(|d| d.name() == e)
+            }
+            "force" => spec.meshes.iter().any(|m| m.name == e),
+            _ => true,
+        };
+        data.check_channels(known)?;
+        // uniform sampling from t = 0
+        let t = &data.time_s;
+        let n = t.len();
+        let dt = (t[n - 1] - t[0]) / (n - 1) as f64;
+        let uniform = (1..n).all(|i| ((t[i] - t[i - 1]) - dt).abs() < 1e-6 * dt);
+        let mut data = if uniform {
+            data.clone()
+        } else {
+            data.resample(dt)?
+        };
+        let t0 = data.time_s[0];
+        for v in data.time_s.iter_mut() {
+            *v -= t0;
+        }
+        let mut nominal = spec.clone();
+        nominal.identify = None;
+        for inp in &config.inputs {
+            let col = data.column(&inp.channel)?;
+            if !spec.inertias.iter().any(|j| j.name == inp.inertia) {
+                return Err(Error::param(
+                    format!("identify.inputs `{}`", inp.channel),
+                    format!("no inertia `{}` in the model", inp.inertia),
+                ));
+            }
+            nominal.loads.push(LoadSpec::Table {
+                inertia: inp.inertia.clone(),
+                time_s: data.time_s.clone(),
+                torque_nm: col.iter().map(|v| v * inp.scale).collect(),
+            });
+        }
+        let measured: Vec<Vec<f64>> = config
+            .outputs
+            .iter()
+            .map(|c| data.column(c).map(|v| v.to_vec()))
+            .collect::<Result<_>>()?;
+        let n = data.time_s.len();
+        let split = ((1.0 - config.hold_out_fraction) * n as f64) as usize;
+        let stride = |len: usize| (len / config.samples_per_channel.max(10)).max(1);
+        let train: Vec<usize> = (0..split).step_by(stride(split)).collect();
+        let hold: Vec<usize> = (split..n).step_by(stride(n - split)).collect();
+        let scale = measured
+            .iter()
+            .zip(&config.outputs)
+            .map(|(m, name)| {
+                let w = &m[..split];
+                let mean = w.iter().sum::<f64>() / w.len() as f64;
+                let sd =
+                    (w.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / w.len() as f64).sqrt();
+                if sd > 0.0 {
+                    Ok(sd)
+                } else {
+                    Err(Error::param(
+                        format!("channel `{name}`"),
+                        "is constant on the training window: nothing to match",
+                    ))
+                }
+            })
+            .collect::<Result<Vec<f64>>>()?;
+        // the inputs' lines: peaks far above their spectrum's median
+        let mut input_lines_hz = Vec::new();
+        for inp in &config.inputs {
+            let x = &data.column(&inp.channel)?[..split];
+            let (f, a) = crate::signal::spectrum::amplitude_spectrum(x, dt);
+            if f.len() > 4 {
+                let mut sorted = a.clone();
+                sorted.sort_by(f64::total_cmp);
+                let median = sorted[sorted.len() / 2].max(1e-300);
+                for (fp, ap) in crate::signal::spectrum::peaks(&f, &a, 20, 0.0, 3.0 * f[1]) {
+                    if ap > 30.0 * median {
+                        input_lines_hz.push(fp);
+                    }
+                }
+            }
+        }
+        Ok(Problem {
+            input_lines_hz,
+            spec: nominal,
+            config,
+            data,
+            measured,
+            scale,
+            train,
+            hold,
+            dt_s: dt,
+            sims: AtomicUsize::new(0),
+        })
+    }
+
+    /// The model with `effects` added.
+    pub fn model_with(&self, effects: &[Effect]) -> Result<TorsionalSpec> {
+        let mut s = self.spec.clone();
+        for e in effects {
+            e.apply(&mut s)?;
+        }
+        Ok(s)
+    }
+
+    /// The output channels of the model with `effects`, at the data's times.
+    pub fn simulate(&self, effects: &[Effect]) -> Result<Vec<Vec<f64>>> {
+        self.simulate_samples(effects, self.data.time_s.len())
+    }
+
+    /// The same for the first `n` samples only (the fits need the training window).
+    fn simulate_samples(&self, effects: &[Effect], n: usize) -> Result<Vec<Vec<f64>>> {
+        let s = self.model_with(effects)?;
+        let duration = self.data.time_s[n - 1];
+        let mut set = SimSettings::dopri(duration, self.dt_s, 1e-8);
+        set.integrator = Integrator::Trapezoid(TrapezoidSettings {
+            h_s: self.config.step_s.unwrap_or(self.dt_s),
+            ..TrapezoidSettings::default()
+        });
+        self.sims.fetch_add(1, Ordering::Relaxed);
+        let r = simulate(&s, &set)?;
+        self.config
+            .outputs
+            .iter()
+            .map(|c| {
+                let col = r.column(c)?;
+                Ok((0..n).map(|i| col[i.min(col.len() - 1)]).collect())
+            })
+            .collect()
+    }
+
+    /// Scaled residuals `(model - measured) / scale` at the indices `idx`.
+    pub fn residuals(&self, sim: &[Vec<f64>], idx: &[usize]) -> Vec<f64> {
+        let mut out = Vec::with_capacity(idx.len() * sim.len());
+        for (c, col) in sim.iter().enumerate() {
+            for &i in idx {
+                out.push((col[i] - self.measured[c][i]) / self.scale[c]);
+            }
+        }
+        out
+    }
+
+    /// Simulations run so far.
+    pub fn simulations(&self) -> usize {
+        self.sims.load(Ordering::Relaxed)
+    }
+
+    /// NRMSE per channel over the samples `from..to`.
+    fn nrmse(
+        &self,
+        sim: &[Vec<f64>],
+        from: usize,
+        to: usize,
+    ) -> std::collections::BTreeMap<String, f64> {
+        self.config
+            .outputs
+            .iter()
+            .enumerate()
+            .map(|(c, name)| {
+                (
+                    name.clone(),
+                    nrmse_percent(&sim[c][from..to], &self.measured[c][from..to]),
+                )
+            })
+            .collect()
+    }
+
+    /// Start, bounds and typical size of an effect's parameters at `location`.
+    fn parameter_box(&self, kind: EffectKind, location: &str, freq_hz: f64) -> Result<Bounds> {
+        let s = &self.spec;
+        let inputs_max = s
+            .loads
+            .iter()
+            .filter_map(|l| match l {
+                LoadSpec::Table { torque_nm, .. } => {
+                    Some(torque_nm.iter().fold(0.0f64, |m, v| m.max(v.abs())))
+                }
+                _ => None,
+            })
+            .fold(0.0f64, f64::max)
+            .max(1e-6);
+        Ok(match kind {
+            EffectKind::ViscousDamping => {
+                // a fraction of the critical damping of the inertia on its shafts
+                let j = s
+                    .inertias
+                    .iter()
+                    .find(|j| j.name == location)
+                    .map(|j| j.inertia_kg_m2)
+                    .unwrap_or(1.0);
+                let k: f64 = s
+                    .shafts
+                    .iter()
+                    .filter(|sh| sh.between.iter().any(|b| b == location))
+                    .map(|sh| sh.stiffness_nm_per_rad)
+                    .sum::<f64>()
+                    .max(1e-6);
+                let crit = 2.0 * (k * j).sqrt();
+                Bounds::new(
+                    vec![0.02 * crit],
+                    vec![0.0],
+                    vec![2.0 * crit],
+                    vec![0.02 * crit],
+                )
+                .with_grid(1e-3 * crit, 0.3 * crit, 7)
+            }
+            EffectKind::CoulombFriction => Bounds::new(
+                vec![0.02 * inputs_max],
+                vec![0.0],
+                vec![inputs_max],
+                vec![0.02 * inputs_max],
+            )
+            .with_grid(3e-3 * inputs_max, 0.3 * inputs_max, 7),
+            EffectKind::Backlash => {
+                Bounds::new(vec![1e-5], vec![0.0], vec![1e-3], vec![1e-5]).with_grid(3e-6, 3e-4, 7)
+            }
+            EffectKind::MeshStiffness | EffectKind::ShaftStiffness => {
+                Bounds::new(vec![1.0], vec![0.1], vec![10.0], vec![1.0]).with_grid(0.3, 3.0, 9)
+            }
+            EffectKind::TorqueRipple => {
+                let df =
+                    1.0 / (self.data.time_s[self.train.last().copied().unwrap_or(1)]).max(1e-9);
+                Bounds::new(
+                    vec![0.0, 0.0, freq_hz],
+                    vec![-inputs_max, -inputs_max, (freq_hz - 1.5 * df).max(0.0)],
+                    vec![inputs_max, inputs_max, freq_hz + 1.5 * df],
+                    vec![0.01 * inputs_max, 0.01 * inputs_max, freq_hz.max(1.0)],
+                )
+            }
+        })
+    }
+
+    /// Scaled `1/2 SSR` on the training window with `effects`.
+    fn train_cost(&self, effects: &[Effect]) -> Option<f64> {
+        let last = self.train.last().copied().unwrap_or(1) + 1;
+        let sim = self.simulate_samples(effects, last).ok()?;
+        Some(0.5 * ssr(&self.residuals(&sim, &self.train)))
+    }
+
+    /// A one-parameter effect refined `levels` times on a grid of 7 log-spaced values
+    /// between the neighbours (on its current grid) of its best value.
+    fn refine_on_grids(&self, base: &[Effect], e: &Effect, b: &Bounds, levels: usize) -> Effect {
+        let mut grid = b.grid.clone();
+        let mut best = e.clone();
+        for _ in 0..levels {
+            let v = best.parameters[0];
+            let k = grid
+                .iter()
+                .enumerate()
+                .min_by(|x, y| (x.1 - v).abs().total_cmp(&(y.1 - v).abs()))
+                .map_or(0, |(k, _)| k);
+            let lo = grid[k.saturating_sub(1)].max(1e-300);
+            let hi = grid[(k + 1).min(grid.len() - 1)];
+            grid = (0..7)
+                .map(|i| lo * (hi / lo).powf(i as f64 / 6.0))
+                .collect();
+            let scored: Vec<(f64, f64)> = grid
+                .par_iter()
+                .filter_map(|v| {
+                    let mut with = base.to_vec();
+                    with.push(Effect {
+                        parameters: vec![*v],
+                        ..e.clone()
+                    });
+                    self.train_cost(&with).map(|c| (*v, c))
+                })
+                .collect();
+            if let Some((v, _)) = scored.into_iter().min_by(|a, b| a.1.total_cmp(&b.1)) {
+                best.parameters = vec![v];
+            }
+        }
+        best
+    }
+
+    /// Fit the parameters of `free` (with `fixed` effects in the model too) on the
+    /// training window.
+    fn fit(
+        &self,
+        fixed: &[Effect],
+        free: &[Effect],
+        boxes: &[Bounds],
+        iterations: usize,
+    ) -> Result<(Vec<Effect>, Fit)> {
+        let mut p0 = Vec::new();
+        let (mut lo, mut hi, mut typ) = (Vec::new(), Vec::new(), Vec::new());
+        for (e, b) in free.iter().zip(boxes) {
+            for k in 0..e.parameters.len() {
+                p0.push(e.parameters[k].clamp(b.lo[k], b.hi[k]));
+                lo.push(b.lo[k]);
+                hi.push(b.hi[k]);
+                typ.push(b.typical[k]);
+            }
+        }
+        let build = |p: &[f64]| -> Vec<Effect> {
+            let mut out: Vec<Effect> = fixed.to_vec();
+            let mut k = 0;
+            for e in free {
+                let n = e.parameters.len();
+                out.push(Effect {
+                    parameters: p[k..k + n].to_vec(),
+                    ..e.clone()
+                });
+                k += n;
+            }
+            out
+        };
+        let fit = levenberg_marquardt(
+            |p: &[f64]| {
+                let last = self.train.last().copied().unwrap_or(1) + 1;
+                let sim = self.simulate_samples(&build(p), last)?;
+                Ok(self.residuals(&sim, &self.train))
+            },
+            &p0,
+            &lo,
+            &hi,
+            &typ,
+            &LmSettings {
+                max_iterations: iterations,
+                // differences over 1e-3 of a parameter's size: event-driven models
+                // (backlash, friction) are only piecewise smooth in their parameters,
+                // and an event located to 1e-10 s makes smaller differences noise
+                fd_relative: 1e-3,
+                ..LmSettings::default()
+            },
+        )?;
+        let effects = build(&fit.p)[fixed.len()..].to_vec();
+        Ok((effects, fit))
+    }
+}
+
+/// Start, bounds, typical magnitudes of an effect's parameters.
+#[derive(Debug, Clone)]
+struct Bounds {
+    start: Vec<f64>,
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+    typical: Vec<f64>,
+    /// Screening values of a one-parameter effect (log-spaced over its plausible
+    /// range; empty: screen by Levenberg-Marquardt iterations instead).
+    grid: Vec<f64>,
+}
+
+impl Bounds {
+    fn new(start: Vec<f64>, lo: Vec<f64>, hi: Vec<f64>, typical: Vec<f64>) -> Self {
+        Bounds {
+            start,
+            lo,
+            hi,
+            typical,
+            grid: vec![],
+        }
+    }
+
+    /// With `points` log-spaced screening values from `a` to `b`.
+    fn with_grid(mut self, a: f64, b: f64, points: usize) -> Self {
+        self.grid = (0..points)
+            .map(|i| a * (b / a).powf(i as f64 / (points - 1) as f64))
+            .collect();
+        self
+    }
+}
+
+/// Candidates fitted fully in a round (after the one-iteration screening).
+const FULL_FITS: usize = 3;
+
+fn ssr(r: &[f64]) -> f64 {
+    r.iter().map(|v| v * v).sum()
+}
+
+fn found(
+    e: &Effect,
+    sd: &[f64],
+    delta_bic: f64,
+    hold: f64,
+    lines: Vec<residual::ResidualLine>,
+) -> FoundEffect {
+    let names = e.named_parameters();
+    FoundEffect {
+        kind: e.kind,
+        location: e.location.clone(),
+        parameters: names.iter().cloned().collect(),
+        sd: e
+            .kind
+            .parameter_names()
+            .iter()
+            .zip(sd)
+            .map(|(n, s)| (n.to_string(), *s))
+            .collect(),
+        delta_bic,
+        holdout_improvement: hold,
+        explained_lines: lines,
+        alternatives: vec![],
+    }
+}
+
+/// Settings of a run (besides the model's `[identify]`).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct IdentifySettings {
+    /// Show progress bars.
+    pub progress: bool,
+}
+
+/// The full closed loop on a model and data (see the module doc).
+pub fn identify(
+    spec: &TorsionalSpec,
+    data: &Bundle,
+    settings: &IdentifySettings,
+) -> Result<Report> {
+    let wall = std::time::Instant::now();
+    let pb = Problem::new(spec, data)?;
+    let n_all = pb.data.time_s.len();
+    let split = pb.hold[0];
+    let kinds: Vec<EffectKind> = match &pb.config.kinds {
+        Some(k) => k
+            .iter()
+            .map(|s| EffectKind::parse(s))
+            .collect::<Result<_>>()?,
+        None => EffectKind::ALL.to_vec(),
+    };
+
+    // nominal
+    let sim0 = pb.simulate(&[])?;
+    let nrmse_before = pb.nrmse(&sim0, 0, n_all);
+    let nrmse_holdout_before = pb.nrmse(&sim0, split, n_all);
+    let analyse = |sim: &[Vec<f64>],
+                   effects: &[Effect]|
+     -> Result<(Vec<residual::ResidualLine>, Vec<residual::Signature>)> {
+        let model = pb.model_with(effects)?;
+        let mean_speed = |name: &str| -> Option<f64> {
+            let c = pb
+                .config
+                .outputs
+                .iter()
+                .position(|o| o == &format!("speed:{name}"))?;
+            Some(pb.measured[c][..split].iter().sum::<f64>() / split as f64)
+        };
+        let kin = residual::Kinematics::new(&model, &mean_speed);
+        let res: Vec<Vec<f64>> = (0..sim.len())
+            .map(|c| (0..split).map(|i| sim[c][i] - pb.measured[c][i]).collect())
+            .collect();
+        let mut lines = residual::residual_lines(&pb.config.outputs, &res, pb.dt_s, &kin, 4, 0.5);
+        let df = 1.0 / pb.data.time_s[split - 1];
+        for l in &mut lines {
+            let tol = (2.0 * df).max(0.02 * l.frequency_hz);
+            if let Some(f) = pb
+                .input_lines_hz
+                .iter()
+                .find(|f| (*f - l.frequency_hz).abs() <= tol)
+            {
+                l.label = format!("input line {f:.2} Hz ({})", l.label);
+            }
+        }
+        let sigs = (0..sim.len())
+            .map(|c| {
+                residual::signature(
+                    &pb.config.outputs[c],
+                    &pb.data.time_s[..split],
+                    &sim[c][..split],
+                    &pb.measured[c][..split],
+                )
+            })
+            .collect();
+        Ok((lines, sigs))
+    };
+    let (lines_before, signatures_before) = analyse(&sim0, &[])?;
+
+    // declared equivalent parameters
+    let mut accepted: Vec<Effect> = Vec::new();
+    let mut calibrated_effects: Vec<Effect> = Vec::new();
+    let mut calibrated: Vec<FoundEffect> = Vec::new();
+    if !pb.config.calibrate.is_empty() {
+        let mut free = Vec::new();
+        let mut boxes = Vec::new();
+        for p in &pb.config.calibrate {
+            let kind = EffectKind::parse(&p.kind)?;
+            let b = pb.parameter_box(kind, &p.location, 0.0)?;
+            free.push(Effect {
+                kind,
+                location: p.location.clone(),
+                parameters: b.start.clone(),
+            });
+            boxes.push(b);
+        }
+        let (fitted, fit) = pb.fit(&[], &free, &boxes, 20)?;
+        let mut k = 0;
+        for e in &fitted {
+            let n = e.parameters.len();
+            calibrated.push(found(e, &fit.sd[k..k + n], 0.0, 0.0, vec![]));
+            k += n;
+        }
+        calibrated_effects = fitted;
+    }
+    let mut current = pb.simulate(&calibrated_effects)?;
+    let mut rounds = Vec::new();
+    let mut found_effects: Vec<FoundEffect> = Vec::new();
+    let n_res = (pb.train.len() * pb.config.outputs.len()) as f64;
+    for _round in 0..pb.config.max_effects {
+        let base: Vec<Effect> = calibrated_effects
+            .iter()
+            .chain(&accepted)
+            .cloned()
+            .collect();
+        let r_train = pb.residuals(&current, &pb.train);
+        let r_hold = pb.residuals(&current, &pb.hold);
+        let (ssr0, hold0) = (ssr(&r_train), ssr(&r_hold));
+        let (lines, _) = analyse(&current, &base)?;
+        // candidates
+        let mut cands: Vec<(Effect, Bounds)> = Vec::new();
+        let mut ripple_f: Vec<f64> = Vec::new();
+        let mut by_prominence = lines.clone();
+        by_prominence.sort_by(|a, b| b.prominence.total_cmp(&a.prominence));
+        // torque ripples at the strongest lines that neither the kinematics nor the
+        // inputs explain
+        for l in by_prominence.iter().filter(|l| l.label == "fixed line") {
+            if ripple_f.iter().all(|f| (f - l.frequency_hz).abs() > 0.5) && ripple_f.len() < 2 {
+                ripple_f.push(l.frequency_hz);
+            }
+        }
+        for kind in &kinds {
+            let locations: Vec<(String, f64)> = match kind {
+                EffectKind::ViscousDamping | EffectKind::CoulombFriction => pb
+                    .spec
+                    .inertias
+                    .iter()
+                    .map(|j| (j.name.clone(), 0.0))
+                    .collect(),
+                EffectKind::TorqueRipple => pb
+                    .spec
+                    .inertias
+                    .iter()
+                    .flat_map(|j| ripple_f.iter().map(move |f| (j.name.clone(), *f)))
+                    .collect(),
+                EffectKind::Backlash | EffectKind::MeshStiffness => pb
+                    .spec
+                    .meshes
+                    .iter()
+                    .map(|m| (m.name.clone(), 0.0))
+                    .collect(),
+                EffectKind::ShaftStiffness => pb
+                    .spec
+                    .shafts
+                    .iter()
+                    .map(|s| (s.name.clone(), 0.0))
+                    .collect(),
+            };
+            for (loc, f) in locations {
+                // an effect already in at the same place is not a new candidate
+                if base.iter().any(|e| {
+                    e.kind == *kind && e.location == loc && *kind != EffectKind::TorqueRipple
+                }) {
+                    continue;
+                }
+                let b = pb.parameter_box(*kind, &loc, f)?;
+                cands.push((
+                    Effect {
+                        kind: *kind,
+                        location: loc,
+                        parameters: b.start.clone(),
+                    },
+                    b,
+                ));
+            }
+        }
+        let bar = settings.progress.then(|| {
+            crate::job::progress_bar(
+                cands.len() as u64,
+                "{msg} [{bar:40}] {pos}/{len} candidates",
+                &format!("round {}", rounds.len() + 1),
+            )
+        });
+        // screening: one-parameter effects on their grid, torque ripples (linear in
+        // their amplitudes) by two Levenberg-Marquardt iterations
+        let mut screened: Vec<(Effect, Bounds, f64)> = cands
+            .par_iter()
+            .filter_map(|(e, b)| {
+                let out = if b.grid.is_empty() {
+                    pb.fit(&base, std::slice::from_ref(e), std::slice::from_ref(b), 2)
+                        .ok()
+                        .map(|(fe, fit)| (fe[0].clone(), fit.cost))
+                } else {
+                    b.grid
+                        .par_iter()
+                        .filter_map(|v| {
+                            let trial = Effect {
+                                parameters: vec![*v],
+                                ..e.clone()
+                            };
+                            let mut with = base.clone();
+                            with.push(trial.clone());
+                            pb.train_cost(&with).map(|c| (trial, c))
+                        })
+                        .min_by(|a, b| a.1.total_cmp(&b.1))
+                };
+                if let Some(bar) = &bar {
+                    bar.inc(1);
+                }
+                out.map(|(fe, cost)| (fe, b.clone(), cost))
+            })
+            .collect();
+        if let Some(bar) = bar {
+            bar.finish_and_clear();
+        }
+        screened.sort_by(|a, b| a.2.total_cmp(&b.2));
+        // full fits of the best three
+        let mut scores: Vec<CandidateScore> = screened
+            .par_iter()
+            .take(FULL_FITS)
+            .filter_map(|(e, b, _)| {
+                // one-parameter effects: two finer grids around the best point first
+                // (a rattling model's cost is rough in its backlash or friction, and
+                // Levenberg-Marquardt alone stalls in the nearest dip), then the
+                // Levenberg-Marquardt polish
+                let e = if b.grid.is_empty() {
+                    e.clone()
+                } else {
+                    pb.refine_on_grids(&base, e, b, 2)
+                };
+                let (fe, fit) = pb
+                    .fit(&base, std::slice::from_ref(&e), std::slice::from_ref(b), 15)
+                    .ok()?;
+                let mut with = base.clone();
+                with.push(fe[0].clone());
+                let sim = pb.simulate(&with).ok()?;
+                let h1 = ssr(&pb.residuals(&sim, &pb.hold));
+                let k = fe[0].parameters.len() as f64;
+                let dbic = n_res * (ssr0 / (2.0 * fit.cost).max(1e-300)).ln() - k * n_res.ln();
+                Some((
+                    CandidateScore {
+                        effect: fe[0].clone(),
+                        cost: fit.cost,
+                        delta_bic: dbic,
+                        holdout_improvement: Some(1.0 - h1 / hold0.max(1e-300)),
+                    },
+                    fit.sd,
+                ))
+            })
+            .map(|(s, sd)| {
+                let _ = sd;
+                s
+            })
+            .collect();
+        scores.sort_by(|a, b| b.delta_bic.total_cmp(&a.delta_bic));
+        for (e, _, cost) in screened.iter().skip(FULL_FITS) {
+            scores.push(CandidateScore {
+                effect: e.clone(),
+                cost: *cost,
+                delta_bic: n_res * (ssr0 / (2.0 * cost).max(1e-300)).ln()
+                    - e.parameters.len() as f64 * n_res.ln(),
+                holdout_improvement: None,
+            });
+        }
+        let best = scores
+            .iter()
+            .find(|s| {
+                s.delta_bic > 10.0
+                    && s.holdout_improvement.unwrap_or(0.0) >= pb.config.min_holdout_improvement
+            })
+            .cloned();
+        rounds.push(scores);
+        let Some(best) = best else { break };
+        // refit everything found so far with the new effect (the calibrated
+        // parameters too), then keep the refit values
+        let mut free: Vec<Effect> = calibrated_effects.clone();
+        free.extend(accepted.iter().cloned());
+        free.push(best.effect.clone());
+        let boxes: Vec<Bounds> = free
+            .iter()
+            .map(|e| {
+                let f = if e.kind == EffectKind::TorqueRipple {
+                    e.parameters[2]
+                } else {
+                    0.0
+                };
+                pb.parameter_box(e.kind, &e.location, f)
+            })
+            .collect::<Result<_>>()?;
+        let (refit, fit) = pb.fit(&[], &free, &boxes, 10)?;
+        let nc = calibrated_effects.len();
+        calibrated_effects = refit[..nc].to_vec();
+        accepted = refit[nc..].to_vec();
+        // standard deviations of the new effect's parameters
+        let offset: usize = refit[..refit.len() - 1]
+            .iter()
+            .map(|e| e.parameters.len())
+            .sum();
+        let new = refit.last().unwrap();
+        let sd = fit.sd[offset..offset + new.parameters.len()].to_vec();
+        let explained: Vec<residual::ResidualLine> = lines
+            .iter()
+            .filter(|l| {
+                new.kind == EffectKind::TorqueRipple
+                    && (l.frequency_hz - new.parameters[2]).abs() < 1.0
+            })
+            .cloned()
+            .collect();
+        let mut f = found(
+            new,
+            &sd,
+            best.delta_bic,
+            best.holdout_improvement.unwrap_or(0.0),
+            explained,
+        );
+        f.alternatives = rounds
+            .last()
+            .into_iter()
+            .flatten()
+            .filter(|c| {
+                c.effect != best.effect
+                    && c.holdout_improvement.is_some()
+                    && c.delta_bic > 0.99 * best.delta_bic
+            })
+            .cloned()
+            .collect();
+        found_effects.push(f);
+        // the refit values of earlier effects replace theirs
+        for (f, e) in found_effects.iter_mut().zip(&accepted) {
+            f.parameters = e.named_parameters().into_iter().collect();
+        }
+        let mut k = 0;
+        for (c, e) in calibrated.iter_mut().zip(&calibrated_effects) {
+            c.parameters = e.named_parameters().into_iter().collect();
+            k += e.parameters.len();
+        }
+        let _ = k;
+        current = pb.simulate(
+            &calibrated_effects
+                .iter()
+                .chain(&accepted)
+                .cloned()
+                .collect::<Vec<_>>(),
+        )?;
+    }
+    let all: Vec<Effect> = calibrated_effects
+        .iter()
+        .chain(&accepted)
+        .cloned()
+        .collect();
+    let (lines_after, signatures_after) = analyse(&current, &all)?;
+    Ok(Report {
+        model: spec.name.clone(),
+        data: data.source.clone(),
+        channels: pb.config.outputs.clone(),
+        nrmse_before,
+        nrmse_after: pb.nrmse(&current, 0, n_all),
+        nrmse_holdout_before,
+        nrmse_holdout_after: pb.nrmse(&current, split, n_all),
+        calibrated,
+        effects: found_effects,
+        rounds,
+        lines_before,
+        lines_after,
+        signatures_before,
+        signatures_after,
+        simulations: pb.simulations(),
+        wall_s: wall.elapsed().as_secs_f64(),
+        series: ReportSeries {
+            time_s: pb.data.time_s.clone(),
+            measured: pb.measured.clone(),
+            before: sim0,
+            after: current,
+        },
+    })
+}
