@@ -146,3 +146,127 @@ fn adds_nothing_to_noise_alone() {
     let r = run(None);
     assert!(r.effects.is_empty(), "{:?}", r.effects);
 }
+
+/// A chain driven by a seeded multisine on its first inertia, simulated by
+/// Dormand-Prince at 1e-10 and sampled every 1e-4 s: (model, angles, speeds, applied).
+fn damped_chain(
+    text: &str,
+    driven: &str,
+) -> (TorsionalSpec, Vec<Vec<f64>>, Vec<Vec<f64>>, Vec<Vec<f64>>) {
+    use gearflex::torsional::load::LoadSpec;
+    use gearflex::torsional::sim::{simulate, SimSettings};
+    let mut s = TorsionalSpec::parse(text, "chain.toml").unwrap();
+    let dt = 1e-4;
+    let n = 20_001;
+    // zero mean: a stationary run (the mean-power balance needs the stored energy to
+    // return, not to grow with an accelerating train)
+    let drive = gearflex::identify::synthetic::multisine(
+        0.0,
+        &[(3.0, 2.1), (2.0, 7.3), (1.0, 19.7), (0.7, 41.0)],
+        n,
+        dt,
+        3,
+    );
+    let time_s: Vec<f64> = (0..n).map(|k| k as f64 * dt).collect();
+    s.loads.push(LoadSpec::Table {
+        inertia: driven.into(),
+        time_s,
+        torque_nm: drive.clone(),
+    });
+    let r = simulate(&s, &SimSettings::dopri(2.0, dt, 1e-10)).unwrap();
+    let angles = s
+        .inertias
+        .iter()
+        .map(|j| r.column(&format!("angle:{}", j.name)).unwrap().to_vec())
+        .collect();
+    let speeds = s
+        .inertias
+        .iter()
+        .map(|j| r.column(&format!("speed:{}", j.name)).unwrap().to_vec())
+        .collect();
+    let applied = s
+        .inertias
+        .iter()
+        .map(|j| {
+            if j.name == driven {
+                drive.clone()
+            } else {
+                vec![0.0; n]
+            }
+        })
+        .collect();
+    (s, angles, speeds, applied)
+}
+
+#[test]
+fn equation_error_fit_recovers_known_dampings() {
+    // dampings 0.8 and 0.3 N m s/rad in the shafts, 0.5 to ground at the middle
+    // inertia, 0.2 at the last; the fit (bounded least squares, clarabel) sees only
+    // the sampled angles, speeds and the applied torque
+    let (s, th, w, f) = damped_chain(
+        r#"
+name = "chain"
+inertias = [
+  { name = "a", inertia_kg_m2 = 0.01 },
+  { name = "b", inertia_kg_m2 = 0.02, damping_nm_s_per_rad = 0.5 },
+  { name = "c", inertia_kg_m2 = 0.05, damping_nm_s_per_rad = 0.2 },
+]
+shafts = [
+  { name = "s1", between = ["a", "b"], stiffness_nm_per_rad = 400.0, damping_nm_s_per_rad = 0.8 },
+  { name = "s2", between = ["b", "c"], stiffness_nm_per_rad = 900.0, damping_nm_s_per_rad = 0.3 },
+]
+"#,
+        "a",
+    );
+    let fit = gearflex::identify::equation_error::fit_dampings(&s, 1e-4, &th, &w, &f).unwrap();
+    let expect = [("s1", 0.8), ("s2", 0.3), ("a", 0.0), ("b", 0.5), ("c", 0.2)];
+    for (name, c) in expect {
+        let got = fit
+            .iter()
+            .find(|d| d.element == name)
+            .unwrap()
+            .c_nm_s_per_rad;
+        eprintln!("{name}: {got} (true {c})");
+        assert!((got - c).abs() < 0.01 * c.max(0.5), "{name}: {got} vs {c}");
+    }
+}
+
+#[test]
+fn mean_power_damping_recovers_a_reducers_damper() {
+    // the "reducer" between a and c is the damped shaft s1 with a light, stiffly
+    // coupled b: power in at a minus power out at c, averaged, is c1 (w_a - w_c)^2
+    let (_, th, w, _) = damped_chain(
+        r#"
+name = "reducer"
+inertias = [
+  { name = "a", inertia_kg_m2 = 0.01 },
+  { name = "b", inertia_kg_m2 = 1.0e-4 },
+  { name = "c", inertia_kg_m2 = 0.05, damping_nm_s_per_rad = 0.4 },
+]
+shafts = [
+  { name = "s1", between = ["a", "b"], stiffness_nm_per_rad = 400.0, damping_nm_s_per_rad = 0.8 },
+  { name = "s2", between = ["b", "c"], stiffness_nm_per_rad = 1.0e6 },
+]
+"#,
+        "a",
+    );
+    // the end torques: s1's at the input end, s2's at the output end (from the states)
+    let n = w[0].len();
+    let t1: Vec<f64> = (0..n)
+        .map(|k| 400.0 * (th[0][k] - th[1][k]) + 0.8 * (w[0][k] - w[1][k]))
+        .collect();
+    let t2: Vec<f64> = (0..n).map(|k| 1.0e6 * (th[1][k] - th[2][k])).collect();
+    let c =
+        gearflex::torsional::equivalent_damping::mean_power_damping(&t1, &w[0], &t2, &w[2], 1.0)
+            .unwrap();
+    let eq7 = gearflex::torsional::equivalent_damping::energy_equivalent_damping(
+        &t1,
+        &w[0],
+        &t2,
+        &w[2],
+        Some(1.0),
+    )
+    .unwrap();
+    eprintln!("mean-power form {c}, seed 000 Eq. 7 (rms form) {eq7}; true 0.8");
+    assert!((c - 0.8).abs() < 0.03 * 0.8, "{c}");
+}

@@ -36,6 +36,7 @@
 //! training window, so that speeds and torques weigh alike.
 
 pub mod effects;
+pub mod equation_error;
 pub mod report;
 pub mod residual;
 pub mod synthetic;

@@ -56,8 +56,22 @@ pub fn write_report(report: &Report, dir: &Path) -> Result<()> {
                 .map(|(a, b)| a - b)
                 .collect()
         };
-        let (f0, a0) = amplitude_spectrum(&res(&report.series.before[c]), dt);
-        let (f1, a1) = amplitude_spectrum(&res(&report.series.after[c]), dt);
+        let (mut f0, mut a0) = amplitude_spectrum(&res(&report.series.before[c]), dt);
+        let (mut f1, mut a1) = amplitude_spectrum(&res(&report.series.after[c]), dt);
+        // show the band holding 99 % of the nominal residual's spectral energy, x 1.5
+        let total: f64 = a0.iter().map(|a| a * a).sum();
+        let mut acc = 0.0;
+        let k99 = a0
+            .iter()
+            .position(|a| {
+                acc += a * a;
+                acc >= 0.99 * total
+            })
+            .unwrap_or(a0.len());
+        let keep = ((k99 as f64 * 1.5) as usize).clamp(8.min(a0.len()), a0.len());
+        for v in [&mut f0, &mut a0, &mut f1, &mut a1] {
+            v.truncate(keep);
+        }
         // the lines the effects explain, as vertical marks at the before amplitude
         let marks: Vec<(String, Vec<f64>, Vec<f64>)> = report
             .effects

@@ -12,6 +12,38 @@
 
 use crate::error::{Error, Result};
 
+/// The mean-power form of the same balance, the starting estimate gearflex uses:
+/// `c_e = (mean(T_1 w_1) - mean(T_2 w_2)) / mean(w_21^2)` [N m s/rad] with
+/// `w_21 = w_1 - i w_2`, the input torque and speed `(t1, w1)` and the output ones
+/// `(t2, w2)` at the reducer's two ends (powers in the same sense: in at 1, out at 2)
+/// and the ratio `i = w_1 / w_2`. Over a window long against the reducer's periods
+/// the stored energy's change averages out and the power lost is the damper's
+/// `c_e w_21^2`. Seed 000's Eq. 7 takes rms values of the fluctuating products
+/// instead, which are not dissipated powers (an rms is positive whichever way the
+/// power flows); on our signals it gave values of either sign (see the README).
+pub fn mean_power_damping(
+    t1: &[f64],
+    w1: &[f64],
+    t2: &[f64],
+    w2: &[f64],
+    ratio: f64,
+) -> Result<f64> {
+    let n = t1.len();
+    if n < 2 || w1.len() != n || t2.len() != n || w2.len() != n {
+        return Err(Error::param(
+            "equivalent damping",
+            "four signals of one common length (at least 2 samples)",
+        ));
+    }
+    let p_in = (0..n).map(|k| t1[k] * w1[k]).sum::<f64>() / n as f64;
+    let p_out = (0..n).map(|k| t2[k] * w2[k]).sum::<f64>() / n as f64;
+    let d = (0..n).map(|k| (w1[k] - ratio * w2[k]).powi(2)).sum::<f64>() / n as f64;
+    if !(d > 0.0) {
+        return Err(Error::param("equivalent damping", "no relative speed"));
+    }
+    Ok((p_in - p_out) / d)
+}
+
 fn rms(x: impl Iterator<Item = f64>) -> f64 {
     let (mut s, mut n) = (0.0, 0usize);
     for v in x {
