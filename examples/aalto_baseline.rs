@@ -29,83 +29,25 @@
 //!
 //! Run: `cargo run --release --example aalto_baseline`
 
-use gearflex::signal::bundle::Bundle;
+#[path = "aalto/common.rs"]
+mod common;
+
+use common::best_lag;
 use gearflex::signal::plot::{line_plot, Series};
 use gearflex::torsional::sim::{simulate, SimSettings};
 use gearflex::torsional::TorsionalSpec;
 use std::path::PathBuf;
 
-/// The lag `L` [s] in -1..1 s maximising the correlation of `b(t + L)` with `a(t)`.
-fn best_lag(ta: &[f64], a: &[f64], tb: &[f64], b: &[f64]) -> f64 {
-    let mean = |x: &[f64]| x.iter().sum::<f64>() / x.len() as f64;
-    let (ma, mb) = (mean(a), mean(b));
-    let mut corr = Vec::new();
-    for k in -1000..=1000 {
-        let lag = k as f64 * 1e-3;
-        let mut hint = 0;
-        let (mut s, mut n) = (0.0, 0usize);
-        for (i, &t) in ta.iter().enumerate().step_by(4) {
-            let tt = t + lag;
-            if tt < tb[0] || tt > tb[tb.len() - 1] {
-                continue;
-            }
-            let v = gearflex::signal::bundle::interpolate(tb, b, tt, &mut hint);
-            s += (a[i] - ma) * (v - mb);
-            n += 1;
-        }
-        corr.push((lag, s / n.max(1) as f64));
-    }
-    corr.iter()
-        .max_by(|x, y| x.1.total_cmp(&y.1))
-        .map_or(0.0, |c| c.0)
-}
-
 fn main() -> gearflex::error::Result<()> {
-    let dir = std::env::var("GEARFLEX_AALTO")
-        .map(PathBuf::from)
-        .unwrap_or_else(|_| {
-            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/measured/aalto_testbench")
-        });
-    let Ok(text) = std::fs::read_to_string(dir.join("parameters.toml")) else {
+    let dir = common::data_dir();
+    let Some(published) = common::published(&dir)? else {
         println!(
             "SKIPPED: {} is absent (the Aalto data are not in the repository)",
             dir.display()
         );
         return Ok(());
     };
-    let p: toml::Value = toml::from_str(&text).map_err(|e| gearflex::error::Error::ModelFile {
-        file: dir.join("parameters.toml").display().to_string(),
-        reason: e.to_string(),
-    })?;
-    let arr = |k: &str| -> Vec<f64> {
-        p[k].as_array()
-            .map(|a| {
-                a.iter()
-                    .filter_map(|x| x.as_float().or(x.as_integer().map(|i| i as f64)))
-                    .collect()
-            })
-            .unwrap_or_default()
-    };
-    let (j, k, c, ce) = (
-        arr("inertia_kgm2"),
-        arr("shaft_stiffness_Nm_per_rad"),
-        arr("shaft_damping_Nms_per_rad"),
-        arr("external_damping_Nms_per_rad"),
-    );
-    let ratio: Vec<f64> = p["gear_ratio"]
-        .as_array()
-        .map(|a| {
-            a.iter()
-                .filter_map(|r| r.as_str())
-                .map(|s| match s.split_once('/') {
-                    Some((x, y)) => {
-                        x.parse::<f64>().unwrap_or(f64::NAN) / y.parse::<f64>().unwrap_or(f64::NAN)
-                    }
-                    None => s.parse().unwrap_or(f64::NAN),
-                })
-                .collect()
-        })
-        .unwrap_or_default();
+    let ce = published.external.clone();
     let out = PathBuf::from("out/aalto_baseline");
     std::fs::create_dir_all(&out).map_err(|e| gearflex::error::Error::Io {
         path: out.display().to_string(),
@@ -116,30 +58,11 @@ fn main() -> gearflex::error::Result<()> {
         "set", "speed 1", "speed 2", "torque 1", "torque 2"
     );
     for set in ["impulse", "sin", "step", "ice_2000"] {
-        let sensor = Bundle::read_headerless(&dir.join(format!("{set}_sensor.csv")))?;
-        let motor = Bundle::read_headerless(&dir.join(format!("{set}_motor.csv")))?;
+        let (sensor, motor) = common::logs(&dir, set)?;
         let rows = sensor.time_s.len();
         // the model, starting in rigid rotation at the first measured speed
         let w0 = sensor.column("c2")?[0];
-        let mut toml = format!("name = \"aalto_{set}\"\n");
-        let mut speed = w0;
-        for (i, ji) in j.iter().enumerate() {
-            toml.push_str(&format!(
-                "[[inertias]]\nname = \"J{i}\"\ninertia_kg_m2 = {ji:e}\ndamping_nm_s_per_rad = {:e}\ninitial_speed_rad_s = {speed:e}\n",
-                ce.get(i).copied().unwrap_or(0.0)
-            ));
-            if i < ratio.len() {
-                speed *= ratio[i];
-            }
-        }
-        for (i, ki) in k.iter().enumerate() {
-            toml.push_str(&format!(
-                "[[shafts]]\nname = \"k{i}\"\nbetween = [\"J{i}\", \"J{}\"]\nstiffness_nm_per_rad = {ki:e}\ndamping_nm_s_per_rad = {:e}\nratio = {:e}\n",
-                i + 1,
-                c[i],
-                ratio[i]
-            ));
-        }
+        let mut toml = published.model_toml(&format!("aalto_{set}"), w0);
         // lag of the sensor log behind the motor log: the best correlation of torque 2
         // with the loading motor's torque, over +-1 s in 1 ms steps
         let lag = best_lag(

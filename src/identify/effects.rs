@@ -11,6 +11,8 @@
 //! | `mesh_stiffness` | mesh | `scale` [-] | the mesh stiffness (and double-contact stiffness) times `scale` |
 //! | `shaft_stiffness` | shaft | `scale` [-] | the shaft stiffness times `scale` (a support stiffness when the shaft goes to ground) |
 //! | `torque_ripple` | inertia | `a`, `b` [N m], `f` [Hz] | `a sin(2 pi f t) + b cos(2 pi f t)` on the inertia (for example from the drive) |
+//! | `eccentricity` | gear (an inertia meshing) | `a`, `b` [m] | run-out of the gear: `a sin(theta) + b cos(theta)` added to its mesh's compression (once per revolution) |
+//! | `extra_mode` | inertia | `J` [kg m^2], `f` [Hz] | a flexible mode the model lacks (web, housing, coupling): an inertia `J` on a spring `J (2 pi f)^2` to the location, 2 % of critical damping |
 
 use crate::error::{Error, Result};
 use crate::torsional::load::{LoadSpec, SineSpec};
@@ -33,17 +35,26 @@ pub enum EffectKind {
     ShaftStiffness,
     /// An external torque ripple at one frequency on an inertia.
     TorqueRipple,
+    /// Run-out of a gear.
+    Eccentricity,
+    /// A flexible mode the model lacks, hung on an inertia.
+    ExtraMode,
 }
+
+/// Damping ratio of an added flexible mode [-].
+pub const EXTRA_MODE_DAMPING_RATIO: f64 = 0.02;
 
 impl EffectKind {
     /// Every kind.
-    pub const ALL: [EffectKind; 6] = [
+    pub const ALL: [EffectKind; 8] = [
         EffectKind::ViscousDamping,
         EffectKind::CoulombFriction,
         EffectKind::Backlash,
         EffectKind::MeshStiffness,
         EffectKind::ShaftStiffness,
         EffectKind::TorqueRipple,
+        EffectKind::Eccentricity,
+        EffectKind::ExtraMode,
     ];
 
     /// The name used in model files and reports.
@@ -55,6 +66,8 @@ impl EffectKind {
             EffectKind::MeshStiffness => "mesh_stiffness",
             EffectKind::ShaftStiffness => "shaft_stiffness",
             EffectKind::TorqueRipple => "torque_ripple",
+            EffectKind::Eccentricity => "eccentricity",
+            EffectKind::ExtraMode => "extra_mode",
         }
     }
 
@@ -82,6 +95,8 @@ impl EffectKind {
             EffectKind::Backlash => &["backlash_m"],
             EffectKind::MeshStiffness | EffectKind::ShaftStiffness => &["scale"],
             EffectKind::TorqueRipple => &["sin_amplitude_nm", "cos_amplitude_nm", "frequency_hz"],
+            EffectKind::Eccentricity => &["sin_amplitude_m", "cos_amplitude_m"],
+            EffectKind::ExtraMode => &["inertia_kg_m2", "frequency_hz"],
         }
     }
 }
@@ -180,6 +195,50 @@ impl Effect {
                     ],
                 });
             }
+            EffectKind::Eccentricity => {
+                let m = spec
+                    .meshes
+                    .iter_mut()
+                    .find(|m| &m.driver == loc || &m.driven == loc)
+                    .ok_or_else(|| missing("mesh on the gear"))?;
+                let r = if &m.driver == loc {
+                    &mut m.driver_runout_m
+                } else {
+                    &mut m.driven_runout_m
+                };
+                r[0] += p[0];
+                r[1] += p[1];
+            }
+            EffectKind::ExtraMode => {
+                let host = spec
+                    .inertias
+                    .iter()
+                    .find(|j| &j.name == loc)
+                    .cloned()
+                    .ok_or_else(|| missing("inertia"))?;
+                let name = format!("mode_{loc}");
+                if spec.inertias.iter().any(|j| j.name == name) {
+                    return Err(Error::param(
+                        format!("extra_mode at `{loc}`"),
+                        "the location has one already",
+                    ));
+                }
+                let k = p[0] * (std::f64::consts::TAU * p[1]).powi(2);
+                spec.inertias.push(crate::torsional::InertiaSpec {
+                    name: name.clone(),
+                    inertia_kg_m2: p[0],
+                    damping_nm_s_per_rad: 0.0,
+                    initial_speed_rad_s: host.initial_speed_rad_s,
+                    initial_angle_rad: host.initial_angle_rad,
+                });
+                spec.shafts.push(crate::torsional::ShaftSpec {
+                    name: format!("{name}_spring"),
+                    between: [loc.clone(), name],
+                    stiffness_nm_per_rad: k,
+                    damping_nm_s_per_rad: 2.0 * EXTRA_MODE_DAMPING_RATIO * (k * p[0]).sqrt(),
+                    ratio: 1.0,
+                });
+            }
         }
         Ok(())
     }
@@ -193,11 +252,16 @@ impl Effect {
             .zip(&self.parameters)
             .map(|(n, v)| (n.to_string(), *v))
             .collect();
-        if self.kind == EffectKind::TorqueRipple {
-            out.push((
+        match self.kind {
+            EffectKind::TorqueRipple => out.push((
                 "amplitude_nm".into(),
                 self.parameters[0].hypot(self.parameters[1]),
-            ));
+            )),
+            EffectKind::Eccentricity => out.push((
+                "amplitude_m".into(),
+                self.parameters[0].hypot(self.parameters[1]),
+            )),
+            _ => {}
         }
         out
     }

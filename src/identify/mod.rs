@@ -485,6 +485,44 @@ impl Problem {
             EffectKind::MeshStiffness | EffectKind::ShaftStiffness => {
                 Bounds::new(vec![1.0], vec![0.1], vec![10.0], vec![1.0]).with_grid(0.3, 3.0, 9)
             }
+            EffectKind::Eccentricity => {
+                // run-out up to 1 % of the gear's base radius
+                let r = s
+                    .meshes
+                    .iter()
+                    .find_map(|m| {
+                        if m.driver == location {
+                            Some(m.driver_base_radius_m)
+                        } else if m.driven == location {
+                            Some(m.driven_base_radius_m)
+                        } else {
+                            None
+                        }
+                    })
+                    .unwrap_or(0.01);
+                Bounds::new(
+                    vec![0.0, 0.0],
+                    vec![-0.01 * r, -0.01 * r],
+                    vec![0.01 * r, 0.01 * r],
+                    vec![1e-4 * r, 1e-4 * r],
+                )
+            }
+            EffectKind::ExtraMode => {
+                let j = s
+                    .inertias
+                    .iter()
+                    .find(|j| j.name == location)
+                    .map(|j| j.inertia_kg_m2)
+                    .unwrap_or(1.0);
+                let df =
+                    1.0 / (self.data.time_s[self.train.last().copied().unwrap_or(1)]).max(1e-9);
+                Bounds::new(
+                    vec![0.05 * j, freq_hz],
+                    vec![1e-4 * j, (freq_hz - 3.0 * df).max(0.1)],
+                    vec![2.0 * j, freq_hz + 3.0 * df],
+                    vec![0.05 * j, freq_hz.max(1.0)],
+                )
+            }
             EffectKind::TorqueRipple => {
                 let df =
                     1.0 / (self.data.time_s[self.train.last().copied().unwrap_or(1)]).max(1e-9);
@@ -784,6 +822,18 @@ pub fn identify(
                 ripple_f.push(l.frequency_hz);
             }
         }
+        // added modes at the two strongest lines that are no input line (a mode the
+        // model lacks also moves its neighbours, so the line may sit near one of the
+        // model's natural frequencies)
+        let mut mode_f: Vec<f64> = Vec::new();
+        for l in by_prominence
+            .iter()
+            .filter(|l| !l.label.starts_with("input line"))
+        {
+            if mode_f.iter().all(|f| (f - l.frequency_hz).abs() > 0.5) && mode_f.len() < 2 {
+                mode_f.push(l.frequency_hz);
+            }
+        }
         for kind in &kinds {
             let locations: Vec<(String, f64)> = match kind {
                 EffectKind::ViscousDamping | EffectKind::CoulombFriction => pb
@@ -797,6 +847,24 @@ pub fn identify(
                     .inertias
                     .iter()
                     .flat_map(|j| ripple_f.iter().map(move |f| (j.name.clone(), *f)))
+                    .collect(),
+                EffectKind::ExtraMode => pb
+                    .spec
+                    .inertias
+                    .iter()
+                    .flat_map(|j| mode_f.iter().map(move |f| (j.name.clone(), *f)))
+                    .collect(),
+                EffectKind::Eccentricity => pb
+                    .spec
+                    .inertias
+                    .iter()
+                    .filter(|j| {
+                        pb.spec
+                            .meshes
+                            .iter()
+                            .any(|m| m.driver == j.name || m.driven == j.name)
+                    })
+                    .map(|j| (j.name.clone(), 0.0))
                     .collect(),
                 EffectKind::Backlash | EffectKind::MeshStiffness => pb
                     .spec

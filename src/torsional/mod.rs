@@ -262,6 +262,16 @@ pub struct MeshSpec {
     /// current compression (one fixed-point pass).
     #[serde(default)]
     pub tvms_table: Option<String>,
+    /// Run-out (eccentricity) of the driver: the compression gains
+    /// `a sin(theta_driver) + b cos(theta_driver)` [m], `[a, b]` (once per driver
+    /// revolution; the torque the run-out's lever adds is left out, second order in
+    /// `e / r_b`).
+    #[serde(default)]
+    pub driver_runout_m: [f64; 2],
+    /// The same for the driven gear (its angle, its sign: `- a sin(theta_driven) -
+    /// b cos(theta_driven)`).
+    #[serde(default)]
+    pub driven_runout_m: [f64; 2],
 }
 
 /// A constant external torque on an inertia.
@@ -426,12 +436,23 @@ pub struct MeshLine {
     pub efficiency: f64,
     /// Mean stiffness [N/m] (modal analysis).
     pub mean_stiffness_n_per_m: f64,
+    /// Run-out terms `(inertia, a, b)`: `a sin(theta_i) + b cos(theta_i)` [m] added
+    /// to the compression.
+    pub runout: Vec<(usize, f64, f64)>,
 }
 
 impl MeshLine {
-    /// Compression [m].
+    /// Compression [m] (with the gears' run-out).
     pub fn delta(&self, theta: &[f64]) -> f64 {
-        self.coeffs.iter().map(|&(i, c)| c * theta[i]).sum()
+        let d: f64 = self.coeffs.iter().map(|&(i, c)| c * theta[i]).sum();
+        d + self
+            .runout
+            .iter()
+            .map(|&(i, a, b)| {
+                let (sn, cs) = theta[i].sin_cos();
+                a * sn + b * cs
+            })
+            .sum::<f64>()
     }
     /// Compression beyond the dead zone [m]: `delta` on the drive flank (`delta > 0`),
     /// `delta + b` on the coast flank (`delta < -b`), else 0 (seed 003 Eq. 14).
@@ -539,6 +560,14 @@ fn mesh_lines(
                 }
             }
         };
+        if me
+            .driver_runout_m
+            .iter()
+            .chain(&me.driven_runout_m)
+            .any(|v| !v.is_finite())
+        {
+            return Err(Error::param(p, "run-out amplitudes must be finite"));
+        }
         let mean = table.mean_stiffness(0.0);
         out.push(MeshLine {
             name: me.name.clone(),
@@ -549,6 +578,11 @@ fn mesh_lines(
             backlash_m: me.backlash_m,
             efficiency: me.efficiency,
             mean_stiffness_n_per_m: mean,
+            runout: [(a, me.driver_runout_m, 1.0), (b, me.driven_runout_m, -1.0)]
+                .into_iter()
+                .filter(|(_, r, _)| r[0] != 0.0 || r[1] != 0.0)
+                .map(|(i, r, sg)| (i, sg * r[0], sg * r[1]))
+                .collect(),
         });
     }
     for (g, pl) in spec.planetary.iter().enumerate() {
@@ -618,6 +652,7 @@ fn mesh_lines(
                     backlash_m: pm.backlash_m,
                     efficiency: 1.0,
                     mean_stiffness_n_per_m: kk,
+                    runout: vec![],
                 });
             }
         }

@@ -1,0 +1,130 @@
+//! The Aalto test bench's published model and its logs, shared by the
+//! `aalto_baseline` and `aalto_identify` examples (the data stay outside the
+//! repository).
+
+use gearflex::signal::bundle::Bundle;
+use std::path::{Path, PathBuf};
+
+/// The published 22-inertia model's parameters (`parameters.toml` of the data).
+pub struct Published {
+    /// [kg m^2].
+    pub inertia: Vec<f64>,
+    /// [N m/rad].
+    pub stiffness: Vec<f64>,
+    /// [N m s/rad].
+    pub damping: Vec<f64>,
+    /// External damping per inertia [N m s/rad].
+    pub external: Vec<f64>,
+    /// Gear ratio per shaft.
+    pub ratio: Vec<f64>,
+}
+
+/// The data directory (`$GEARFLEX_AALTO` or `../shared/measured/aalto_testbench`).
+pub fn data_dir() -> PathBuf {
+    std::env::var("GEARFLEX_AALTO")
+        .map(PathBuf::from)
+        .unwrap_or_else(|_| {
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/measured/aalto_testbench")
+        })
+}
+
+/// Read `parameters.toml`; None when the data are absent.
+pub fn published(dir: &Path) -> gearflex::error::Result<Option<Published>> {
+    let Ok(text) = std::fs::read_to_string(dir.join("parameters.toml")) else {
+        return Ok(None);
+    };
+    let p: toml::Value = toml::from_str(&text).map_err(|e| gearflex::error::Error::ModelFile {
+        file: dir.join("parameters.toml").display().to_string(),
+        reason: e.to_string(),
+    })?;
+    let arr = |k: &str| -> Vec<f64> {
+        p[k].as_array()
+            .map(|a| {
+                a.iter()
+                    .filter_map(|x| x.as_float().or(x.as_integer().map(|i| i as f64)))
+                    .collect()
+            })
+            .unwrap_or_default()
+    };
+    let ratio: Vec<f64> = p["gear_ratio"]
+        .as_array()
+        .map(|a| {
+            a.iter()
+                .filter_map(|r| r.as_str())
+                .map(|s| match s.split_once('/') {
+                    Some((x, y)) => {
+                        x.parse::<f64>().unwrap_or(f64::NAN) / y.parse::<f64>().unwrap_or(f64::NAN)
+                    }
+                    None => s.parse().unwrap_or(f64::NAN),
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    Ok(Some(Published {
+        inertia: arr("inertia_kgm2"),
+        stiffness: arr("shaft_stiffness_Nm_per_rad"),
+        damping: arr("shaft_damping_Nms_per_rad"),
+        external: arr("external_damping_Nms_per_rad"),
+        ratio,
+    }))
+}
+
+impl Published {
+    /// The model as TOML (inertias `J0..J21`, shafts `k0..k20`), in rigid rotation at
+    /// `w0` [rad/s] of J0 at the start.
+    pub fn model_toml(&self, name: &str, w0: f64) -> String {
+        let mut toml = format!("name = \"{name}\"\n");
+        let mut speed = w0;
+        for (i, ji) in self.inertia.iter().enumerate() {
+            toml.push_str(&format!(
+                "[[inertias]]\nname = \"J{i}\"\ninertia_kg_m2 = {ji:e}\ndamping_nm_s_per_rad = {:e}\ninitial_speed_rad_s = {speed:e}\n",
+                self.external.get(i).copied().unwrap_or(0.0)
+            ));
+            if i < self.ratio.len() {
+                speed *= self.ratio[i];
+            }
+        }
+        for (i, ki) in self.stiffness.iter().enumerate() {
+            toml.push_str(&format!(
+                "[[shafts]]\nname = \"k{i}\"\nbetween = [\"J{i}\", \"J{}\"]\nstiffness_nm_per_rad = {ki:e}\ndamping_nm_s_per_rad = {:e}\nratio = {:e}\n",
+                i + 1,
+                self.damping[i],
+                self.ratio[i]
+            ));
+        }
+        toml
+    }
+}
+
+/// The lag `L` [s] in -1..1 s maximising the correlation of `b(t + L)` with `a(t)`.
+pub fn best_lag(ta: &[f64], a: &[f64], tb: &[f64], b: &[f64]) -> f64 {
+    let mean = |x: &[f64]| x.iter().sum::<f64>() / x.len() as f64;
+    let (ma, mb) = (mean(a), mean(b));
+    let mut corr = Vec::new();
+    for k in -1000..=1000 {
+        let lag = k as f64 * 1e-3;
+        let mut hint = 0;
+        let (mut s, mut n) = (0.0, 0usize);
+        for (i, &t) in ta.iter().enumerate().step_by(4) {
+            let tt = t + lag;
+            if tt < tb[0] || tt > tb[tb.len() - 1] {
+                continue;
+            }
+            let v = gearflex::signal::bundle::interpolate(tb, b, tt, &mut hint);
+            s += (a[i] - ma) * (v - mb);
+            n += 1;
+        }
+        corr.push((lag, s / n.max(1) as f64));
+    }
+    corr.iter()
+        .max_by(|x, y| x.1.total_cmp(&y.1))
+        .map_or(0.0, |c| c.0)
+}
+
+/// The two logs of a set, headerless.
+pub fn logs(dir: &Path, set: &str) -> gearflex::error::Result<(Bundle, Bundle)> {
+    Ok((
+        Bundle::read_headerless(&dir.join(format!("{set}_sensor.csv")))?,
+        Bundle::read_headerless(&dir.join(format!("{set}_motor.csv")))?,
+    ))
+}

@@ -1,0 +1,134 @@
+//! The closed loop on real data: the Aalto test bench's published 22-inertia model,
+//! driven by the measured motor torques, identified against the measured speeds and
+//! torques (`gearflex::identify`). Prints the error before and after and the effects
+//! found with their evidence; writes the report (`report.md`, `report.json`, plots) to
+//! `out/aalto_identify/<set>/`. The data stay outside the repository (read from
+//! `../shared/measured/aalto_testbench/` or `$GEARFLEX_AALTO`); the example says
+//! SKIPPED without them. Channel mapping, drive scaling and the sensor lag are those
+//! of `examples/aalto_baseline.rs`.
+//!
+//! Run: `cargo run --release --example aalto_identify [set]` (set: impulse, sin, step,
+//! ice_2000; default step).
+
+#[path = "aalto/common.rs"]
+mod common;
+
+use gearflex::identify::{identify, report::write_report, IdentifySettings};
+use gearflex::signal::bundle::{interpolate, Bundle};
+use gearflex::torsional::TorsionalSpec;
+use std::path::PathBuf;
+
+/// Sampling step of the merged bundle [s] (the logs are at ~1 kHz).
+const DT: f64 = 2e-3;
+
+fn main() -> gearflex::error::Result<()> {
+    let set = std::env::args().nth(1).unwrap_or_else(|| "step".into());
+    let dir = common::data_dir();
+    let Some(published) = common::published(&dir)? else {
+        println!(
+            "SKIPPED: {} is absent (the Aalto data are not in the repository)",
+            dir.display()
+        );
+        return Ok(());
+    };
+    let (sensor, motor) = common::logs(&dir, &set)?;
+    let lag = common::best_lag(
+        &motor.time_s,
+        motor.column("c5")?,
+        &sensor.time_s,
+        sensor.column("c5")?,
+    );
+    let t_end = (motor.time_s[motor.time_s.len() - 1])
+        .min(sensor.time_s[sensor.time_s.len() - 1] - lag)
+        - 1e-3;
+    // one bundle on the motor log's clock: inputs from the motor log, outputs from
+    // the sensor log shifted by the lag
+    let n = (t_end / DT) as usize + 1;
+    let time_s: Vec<f64> = (0..n).map(|k| k as f64 * DT).collect();
+    let resampled = |b: &Bundle, col: &str, shift: f64| -> gearflex::error::Result<Vec<f64>> {
+        let x = b.column(col)?;
+        let mut hint = 0;
+        Ok(time_s
+            .iter()
+            .map(|t| interpolate(&b.time_s, x, t + shift, &mut hint))
+            .collect())
+    };
+    let data = Bundle {
+        source: format!(
+            "Aalto test bench, set `{set}` (motor and sensor logs merged, sensor lag {lag:.3} s)"
+        ),
+        time_s: time_s.clone(),
+        names: [
+            "torque:J0",
+            "torque:J21",
+            "speed:J6",
+            "speed:J7",
+            "torque:k8",
+            "torque:k18",
+        ]
+        .map(String::from)
+        .to_vec(),
+        columns: vec![
+            resampled(&motor, "c3", 0.0)?,
+            resampled(&motor, "c5", 0.0)?,
+            resampled(&sensor, "c2", lag)?,
+            resampled(&sensor, "c3", lag)?,
+            resampled(&sensor, "c4", lag)?,
+            resampled(&sensor, "c5", lag)?,
+        ],
+    };
+    let w0 = data.columns[2][0];
+    let mut toml = published.model_toml(&format!("aalto_{set}"), w0);
+    toml.push_str(
+        r#"
+[identify]
+inputs = [
+  { channel = "torque:J0", inertia = "J0" },
+  { channel = "torque:J21", inertia = "J21", scale = -1.0 },
+]
+outputs = ["speed:J6", "speed:J7", "torque:k8", "torque:k18"]
+kinds = ["viscous_damping", "coulomb_friction", "shaft_stiffness", "torque_ripple"]
+samples_per_channel = 800
+"#,
+    );
+    let spec = TorsionalSpec::parse(&toml, "aalto (generated)")?;
+    let r = identify(&spec, &data, &IdentifySettings { progress: true })?;
+    let out = PathBuf::from(format!("out/aalto_identify/{set}"));
+    write_report(&r, &out)?;
+    println!(
+        "Aalto bench, set {set}: {} s at {} ms, sensor lag {lag:.3} s",
+        t_end,
+        DT * 1e3
+    );
+    println!(
+        "{:<14} {:>10} {:>10} {:>16} {:>16}",
+        "NRMSE [%]", "published", "identified", "held-out publ.", "held-out ident."
+    );
+    for ch in &r.channels {
+        println!(
+            "{:<14} {:>10.3} {:>10.3} {:>16.3} {:>16.3}",
+            ch,
+            r.nrmse_before[ch],
+            r.nrmse_after[ch],
+            r.nrmse_holdout_before[ch],
+            r.nrmse_holdout_after[ch]
+        );
+    }
+    for e in &r.effects {
+        println!(
+            "effect: {} at {}: {:?} (BIC gain {:.0}, held-out squared error {:+.1} %)",
+            e.kind.name(),
+            e.location,
+            e.parameters,
+            e.delta_bic,
+            -100.0 * e.holdout_improvement
+        );
+    }
+    println!(
+        "{} simulations, {:.1} s; report in {}",
+        r.simulations,
+        r.wall_s,
+        out.display()
+    );
+    Ok(())
+}
