@@ -18,7 +18,10 @@ fn nominal() -> TorsionalSpec {
 }
 
 fn run(effect: Option<Effect>) -> Report {
-    let nominal = nominal();
+    run_on(nominal(), effect)
+}
+
+fn run_on(nominal: TorsionalSpec, effect: Option<Effect>) -> Report {
     let mut truth = nominal.clone();
     if let Some(e) = &effect {
         e.apply(&mut truth).unwrap();
@@ -55,11 +58,25 @@ fn run(effect: Option<Effect>) -> Report {
 }
 
 fn check(kind: EffectKind, location: &str, parameters: Vec<f64>, key: &str, truth: f64) {
-    let r = run(Some(Effect {
-        kind,
-        location: location.into(),
-        parameters,
-    }));
+    check_on(nominal(), kind, location, parameters, key, truth)
+}
+
+fn check_on(
+    nominal: TorsionalSpec,
+    kind: EffectKind,
+    location: &str,
+    parameters: Vec<f64>,
+    key: &str,
+    truth: f64,
+) {
+    let r = run_on(
+        nominal,
+        Some(Effect {
+            kind,
+            location: location.into(),
+            parameters,
+        }),
+    );
     assert_eq!(r.effects.len(), 1, "{:?}", r.effects);
     let e = &r.effects[0];
     assert_eq!(e.kind, kind, "{:?}", r.effects);
@@ -269,4 +286,35 @@ shafts = [
     .unwrap();
     eprintln!("mean-power form {c}, seed 000 Eq. 7 (rms form) {eq7}; true 0.8");
     assert!((c - 0.8).abs() < 0.03 * 0.8, "{c}");
+}
+
+#[test]
+fn finds_a_run_out_of_the_pinion() {
+    // the demo train spinning (motor 100 rad/s at the start): a 45 um run-out of the
+    // pinion is a 16 Hz (falling with the speed) transmission error. (From rest, at
+    // 1-10 rad/s, the train takes such a run-out up as rigid-body motion and the data
+    // show nothing of it.)
+    let mut s = nominal();
+    // eccentricity is opt-in: every kind of the catalogue competes here
+    s.identify.as_mut().unwrap().kinds = Some(
+        EffectKind::ALL
+            .iter()
+            .map(|k| k.name().to_string())
+            .collect(),
+    );
+    for j in &mut s.inertias {
+        j.initial_speed_rad_s = if j.name == "motor" || j.name == "pinion" {
+            100.0
+        } else {
+            40.0
+        };
+    }
+    check_on(
+        s,
+        EffectKind::Eccentricity,
+        "pinion",
+        vec![4e-5, 2e-5],
+        "amplitude_m",
+        20f64.sqrt() * 1e-5,
+    );
 }

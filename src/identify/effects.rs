@@ -45,6 +45,20 @@ pub enum EffectKind {
 pub const EXTRA_MODE_DAMPING_RATIO: f64 = 0.02;
 
 impl EffectKind {
+    /// The kinds considered unless a model names others: the six recovered on
+    /// synthetic data by `tests/identify.rs` (from rest). `eccentricity` (validated on a
+    /// spinning train only) and `extra_mode` (not yet recovered) are opt-in: left in
+    /// by default they took up the chaotic rattle left after a backlash fit (a 62 um
+    /// run-out with 27 % held-out gain) or slow drifts (a 0.1 Hz "mode").
+    pub const DEFAULT: [EffectKind; 6] = [
+        EffectKind::ViscousDamping,
+        EffectKind::CoulombFriction,
+        EffectKind::Backlash,
+        EffectKind::MeshStiffness,
+        EffectKind::ShaftStiffness,
+        EffectKind::TorqueRipple,
+    ];
+
     /// Every kind.
     pub const ALL: [EffectKind; 8] = [
         EffectKind::ViscousDamping,
@@ -216,6 +230,15 @@ impl Effect {
                     .find(|j| &j.name == loc)
                     .cloned()
                     .ok_or_else(|| missing("inertia"))?;
+                if !(p[0] > 0.0 && p[1] > 0.0 && p[0].is_finite() && p[1].is_finite()) {
+                    return Err(Error::param(
+                        format!("extra_mode at `{loc}`"),
+                        format!(
+                            "inertia and frequency must be positive, got {} kg m^2, {} Hz",
+                            p[0], p[1]
+                        ),
+                    ));
+                }
                 let name = format!("mode_{loc}");
                 if spec.inertias.iter().any(|j| j.name == name) {
                     return Err(Error::param(

@@ -77,7 +77,8 @@ pub struct IdentifySpec {
     /// (default 0.10; see the module doc).
     #[serde(default = "default_margin")]
     pub min_holdout_improvement: f64,
-    /// Effect kinds considered (default all of the catalogue).
+    /// Effect kinds considered (default [`EffectKind::DEFAULT`]: the kinds validated on
+    /// synthetic data; `eccentricity` and `extra_mode` must be named).
     #[serde(default)]
     pub kinds: Option<Vec<String>>,
     /// Residual samples per channel at most (the data are decimated to it for the
@@ -516,10 +517,13 @@ impl Problem {
                     .unwrap_or(1.0);
                 let df =
                     1.0 / (self.data.time_s[self.train.last().copied().unwrap_or(1)]).max(1e-9);
+                // the mode's own frequency lies near the residual line it makes,
+                // but coupling moves the line: a factor of two either way
+                let _ = df;
                 Bounds::new(
-                    vec![0.05 * j, freq_hz],
-                    vec![1e-4 * j, (freq_hz - 3.0 * df).max(0.1)],
-                    vec![2.0 * j, freq_hz + 3.0 * df],
+                    vec![0.05 * j, freq_hz.max(0.1)],
+                    vec![1e-4 * j, (0.5 * freq_hz).max(0.1)],
+                    vec![2.0 * j, (2.0 * freq_hz).max(0.2)],
                     vec![0.05 * j, freq_hz.max(1.0)],
                 )
             }
@@ -721,7 +725,7 @@ pub fn identify(
             .iter()
             .map(|s| EffectKind::parse(s))
             .collect::<Result<_>>()?,
-        None => EffectKind::ALL.to_vec(),
+        None => EffectKind::DEFAULT.to_vec(),
     };
 
     // nominal
@@ -1010,7 +1014,12 @@ pub fn identify(
                 pb.parameter_box(e.kind, &e.location, f)
             })
             .collect::<Result<_>>()?;
-        let (refit, fit) = pb.fit(&[], &free, &boxes, 10)?;
+        // (a refit that fails, for example a simulation that does not run at some
+        // trial point, keeps the values fitted one by one)
+        let (refit, fit) = match pb.fit(&[], &free, &boxes, 10) {
+            Ok(x) => x,
+            Err(_) => pb.fit(&[], &free, &boxes, 0)?,
+        };
         let nc = calibrated_effects.len();
         calibrated_effects = refit[..nc].to_vec();
         accepted = refit[nc..].to_vec();
