@@ -515,11 +515,8 @@ impl Problem {
                     .find(|j| j.name == location)
                     .map(|j| j.inertia_kg_m2)
                     .unwrap_or(1.0);
-                let df =
-                    1.0 / (self.data.time_s[self.train.last().copied().unwrap_or(1)]).max(1e-9);
                 // the mode's own frequency lies near the residual line it makes,
                 // but coupling moves the line: a factor of two either way
-                let _ = df;
                 Bounds::new(
                     vec![0.05 * j, freq_hz.max(0.1)],
                     vec![1e-4 * j, (0.5 * freq_hz).max(0.1)],
@@ -964,19 +961,12 @@ pub fn identify(
                 let h1 = ssr(&pb.residuals(&sim, &pb.hold));
                 let k = fe[0].parameters.len() as f64;
                 let dbic = n_res * (ssr0 / (2.0 * fit.cost).max(1e-300)).ln() - k * n_res.ln();
-                Some((
-                    CandidateScore {
-                        effect: fe[0].clone(),
-                        cost: fit.cost,
-                        delta_bic: dbic,
-                        holdout_improvement: Some(1.0 - h1 / hold0.max(1e-300)),
-                    },
-                    fit.sd,
-                ))
-            })
-            .map(|(s, sd)| {
-                let _ = sd;
-                s
+                Some(CandidateScore {
+                    effect: fe[0].clone(),
+                    cost: fit.cost,
+                    delta_bic: dbic,
+                    holdout_improvement: Some(1.0 - h1 / hold0.max(1e-300)),
+                })
             })
             .collect();
         scores.sort_by(|a, b| b.delta_bic.total_cmp(&a.delta_bic));
@@ -1061,12 +1051,9 @@ pub fn identify(
         for (f, e) in found_effects.iter_mut().zip(&accepted) {
             f.parameters = e.named_parameters().into_iter().collect();
         }
-        let mut k = 0;
         for (c, e) in calibrated.iter_mut().zip(&calibrated_effects) {
             c.parameters = e.named_parameters().into_iter().collect();
-            k += e.parameters.len();
         }
-        let _ = k;
         current = pb.simulate(
             &calibrated_effects
                 .iter()
