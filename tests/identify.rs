@@ -318,3 +318,42 @@ fn finds_a_run_out_of_the_pinion() {
         20f64.sqrt() * 1e-5,
     );
 }
+
+#[test]
+fn declared_equivalent_parameters_are_calibrated_first() {
+    // the model file declares the load shaft's stiffness as a parameter to calibrate:
+    // it is fitted before any search (0.7 in the data), and then nothing is missing
+    let mut s = nominal();
+    s.identify.as_mut().unwrap().calibrate = vec![gearflex::identify::ParameterSpec {
+        kind: "shaft_stiffness".into(),
+        location: "load_shaft".into(),
+    }];
+    let mut truth = nominal();
+    Effect {
+        kind: EffectKind::ShaftStiffness,
+        location: "load_shaft".into(),
+        parameters: vec![0.7],
+    }
+    .apply(&mut truth)
+    .unwrap();
+    let data = synthesize(
+        &truth,
+        &demo_inputs(&truth, N, DT).unwrap(),
+        &SyntheticSettings {
+            dt_s: DT,
+            ..SyntheticSettings::default()
+        },
+    )
+    .unwrap();
+    let r = identify(&s, &data, &IdentifySettings::default()).unwrap();
+    assert_eq!(r.calibrated.len(), 1);
+    let v = r.calibrated[0].parameters["scale"];
+    assert!((v - 0.7).abs() < 0.01 * 0.7, "{v}");
+    assert!(r.effects.is_empty(), "{:?}", r.effects);
+    // a ripple cannot be declared (it needs a frequency)
+    s.identify.as_mut().unwrap().calibrate[0].kind = "torque_ripple".into();
+    let e = identify(&s, &data, &IdentifySettings::default())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("frequency"), "{e}");
+}

@@ -780,6 +780,12 @@ pub fn identify(
         let mut boxes = Vec::new();
         for p in &pb.config.calibrate {
             let kind = EffectKind::parse(&p.kind)?;
+            if matches!(kind, EffectKind::TorqueRipple | EffectKind::ExtraMode) {
+                return Err(Error::param(
+                    format!("identify.calibrate `{}` at `{}`", p.kind, p.location),
+                    "needs a frequency: leave ripples and modes to the search",
+                ));
+            }
             let b = pb.parameter_box(kind, &p.location, 0.0)?;
             free.push(Effect {
                 kind,
@@ -787,6 +793,35 @@ pub fn identify(
                 parameters: b.start.clone(),
             });
             boxes.push(b);
+        }
+        // one-parameter kinds start from their best grid point (the others held at
+        // their starts), as the search's candidates do; then all together by LM
+        for i in 0..free.len() {
+            if boxes[i].grid.is_empty() {
+                continue;
+            }
+            let others: Vec<Effect> = free
+                .iter()
+                .enumerate()
+                .filter(|(k, _)| *k != i)
+                .map(|(_, e)| e.clone())
+                .collect();
+            let coarse = boxes[i]
+                .grid
+                .iter()
+                .filter_map(|v| {
+                    let trial = Effect {
+                        parameters: vec![*v],
+                        ..free[i].clone()
+                    };
+                    let mut with = others.clone();
+                    with.push(trial.clone());
+                    pb.train_cost(&with).map(|c| (trial, c))
+                })
+                .min_by(|a, b| a.1.total_cmp(&b.1));
+            if let Some((best, _)) = coarse {
+                free[i] = pb.refine_on_grids(&others, &best, &boxes[i], 2);
+            }
         }
         let (fitted, fit) = pb.fit(&[], &free, &boxes, 20)?;
         let mut k = 0;
