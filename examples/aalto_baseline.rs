@@ -39,12 +39,7 @@ use gearflex::torsional::TorsionalSpec;
 use std::path::PathBuf;
 
 fn main() -> gearflex::error::Result<()> {
-    let dir = common::data_dir();
-    let Some(published) = common::published(&dir)? else {
-        println!(
-            "SKIPPED: {} is absent (the Aalto data are not in the repository)",
-            dir.display()
-        );
+    let Some((dir, published)) = common::open()? else {
         return Ok(());
     };
     let ce = published.external.clone();

@@ -23,12 +23,7 @@ const DT: f64 = 2e-3;
 
 fn main() -> gearflex::error::Result<()> {
     let set = std::env::args().nth(1).unwrap_or_else(|| "step".into());
-    let dir = common::data_dir();
-    let Some(published) = common::published(&dir)? else {
-        println!(
-            "SKIPPED: {} is absent (the Aalto data are not in the repository)",
-            dir.display()
-        );
+    let Some((dir, published)) = common::open()? else {
         return Ok(());
     };
     let (sensor, motor) = common::logs(&dir, &set)?;

@@ -17,6 +17,21 @@ fn nominal() -> TorsionalSpec {
     TorsionalSpec::load(&path).unwrap()
 }
 
+/// Synthetic data of `truth` on the demo inputs: motor torque 1 N m + a 1.3-71 Hz
+/// multisine whose peaks reverse the mesh torque; load torque -0.5 - 0.3 sin(2 pi
+/// 2.3 t); 2 s at 5 kHz.
+fn data_of(truth: &TorsionalSpec) -> gearflex::signal::bundle::Bundle {
+    synthesize(
+        truth,
+        &demo_inputs(truth, N, DT).unwrap(),
+        &SyntheticSettings {
+            dt_s: DT,
+            ..SyntheticSettings::default()
+        },
+    )
+    .unwrap()
+}
+
 fn run(effect: Option<Effect>) -> Report {
     run_on(nominal(), effect)
 }
@@ -26,17 +41,7 @@ fn run_on(nominal: TorsionalSpec, effect: Option<Effect>) -> Report {
     if let Some(e) = &effect {
         e.apply(&mut truth).unwrap();
     }
-    // motor torque 1 N m + a 1.3-71 Hz multisine whose peaks reverse the mesh
-    // torque; load torque -0.5 - 0.3 sin(2 pi 2.3 t)
-    let data = synthesize(
-        &truth,
-        &demo_inputs(&truth, N, DT).unwrap(),
-        &SyntheticSettings {
-            dt_s: DT,
-            ..SyntheticSettings::default()
-        },
-    )
-    .unwrap();
+    let data = data_of(&truth);
     let r = identify(&nominal, &data, &IdentifySettings::default()).unwrap();
     eprintln!(
         "truth {effect:?}\nfound {:#?}\nbefore {:?}\nafter {:?}\n{} simulations, {:.1} s",
@@ -336,15 +341,7 @@ fn declared_equivalent_parameters_are_calibrated_first() {
     }
     .apply(&mut truth)
     .unwrap();
-    let data = synthesize(
-        &truth,
-        &demo_inputs(&truth, N, DT).unwrap(),
-        &SyntheticSettings {
-            dt_s: DT,
-            ..SyntheticSettings::default()
-        },
-    )
-    .unwrap();
+    let data = data_of(&truth);
     let r = identify(&s, &data, &IdentifySettings::default()).unwrap();
     assert_eq!(r.calibrated.len(), 1);
     let v = r.calibrated[0].parameters["scale"];

@@ -28,6 +28,22 @@ pub fn data_dir() -> PathBuf {
         })
 }
 
+/// The data directory and its published model, or None (after saying SKIPPED) when the
+/// data are absent.
+pub fn open() -> gearflex::error::Result<Option<(PathBuf, Published)>> {
+    let dir = data_dir();
+    match published(&dir)? {
+        Some(p) => Ok(Some((dir, p))),
+        None => {
+            println!(
+                "SKIPPED: {} is absent (the Aalto data are not in the repository)",
+                dir.display()
+            );
+            Ok(None)
+        }
+    }
+}
+
 /// Read `parameters.toml`; None when the data are absent.
 pub fn published(dir: &Path) -> gearflex::error::Result<Option<Published>> {
     let Ok(text) = std::fs::read_to_string(dir.join("parameters.toml")) else {

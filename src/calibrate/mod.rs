@@ -218,33 +218,8 @@ where
     let mut jac = vec![0.0; m * n];
     let mut fresh = false;
     for _ in 0..settings.max_iterations {
-        // forward differences, one simulation per parameter, in parallel; a step
-        // that would leave the bounds goes the other way
-        let cols: Vec<Result<(Vec<f64>, f64)>> = (0..n)
-            .into_par_iter()
-            .map(|j| {
-                let mut h = settings.fd_relative * p[j].abs().max(typical[j]);
-                if p[j] + h > hi[j] {
-                    h = -h;
-                }
-                let mut q = p.clone();
-                q[j] += h;
-                Ok((r(&q)?, h))
-            })
-            .collect();
+        fd_jacobian(&r, &p, &res, hi, typical, settings.fd_relative, &mut jac)?;
         evaluations += n;
-        for (j, c) in cols.into_iter().enumerate() {
-            let (rj, h) = c?;
-            if rj.len() != m {
-                return Err(Error::param(
-                    "calibration",
-                    format!("residual length changed from {m} to {}", rj.len()),
-                ));
-            }
-            for i in 0..m {
-                jac[i * n + j] = (rj[i] - res[i]) / h;
-            }
-        }
         fresh = true;
         let (h, g) = normal_equations(&jac, &res, m, n);
         let d: Vec<f64> = (0..n).map(|i| h[i * n + i].sqrt().max(1e-300)).collect();
@@ -312,25 +287,8 @@ where
     }
     if !fresh {
         // the covariance needs J at the optimum
-        let cols: Vec<Result<(Vec<f64>, f64)>> = (0..n)
-            .into_par_iter()
-            .map(|j| {
-                let mut h = settings.fd_relative * p[j].abs().max(typical[j]);
-                if p[j] + h > hi[j] {
-                    h = -h;
-                }
-                let mut q = p.clone();
-                q[j] += h;
-                Ok((r(&q)?, h))
-            })
-            .collect();
+        fd_jacobian(&r, &p, &res, hi, typical, settings.fd_relative, &mut jac)?;
         evaluations += n;
-        for (j, c) in cols.into_iter().enumerate() {
-            let (rj, h) = c?;
-            for i in 0..m {
-                jac[i * n + j] = (rj[i] - res[i]) / h;
-            }
-        }
     }
     let (h, _) = normal_equations(&jac, &res, m, n);
     let s2 = 2.0 * cost / (m.saturating_sub(n)).max(1) as f64;
@@ -347,6 +305,49 @@ where
         evaluations,
         iterations,
     })
+}
+
+/// Forward-difference Jacobian of `r` at `p` (`res = r(p)`) into `jac` (row-major,
+/// `res.len() x p.len()`): one evaluation per parameter, in parallel; the step is
+/// `fd_relative max(|p_j|, typical_j)`, taken downwards where it would pass `hi`.
+fn fd_jacobian<F>(
+    r: &F,
+    p: &[f64],
+    res: &[f64],
+    hi: &[f64],
+    typical: &[f64],
+    fd_relative: f64,
+    jac: &mut [f64],
+) -> Result<()>
+where
+    F: Fn(&[f64]) -> Result<Vec<f64>> + Sync,
+{
+    let (m, n) = (res.len(), p.len());
+    let cols: Vec<Result<(Vec<f64>, f64)>> = (0..n)
+        .into_par_iter()
+        .map(|j| {
+            let mut h = fd_relative * p[j].abs().max(typical[j]);
+            if p[j] + h > hi[j] {
+                h = -h;
+            }
+            let mut q = p.to_vec();
+            q[j] += h;
+            Ok((r(&q)?, h))
+        })
+        .collect();
+    for (j, c) in cols.into_iter().enumerate() {
+        let (rj, h) = c?;
+        if rj.len() != m {
+            return Err(Error::param(
+                "calibration",
+                format!("residual length changed from {m} to {}", rj.len()),
+            ));
+        }
+        for i in 0..m {
+            jac[i * n + j] = (rj[i] - res[i]) / h;
+        }
+    }
+    Ok(())
 }
 
 /// Diagonal of `H^-1` (`inf` where `H` is singular), by faer's full-pivoting LU.

@@ -137,6 +137,24 @@ impl Effect {
                 format!("the model has no {what} `{loc}`"),
             )
         };
+        let expected = self.kind.parameter_names();
+        if p.len() != expected.len() || p.iter().any(|v| !v.is_finite()) {
+            return Err(Error::param(
+                format!("{} at `{loc}`", self.kind.name()),
+                format!(
+                    "takes {} finite parameters ({}), got {p:?}",
+                    expected.len(),
+                    expected.join(", ")
+                ),
+            ));
+        }
+        let has_inertia = spec.inertias.iter().any(|j| &j.name == loc);
+        let mesh = |spec: &TorsionalSpec| -> Result<usize> {
+            spec.meshes
+                .iter()
+                .position(|m| &m.name == loc)
+                .ok_or_else(|| missing("mesh"))
+        };
         match self.kind {
             EffectKind::ViscousDamping => {
                 let j = spec
@@ -147,7 +165,7 @@ impl Effect {
                 j.damping_nm_s_per_rad += p[0];
             }
             EffectKind::CoulombFriction => {
-                if !spec.inertias.iter().any(|j| &j.name == loc) {
+                if !has_inertia {
                     return Err(missing("inertia"));
                 }
                 if p[0] > 0.0 {
@@ -162,19 +180,12 @@ impl Effect {
                 }
             }
             EffectKind::Backlash => {
-                let m = spec
-                    .meshes
-                    .iter_mut()
-                    .find(|m| &m.name == loc)
-                    .ok_or_else(|| missing("mesh"))?;
-                m.backlash_m += p[0];
+                let m = mesh(spec)?;
+                spec.meshes[m].backlash_m += p[0];
             }
             EffectKind::MeshStiffness => {
-                let m = spec
-                    .meshes
-                    .iter_mut()
-                    .find(|m| &m.name == loc)
-                    .ok_or_else(|| missing("mesh"))?;
+                let i = mesh(spec)?;
+                let m = &mut spec.meshes[i];
                 m.stiffness_n_per_m *= p[0];
                 if let Some(k) = m.double_contact_stiffness_n_per_m.as_mut() {
                     *k *= p[0];
@@ -189,7 +200,7 @@ impl Effect {
                 s.stiffness_nm_per_rad *= p[0];
             }
             EffectKind::TorqueRipple => {
-                if !spec.inertias.iter().any(|j| &j.name == loc) {
+                if !has_inertia {
                     return Err(missing("inertia"));
                 }
                 spec.loads.push(LoadSpec::Sines {
@@ -264,6 +275,15 @@ impl Effect {
             }
         }
         Ok(())
+    }
+
+    /// The frequency it acts at [Hz], for a ripple or an added mode.
+    pub fn frequency_hz(&self) -> Option<f64> {
+        match self.kind {
+            EffectKind::TorqueRipple => Some(self.parameters[2]),
+            EffectKind::ExtraMode => Some(self.parameters[1]),
+            _ => None,
+        }
     }
 
     /// The parameters as `name = value` pairs (the report's form).

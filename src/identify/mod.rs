@@ -137,6 +137,9 @@ pub struct CandidateScore {
     pub delta_bic: f64,
     /// Relative reduction of the held-out squared error (None if not fitted fully).
     pub holdout_improvement: Option<f64>,
+    /// The bounds it was screened and fitted in.
+    #[serde(skip)]
+    bounds: Bounds,
 }
 
 /// An effect accepted into the model, with its evidence.
@@ -237,6 +240,10 @@ pub struct Problem {
     /// Frequencies of the inputs' own spectral lines [Hz] (a residual line there may
     /// be an error of the input path, not an excitation the model lacks).
     pub input_lines_hz: Vec<f64>,
+    /// The largest measured input torque [N m] (the scale of torque parameters).
+    pub input_peak_nm: f64,
+    /// Samples a training simulation runs (to the last training index).
+    train_len: usize,
     sims: AtomicUsize,
 }
 
@@ -349,8 +356,22 @@ impl Problem {
                 }
             }
         }
+        let input_peak_nm = nominal
+            .loads
+            .iter()
+            .filter_map(|l| match l {
+                LoadSpec::Table { torque_nm, .. } => {
+                    Some(torque_nm.iter().fold(0.0f64, |m, v| m.max(v.abs())))
+                }
+                _ => None,
+            })
+            .fold(0.0f64, f64::max)
+            .max(1e-6);
+        let train_len = train.last().copied().unwrap_or(1) + 1;
         Ok(Problem {
             input_lines_hz,
+            input_peak_nm,
+            train_len,
             spec: nominal,
             config,
             data,
@@ -437,26 +458,15 @@ impl Problem {
     /// Start, bounds and typical size of an effect's parameters at `location`.
     fn parameter_box(&self, kind: EffectKind, location: &str, freq_hz: f64) -> Result<Bounds> {
         let s = &self.spec;
-        let inputs_max = s
-            .loads
-            .iter()
-            .filter_map(|l| match l {
-                LoadSpec::Table { torque_nm, .. } => {
-                    Some(torque_nm.iter().fold(0.0f64, |m, v| m.max(v.abs())))
-                }
-                _ => None,
-            })
-            .fold(0.0f64, f64::max)
-            .max(1e-6);
+        let inputs_max = self.input_peak_nm;
+        let inertia = |name: &str| -> Result<f64> {
+            let by = format!("{} at `{name}`", kind.name());
+            Ok(s.inertias[s.inertia_index(name, by)?].inertia_kg_m2)
+        };
         Ok(match kind {
             EffectKind::ViscousDamping => {
                 // a fraction of the critical damping of the inertia on its shafts
-                let j = s
-                    .inertias
-                    .iter()
-                    .find(|j| j.name == location)
-                    .map(|j| j.inertia_kg_m2)
-                    .unwrap_or(1.0);
+                let j = inertia(location)?;
                 let k: f64 = s
                     .shafts
                     .iter()
@@ -509,12 +519,7 @@ impl Problem {
                 )
             }
             EffectKind::ExtraMode => {
-                let j = s
-                    .inertias
-                    .iter()
-                    .find(|j| j.name == location)
-                    .map(|j| j.inertia_kg_m2)
-                    .unwrap_or(1.0);
+                let j = inertia(location)?;
                 // the mode's own frequency lies near the residual line it makes,
                 // but coupling moves the line: a factor of two either way
                 Bounds::new(
@@ -525,8 +530,7 @@ impl Problem {
                 )
             }
             EffectKind::TorqueRipple => {
-                let df =
-                    1.0 / (self.data.time_s[self.train.last().copied().unwrap_or(1)]).max(1e-9);
+                let df = 1.0 / (self.data.time_s[self.train_len - 1]).max(1e-9);
                 Bounds::new(
                     vec![0.0, 0.0, freq_hz],
                     vec![-inputs_max, -inputs_max, (freq_hz - 1.5 * df).max(0.0)],
@@ -539,8 +543,7 @@ impl Problem {
 
     /// Scaled `1/2 SSR` on the training window with `effects`.
     fn train_cost(&self, effects: &[Effect]) -> Option<f64> {
-        let last = self.train.last().copied().unwrap_or(1) + 1;
-        let sim = self.simulate_samples(effects, last).ok()?;
+        let sim = self.simulate_samples(effects, self.train_len).ok()?;
         Some(0.5 * ssr(&self.residuals(&sim, &self.train)))
     }
 
@@ -613,8 +616,7 @@ impl Problem {
         };
         let fit = levenberg_marquardt(
             |p: &[f64]| {
-                let last = self.train.last().copied().unwrap_or(1) + 1;
-                let sim = self.simulate_samples(&build(p), last)?;
+                let sim = self.simulate_samples(&build(p), self.train_len)?;
                 Ok(self.residuals(&sim, &self.train))
             },
             &p0,
@@ -636,7 +638,7 @@ impl Problem {
 }
 
 /// Start, bounds, typical magnitudes of an effect's parameters.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 struct Bounds {
     start: Vec<f64>,
     lo: Vec<f64>,
@@ -667,7 +669,7 @@ impl Bounds {
     }
 }
 
-/// Candidates fitted fully in a round (after the one-iteration screening).
+/// Candidates fitted fully in a round (after the screening).
 const FULL_FITS: usize = 3;
 
 fn ssr(r: &[f64]) -> f64 {
@@ -772,8 +774,12 @@ pub fn identify(
     let (lines_before, signatures_before) = analyse(&sim0, &[])?;
 
     // declared equivalent parameters
+    // effects in the model with the bounds they were fitted in (kept, so that a
+    // joint refit stays in the box the candidate was screened in)
     let mut accepted: Vec<Effect> = Vec::new();
+    let mut accepted_boxes: Vec<Bounds> = Vec::new();
     let mut calibrated_effects: Vec<Effect> = Vec::new();
+    let mut calibrated_boxes: Vec<Bounds> = Vec::new();
     let mut calibrated: Vec<FoundEffect> = Vec::new();
     if !pb.config.calibrate.is_empty() {
         let mut free = Vec::new();
@@ -831,6 +837,7 @@ pub fn identify(
             k += n;
         }
         calibrated_effects = fitted;
+        calibrated_boxes = boxes;
     }
     let mut current = pb.simulate(&calibrated_effects)?;
     let mut rounds = Vec::new();
@@ -1001,17 +1008,19 @@ pub fn identify(
                     cost: fit.cost,
                     delta_bic: dbic,
                     holdout_improvement: Some(1.0 - h1 / hold0.max(1e-300)),
+                    bounds: b.clone(),
                 })
             })
             .collect();
         scores.sort_by(|a, b| b.delta_bic.total_cmp(&a.delta_bic));
-        for (e, _, cost) in screened.iter().skip(FULL_FITS) {
+        for (e, b, cost) in screened.iter().skip(FULL_FITS) {
             scores.push(CandidateScore {
                 effect: e.clone(),
                 cost: *cost,
                 delta_bic: n_res * (ssr0 / (2.0 * cost).max(1e-300)).ln()
                     - e.parameters.len() as f64 * n_res.ln(),
                 holdout_improvement: None,
+                bounds: b.clone(),
             });
         }
         let best = scores
@@ -1023,28 +1032,17 @@ pub fn identify(
             .cloned();
         rounds.push(scores);
         let Some(best) = best else { break };
+        let best_box = best.bounds.clone();
         // refit everything found so far with the new effect (the calibrated
-        // parameters too), then keep the refit values
+        // parameters too), each in its own box, then keep the refit values
         let mut free: Vec<Effect> = calibrated_effects.clone();
         free.extend(accepted.iter().cloned());
         free.push(best.effect.clone());
-        let boxes: Vec<Bounds> = free
-            .iter()
-            .map(|e| {
-                let f = if e.kind == EffectKind::TorqueRipple {
-                    e.parameters[2]
-                } else {
-                    0.0
-                };
-                pb.parameter_box(e.kind, &e.location, f)
-            })
-            .collect::<Result<_>>()?;
-        // (a refit that fails, for example a simulation that does not run at some
-        // trial point, keeps the values fitted one by one)
-        let (refit, fit) = match pb.fit(&[], &free, &boxes, 10) {
-            Ok(x) => x,
-            Err(_) => pb.fit(&[], &free, &boxes, 0)?,
-        };
+        let mut boxes: Vec<Bounds> = calibrated_boxes.clone();
+        boxes.extend(accepted_boxes.iter().cloned());
+        boxes.push(best_box.clone());
+        let (refit, fit) = pb.fit(&[], &free, &boxes, 10)?;
+        accepted_boxes.push(best_box);
         let nc = calibrated_effects.len();
         calibrated_effects = refit[..nc].to_vec();
         accepted = refit[nc..].to_vec();
@@ -1058,8 +1056,8 @@ pub fn identify(
         let explained: Vec<residual::ResidualLine> = lines
             .iter()
             .filter(|l| {
-                new.kind == EffectKind::TorqueRipple
-                    && (l.frequency_hz - new.parameters[2]).abs() < 1.0
+                new.frequency_hz()
+                    .is_some_and(|f| (l.frequency_hz - f).abs() < (0.02 * f).max(1.0))
             })
             .cloned()
             .collect();

@@ -131,20 +131,7 @@ impl Bundle {
 
     /// As CSV text with a header row (`time` first), full precision.
     pub fn to_csv(&self) -> String {
-        let mut s = String::from("time");
-        for n in &self.names {
-            s.push(',');
-            s.push_str(n);
-        }
-        s.push('\n');
-        for (i, t) in self.time_s.iter().enumerate() {
-            s.push_str(&format!("{t:e}"));
-            for c in &self.columns {
-                s.push_str(&format!(",{:e}", c[i]));
-            }
-            s.push('\n');
-        }
-        s
+        csv_text(&self.time_s, &self.names, &self.columns)
     }
 
     /// The samples with `t0_s <= t <= t1_s` (an error if fewer than two).
@@ -259,6 +246,26 @@ impl Bundle {
         }
         Ok(())
     }
+}
+
+/// CSV text of channels sampled at `time_s`: a header row `time,<names>`, then one row
+/// per sample, every value in full precision (`{:e}`).
+pub fn csv_text(time_s: &[f64], names: &[String], columns: &[Vec<f64>]) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::from("time");
+    for n in names {
+        s.push(',');
+        s.push_str(n);
+    }
+    s.push('\n');
+    for (i, t) in time_s.iter().enumerate() {
+        let _ = write!(s, "{t:e}");
+        for c in columns {
+            let _ = write!(s, ",{:e}", c[i]);
+        }
+        s.push('\n');
+    }
+    s
 }
 
 /// `x` with its least-squares line over `t` removed (`linear`), or its mean.

@@ -28,13 +28,7 @@ pub fn mean_power_damping(
     w2: &[f64],
     ratio: f64,
 ) -> Result<f64> {
-    let n = t1.len();
-    if n < 2 || w1.len() != n || t2.len() != n || w2.len() != n {
-        return Err(Error::param(
-            "equivalent damping",
-            "four signals of one common length (at least 2 samples)",
-        ));
-    }
+    let n = common_length(t1, w1, t2, w2)?;
     let p_in = (0..n).map(|k| t1[k] * w1[k]).sum::<f64>() / n as f64;
     let p_out = (0..n).map(|k| t2[k] * w2[k]).sum::<f64>() / n as f64;
     let d = (0..n).map(|k| (w1[k] - ratio * w2[k]).powi(2)).sum::<f64>() / n as f64;
@@ -42,6 +36,19 @@ pub fn mean_power_damping(
         return Err(Error::param("equivalent damping", "no relative speed"));
     }
     Ok((p_in - p_out) / d)
+}
+
+/// The common length of the four signals (an error unless they share one of at
+/// least 2 samples).
+fn common_length(t1: &[f64], w1: &[f64], t2: &[f64], w2: &[f64]) -> Result<usize> {
+    let n = t1.len();
+    if n < 2 || w1.len() != n || t2.len() != n || w2.len() != n {
+        return Err(Error::param(
+            "equivalent damping",
+            "four signals of one common length (at least 2 samples)",
+        ));
+    }
+    Ok(n)
 }
 
 fn rms(x: impl Iterator<Item = f64>) -> f64 {
@@ -66,13 +73,7 @@ pub fn energy_equivalent_damping(
     w2: &[f64],
     ratio: Option<f64>,
 ) -> Result<f64> {
-    let n = t1.len();
-    if n < 2 || w1.len() != n || t2.len() != n || w2.len() != n {
-        return Err(Error::param(
-            "equivalent damping",
-            "four signals of one common length (at least 2 samples)",
-        ));
-    }
+    let n = common_length(t1, w1, t2, w2)?;
     let (mt1, mw1, mt2, mw2) = (mean(t1), mean(w1), mean(t2), mean(w2));
     let i = match ratio {
         Some(r) => r,

@@ -265,7 +265,8 @@ pub struct MeshSpec {
     /// Run-out (eccentricity) of the driver: the compression gains
     /// `a sin(theta_driver) + b cos(theta_driver)` [m], `[a, b]`, counted from its
     /// value at the start angle (once per driver revolution; the torque the run-out's
-    /// lever adds is left out, second order in `e / r_b`).
+    /// lever adds is left out, second order in `e / r_b`, and so is its rate in the
+    /// mesh damping).
     #[serde(default)]
     pub driver_runout_m: [f64; 2],
     /// The same for the driven gear (its angle, its sign: `- a sin(theta_driven) -
@@ -436,9 +437,9 @@ pub struct MeshLine {
     pub efficiency: f64,
     /// Mean stiffness [N/m] (modal analysis).
     pub mean_stiffness_n_per_m: f64,
-    /// Run-out terms `(inertia, a, b, theta_0)`: `a (sin theta_i - sin theta_0) +
-    /// b (cos theta_i - cos theta_0)` [m] added to the compression (zero at the start
-    /// angle `theta_0`, so that a run-out does not preload the mesh at the start).
+    /// Run-out terms `(inertia, a, b, c_0)`: `a sin theta_i + b cos theta_i - c_0` [m]
+    /// added to the compression, `c_0 = a sin theta_0 + b cos theta_0` at the start
+    /// angle `theta_0` (so that a run-out does not preload the mesh at the start).
     pub runout: Vec<(usize, f64, f64, f64)>,
 }
 
@@ -449,10 +450,9 @@ impl MeshLine {
         d + self
             .runout
             .iter()
-            .map(|&(i, a, b, t0)| {
+            .map(|&(i, a, b, c0)| {
                 let (sn, cs) = theta[i].sin_cos();
-                let (s0, c0) = t0.sin_cos();
-                a * (sn - s0) + b * (cs - c0)
+                a * sn + b * cs - c0
             })
             .sum::<f64>()
     }
@@ -583,7 +583,11 @@ fn mesh_lines(
             runout: [(a, me.driver_runout_m, 1.0), (b, me.driven_runout_m, -1.0)]
                 .into_iter()
                 .filter(|(_, r, _)| r[0] != 0.0 || r[1] != 0.0)
-                .map(|(i, r, sg)| (i, sg * r[0], sg * r[1], spec.inertias[i].initial_angle_rad))
+                .map(|(i, r, sg)| {
+                    let (a, b) = (sg * r[0], sg * r[1]);
+                    let (s0, c0) = spec.inertias[i].initial_angle_rad.sin_cos();
+                    (i, a, b, a * s0 + b * c0)
+                })
                 .collect(),
         });
     }

@@ -148,20 +148,7 @@ impl SimResult {
 
     /// The channels as CSV text (first column `time`).
     pub fn to_csv(&self) -> String {
-        let mut s = String::from("time");
-        for n in &self.names {
-            s.push(',');
-            s.push_str(n);
-        }
-        s.push('\n');
-        for (k, t) in self.time_s.iter().enumerate() {
-            s.push_str(&format!("{t:.9}"));
-            for c in &self.columns {
-                s.push_str(&format!(",{:.9e}", c[k]));
-            }
-            s.push('\n');
-        }
-        s
+        crate::signal::bundle::csv_text(&self.time_s, &self.names, &self.columns)
     }
 }
 
