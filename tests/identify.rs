@@ -324,6 +324,43 @@ fn finds_a_run_out_of_the_pinion() {
     );
 }
 
+/// The demo train spinning (motor and pinion at 100 rad/s, the rest at 40 rad/s at the
+/// start) with every kind of the catalogue competing.
+fn spinning_with_all_kinds() -> TorsionalSpec {
+    let mut s = nominal();
+    s.identify.as_mut().unwrap().kinds = Some(
+        EffectKind::ALL
+            .iter()
+            .map(|k| k.name().to_string())
+            .collect(),
+    );
+    for j in &mut s.inertias {
+        j.initial_speed_rad_s = if j.name == "motor" || j.name == "pinion" {
+            100.0
+        } else {
+            40.0
+        };
+    }
+    s
+}
+
+#[test]
+fn finds_a_cracked_pinion_tooth() {
+    // a pinion of 20 teeth whose tooth entering contact 1.0 rad after the start loses
+    // 40 % of the mesh stiffness while it is in contact (one pitch, 3 ms at 100 rad/s):
+    // a once-per-revolution kick to the mesh mode
+    let mut s = spinning_with_all_kinds();
+    s.meshes[0].driver_teeth = Some(20);
+    check_on(
+        s,
+        EffectKind::ToothDefect,
+        "pinion",
+        vec![0.4, 1.0],
+        "stiffness_loss",
+        0.4,
+    );
+}
+
 #[test]
 fn declared_equivalent_parameters_are_calibrated_first() {
     // the model file declares the load shaft's stiffness as a parameter to calibrate:

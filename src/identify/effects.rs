@@ -12,6 +12,7 @@
 //! | `shaft_stiffness` | shaft | `scale` [-] | the shaft stiffness times `scale` (a support stiffness when the shaft goes to ground) |
 //! | `torque_ripple` | inertia | `a`, `b` [N m], `f` [Hz] | `a sin(2 pi f t) + b cos(2 pi f t)` on the inertia (for example from the drive) |
 //! | `eccentricity` | gear (an inertia meshing) | `a`, `b` [m] | run-out of the gear: `a sin(theta) + b cos(theta)` added to its mesh's compression (once per revolution) |
+//! | `tooth_defect` | gear (an inertia meshing, the mesh with `driver_teeth`) | `loss` [-], `entry` [rad] | a local defect of one tooth: the mesh stiffness times `1 - loss` while that tooth is in contact, from the gear angle `entry` (counted from the start) over `contact_ratio` pitches, once per revolution |
 //! | `extra_mode` | inertia | `J` [kg m^2], `f` [Hz] | a flexible mode the model lacks (web, housing, coupling): an inertia `J` on a spring `J (2 pi f)^2` to the location, 2 % of critical damping |
 
 use crate::error::{Error, Result};
@@ -37,6 +38,8 @@ pub enum EffectKind {
     TorqueRipple,
     /// Run-out of a gear.
     Eccentricity,
+    /// A local defect of one tooth of a gear.
+    ToothDefect,
     /// A flexible mode the model lacks, hung on an inertia.
     ExtraMode,
 }
@@ -46,10 +49,13 @@ pub const EXTRA_MODE_DAMPING_RATIO: f64 = 0.02;
 
 impl EffectKind {
     /// The kinds considered unless a model names others: the six recovered on
-    /// synthetic data by `tests/identify.rs` (from rest). `eccentricity` (validated on a
-    /// spinning train only) and `extra_mode` (not yet recovered) are opt-in: left in
-    /// by default they took up the chaotic rattle left after a backlash fit (a 62 um
-    /// run-out with 27 % held-out gain) or slow drifts (a 0.1 Hz "mode").
+    /// synthetic data by `tests/identify.rs` from rest. The rest are opt-in:
+    /// `eccentricity` and `tooth_defect` act once per gear revolution and were
+    /// validated on a spinning train only (from rest the gears turn a few radians;
+    /// left in by default a run-out took up the chaotic rattle left after a backlash
+    /// fit, a 62 um run-out with 27 % held-out gain; a defect costs one scan
+    /// simulation per tooth); `extra_mode` is not recovered (it took up slow drifts,
+    /// a 0.1 Hz "mode", or was taken for a stiffness error).
     pub const DEFAULT: [EffectKind; 6] = [
         EffectKind::ViscousDamping,
         EffectKind::CoulombFriction,
@@ -60,7 +66,7 @@ impl EffectKind {
     ];
 
     /// Every kind.
-    pub const ALL: [EffectKind; 8] = [
+    pub const ALL: [EffectKind; 9] = [
         EffectKind::ViscousDamping,
         EffectKind::CoulombFriction,
         EffectKind::Backlash,
@@ -68,6 +74,7 @@ impl EffectKind {
         EffectKind::ShaftStiffness,
         EffectKind::TorqueRipple,
         EffectKind::Eccentricity,
+        EffectKind::ToothDefect,
         EffectKind::ExtraMode,
     ];
 
@@ -81,6 +88,7 @@ impl EffectKind {
             EffectKind::ShaftStiffness => "shaft_stiffness",
             EffectKind::TorqueRipple => "torque_ripple",
             EffectKind::Eccentricity => "eccentricity",
+            EffectKind::ToothDefect => "tooth_defect",
             EffectKind::ExtraMode => "extra_mode",
         }
     }
@@ -110,6 +118,7 @@ impl EffectKind {
             EffectKind::MeshStiffness | EffectKind::ShaftStiffness => &["scale"],
             EffectKind::TorqueRipple => &["sin_amplitude_nm", "cos_amplitude_nm", "frequency_hz"],
             EffectKind::Eccentricity => &["sin_amplitude_m", "cos_amplitude_m"],
+            EffectKind::ToothDefect => &["stiffness_loss", "entry_angle_rad"],
             EffectKind::ExtraMode => &["inertia_kg_m2", "frequency_hz"],
         }
     }
@@ -233,6 +242,18 @@ impl Effect {
                 };
                 r[0] += p[0];
                 r[1] += p[1];
+            }
+            EffectKind::ToothDefect => {
+                let m = spec
+                    .meshes
+                    .iter_mut()
+                    .find(|m| &m.driver == loc || &m.driven == loc)
+                    .ok_or_else(|| missing("mesh on the gear"))?;
+                m.tooth_defects.push(crate::torsional::ToothDefectSpec {
+                    gear: loc.clone(),
+                    stiffness_loss: p[0],
+                    entry_angle_rad: p[1],
+                });
             }
             EffectKind::ExtraMode => {
                 let host = spec

@@ -78,7 +78,7 @@ pub struct IdentifySpec {
     #[serde(default = "default_margin")]
     pub min_holdout_improvement: f64,
     /// Effect kinds considered (default [`EffectKind::DEFAULT`]: the kinds validated on
-    /// synthetic data; `eccentricity` and `extra_mode` must be named).
+    /// synthetic data; `eccentricity`, `tooth_defect` and `extra_mode` must be named).
     #[serde(default)]
     pub kinds: Option<Vec<String>>,
     /// Residual samples per channel at most (the data are decimated to it for the
@@ -518,6 +518,22 @@ impl Problem {
                     vec![1e-4 * r, 1e-4 * r],
                 )
             }
+            EffectKind::ToothDefect => {
+                // one scan point per tooth of the gear, at a loss of a quarter
+                let by = format!("tooth_defect at `{location}`");
+                let z = gear_teeth(s, location).ok_or_else(|| {
+                    Error::param(by, "not a gear of a mesh that gives driver_teeth")
+                })?;
+                let pitch = std::f64::consts::TAU / z;
+                let mut b = Bounds::new(
+                    vec![0.25, 0.0],
+                    vec![0.0, -pitch],
+                    vec![0.95, std::f64::consts::TAU],
+                    vec![0.1, 0.25 * pitch],
+                );
+                b.scan = Some((1, (0..z as usize).map(|k| k as f64 * pitch).collect()));
+                b
+            }
             EffectKind::ExtraMode => {
                 let j = inertia(location)?;
                 // the mode's own frequency lies near the residual line it makes,
@@ -647,6 +663,10 @@ struct Bounds {
     /// Screening values of a one-parameter effect (log-spaced over its plausible
     /// range; empty: screen by Levenberg-Marquardt iterations instead).
     grid: Vec<f64>,
+    /// A parameter and the values it is scanned over before those iterations (the
+    /// others at their starts): for costs with many minima in that parameter, such
+    /// as the angle of a defective tooth.
+    scan: Option<(usize, Vec<f64>)>,
 }
 
 impl Bounds {
@@ -657,6 +677,7 @@ impl Bounds {
             hi,
             typical,
             grid: vec![],
+            scan: None,
         }
     }
 
@@ -667,6 +688,21 @@ impl Bounds {
             .collect();
         self
     }
+}
+
+/// Teeth of the gear `name` of a mesh that gives `driver_teeth` (the driven gear's
+/// from the base radii), if any.
+fn gear_teeth(spec: &TorsionalSpec, name: &str) -> Option<f64> {
+    spec.meshes.iter().find_map(|m| {
+        let z = m.driver_teeth? as f64;
+        if m.driver == name {
+            Some(z)
+        } else if m.driven == name {
+            Some((z * m.driven_base_radius_m / m.driver_base_radius_m).round())
+        } else {
+            None
+        }
+    })
 }
 
 /// Candidates fitted fully in a round (after the screening).
@@ -909,6 +945,13 @@ pub fn identify(
                     })
                     .map(|j| (j.name.clone(), 0.0))
                     .collect(),
+                EffectKind::ToothDefect => pb
+                    .spec
+                    .inertias
+                    .iter()
+                    .filter(|j| gear_teeth(&pb.spec, &j.name).is_some())
+                    .map(|j| (j.name.clone(), 0.0))
+                    .collect(),
                 EffectKind::Backlash | EffectKind::MeshStiffness => pb
                     .spec
                     .meshes
@@ -953,9 +996,29 @@ pub fn identify(
             .par_iter()
             .filter_map(|(e, b)| {
                 let out = if b.grid.is_empty() {
-                    pb.fit(&base, std::slice::from_ref(e), std::slice::from_ref(b), 2)
-                        .ok()
-                        .map(|(fe, fit)| (fe[0].clone(), fit.cost))
+                    // a scanned parameter starts from its best scan value
+                    let start = match &b.scan {
+                        Some((k, values)) => values
+                            .par_iter()
+                            .filter_map(|v| {
+                                let mut trial = e.clone();
+                                trial.parameters[*k] = *v;
+                                let mut with = base.clone();
+                                with.push(trial.clone());
+                                pb.train_cost(&with).map(|c| (trial, c))
+                            })
+                            .min_by(|a, b| a.1.total_cmp(&b.1))
+                            .map_or_else(|| e.clone(), |(t, _)| t),
+                        None => e.clone(),
+                    };
+                    pb.fit(
+                        &base,
+                        std::slice::from_ref(&start),
+                        std::slice::from_ref(b),
+                        2,
+                    )
+                    .ok()
+                    .map(|(fe, fit)| (fe[0].clone(), fit.cost))
                 } else {
                     b.grid
                         .par_iter()
@@ -1055,9 +1118,15 @@ pub fn identify(
         let sd = fit.sd[offset..offset + new.parameters.len()].to_vec();
         let explained: Vec<residual::ResidualLine> = lines
             .iter()
-            .filter(|l| {
-                new.frequency_hz()
-                    .is_some_and(|f| (l.frequency_hz - f).abs() < (0.02 * f).max(1.0))
+            .filter(|l| match new.kind {
+                // a gear's run-out or defect acts at its rotation orders
+                EffectKind::Eccentricity | EffectKind::ToothDefect => {
+                    l.label.starts_with("order ")
+                        && l.label.contains(&format!(" of {} (", new.location))
+                }
+                _ => new
+                    .frequency_hz()
+                    .is_some_and(|f| (l.frequency_hz - f).abs() < (0.02 * f).max(1.0)),
             })
             .cloned()
             .collect();

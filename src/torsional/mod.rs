@@ -273,6 +273,61 @@ pub struct MeshSpec {
     /// b cos(theta_driven)`).
     #[serde(default)]
     pub driven_runout_m: [f64; 2],
+    /// Local tooth defects (a cracked, chipped or pitted tooth) on either gear of the
+    /// mesh: the mesh stiffness is `k (1 - loss w)` while the defective tooth is in
+    /// contact, `w` a window over `contact_ratio` pitches of that gear (one pitch when
+    /// the mesh gives no `contact_ratio`) with smooth edges of a tenth of a pitch.
+    /// Needs `driver_teeth` (the driven gear's teeth follow from the base radii). The
+    /// modal analysis keeps the sound mean stiffness.
+    #[serde(default)]
+    pub tooth_defects: Vec<ToothDefectSpec>,
+}
+
+/// A local tooth defect of one gear of a mesh.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ToothDefectSpec {
+    /// The gear (the mesh's driver or driven inertia).
+    pub gear: String,
+    /// Fraction of the mesh stiffness lost while the tooth is in contact [-], in
+    /// [0, 1).
+    pub stiffness_loss: f64,
+    /// Angle of the gear, counted from its start angle, at which the defective tooth
+    /// enters contact [rad].
+    pub entry_angle_rad: f64,
+}
+
+/// A tooth defect on a mesh line (see [`ToothDefectSpec`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ToothDefect {
+    /// The gear's inertia index.
+    pub inertia: usize,
+    /// Its angle at which the defective tooth enters contact [rad] (absolute).
+    pub entry_rad: f64,
+    /// Angle over which the tooth is in contact [rad].
+    pub window_rad: f64,
+    /// Width of the smooth edges of the window [rad].
+    pub edge_rad: f64,
+    /// Stiffness fraction lost [-].
+    pub loss: f64,
+}
+
+impl ToothDefect {
+    /// `1 - loss w(theta)`: the stiffness factor at the gear angle `theta` [rad]; `w`
+    /// rises from 0 to 1 over the first edge (cubic smoothstep), holds 1, and falls
+    /// over the last edge of the window, once per revolution.
+    pub fn factor(&self, theta: f64) -> f64 {
+        let phi = (theta - self.entry_rad).rem_euclid(std::f64::consts::TAU);
+        if phi >= self.window_rad {
+            return 1.0;
+        }
+        let step = |x: f64| {
+            let x = x.clamp(0.0, 1.0);
+            x * x * (3.0 - 2.0 * x)
+        };
+        let w = step(phi / self.edge_rad).min(step((self.window_rad - phi) / self.edge_rad));
+        1.0 - self.loss * w
+    }
 }
 
 /// A constant external torque on an inertia.
@@ -441,6 +496,8 @@ pub struct MeshLine {
     /// added to the compression, `c_0 = a sin theta_0 + b cos theta_0` at the start
     /// angle `theta_0` (so that a run-out does not preload the mesh at the start).
     pub runout: Vec<(usize, f64, f64, f64)>,
+    /// Local tooth defects (their stiffness factors multiply the stiffness).
+    pub defects: Vec<ToothDefect>,
 }
 
 impl MeshLine {
@@ -469,7 +526,15 @@ impl MeshLine {
     }
     /// Stiffness at the current mesh position [N/m]; a table with torque rows is read
     /// at the driver torque `k(pos, 0) delta r_driver` of the current compression.
+    /// Local tooth defects multiply it by their factors ([`ToothDefect::factor`]).
     pub fn stiffness(&self, theta: &[f64]) -> f64 {
+        let k = self.sound_stiffness(theta);
+        self.defects
+            .iter()
+            .fold(k, |k, d| k * d.factor(theta[d.inertia]))
+    }
+
+    fn sound_stiffness(&self, theta: &[f64]) -> f64 {
         if self.phase.0.is_empty() {
             return self.mean_stiffness_n_per_m;
         }
@@ -570,6 +635,49 @@ fn mesh_lines(
         {
             return Err(Error::param(p, "run-out amplitudes must be finite"));
         }
+        let mut defects = Vec::new();
+        for (k, d) in me.tooth_defects.iter().enumerate() {
+            let pd = format!("{p}.tooth_defects[{k}]");
+            let (i, r_own) = if d.gear == me.driver {
+                (a, me.driver_base_radius_m)
+            } else if d.gear == me.driven {
+                (b, me.driven_base_radius_m)
+            } else {
+                return Err(Error::param(
+                    format!("{pd}.gear"),
+                    format!(
+                        "`{}` is neither the driver `{}` nor the driven `{}`",
+                        d.gear, me.driver, me.driven
+                    ),
+                ));
+            };
+            let Some(z1) = me.driver_teeth else {
+                return Err(Error::param(
+                    pd,
+                    "needs the mesh's driver_teeth (a tooth's pitch)",
+                ));
+            };
+            if !((0.0..1.0).contains(&d.stiffness_loss) && d.entry_angle_rad.is_finite()) {
+                return Err(Error::param(
+                    pd,
+                    format!(
+                        "stiffness_loss must be in [0, 1) and entry_angle_rad finite, got {} and {}",
+                        d.stiffness_loss, d.entry_angle_rad
+                    ),
+                ));
+            }
+            let z = (z1 as f64 * r_own / me.driver_base_radius_m)
+                .round()
+                .max(1.0);
+            let pitch = std::f64::consts::TAU / z;
+            defects.push(ToothDefect {
+                inertia: i,
+                entry_rad: spec.inertias[i].initial_angle_rad + d.entry_angle_rad,
+                window_rad: me.contact_ratio.unwrap_or(1.0) * pitch,
+                edge_rad: 0.1 * pitch,
+                loss: d.stiffness_loss,
+            });
+        }
         let mean = table.mean_stiffness(0.0);
         out.push(MeshLine {
             name: me.name.clone(),
@@ -589,6 +697,7 @@ fn mesh_lines(
                     (i, a, b, a * s0 + b * c0)
                 })
                 .collect(),
+            defects,
         });
     }
     for (g, pl) in spec.planetary.iter().enumerate() {
@@ -659,6 +768,7 @@ fn mesh_lines(
                     efficiency: 1.0,
                     mean_stiffness_n_per_m: kk,
                     runout: vec![],
+                    defects: vec![],
                 });
             }
         }
@@ -1124,5 +1234,91 @@ impl TorsionalModel {
         let basis = generalized_eigen(&k, &m)?;
         let shapes = &self.transform * &basis.shapes;
         Ok((basis.frequencies_hz(), shapes))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::TAU;
+
+    fn pair(mesh_extra: &str) -> TorsionalSpec {
+        TorsionalSpec::parse(
+            &format!(
+                r#"
+name = "defect"
+inertias = [{{ name = "p", inertia_kg_m2 = 0.002, initial_angle_rad = 0.3 }}, {{ name = "w", inertia_kg_m2 = 0.02 }}]
+meshes = [{{ name = "m", driver = "p", driven = "w", driver_base_radius_m = 0.02,
+            driven_base_radius_m = 0.05, stiffness_n_per_m = 2.0e7{mesh_extra} }}]
+"#
+            ),
+            "defect.toml",
+        )
+        .unwrap()
+    }
+
+    fn lines(spec: &TorsionalSpec) -> Result<Vec<MeshLine>> {
+        mesh_lines(spec, &|name: &str, by: String| spec.inertia_index(name, by))
+    }
+
+    #[test]
+    fn a_tooth_defect_softens_its_window_once_per_revolution() {
+        // wheel of 50 teeth (20 x 0.05 / 0.02), contact ratio 1.6: the window is 1.6
+        // pitches from the entry angle, its edges a tenth of a pitch; the mean factor
+        // over a revolution is 1 - loss (window - edge) / 2 pi (each smoothstep edge
+        // integrates to half its width)
+        let spec = pair(
+            ", driver_teeth = 20, double_contact_stiffness_n_per_m = 2.0e7, contact_ratio = 1.6, tooth_defects = [{ gear = \"w\", stiffness_loss = 0.3, entry_angle_rad = 2.0 }]",
+        );
+        let ml = &lines(&spec).unwrap()[0];
+        let pitch = TAU / 50.0;
+        let k = |tw: f64| ml.stiffness(&[0.3, tw]);
+        assert!((k(2.0 + 0.8 * pitch) / 2.0e7 - 0.7).abs() < 1e-12);
+        assert!((k(2.0 + 0.8 * pitch + TAU) / 2.0e7 - 0.7).abs() < 1e-12);
+        assert_eq!(k(2.0 - 1e-9), 2.0e7);
+        assert_eq!(k(2.0 + 1.6 * pitch + 1e-9), 2.0e7);
+        let n = 200_000;
+        let mean: f64 = (0..n)
+            .map(|i| k(TAU * (i as f64 + 0.5) / n as f64))
+            .sum::<f64>()
+            / n as f64;
+        let exact = 1.0 - 0.3 * (1.5 * pitch) / TAU;
+        assert!((mean / 2.0e7 - exact).abs() < 1e-9, "{mean} vs {exact}");
+        // the driver's entry angle counts from its start angle (0.3 rad)
+        let spec = pair(
+            ", driver_teeth = 20, tooth_defects = [{ gear = \"p\", stiffness_loss = 0.5, entry_angle_rad = 1.0 }]",
+        );
+        let ml = &lines(&spec).unwrap()[0];
+        let half = 0.5 * TAU / 20.0;
+        assert!((ml.stiffness(&[1.3 + half, 0.0]) / 2.0e7 - 0.5).abs() < 1e-12);
+        assert_eq!(ml.stiffness(&[1.0 + half, 0.0]), 2.0e7);
+    }
+
+    #[test]
+    fn a_tooth_defect_without_teeth_or_on_another_gear_is_named() {
+        let e = lines(&pair(
+            ", tooth_defects = [{ gear = \"p\", stiffness_loss = 0.5, entry_angle_rad = 1.0 }]",
+        ))
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("tooth_defects[0]") && e.contains("driver_teeth"),
+            "{e}"
+        );
+        let e = lines(&pair(
+            ", driver_teeth = 20, tooth_defects = [{ gear = \"x\", stiffness_loss = 0.5, entry_angle_rad = 1.0 }]",
+        ))
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("tooth_defects[0].gear") && e.contains("`x`"),
+            "{e}"
+        );
+        let e = lines(&pair(
+            ", driver_teeth = 20, tooth_defects = [{ gear = \"p\", stiffness_loss = 1.5, entry_angle_rad = 1.0 }]",
+        ))
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("stiffness_loss"), "{e}");
     }
 }
