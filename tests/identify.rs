@@ -169,6 +169,17 @@ fn adds_nothing_to_noise_alone() {
     assert!(r.effects.is_empty(), "{:?}", r.effects);
 }
 
+#[test]
+#[ignore]
+fn adds_nothing_to_noise_alone_with_every_kind() {
+    // the null case with the opt-in kinds competing too (the demo mesh given 20
+    // teeth so that tooth defects are candidates)
+    let mut s = with_all_kinds();
+    s.meshes[0].driver_teeth = Some(20);
+    let r = run_on(s, None);
+    assert!(r.effects.is_empty(), "{:?}", r.effects);
+}
+
 /// A chain driven by a seeded multisine on its first inertia, simulated by
 /// Dormand-Prince at 1e-10 and sampled every 1e-4 s: (model, angles, speeds, applied).
 fn damped_chain(
@@ -293,47 +304,10 @@ shafts = [
     assert!((c - 0.8).abs() < 0.03 * 0.8, "{c}");
 }
 
-#[test]
-fn finds_a_run_out_of_the_pinion() {
-    // the demo train spinning (motor 100 rad/s at the start): a 45 um run-out of the
-    // pinion is a 16 Hz (falling with the speed) transmission error. (From rest, at
-    // 1-10 rad/s, the train takes such a run-out up as rigid-body motion and the data
-    // show nothing of it.)
-    let mut s = nominal();
-    // eccentricity is opt-in: every kind of the catalogue competes here
-    s.identify.as_mut().unwrap().kinds = Some(
-        EffectKind::ALL
-            .iter()
-            .map(|k| k.name().to_string())
-            .collect(),
-    );
-    for j in &mut s.inertias {
-        j.initial_speed_rad_s = if j.name == "motor" || j.name == "pinion" {
-            100.0
-        } else {
-            40.0
-        };
-    }
-    check_on(
-        s,
-        EffectKind::Eccentricity,
-        "pinion",
-        vec![4e-5, 2e-5],
-        "amplitude_m",
-        20f64.sqrt() * 1e-5,
-    );
-}
-
 /// The demo train spinning (motor and pinion at 100 rad/s, the rest at 40 rad/s at the
 /// start) with every kind of the catalogue competing.
 fn spinning_with_all_kinds() -> TorsionalSpec {
-    let mut s = nominal();
-    s.identify.as_mut().unwrap().kinds = Some(
-        EffectKind::ALL
-            .iter()
-            .map(|k| k.name().to_string())
-            .collect(),
-    );
+    let mut s = with_all_kinds();
     for j in &mut s.inertias {
         j.initial_speed_rad_s = if j.name == "motor" || j.name == "pinion" {
             100.0
@@ -342,6 +316,22 @@ fn spinning_with_all_kinds() -> TorsionalSpec {
         };
     }
     s
+}
+
+#[test]
+fn finds_a_run_out_of_the_pinion() {
+    // a 45 um run-out of the pinion is a 16 Hz (falling with the speed) transmission
+    // error. (From rest, at 1-10 rad/s, the train takes such a run-out up as
+    // rigid-body motion and the data show nothing of it.)
+    let s = spinning_with_all_kinds();
+    check_on(
+        s,
+        EffectKind::Eccentricity,
+        "pinion",
+        vec![4e-5, 2e-5],
+        "amplitude_m",
+        20f64.sqrt() * 1e-5,
+    );
 }
 
 #[test]
@@ -358,6 +348,45 @@ fn finds_a_cracked_pinion_tooth() {
         vec![0.4, 1.0],
         "stiffness_loss",
         0.4,
+    );
+}
+
+fn with_all_kinds() -> TorsionalSpec {
+    let mut s = nominal();
+    s.identify.as_mut().unwrap().kinds = Some(
+        EffectKind::ALL
+            .iter()
+            .map(|k| k.name().to_string())
+            .collect(),
+    );
+    s
+}
+
+#[test]
+fn finds_an_extra_mode_on_the_motor() {
+    // a 0.005 kg m^2 inertia on a 40 Hz spring at the motor (a flexible rotor or
+    // coupling hub) makes a coupled mode at 42.1 Hz between the model's 28 and 118 Hz
+    // (numpy eigenvalues of the 7-inertia chain); every kind competes
+    check_on(
+        with_all_kinds(),
+        EffectKind::ExtraMode,
+        "motor",
+        vec![0.005, 40.0],
+        "frequency_hz",
+        40.0,
+    );
+}
+
+#[test]
+#[ignore]
+fn finds_an_extra_mode_on_the_flywheel() {
+    check_on(
+        with_all_kinds(),
+        EffectKind::ExtraMode,
+        "flywheel",
+        vec![0.03, 60.0],
+        "frequency_hz",
+        60.0,
     );
 }
 

@@ -244,6 +244,9 @@ pub struct Problem {
     pub input_peak_nm: f64,
     /// Samples a training simulation runs (to the last training index).
     train_len: usize,
+    /// Frequencies an added mode is searched in [Hz]: half the nominal model's lowest
+    /// natural frequency to twice its highest, at most a fifth of the sampling rate.
+    mode_band_hz: (f64, f64),
     sims: AtomicUsize,
 }
 
@@ -368,7 +371,19 @@ impl Problem {
             .fold(0.0f64, f64::max)
             .max(1e-6);
         let train_len = train.last().copied().unwrap_or(1) + 1;
+        let f_top = 0.2 / dt;
+        let mode_band_hz = crate::torsional::TorsionalModel::new(&nominal)
+            .and_then(|m| m.modes())
+            .ok()
+            .and_then(|(f, _)| {
+                let elastic: Vec<f64> = f.into_iter().filter(|v| *v > 0.1).collect();
+                let lo = elastic.first()?;
+                let hi = elastic.last()?;
+                Some(((0.5 * lo).min(0.5 * f_top), (2.0 * hi).min(f_top)))
+            })
+            .unwrap_or((1.0, f_top));
         Ok(Problem {
+            mode_band_hz,
             input_lines_hz,
             input_peak_nm,
             train_len,
@@ -531,19 +546,32 @@ impl Problem {
                     vec![0.95, std::f64::consts::TAU],
                     vec![0.1, 0.25 * pitch],
                 );
-                b.scan = Some((1, (0..z as usize).map(|k| k as f64 * pitch).collect()));
+                b.scan = (0..z as usize)
+                    .map(|k| vec![0.25, k as f64 * pitch])
+                    .collect();
                 b
             }
             EffectKind::ExtraMode => {
+                // scanned first: the mode's inertia at 3, 10 and 30 % of its host's,
+                // its frequency on 14 log-spaced points from half the model's lowest
+                // natural frequency to twice its highest (at most a fifth of the
+                // sampling rate); a mode the model lacks moves its neighbours, so the
+                // residual's lines do not tell where it sits
                 let j = inertia(location)?;
-                // the mode's own frequency lies near the residual line it makes,
-                // but coupling moves the line: a factor of two either way
-                Bounds::new(
-                    vec![0.05 * j, freq_hz.max(0.1)],
-                    vec![1e-4 * j, (0.5 * freq_hz).max(0.1)],
-                    vec![2.0 * j, (2.0 * freq_hz).max(0.2)],
-                    vec![0.05 * j, freq_hz.max(1.0)],
-                )
+                let (f_lo, f_hi) = self.mode_band_hz;
+                let mut b = Bounds::new(
+                    vec![0.1 * j, (f_lo * f_hi).sqrt()],
+                    vec![1e-4 * j, f_lo],
+                    vec![2.0 * j, f_hi],
+                    vec![0.05 * j, f_lo],
+                );
+                for rj in [0.03, 0.1, 0.3] {
+                    for k in 0..14 {
+                        b.scan
+                            .push(vec![rj * j, f_lo * (f_hi / f_lo).powf(k as f64 / 13.0)]);
+                    }
+                }
+                b
             }
             EffectKind::TorqueRipple => {
                 let df = 1.0 / (self.data.time_s[self.train_len - 1]).max(1e-9);
@@ -663,10 +691,10 @@ struct Bounds {
     /// Screening values of a one-parameter effect (log-spaced over its plausible
     /// range; empty: screen by Levenberg-Marquardt iterations instead).
     grid: Vec<f64>,
-    /// A parameter and the values it is scanned over before those iterations (the
-    /// others at their starts): for costs with many minima in that parameter, such
-    /// as the angle of a defective tooth.
-    scan: Option<(usize, Vec<f64>)>,
+    /// Starts tried before those iterations (the best one is iterated from): for
+    /// costs with many minima, such as in the angle of a defective tooth or the
+    /// frequency of a mode.
+    scan: Vec<Vec<f64>>,
 }
 
 impl Bounds {
@@ -677,7 +705,7 @@ impl Bounds {
             hi,
             typical,
             grid: vec![],
-            scan: None,
+            scan: vec![],
         }
     }
 
@@ -901,18 +929,6 @@ pub fn identify(
                 ripple_f.push(l.frequency_hz);
             }
         }
-        // added modes at the two strongest lines that are no input line (a mode the
-        // model lacks also moves its neighbours, so the line may sit near one of the
-        // model's natural frequencies)
-        let mut mode_f: Vec<f64> = Vec::new();
-        for l in by_prominence
-            .iter()
-            .filter(|l| !l.label.starts_with("input line"))
-        {
-            if mode_f.iter().all(|f| (f - l.frequency_hz).abs() > 0.5) && mode_f.len() < 2 {
-                mode_f.push(l.frequency_hz);
-            }
-        }
         for kind in &kinds {
             let locations: Vec<(String, f64)> = match kind {
                 EffectKind::ViscousDamping | EffectKind::CoulombFriction => pb
@@ -931,7 +947,7 @@ pub fn identify(
                     .spec
                     .inertias
                     .iter()
-                    .flat_map(|j| mode_f.iter().map(move |f| (j.name.clone(), *f)))
+                    .map(|j| (j.name.clone(), 0.0))
                     .collect(),
                 EffectKind::Eccentricity => pb
                     .spec
@@ -997,20 +1013,20 @@ pub fn identify(
             .filter_map(|(e, b)| {
                 let out = if b.grid.is_empty() {
                     // a scanned parameter starts from its best scan value
-                    let start = match &b.scan {
-                        Some((k, values)) => values
-                            .par_iter()
-                            .filter_map(|v| {
-                                let mut trial = e.clone();
-                                trial.parameters[*k] = *v;
-                                let mut with = base.clone();
-                                with.push(trial.clone());
-                                pb.train_cost(&with).map(|c| (trial, c))
-                            })
-                            .min_by(|a, b| a.1.total_cmp(&b.1))
-                            .map_or_else(|| e.clone(), |(t, _)| t),
-                        None => e.clone(),
-                    };
+                    let start = b
+                        .scan
+                        .par_iter()
+                        .filter_map(|v| {
+                            let trial = Effect {
+                                parameters: v.clone(),
+                                ..e.clone()
+                            };
+                            let mut with = base.clone();
+                            with.push(trial.clone());
+                            pb.train_cost(&with).map(|c| (trial, c))
+                        })
+                        .min_by(|a, b| a.1.total_cmp(&b.1))
+                        .map_or_else(|| e.clone(), |(t, _)| t);
                     pb.fit(
                         &base,
                         std::slice::from_ref(&start),
