@@ -7,8 +7,15 @@
 //! SKIPPED without them. Channel mapping, drive scaling and the sensor lag are those
 //! of `examples/aalto_baseline.rs`.
 //!
-//! Run: `cargo run --release --example aalto_identify [set]` (set: impulse, sin, step,
-//! ice_2000; default step).
+//! Run: `cargo run --release --example aalto_identify [set] [drive]` (set: impulse,
+//! sin, step, ice_2000; default step; drive: `speed` (default), the measured speed 1
+//! imposed on J6 by a servo and the motor torque on J0, or `torque`, the motor torque
+//! alone driving the model open loop).
+//!
+//! Why the speed drive: the driving motor's torque is the output of the bench's own
+//! speed controller. Fed open loop, every small bias of the model (a loss it lacks, a
+//! torque scale) integrates into a speed drift that swamps the rest; with the measured
+//! speed imposed the model need only explain the dynamics between J6 and the load.
 
 #[path = "aalto/common.rs"]
 mod common;
@@ -23,6 +30,24 @@ const DT: f64 = 2e-3;
 
 fn main() -> gearflex::error::Result<()> {
     let set = std::env::args().nth(1).unwrap_or_else(|| "step".into());
+    let drive = std::env::args().nth(2).unwrap_or_else(|| "speed".into());
+    let (inputs, outputs) = match drive.as_str() {
+        "speed" => (
+            r#"  { channel = "torque:J0", inertia = "J0" },
+  { channel = "speed:J6", inertia = "J6" },"#,
+            r#"["speed:J7", "torque:k8", "torque:k18"]"#,
+        ),
+        "torque" => (
+            r#"  { channel = "torque:J0", inertia = "J0" },"#,
+            r#"["speed:J6", "speed:J7", "torque:k8", "torque:k18"]"#,
+        ),
+        other => {
+            return Err(gearflex::error::Error::param(
+                "drive (second argument)",
+                format!("`{other}`: use `speed` or `torque`"),
+            ))
+        }
+    };
     let Some((dir, published)) = common::open()? else {
         return Ok(());
     };
@@ -73,25 +98,25 @@ fn main() -> gearflex::error::Result<()> {
         ],
     };
     let w0 = data.columns[2][0];
-    let mut toml = published.model_toml(&format!("aalto_{set}"), w0);
-    toml.push_str(
+    let mut toml = published.model_toml(&format!("aalto_{set}_{drive}"), w0);
+    toml.push_str(&format!(
         r#"
 [identify]
 inputs = [
-  { channel = "torque:J0", inertia = "J0" },
-  { channel = "torque:J21", inertia = "J21", scale = -1.0 },
+{inputs}
+  {{ channel = "torque:J21", inertia = "J21", scale = -1.0 }},
 ]
-outputs = ["speed:J6", "speed:J7", "torque:k8", "torque:k18"]
+outputs = {outputs}
 kinds = ["viscous_damping", "coulomb_friction", "shaft_stiffness", "torque_ripple"]
 samples_per_channel = 800
-"#,
-    );
+"#
+    ));
     let spec = TorsionalSpec::parse(&toml, "aalto (generated)")?;
     let r = identify(&spec, &data, &IdentifySettings { progress: true })?;
-    let out = PathBuf::from(format!("out/aalto_identify/{set}"));
+    let out = PathBuf::from(format!("out/aalto_identify/{set}_{drive}"));
     write_report(&r, &out)?;
     println!(
-        "Aalto bench, set {set}: {} s at {} ms, sensor lag {lag:.3} s",
+        "Aalto bench, set {set}, {drive} drive: {} s at {} ms, sensor lag {lag:.3} s",
         t_end,
         DT * 1e3
     );

@@ -391,6 +391,47 @@ fn finds_an_extra_mode_on_the_flywheel() {
 }
 
 #[test]
+fn a_measured_speed_input_replaces_the_motor_torque() {
+    // data made as everywhere here (the motor torque drives the truth, a 0.7 x load
+    // shaft); identified with the measured, noisy motor speed imposed on the motor by
+    // a servo instead of its torque, against the four other channels: the load shaft
+    // is found all the same
+    let mut truth = nominal();
+    let soft = Effect {
+        kind: EffectKind::ShaftStiffness,
+        location: "load_shaft".into(),
+        parameters: vec![0.7],
+    };
+    soft.apply(&mut truth).unwrap();
+    let data = data_of(&truth);
+    let mut model = nominal();
+    let id = model.identify.as_mut().unwrap();
+    id.inputs[0].channel = "speed:motor".into();
+    id.outputs.retain(|o| o != "speed:motor");
+    let r = identify(&model, &data, &IdentifySettings::default()).unwrap();
+    eprintln!(
+        "found {:#?}\nbefore {:?}\nafter {:?}",
+        r.effects, r.nrmse_before, r.nrmse_after
+    );
+    assert_eq!(r.effects.len(), 1, "{:?}", r.effects);
+    let e = &r.effects[0];
+    assert_eq!(
+        (e.kind, e.location.as_str()),
+        (EffectKind::ShaftStiffness, "load_shaft")
+    );
+    assert!((e.parameters["scale"] - 0.7).abs() < 0.2 * 0.7, "{e:?}");
+    // a speed input cannot drive synthetic data (they are made with torques)
+    let err = synthesize(
+        &model,
+        &demo_inputs(&model, 100, DT).unwrap(),
+        &SyntheticSettings::default(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("speed:motor"), "{err}");
+}
+
+#[test]
 fn declared_equivalent_parameters_are_calibrated_first() {
     // the model file declares the load shaft's stiffness as a parameter to calibrate:
     // it is fitted before any search (0.7 in the data), and then nothing is missing

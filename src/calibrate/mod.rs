@@ -241,7 +241,11 @@ where
         for _ in 0..12 {
             let dlo: Vec<f64> = (0..n).map(|i| lo[i] - p[i]).collect();
             let dhi: Vec<f64> = (0..n).map(|i| hi[i] - p[i]).collect();
-            let step = box_trust_qp(&h, &g, &dlo, &dhi, Some((&d, rad)))?;
+            // a subproblem clarabel cannot solve counts as a failed step
+            let Ok(step) = box_trust_qp(&h, &g, &dlo, &dhi, Some((&d, rad))) else {
+                rad *= 0.25;
+                continue;
+            };
             // predicted reduction of the linear model
             let mut pred = 0.0;
             for i in 0..n {
@@ -332,7 +336,14 @@ where
             }
             let mut q = p.to_vec();
             q[j] += h;
-            Ok((r(&q)?, h))
+            // where the model fails on one side, the difference is taken on the other
+            match r(&q) {
+                Ok(v) => Ok((v, h)),
+                Err(e) => {
+                    q[j] = p[j] - h;
+                    r(&q).map(|v| (v, -h)).map_err(|_| e)
+                }
+            }
         })
         .collect();
     for (j, c) in cols.into_iter().enumerate() {
@@ -376,6 +387,38 @@ fn covariance_diagonal(h: &[f64], n: usize) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_badly_scaled_trust_region_qp_is_solved() {
+        // H = S A S, g = S b with S = diag(1e6, 1e-4): the minimiser is
+        // x = -S^-1 A^-1 b, 1e10 apart in size; with a trust radius the step in the
+        // scaled variables lies on the circle |S x| = r
+        let (s1, s2) = (1e6, 1e-4);
+        let a = [2.0, 0.5, 0.5, 1.0];
+        let b = [1.0, -2.0];
+        let h = [
+            a[0] * s1 * s1,
+            a[1] * s1 * s2,
+            a[2] * s1 * s2,
+            a[3] * s2 * s2,
+        ];
+        let g = [b[0] * s1, b[1] * s2];
+        let det = a[0] * a[3] - a[1] * a[2];
+        let y = [
+            -(a[3] * b[0] - a[1] * b[1]) / det,
+            -(-a[2] * b[0] + a[0] * b[1]) / det,
+        ];
+        let inf = [f64::INFINITY; 2];
+        let x = box_trust_qp(&h, &g, &[-1e30, -1e30], &inf, None).unwrap();
+        assert!((x[0] * s1 / y[0] - 1.0).abs() < 1e-6, "{x:?}");
+        assert!((x[1] * s2 / y[1] - 1.0).abs() < 1e-6, "{x:?}");
+        let r = 0.5 * (y[0].hypot(y[1]));
+        let x = box_trust_qp(&h, &g, &[-1e30, -1e30], &inf, Some((&[s1, s2], r))).unwrap();
+        assert!(
+            ((x[0] * s1).hypot(x[1] * s2) / r - 1.0).abs() < 1e-6,
+            "{x:?}"
+        );
+    }
 
     #[test]
     fn bounded_lsq_matches_the_unconstrained_solution_and_clips() {

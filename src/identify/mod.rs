@@ -103,7 +103,11 @@ fn one() -> f64 {
     1.0
 }
 
-/// A measured input: channel `channel` times `scale` applied on `inertia` [N m].
+/// A measured input: channel `channel` times `scale` applied on `inertia`. A
+/// `torque:...` channel is a torque on it [N m]; a `speed:...` channel is a speed it
+/// is made to follow [rad/s], by a servo spring-damper to the measured speed and its
+/// integral (a `speed_table` drive named `input_<inertia>`) of frequency `servo_hz`
+/// on the inertia alone and critical damping.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct InputSpec {
@@ -111,9 +115,14 @@ pub struct InputSpec {
     pub channel: String,
     /// Inertia it acts on.
     pub inertia: String,
-    /// Factor to N m (default 1).
+    /// Factor to N m or rad/s (default 1).
     #[serde(default = "one")]
     pub scale: f64,
+    /// Servo frequency of a speed input [Hz] (default `1 / (pi h)` at the integration
+    /// step `h`: `omega h = 2`, where the trapezoidal rule damps the servo's own
+    /// motion out in one step).
+    #[serde(default)]
+    pub servo_hz: Option<f64>,
 }
 
 /// An equivalent parameter to calibrate: an effect of the catalogue at a location.
@@ -140,6 +149,10 @@ pub struct CandidateScore {
     /// The bounds it was screened and fitted in.
     #[serde(skip)]
     bounds: Bounds,
+    /// Standard deviations of its parameters from its own full fit (empty if not
+    /// fitted fully).
+    #[serde(skip)]
+    sd: Vec<f64>,
 }
 
 /// An effect accepted into the model, with its evidence.
@@ -309,11 +322,41 @@ impl Problem {
                     format!("no inertia `{}` in the model", inp.inertia),
                 ));
             }
-            nominal.loads.push(LoadSpec::Table {
-                inertia: inp.inertia.clone(),
-                time_s: data.time_s.clone(),
-                torque_nm: col.iter().map(|v| v * inp.scale).collect(),
-            });
+            let values: Vec<f64> = col.iter().map(|v| v * inp.scale).collect();
+            if inp.channel.starts_with("speed:") {
+                let h = config.step_s.unwrap_or(dt);
+                let f = inp.servo_hz.unwrap_or(1.0 / (std::f64::consts::PI * h));
+                if !(f > 0.0 && f.is_finite()) {
+                    return Err(Error::param(
+                        format!("identify.inputs `{}`.servo_hz", inp.channel),
+                        format!("must be > 0, got {f}"),
+                    ));
+                }
+                let j =
+                    spec.inertias[spec.inertia_index(&inp.inertia, String::new())?].inertia_kg_m2;
+                let k = j * (std::f64::consts::TAU * f).powi(2);
+                nominal
+                    .drives
+                    .push(crate::torsional::drive::DriveSpec::SpeedTable {
+                        name: format!("input_{}", inp.inertia),
+                        inertia: inp.inertia.clone(),
+                        time_s: data.time_s.clone(),
+                        speed_rad_s: values,
+                        stiffness_nm_per_rad: k,
+                        damping_nm_s_per_rad: 2.0 * (k * j).sqrt(),
+                    });
+            } else if inp.channel.starts_with("torque:") {
+                nominal.loads.push(LoadSpec::Table {
+                    inertia: inp.inertia.clone(),
+                    time_s: data.time_s.clone(),
+                    torque_nm: values,
+                });
+            } else {
+                return Err(Error::param(
+                    format!("identify.inputs `{}`", inp.channel),
+                    "an input is a `torque:` or a `speed:` channel",
+                ));
+            }
         }
         let measured: Vec<Vec<f64>> = config
             .outputs
@@ -1088,6 +1131,7 @@ pub fn identify(
                     delta_bic: dbic,
                     holdout_improvement: Some(1.0 - h1 / hold0.max(1e-300)),
                     bounds: b.clone(),
+                    sd: fit.sd.clone(),
                 })
             })
             .collect();
@@ -1100,6 +1144,7 @@ pub fn identify(
                     - e.parameters.len() as f64 * n_res.ln(),
                 holdout_improvement: None,
                 bounds: b.clone(),
+                sd: vec![],
             });
         }
         let best = scores
@@ -1120,18 +1165,26 @@ pub fn identify(
         let mut boxes: Vec<Bounds> = calibrated_boxes.clone();
         boxes.extend(accepted_boxes.iter().cloned());
         boxes.push(best_box.clone());
-        let (refit, fit) = pb.fit(&[], &free, &boxes, 10)?;
+        // (if the joint refit fails, a simulation or a subproblem failing on the way,
+        // the effects keep their one-by-one values and the new one its own fit's
+        // standard deviations: nothing is repeated)
+        let (refit, sd) = match pb.fit(&[], &free, &boxes, 10) {
+            Ok((refit, fit)) => {
+                let offset: usize = refit[..refit.len() - 1]
+                    .iter()
+                    .map(|e| e.parameters.len())
+                    .sum();
+                let k = refit.last().map_or(0, |e| e.parameters.len());
+                let sd = fit.sd[offset..offset + k].to_vec();
+                (refit, sd)
+            }
+            Err(_) => (free, best.sd.clone()),
+        };
         accepted_boxes.push(best_box);
         let nc = calibrated_effects.len();
         calibrated_effects = refit[..nc].to_vec();
         accepted = refit[nc..].to_vec();
-        // standard deviations of the new effect's parameters
-        let offset: usize = refit[..refit.len() - 1]
-            .iter()
-            .map(|e| e.parameters.len())
-            .sum();
         let new = refit.last().unwrap();
-        let sd = fit.sd[offset..offset + new.parameters.len()].to_vec();
         let explained: Vec<residual::ResidualLine> = lines
             .iter()
             .filter(|l| match new.kind {

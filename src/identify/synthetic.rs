@@ -80,6 +80,12 @@ pub fn synthesize(
     let mut spec = truth.clone();
     spec.identify = None;
     for (inp, x) in id.inputs.iter().zip(inputs) {
+        if !inp.channel.starts_with("torque:") {
+            return Err(Error::param(
+                format!("synthesize: input `{}`", inp.channel),
+                "synthetic data are driven by torque inputs only",
+            ));
+        }
         spec.loads.push(LoadSpec::Table {
             inertia: inp.inertia.clone(),
             time_s: time_s.clone(),

@@ -7,6 +7,9 @@
 //!   moving reference, not a kinematic constraint: choose `k`, `c` well above the
 //!   drivetrain's own (the servo's frequency `sqrt(k / J)` above the modes of
 //!   interest); the implicit integrator copes with the stiffness.
+//! - `speed_table`: the same servo towards a sampled reference (`time_s`,
+//!   `speed_rad_s`, linear between samples and held outside; `theta_ref` its exact
+//!   integral from 0 at the first sample), for a measured speed as an input.
 //! - `pi_speed`: a torque source under PI speed control, sampled every `sample_s`:
 //!   `T = kp e + ki int e`, `e = omega_ref - omega`, clamped to `+-torque_limit_nm`
 //!   (integration stopped while clamped); the torque is held between samples.
@@ -42,6 +45,21 @@ pub enum DriveSpec {
         /// ... over this ramp [s] (default 0: a step).
         #[serde(default)]
         stop_ramp_s: f64,
+    },
+    /// A speed source following a sampled reference (servo spring-damper).
+    SpeedTable {
+        /// Name (output `torque:<name>`).
+        name: String,
+        /// Inertia driven.
+        inertia: String,
+        /// Sample times [s], increasing.
+        time_s: Vec<f64>,
+        /// Reference speed at each sample [rad/s].
+        speed_rad_s: Vec<f64>,
+        /// Servo stiffness [N m/rad].
+        stiffness_nm_per_rad: f64,
+        /// Servo damping [N m s/rad].
+        damping_nm_s_per_rad: f64,
     },
     /// A PI speed controller acting as a torque source.
     PiSpeed {
@@ -83,14 +101,18 @@ impl DriveSpec {
     /// Name.
     pub fn name(&self) -> &str {
         match self {
-            DriveSpec::Speed { name, .. } | DriveSpec::PiSpeed { name, .. } => name,
+            DriveSpec::Speed { name, .. }
+            | DriveSpec::SpeedTable { name, .. }
+            | DriveSpec::PiSpeed { name, .. } => name,
             DriveSpec::InductionDtc(s) => &s.name,
         }
     }
     /// The inertia it drives.
     pub fn inertia(&self) -> &str {
         match self {
-            DriveSpec::Speed { inertia, .. } | DriveSpec::PiSpeed { inertia, .. } => inertia,
+            DriveSpec::Speed { inertia, .. }
+            | DriveSpec::SpeedTable { inertia, .. }
+            | DriveSpec::PiSpeed { inertia, .. } => inertia,
             DriveSpec::InductionDtc(s) => &s.rotor,
         }
     }
@@ -134,6 +156,79 @@ impl SpeedProfile {
             th -= th1;
         }
         (w, th)
+    }
+}
+
+/// A sampled speed reference: `omega_ref` linear between samples (held before the
+/// first and after the last), `theta_ref` its exact integral from 0 at the first
+/// sample: on `[t_i, t_i+1]`, `theta_i + w_i s + (w_i+1 - w_i) s^2 / (2 h_i)`, `s = t -
+/// t_i`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpeedTable {
+    time: Vec<f64>,
+    speed: Vec<f64>,
+    angle: Vec<f64>,
+}
+
+impl SpeedTable {
+    /// Check and integrate (`by` names the drive): at least two samples, times
+    /// increasing, all finite.
+    pub fn new(time_s: &[f64], speed_rad_s: &[f64], by: &str) -> Result<Self> {
+        if time_s.len() != speed_rad_s.len() || time_s.len() < 2 {
+            return Err(Error::param(
+                by,
+                format!(
+                    "needs time_s and speed_rad_s of one length >= 2, got {} and {}",
+                    time_s.len(),
+                    speed_rad_s.len()
+                ),
+            ));
+        }
+        for i in 0..time_s.len() {
+            if !(time_s[i].is_finite() && speed_rad_s[i].is_finite()) {
+                return Err(Error::param(
+                    format!("{by} sample {i}"),
+                    "time and speed must be finite",
+                ));
+            }
+            if i > 0 && time_s[i] <= time_s[i - 1] {
+                return Err(Error::param(
+                    format!("{by}.time_s[{i}]"),
+                    format!("{} does not follow {}", time_s[i], time_s[i - 1]),
+                ));
+            }
+        }
+        let mut angle = vec![0.0; time_s.len()];
+        for i in 1..time_s.len() {
+            angle[i] = angle[i - 1]
+                + 0.5 * (speed_rad_s[i] + speed_rad_s[i - 1]) * (time_s[i] - time_s[i - 1]);
+        }
+        Ok(SpeedTable {
+            time: time_s.to_vec(),
+            speed: speed_rad_s.to_vec(),
+            angle,
+        })
+    }
+
+    /// `(omega_ref [rad/s], theta_ref [rad])` at `t` [s].
+    pub fn at(&self, t: f64) -> (f64, f64) {
+        let n = self.time.len();
+        if t <= self.time[0] {
+            return (self.speed[0], self.speed[0] * (t - self.time[0]));
+        }
+        if t >= self.time[n - 1] {
+            return (
+                self.speed[n - 1],
+                self.angle[n - 1] + self.speed[n - 1] * (t - self.time[n - 1]),
+            );
+        }
+        let i = self.time.partition_point(|x| *x <= t) - 1;
+        let (h, s) = (self.time[i + 1] - self.time[i], t - self.time[i]);
+        let dw = self.speed[i + 1] - self.speed[i];
+        (
+            self.speed[i] + dw * s / h,
+            self.angle[i] + self.speed[i] * s + 0.5 * dw * s * s / h,
+        )
     }
 }
 
@@ -207,6 +302,8 @@ fn check_profile(
 pub enum Drive {
     /// Speed source: `(reference, k, c)`.
     Speed(SpeedProfile, f64, f64),
+    /// Speed source following a sampled reference: `(reference, k, c)`.
+    SpeedTable(std::sync::Arc<SpeedTable>, f64, f64),
     /// PI torque source.
     Pi {
         /// Reference speed.
@@ -258,6 +355,22 @@ impl Drive {
                 nonneg(*damping_nm_s_per_rad, "damping_nm_s_per_rad")?;
                 Drive::Speed(profile, *stiffness_nm_per_rad, *damping_nm_s_per_rad)
             }
+            DriveSpec::SpeedTable {
+                time_s,
+                speed_rad_s,
+                stiffness_nm_per_rad,
+                damping_nm_s_per_rad,
+                ..
+            } => {
+                let table = SpeedTable::new(time_s, speed_rad_s, by)?;
+                pos(*stiffness_nm_per_rad, "stiffness_nm_per_rad")?;
+                nonneg(*damping_nm_s_per_rad, "damping_nm_s_per_rad")?;
+                Drive::SpeedTable(
+                    std::sync::Arc::new(table),
+                    *stiffness_nm_per_rad,
+                    *damping_nm_s_per_rad,
+                )
+            }
             DriveSpec::PiSpeed {
                 speed_rad_s,
                 ramp_s,
@@ -301,7 +414,7 @@ impl Drive {
     /// Its sampling period [s], if it is sampled.
     pub fn sample_s(&self) -> Option<f64> {
         match self {
-            Drive::Speed(..) => None,
+            Drive::Speed(..) | Drive::SpeedTable(..) => None,
             Drive::Pi { pi, .. } => Some(pi.sample),
             Drive::Induction(m) => Some(m.spec.sample_s),
         }
@@ -312,6 +425,10 @@ impl Drive {
     pub fn torque_nm(&self, t: f64, theta: f64, omega: f64, x: &[f64]) -> f64 {
         match self {
             Drive::Speed(p, k, c) => {
+                let (wr, th) = p.at(t);
+                k * (th - theta) + c * (wr - omega)
+            }
+            Drive::SpeedTable(p, k, c) => {
                 let (wr, th) = p.at(t);
                 k * (th - theta) + c * (wr - omega)
             }
@@ -330,7 +447,7 @@ impl Drive {
     /// One control sample at `t`.
     pub fn sample(&mut self, t: f64, omega: f64, x: &[f64]) {
         match self {
-            Drive::Speed(..) => {}
+            Drive::Speed(..) | Drive::SpeedTable(..) => {}
             Drive::Pi {
                 profile,
                 pi,
@@ -346,7 +463,41 @@ impl Drive {
 
 #[cfg(test)]
 mod tests {
-    use super::SpeedProfile;
+    use super::{SpeedProfile, SpeedTable};
+
+    #[test]
+    fn speed_table_angle_is_the_integral_of_its_speed() {
+        // w(t) = 3 + 2 sin t sampled unevenly: the reference is linear between samples
+        // and its angle their exact integral (midpoint sums on a fine grid), held
+        // outside; bad samples are named
+        let t: Vec<f64> = (0..40)
+            .map(|i| 0.1 * i as f64 + 0.003 * (i % 3) as f64)
+            .collect();
+        let w: Vec<f64> = t.iter().map(|x| 3.0 + 2.0 * x.sin()).collect();
+        let p = SpeedTable::new(&t, &w, "drive").unwrap();
+        assert_eq!(p.at(t[7]).0, w[7]);
+        let mid = 0.5 * (t[7] + t[8]);
+        assert!((p.at(mid).0 - 0.5 * (w[7] + w[8])).abs() < 1e-12);
+        let (n, t_end) = (400_000, 4.5);
+        let dt = (t_end - t[0]) / n as f64;
+        let mut th = 0.0;
+        for i in 0..n {
+            th += p.at(t[0] + (i as f64 + 0.5) * dt).0 * dt;
+        }
+        assert!(
+            (th - p.at(t_end).1).abs() < 1e-8,
+            "{th} vs {}",
+            p.at(t_end).1
+        );
+        let mut bad = t.clone();
+        bad[5] = bad[4];
+        let e = SpeedTable::new(&bad, &w, "drive").unwrap_err().to_string();
+        assert!(e.contains("time_s[5]"), "{e}");
+        let e = SpeedTable::new(&t[..3], &w, "drive")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("one length"), "{e}");
+    }
 
     #[test]
     fn speed_profile_angle_is_the_integral_of_its_speed() {
