@@ -106,8 +106,9 @@ fn one() -> f64 {
 /// A measured input: channel `channel` times `scale` applied on `inertia`. A
 /// `torque:...` channel is a torque on it [N m]; a `speed:...` channel is a speed it
 /// is made to follow [rad/s], by a servo spring-damper to the measured speed and its
-/// integral (a `speed_table` drive named `input_<inertia>`) of frequency `servo_hz`
-/// on the inertia alone and critical damping.
+/// integral (a `speed_table` drive named `input_<inertia>`): stiffness the larger of
+/// `J (2 pi servo_hz)^2` and 100 times the stiffness of the shafts and meshes at the
+/// inertia, critical damping on the inertia.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct InputSpec {
@@ -118,7 +119,7 @@ pub struct InputSpec {
     /// Factor to N m or rad/s (default 1).
     #[serde(default = "one")]
     pub scale: f64,
-    /// Servo frequency of a speed input [Hz] (default `1 / (pi h)` at the integration
+    /// Servo frequency of a speed input on its inertia alone [Hz] (default `1 / (pi h)` at the integration
     /// step `h`: `omega h = 2`, where the trapezoidal rule damps the servo's own
     /// motion out in one step).
     #[serde(default)]
@@ -334,7 +335,38 @@ impl Problem {
                 }
                 let j =
                     spec.inertias[spec.inertia_index(&inp.inertia, String::new())?].inertia_kg_m2;
-                let k = j * (std::f64::consts::TAU * f).powi(2);
+                // the servo must also dominate the elements at the inertia (a light
+                // inertia between stiff shafts would not follow a servo tuned on its
+                // own inertia): 100 times their stiffness at least, so that it follows
+                // the measured speed's angle within about 1 %
+                let at = &inp.inertia;
+                let k_shafts: f64 = spec
+                    .shafts
+                    .iter()
+                    .map(|sh| {
+                        if &sh.between[0] == at {
+                            sh.stiffness_nm_per_rad * sh.ratio * sh.ratio
+                        } else if &sh.between[1] == at {
+                            sh.stiffness_nm_per_rad
+                        } else {
+                            0.0
+                        }
+                    })
+                    .sum::<f64>()
+                    + spec
+                        .meshes
+                        .iter()
+                        .map(|m| {
+                            if &m.driver == at {
+                                m.stiffness_n_per_m * m.driver_base_radius_m.powi(2)
+                            } else if &m.driven == at {
+                                m.stiffness_n_per_m * m.driven_base_radius_m.powi(2)
+                            } else {
+                                0.0
+                            }
+                        })
+                        .sum::<f64>();
+                let k = (j * (std::f64::consts::TAU * f).powi(2)).max(100.0 * k_shafts);
                 nominal
                     .drives
                     .push(crate::torsional::drive::DriveSpec::SpeedTable {

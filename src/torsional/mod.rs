@@ -1296,29 +1296,22 @@ meshes = [{{ name = "m", driver = "p", driven = "w", driver_base_radius_m = 0.02
 
     #[test]
     fn a_tooth_defect_without_teeth_or_on_another_gear_is_named() {
-        let e = lines(&pair(
-            ", tooth_defects = [{ gear = \"p\", stiffness_loss = 0.5, entry_angle_rad = 1.0 }]",
-        ))
-        .unwrap_err()
-        .to_string();
-        assert!(
-            e.contains("tooth_defects[0]") && e.contains("driver_teeth"),
-            "{e}"
-        );
-        let e = lines(&pair(
-            ", driver_teeth = 20, tooth_defects = [{ gear = \"x\", stiffness_loss = 0.5, entry_angle_rad = 1.0 }]",
-        ))
-        .unwrap_err()
-        .to_string();
-        assert!(
-            e.contains("tooth_defects[0].gear") && e.contains("`x`"),
-            "{e}"
-        );
-        let e = lines(&pair(
-            ", driver_teeth = 20, tooth_defects = [{ gear = \"p\", stiffness_loss = 1.5, entry_angle_rad = 1.0 }]",
-        ))
-        .unwrap_err()
-        .to_string();
-        assert!(e.contains("stiffness_loss"), "{e}");
+        for (extra, expected) in [
+            (
+                ", tooth_defects = [{ gear = \"p\", stiffness_loss = 0.5, entry_angle_rad = 1.0 }]",
+                ["tooth_defects[0]", "driver_teeth"],
+            ),
+            (
+                ", driver_teeth = 20, tooth_defects = [{ gear = \"x\", stiffness_loss = 0.5, entry_angle_rad = 1.0 }]",
+                ["tooth_defects[0].gear", "`x`"],
+            ),
+            (
+                ", driver_teeth = 20, tooth_defects = [{ gear = \"p\", stiffness_loss = 1.5, entry_angle_rad = 1.0 }]",
+                ["tooth_defects[0]", "stiffness_loss"],
+            ),
+        ] {
+            let e = lines(&pair(extra)).unwrap_err().to_string();
+            assert!(expected.iter().all(|x| e.contains(x)), "{e}");
+        }
     }
 }
