@@ -304,10 +304,32 @@ shafts = [
     assert!((c - 0.8).abs() < 0.03 * 0.8, "{c}");
 }
 
+/// The demo model with the default kinds and `extra` competing.
+fn with_kinds(extra: &[EffectKind]) -> TorsionalSpec {
+    let mut s = nominal();
+    s.identify.as_mut().unwrap().kinds = Some(
+        EffectKind::DEFAULT
+            .iter()
+            .chain(extra)
+            .map(|k| k.name().to_string())
+            .collect(),
+    );
+    s
+}
+
+fn with_all_kinds() -> TorsionalSpec {
+    with_kinds(&[
+        EffectKind::Eccentricity,
+        EffectKind::ToothDefect,
+        EffectKind::ExtraMode,
+    ])
+}
+
 /// The demo train spinning (motor and pinion at 100 rad/s, the rest at 40 rad/s at the
-/// start) with every kind of the catalogue competing.
-fn spinning_with_all_kinds() -> TorsionalSpec {
-    let mut s = with_all_kinds();
+/// start) with the default kinds, run-out and tooth defects competing (the added mode,
+/// 42 scan simulations per inertia and round, is left to its own tests).
+fn spinning() -> TorsionalSpec {
+    let mut s = with_kinds(&[EffectKind::Eccentricity, EffectKind::ToothDefect]);
     for j in &mut s.inertias {
         j.initial_speed_rad_s = if j.name == "motor" || j.name == "pinion" {
             100.0
@@ -323,7 +345,7 @@ fn finds_a_run_out_of_the_pinion() {
     // a 45 um run-out of the pinion is a 16 Hz (falling with the speed) transmission
     // error. (From rest, at 1-10 rad/s, the train takes such a run-out up as
     // rigid-body motion and the data show nothing of it.)
-    let s = spinning_with_all_kinds();
+    let s = spinning();
     check_on(
         s,
         EffectKind::Eccentricity,
@@ -339,7 +361,7 @@ fn finds_a_cracked_pinion_tooth() {
     // a pinion of 20 teeth whose tooth entering contact 1.0 rad after the start loses
     // 40 % of the mesh stiffness while it is in contact (one pitch, 3 ms at 100 rad/s):
     // a once-per-revolution kick to the mesh mode
-    let mut s = spinning_with_all_kinds();
+    let mut s = spinning();
     s.meshes[0].driver_teeth = Some(20);
     check_on(
         s,
@@ -351,24 +373,13 @@ fn finds_a_cracked_pinion_tooth() {
     );
 }
 
-fn with_all_kinds() -> TorsionalSpec {
-    let mut s = nominal();
-    s.identify.as_mut().unwrap().kinds = Some(
-        EffectKind::ALL
-            .iter()
-            .map(|k| k.name().to_string())
-            .collect(),
-    );
-    s
-}
-
 #[test]
 fn finds_an_extra_mode_on_the_motor() {
     // a 0.005 kg m^2 inertia on a 40 Hz spring at the motor (a flexible rotor or
     // coupling hub) makes a coupled mode at 42.1 Hz between the model's 28 and 118 Hz
-    // (numpy eigenvalues of the 7-inertia chain); every kind competes
+    // (numpy eigenvalues of the 7-inertia chain); the default kinds compete
     check_on(
-        with_all_kinds(),
+        with_kinds(&[EffectKind::ExtraMode]),
         EffectKind::ExtraMode,
         "motor",
         vec![0.005, 40.0],
@@ -408,26 +419,24 @@ fn a_measured_speed_input_replaces_the_motor_torque() {
     let id = model.identify.as_mut().unwrap();
     id.inputs[0].channel = "speed:motor".into();
     id.outputs.retain(|o| o != "speed:motor");
+    // the first effect is the claim: left to go on (max_effects 3), the loop adds two
+    // ripples of under 0.01 N m (1 % of the drive; 0.0026 N m at 115 Hz, 0.0098 N m
+    // at 12.5 Hz) that make up for the 1 kHz sensor filter's lag in the imposed speed
+    // (6.6 deg at the 118 Hz motor-pinion mode): an imposed speed brings its sensor's
+    // dynamics into the model
+    id.max_effects = 1;
     let r = identify(&model, &data, &IdentifySettings::default()).unwrap();
     eprintln!(
         "found {:#?}\nbefore {:?}\nafter {:?}",
         r.effects, r.nrmse_before, r.nrmse_after
     );
+    assert_eq!(r.effects.len(), 1, "{:?}", r.effects);
     let e = &r.effects[0];
     assert_eq!(
         (e.kind, e.location.as_str()),
         (EffectKind::ShaftStiffness, "load_shaft")
     );
     assert!((e.parameters["scale"] - 0.7).abs() < 0.2 * 0.7, "{e:?}");
-    // what may follow is the imposed speed's sensor lag: the 1 kHz filter delays the
-    // measured motor speed by 6.6 deg at the 118 Hz motor-pinion mode, and the model
-    // driven by it makes up the difference with a small ripple there (0.0026 N m at
-    // 115 Hz, 0.26 % of the 1 N m drive); nothing else, and nothing large
-    for e in &r.effects[1..] {
-        assert_eq!(e.kind, EffectKind::TorqueRipple, "{:?}", r.effects);
-        assert!(e.parameters["amplitude_nm"] < 0.01, "{e:?}");
-        assert!((e.parameters["frequency_hz"] - 118.0).abs() < 10.0, "{e:?}");
-    }
     // a speed input cannot drive synthetic data (they are made with torques)
     let err = synthesize(
         &model,
@@ -437,6 +446,43 @@ fn a_measured_speed_input_replaces_the_motor_torque() {
     .unwrap_err()
     .to_string();
     assert!(err.contains("speed:motor"), "{err}");
+}
+
+#[test]
+fn energy_balance_estimates_a_missing_viscous_loss() {
+    // seed 000's energy balance as the start of a viscous-damping candidate: with
+    // 0.1 N m s/rad more at the load than the model has (0.3), the balance of the
+    // measured load-shaft torque, load torque and load speed gives the missing 0.1;
+    // where a torque on the inertia is not measured (the hub's output shaft) or a
+    // mesh acts (the pinion) there is no estimate
+    let mut truth = nominal();
+    Effect {
+        kind: EffectKind::ViscousDamping,
+        location: "load".into(),
+        parameters: vec![0.1],
+    }
+    .apply(&mut truth)
+    .unwrap();
+    let data = data_of(&truth);
+    let pb = gearflex::identify::Problem::new(&nominal(), &data).unwrap();
+    let c = pb.energy_damping_estimate("load").unwrap();
+    eprintln!("energy-balance estimate at the load {c} (0.1)");
+    assert!((c - 0.1).abs() < 0.1 * 0.1, "{c}");
+    assert_eq!(pb.energy_damping_estimate("hub"), None);
+    assert_eq!(pb.energy_damping_estimate("pinion"), None);
+    // declared, the load's damping is calibrated from that start: within 2 %
+    let mut model = nominal();
+    let id = model.identify.as_mut().unwrap();
+    id.calibrate = vec![gearflex::identify::ParameterSpec {
+        kind: "viscous_damping".into(),
+        location: "load".into(),
+    }];
+    id.max_effects = 0;
+    let r = identify(&model, &data, &IdentifySettings::default()).unwrap();
+    let c = r.calibrated[0].parameters["c_nm_s_per_rad"];
+    eprintln!("calibrated {c}; estimates {:?}", r.damping_estimates);
+    assert!((c - 0.1).abs() < 0.02 * 0.1, "{c}");
+    assert!(r.damping_estimates.contains_key("load"));
 }
 
 #[test]

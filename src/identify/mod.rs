@@ -211,6 +211,10 @@ pub struct Report {
     pub signatures_before: Vec<residual::Signature>,
     /// And final.
     pub signatures_after: Vec<residual::Signature>,
+    /// Energy-balance estimates of a viscous loss to ground per inertia [N m s/rad]
+    /// where the data allow one (see [`Problem::energy_damping_estimate`]): the start
+    /// of that inertia's viscous-damping candidate.
+    pub damping_estimates: std::collections::BTreeMap<String, f64>,
     /// Simulations run.
     pub simulations: usize,
     /// Wall time [s].
@@ -545,6 +549,73 @@ impl Problem {
             .collect()
     }
 
+    /// Seed 000's energy balance (Eqs. 2-7, in the mean-power form of
+    /// [`crate::torsional::equivalent_damping::mean_power_damping`]) for a viscous loss
+    /// to ground at the inertia `location`: with its speed `w` and every torque `T_k`
+    /// on it measured (the shafts' `torque:` channels, torque inputs), over the
+    /// training window of length `T`,
+    ///
+    /// `c = (mean(sum_k s_k T_k w) - J (w(T)^2 - w(0)^2) / (2 T)) / mean(w^2) - c_0`
+    /// [N m s/rad],
+    ///
+    /// `s_k` the torque's sign on the inertia (`+1` at a shaft's second end, `-r` at
+    /// its first, `+1` for an input) and `c_0` the model's own damping there. None
+    /// where a torque on it is not measured (a mesh, friction, clutch, drive or speed
+    /// input acts on it, or a shaft torque is missing) or the balance is not positive.
+    pub fn energy_damping_estimate(&self, location: &str) -> Option<f64> {
+        let s = &self.spec;
+        let j = s.inertias.iter().find(|j| j.name == location)?;
+        let busy = s
+            .meshes
+            .iter()
+            .any(|m| m.driver == location || m.driven == location)
+            || s.frictions
+                .iter()
+                .any(|f| f.inertia == location || f.other.as_deref() == Some(location))
+            || s.clutches
+                .iter()
+                .any(|c| c.between.iter().any(|b| b == location))
+            || s.drives.iter().any(|d| d.inertia() == location)
+            || s.loads
+                .iter()
+                .any(|l| !matches!(l, LoadSpec::Table { .. }) && l.inertia() == location);
+        if busy {
+            return None;
+        }
+        let n = self.hold.first().copied()?;
+        let w = self.data.column(&format!("speed:{location}")).ok()?;
+        let mut torques: Vec<(Vec<f64>, f64)> = Vec::new();
+        for sh in &s.shafts {
+            let sign = if sh.between[1] == location {
+                1.0
+            } else if sh.between[0] == location {
+                -sh.ratio
+            } else {
+                continue;
+            };
+            torques.push((
+                self.data
+                    .column(&format!("torque:{}", sh.name))
+                    .ok()?
+                    .to_vec(),
+                sign,
+            ));
+        }
+        for inp in self.config.inputs.iter().filter(|i| i.inertia == location) {
+            torques.push((self.data.column(&inp.channel).ok()?.to_vec(), inp.scale));
+        }
+        let power: f64 = (0..n)
+            .map(|k| torques.iter().map(|(t, sg)| sg * t[k]).sum::<f64>() * w[k])
+            .sum::<f64>()
+            / n as f64;
+        let duration = self.data.time_s[n - 1] - self.data.time_s[0];
+        let stored =
+            0.5 * j.inertia_kg_m2 * (w[n - 1].powi(2) - w[0].powi(2)) / duration.max(1e-300);
+        let w2 = (0..n).map(|k| w[k] * w[k]).sum::<f64>() / n as f64;
+        let c = (power - stored) / w2.max(1e-300) - j.damping_nm_s_per_rad;
+        (c > 0.0 && c.is_finite()).then_some(c)
+    }
+
     /// Start, bounds and typical size of an effect's parameters at `location`.
     fn parameter_box(&self, kind: EffectKind, location: &str, freq_hz: f64) -> Result<Bounds> {
         let s = &self.spec;
@@ -565,13 +636,25 @@ impl Problem {
                     .sum::<f64>()
                     .max(1e-6);
                 let crit = 2.0 * (k * j).sqrt();
-                Bounds::new(
+                let mut b = Bounds::new(
                     vec![0.02 * crit],
                     vec![0.0],
                     vec![2.0 * crit],
                     vec![0.02 * crit],
                 )
-                .with_grid(1e-3 * crit, 0.3 * crit, 7)
+                .with_grid(1e-3 * crit, 0.3 * crit, 7);
+                // the energy balance's estimate, where the data give one, is the
+                // start (tried with the grid when the damping is declared in
+                // `calibrate`; the search screens on the grid alone: there the
+                // estimate, biased by the sensors' filtering of a rattle, let a
+                // spurious damping take up the rattle left after a backlash fit)
+                if let Some(c) = self
+                    .energy_damping_estimate(location)
+                    .filter(|c| *c < 2.0 * crit)
+                {
+                    b.start = vec![c];
+                }
+                b
             }
             EffectKind::CoulombFriction => Bounds::new(
                 vec![0.02 * inputs_max],
@@ -954,6 +1037,7 @@ pub fn identify(
             let coarse = boxes[i]
                 .grid
                 .iter()
+                .chain(&boxes[i].start)
                 .filter_map(|v| {
                     let trial = Effect {
                         parameters: vec![*v],
@@ -1286,6 +1370,12 @@ pub fn identify(
         lines_after,
         signatures_before,
         signatures_after,
+        damping_estimates: pb
+            .spec
+            .inertias
+            .iter()
+            .filter_map(|j| Some((j.name.clone(), pb.energy_damping_estimate(&j.name)?)))
+            .collect(),
         simulations: pb.simulations(),
         wall_s: wall.elapsed().as_secs_f64(),
         series: ReportSeries {

@@ -207,6 +207,16 @@ fn markdown(r: &Report, plots: &[(String, String)]) -> String {
         }
         let _ = writeln!(s);
     }
+    if !r.damping_estimates.is_empty() {
+        let _ = writeln!(
+            s,
+            "## Energy-balance estimates of a viscous loss (seed 000 Eqs. 2-7, mean-power form; the candidates' starts)\n"
+        );
+        for (j, c) in &r.damping_estimates {
+            let _ = writeln!(s, "- {j}: {c:.4e} N m s/rad");
+        }
+        let _ = writeln!(s);
+    }
     let _ = writeln!(s, "## Residual lines (nominal model)\n");
     for l in &r.lines_before {
         let _ = writeln!(
