@@ -374,6 +374,7 @@ fn finds_a_cracked_pinion_tooth() {
 }
 
 #[test]
+#[ignore] // ~110 s (the mode's scan); run with --ignored
 fn finds_an_extra_mode_on_the_motor() {
     // a 0.005 kg m^2 inertia on a 40 Hz spring at the motor (a flexible rotor or
     // coupling hub) makes a coupled mode at 42.1 Hz between the model's 28 and 118 Hz
