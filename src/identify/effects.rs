@@ -54,8 +54,8 @@ impl EffectKind {
     /// validated on a spinning train only (from rest the gears turn a few radians;
     /// left in by default a run-out took up the chaotic rattle left after a backlash
     /// fit, a 62 um run-out with 27 % held-out gain; a defect costs one scan
-    /// simulation per tooth); `extra_mode` is not recovered (it took up slow drifts,
-    /// a 0.1 Hz "mode", or was taken for a stiffness error).
+    /// simulation per tooth); `extra_mode` is recovered but costs 42 scan simulations
+    /// per inertia and round (see `tests/identify.rs`).
     pub const DEFAULT: [EffectKind; 6] = [
         EffectKind::ViscousDamping,
         EffectKind::CoulombFriction,

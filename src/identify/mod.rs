@@ -265,6 +265,9 @@ pub struct Problem {
     /// Frequencies an added mode is searched in [Hz]: half the nominal model's lowest
     /// natural frequency to twice its highest, at most a fifth of the sampling rate.
     mode_band_hz: (f64, f64),
+    /// [`Problem::energy_damping_estimate`] of every inertia that has one (a function
+    /// of the data alone, computed once).
+    damping_estimates: std::collections::BTreeMap<String, f64>,
     sims: AtomicUsize,
 }
 
@@ -461,8 +464,9 @@ impl Problem {
                 Some(((0.5 * lo).min(0.5 * f_top), (2.0 * hi).min(f_top)))
             })
             .unwrap_or((1.0, f_top));
-        Ok(Problem {
+        let mut pb = Problem {
             mode_band_hz,
+            damping_estimates: Default::default(),
             input_lines_hz,
             input_peak_nm,
             train_len,
@@ -475,7 +479,14 @@ impl Problem {
             hold,
             dt_s: dt,
             sims: AtomicUsize::new(0),
-        })
+        };
+        pb.damping_estimates = pb
+            .spec
+            .inertias
+            .iter()
+            .filter_map(|j| Some((j.name.clone(), pb.energy_damping_estimate(&j.name)?)))
+            .collect();
+        Ok(pb)
     }
 
     /// The model with `effects` added.
@@ -584,7 +595,7 @@ impl Problem {
         }
         let n = self.hold.first().copied()?;
         let w = self.data.column(&format!("speed:{location}")).ok()?;
-        let mut torques: Vec<(Vec<f64>, f64)> = Vec::new();
+        let mut torques: Vec<(&[f64], f64)> = Vec::new();
         for sh in &s.shafts {
             let sign = if sh.between[1] == location {
                 1.0
@@ -593,16 +604,10 @@ impl Problem {
             } else {
                 continue;
             };
-            torques.push((
-                self.data
-                    .column(&format!("torque:{}", sh.name))
-                    .ok()?
-                    .to_vec(),
-                sign,
-            ));
+            torques.push((self.data.column(&format!("torque:{}", sh.name)).ok()?, sign));
         }
         for inp in self.config.inputs.iter().filter(|i| i.inertia == location) {
-            torques.push((self.data.column(&inp.channel).ok()?.to_vec(), inp.scale));
+            torques.push((self.data.column(&inp.channel).ok()?, inp.scale));
         }
         let power: f64 = (0..n)
             .map(|k| torques.iter().map(|(t, sg)| sg * t[k]).sum::<f64>() * w[k])
@@ -648,9 +653,10 @@ impl Problem {
                 // `calibrate`; the search screens on the grid alone: there the
                 // estimate, biased by the sensors' filtering of a rattle, let a
                 // spurious damping take up the rattle left after a backlash fit)
-                if let Some(c) = self
-                    .energy_damping_estimate(location)
-                    .filter(|c| *c < 2.0 * crit)
+                if let Some(&c) = self
+                    .damping_estimates
+                    .get(location)
+                    .filter(|c| **c < 2.0 * crit)
                 {
                     b.start = vec![c];
                 }
@@ -876,19 +882,9 @@ impl Bounds {
     }
 }
 
-/// Teeth of the gear `name` of a mesh that gives `driver_teeth` (the driven gear's
-/// from the base radii), if any.
+/// Teeth of the gear `name` of a mesh that gives `driver_teeth`, if any.
 fn gear_teeth(spec: &TorsionalSpec, name: &str) -> Option<f64> {
-    spec.meshes.iter().find_map(|m| {
-        let z = m.driver_teeth? as f64;
-        if m.driver == name {
-            Some(z)
-        } else if m.driven == name {
-            Some((z * m.driven_base_radius_m / m.driver_base_radius_m).round())
-        } else {
-            None
-        }
-    })
+    spec.meshes.iter().find_map(|m| m.teeth_of(name))
 }
 
 /// Candidates fitted fully in a round (after the screening).
@@ -1370,12 +1366,7 @@ pub fn identify(
         lines_after,
         signatures_before,
         signatures_after,
-        damping_estimates: pb
-            .spec
-            .inertias
-            .iter()
-            .filter_map(|j| Some((j.name.clone(), pb.energy_damping_estimate(&j.name)?)))
-            .collect(),
+        damping_estimates: pb.damping_estimates.clone(),
         simulations: pb.simulations(),
         wall_s: wall.elapsed().as_secs_f64(),
         series: ReportSeries {

@@ -283,6 +283,22 @@ pub struct MeshSpec {
     pub tooth_defects: Vec<ToothDefectSpec>,
 }
 
+impl MeshSpec {
+    /// Teeth of `gear`, one of this mesh's two inertias: `driver_teeth` for the
+    /// driver, `driver_teeth r_b,driven / r_b,driver` (rounded) for the driven gear;
+    /// None without `driver_teeth` or for another inertia.
+    pub fn teeth_of(&self, gear: &str) -> Option<f64> {
+        let z = self.driver_teeth? as f64;
+        if gear == self.driver {
+            Some(z)
+        } else if gear == self.driven {
+            Some((z * self.driven_base_radius_m / self.driver_base_radius_m).round())
+        } else {
+            None
+        }
+    }
+}
+
 /// A local tooth defect of one gear of a mesh.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -638,10 +654,10 @@ fn mesh_lines(
         let mut defects = Vec::new();
         for (k, d) in me.tooth_defects.iter().enumerate() {
             let pd = format!("{p}.tooth_defects[{k}]");
-            let (i, r_own) = if d.gear == me.driver {
-                (a, me.driver_base_radius_m)
+            let i = if d.gear == me.driver {
+                a
             } else if d.gear == me.driven {
-                (b, me.driven_base_radius_m)
+                b
             } else {
                 return Err(Error::param(
                     format!("{pd}.gear"),
@@ -651,7 +667,7 @@ fn mesh_lines(
                     ),
                 ));
             };
-            let Some(z1) = me.driver_teeth else {
+            let Some(z) = me.teeth_of(&d.gear) else {
                 return Err(Error::param(
                     pd,
                     "needs the mesh's driver_teeth (a tooth's pitch)",
@@ -666,10 +682,7 @@ fn mesh_lines(
                     ),
                 ));
             }
-            let z = (z1 as f64 * r_own / me.driver_base_radius_m)
-                .round()
-                .max(1.0);
-            let pitch = std::f64::consts::TAU / z;
+            let pitch = std::f64::consts::TAU / z.max(1.0);
             defects.push(ToothDefect {
                 inertia: i,
                 entry_rad: spec.inertias[i].initial_angle_rad + d.entry_angle_rad,
