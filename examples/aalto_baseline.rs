@@ -124,7 +124,7 @@ fn main() -> gearflex::error::Result<()> {
             let p = out.join(format!("{set}_{}.png", name.replace(':', "_")));
             let t: Vec<f64> = keep.iter().map(|&i| sensor.time_s[i] - lag).collect();
             let t = &t;
-            gearflex::job::plot_atomic(&p, |tmp| {
+            gearflex::io::plot_atomic(&p, |tmp| {
                 line_plot(
                     tmp,
                     &format!("Aalto bench, {set}: {name}, published model vs measured"),

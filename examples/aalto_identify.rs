@@ -112,7 +112,13 @@ samples_per_channel = 800
 "#
     ));
     let spec = TorsionalSpec::parse(&toml, "aalto (generated)")?;
-    let r = identify(&spec, &data, &IdentifySettings { progress: true })?;
+    let r = identify(
+        &spec,
+        &data,
+        &IdentifySettings {
+            progress: gearflex::io::Reporter::terminal(),
+        },
+    )?;
     let out = PathBuf::from(format!("out/aalto_identify/{set}_{drive}"));
     write_report(&r, &out)?;
     println!(

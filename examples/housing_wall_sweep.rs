@@ -95,7 +95,7 @@ fn main() -> gearflex::error::Result<()> {
         100.0 * (f10 / f50 - 1.0)
     );
     println!("sweep wall time {total:.1} s (target < 120 s on 2 cores)");
-    gearflex::reduction::export::write_atomic(&out.join("wall_sweep.csv"), &csv)?;
+    gearflex::io::write_text_atomic(&out.join("wall_sweep.csv"), &csv)?;
     let t_mm: Vec<f64> = res.iter().map(|r| r.wall_m * 1e3).collect();
     let mut labels = vec!["max dynamic mesh force [N]".to_string()];
     let mut ys = vec![res.iter().map(|r| r.max_mesh_force_n).collect::<Vec<f64>>()];

@@ -359,7 +359,7 @@ fn main() -> Result<(), gearflex::error::Error> {
     )?;
     println!("wrote {}", p.display());
     let p = out_dir.join("table.csv");
-    gearflex::reduction::export::write_atomic(&p, &csv)?;
+    gearflex::io::write_text_atomic(&p, &csv)?;
     println!("wrote {}", p.display());
     Ok(())
 }

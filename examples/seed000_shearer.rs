@@ -86,7 +86,7 @@ fn main() -> gearflex::error::Result<()> {
         (&step, 6.0, (0.5, 6.0), (3.0, 6.0), "step"),
     ] {
         let mut settings = SimSettings::dopri(duration, DT, 1e-8);
-        settings.progress = true;
+        settings.progress = gearflex::io::Reporter::terminal();
         let wall = std::time::Instant::now();
         let r = simulate(spec, &settings)?;
         let wall = wall.elapsed().as_secs_f64();
@@ -180,7 +180,7 @@ fn main() -> gearflex::error::Result<()> {
             .iter()
             .map(|v| v / 10.0)
             .collect();
-        gearflex::job::plot_atomic(&p, |tmp| {
+        gearflex::io::plot_atomic(&p, |tmp| {
             line_plot(
                 tmp,
                 &format!("seed 000, {what} load"),
@@ -210,7 +210,7 @@ fn main() -> gearflex::error::Result<()> {
         let keep: Vec<usize> = (0..f.len()).filter(|&k| f[k] <= 1200.0).collect();
         let (fx, ay): (Vec<f64>, Vec<f64>) = keep.iter().map(|&k| (f[k], a[k])).unzip();
         let ps = out.join(format!("{what}_spectrum.png"));
-        gearflex::job::plot_atomic(&ps, |tmp| {
+        gearflex::io::plot_atomic(&ps, |tmp| {
             line_plot(
                 tmp,
                 &format!(
@@ -226,7 +226,7 @@ fn main() -> gearflex::error::Result<()> {
                 }],
             )
         })?;
-        gearflex::job::write_atomic(&out.join(format!("{what}.csv")), |w| {
+        gearflex::io::write_atomic(&out.join(format!("{what}.csv")), |w| {
             w.write_all(r.to_csv().as_bytes())
         })?;
         println!("wrote {}, {}", p.display(), ps.display());

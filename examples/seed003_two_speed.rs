@@ -30,7 +30,7 @@ fn main() -> gearflex::error::Result<()> {
     let flexible: Vec<f64> = first.iter().copied().filter(|f| *f > 1.0).collect();
 
     let mut settings = SimSettings::dopri(25.0, 1e-3, 1e-8);
-    settings.progress = true;
+    settings.progress = gearflex::io::Reporter::terminal();
     let wall = std::time::Instant::now();
     let r = simulate(&spec, &settings)?;
     let wall = wall.elapsed().as_secs_f64();
@@ -140,7 +140,7 @@ fn main() -> gearflex::error::Result<()> {
         e.stored_end_j - e.stored_start_j,
         e.residual_j()
     );
-    gearflex::job::write_atomic(&out.join("torsional.csv"), |w| {
+    gearflex::io::write_atomic(&out.join("torsional.csv"), |w| {
         w.write_all(r.to_csv().as_bytes())
     })?;
     let to_rpm = |c: &[f64]| c.iter().map(|v| v * rpm).collect::<Vec<f64>>();
@@ -150,7 +150,7 @@ fn main() -> gearflex::error::Result<()> {
         to_rpm(r.column("speed:ring2")?),
     );
     let p = out.join("speeds.png");
-    gearflex::job::plot_atomic(&p, |tmp| {
+    gearflex::io::plot_atomic(&p, |tmp| {
         line_plot(
             tmp,
             "seed 003 shift test: ring clutch 1 until 12.5 s, then ring clutch 2",

@@ -9,7 +9,10 @@ fn main() {
     let out = std::env::args()
         .nth(1)
         .unwrap_or_else(|| "out/web_flexibility".into());
-    match gearflex::study::web_flexibility(std::path::Path::new(&out), true) {
+    match gearflex::study::web_flexibility(
+        std::path::Path::new(&out),
+        &gearflex::io::Reporter::terminal(),
+    ) {
         Ok(r) => {
             for f in &r.files {
                 println!("wrote {}", f.display());

@@ -207,9 +207,9 @@ impl HousedPair {
         let mut max_bearing_force_n = BTreeMap::new();
         // the system's probes are the model's, in order
         for (spec, vals) in self.model.probes.iter().zip(&out.probes) {
-            if spec.kind == "bearing_radial_force" {
-                max_bearing_force_n.insert(spec.node.clone(), max(vals));
-                bearing_force_n.insert(spec.node.clone(), vals.clone());
+            if let crate::system::model::ProbeSpec::BearingRadialForce { node, .. } = spec {
+                max_bearing_force_n.insert(node.clone(), max(vals));
+                bearing_force_n.insert(node.clone(), vals.clone());
             }
         }
         let z1 = mesh.geometry.z1 as f64;

@@ -7,12 +7,12 @@
 use crate::error::{Error, Result};
 use crate::integrate::newmark::Scheme;
 use crate::integrate::runup::{run_modal, RunConfig, RunOutput};
+use crate::io::{plot_atomic, write_atomic, Reporter};
 use crate::signal::dynamic_factor::{per_cycle, CycleDf};
 use crate::signal::plot::{line_plot, spectrogram_plot, Overlay, Series};
 use crate::signal::stft::stft;
 use crate::system::builder::GearSystem;
 use crate::system::model::ModelFile;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// What a finished job reports.
@@ -89,46 +89,6 @@ pub fn run_config(model: &ModelFile) -> Result<(RunConfig, usize)> {
     Ok((cfg, r.csv_every))
 }
 
-/// A progress bar of `len` units with the indicatif `template` and message `msg`.
-pub fn progress_bar(len: u64, template: &str, msg: &str) -> indicatif::ProgressBar {
-    let b = indicatif::ProgressBar::new(len);
-    b.set_style(
-        indicatif::ProgressStyle::with_template(template)
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
-    b.set_message(msg.to_string());
-    b
-}
-
-/// Write a file through `<path>.partial` and a rename, so no partial file looks complete.
-pub fn write_atomic(
-    path: &Path,
-    f: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
-) -> Result<()> {
-    let tmp = path.with_extension("partial");
-    let io = |e| Error::Io {
-        path: path.display().to_string(),
-        source: e,
-    };
-    {
-        let file = std::fs::File::create(&tmp).map_err(io)?;
-        let mut w = std::io::BufWriter::new(file);
-        f(&mut w).map_err(io)?;
-        w.flush().map_err(io)?;
-    }
-    std::fs::rename(&tmp, path).map_err(io)
-}
-
-/// Draw a plot into `<path>.partial.png` and rename it into place.
-pub fn plot_atomic(path: &Path, f: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
-    let tmp = path.with_extension("partial.png");
-    f(&tmp)?;
-    std::fs::rename(&tmp, path).map_err(|e| Error::Io {
-        path: path.display().to_string(),
-        source: e,
-    })
-}
-
 /// Everything a run produced, for studies that compare cases.
 pub struct JobResult {
     /// The summary line and written files.
@@ -141,13 +101,13 @@ pub struct JobResult {
     pub output: crate::integrate::runup::RunOutput,
 }
 
-/// Run a model and write all outputs to `out_dir`. `progress` shows a bar on stderr.
-pub fn run_job(model: &ModelFile, out_dir: &Path, progress: bool) -> Result<JobSummary> {
+/// Run a model and write all outputs to `out_dir`, reporting the steps to `progress`.
+pub fn run_job(model: &ModelFile, out_dir: &Path, progress: &Reporter) -> Result<JobSummary> {
     Ok(run_job_full(model, out_dir, progress)?.summary)
 }
 
 /// [`run_job`], also returning the system and the time histories.
-pub fn run_job_full(model: &ModelFile, out_dir: &Path, progress: bool) -> Result<JobResult> {
+pub fn run_job_full(model: &ModelFile, out_dir: &Path, progress: &Reporter) -> Result<JobResult> {
     let sys = GearSystem::build(model)?;
     let (cfg, csv_every) = run_config(model)?;
     std::fs::create_dir_all(out_dir).map_err(|e| Error::Io {
@@ -155,24 +115,12 @@ pub fn run_job_full(model: &ModelFile, out_dir: &Path, progress: bool) -> Result
         source: e,
     })?;
     let steps = cfg.steps();
-    let bar = progress.then(|| {
-        progress_bar(
-            steps as u64,
-            "{msg} [{bar:40}] {pos}/{len} steps, {per_sec}, ETA {eta}",
-            &model.name,
-        )
-    });
+    progress.stage(&model.name, steps as u64, "steps");
     let t0 = std::time::Instant::now();
-    let mut cb = |done: usize, _total: usize| {
-        if let Some(b) = &bar {
-            b.set_position(done as u64);
-        }
-    };
+    let mut cb = |done: usize, _total: usize| progress.set(done as u64);
     let out = run_modal(&sys, &cfg, Some(&mut cb))?;
     let wall = t0.elapsed().as_secs_f64();
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
+    progress.finish();
     let mut files = Vec::new();
     let tvms_labels: Vec<String> = sys.meshes.iter().map(|m| m.tvms.label.clone()).collect();
     let header_note: String = tvms_labels

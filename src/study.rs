@@ -63,7 +63,7 @@ fn probe_index(r: &JobResult, name: &str) -> Result<usize> {
 
 /// Run thick and thin webs, write each case's outputs to `out/<case>/` and the
 /// side-by-side comparison to `out/`.
-pub fn web_flexibility(out: &Path, progress: bool) -> Result<WebFlexibility> {
+pub fn web_flexibility(out: &Path, progress: &crate::io::Reporter) -> Result<WebFlexibility> {
     std::fs::create_dir_all(out).map_err(|e| Error::Io {
         path: out.display().to_string(),
         source: e,
@@ -257,13 +257,13 @@ pub fn web_flexibility(out: &Path, progress: bool) -> Result<WebFlexibility> {
             };
             let _ = writeln!(s, "{},{},{}", i + 1, g(&cases[0]), g(&cases[1]));
         }
-        crate::reduction::export::write_atomic(&nf, &s)?;
+        crate::io::write_text_atomic(&nf, &s)?;
     }
     files.push(nf);
     let mut report = report_text(&cases, fmax, rpm_range);
     report.push_str(&coupling_text()?);
     let rp = out.join("report.txt");
-    crate::reduction::export::write_atomic(&rp, &report)?;
+    crate::io::write_text_atomic(&rp, &report)?;
     files.push(rp);
     Ok(WebFlexibility {
         cases,

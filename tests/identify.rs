@@ -307,13 +307,8 @@ shafts = [
 /// The demo model with the default kinds and `extra` competing.
 fn with_kinds(extra: &[EffectKind]) -> TorsionalSpec {
     let mut s = nominal();
-    s.identify.as_mut().unwrap().kinds = Some(
-        EffectKind::DEFAULT
-            .iter()
-            .chain(extra)
-            .map(|k| k.name().to_string())
-            .collect(),
-    );
+    s.identify.as_mut().unwrap().kinds =
+        Some(EffectKind::DEFAULT.iter().chain(extra).copied().collect());
     s
 }
 
@@ -475,7 +470,7 @@ fn energy_balance_estimates_a_missing_viscous_loss() {
     let mut model = nominal();
     let id = model.identify.as_mut().unwrap();
     id.calibrate = vec![gearflex::identify::ParameterSpec {
-        kind: "viscous_damping".into(),
+        kind: EffectKind::ViscousDamping,
         location: "load".into(),
     }];
     id.max_effects = 0;
@@ -492,7 +487,7 @@ fn declared_equivalent_parameters_are_calibrated_first() {
     // it is fitted before any search (0.7 in the data), and then nothing is missing
     let mut s = nominal();
     s.identify.as_mut().unwrap().calibrate = vec![gearflex::identify::ParameterSpec {
-        kind: "shaft_stiffness".into(),
+        kind: EffectKind::ShaftStiffness,
         location: "load_shaft".into(),
     }];
     let mut truth = nominal();
@@ -510,7 +505,7 @@ fn declared_equivalent_parameters_are_calibrated_first() {
     assert!((v - 0.7).abs() < 0.01 * 0.7, "{v}");
     assert!(r.effects.is_empty(), "{:?}", r.effects);
     // a ripple cannot be declared (it needs a frequency)
-    s.identify.as_mut().unwrap().calibrate[0].kind = "torque_ripple".into();
+    s.identify.as_mut().unwrap().calibrate[0].kind = EffectKind::TorqueRipple;
     let e = identify(&s, &data, &IdentifySettings::default())
         .unwrap_err()
         .to_string();

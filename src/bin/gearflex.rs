@@ -394,7 +394,7 @@ fn identify_cmd(
                 ..SyntheticSettings::default()
             },
         )?;
-        gearflex::job::write_atomic(data, |w| w.write_all(b.to_csv().as_bytes()))?;
+        gearflex::io::write_atomic(data, |w| w.write_all(b.to_csv().as_bytes()))?;
         println!(
             "wrote {} ({} samples at {rate_hz} Hz, channels {})",
             data.display(),
@@ -407,7 +407,9 @@ fn identify_cmd(
     let r = gearflex::identify::identify(
         &spec,
         &bundle,
-        &gearflex::identify::IdentifySettings { progress: !quiet },
+        &gearflex::identify::IdentifySettings {
+            progress: gearflex::io::Reporter::terminal_if(!quiet),
+        },
     )?;
     gearflex::identify::report::write_report(&r, report)?;
     println!("{:<24} {:>12} {:>12}", "NRMSE [%]", "nominal", "identified");
@@ -552,7 +554,7 @@ fn run_contact(
         csv.push('\n');
     }
     let path = out.join("contact.csv");
-    gearflex::job::write_atomic(&path, |w| w.write_all(csv.as_bytes()))?;
+    gearflex::io::write_atomic(&path, |w| w.write_all(csv.as_bytes()))?;
     println!("wrote {}", path.display());
     use gearflex::signal::plot::{line_plot, Series};
     speeds_plot(
@@ -575,7 +577,7 @@ fn run_contact(
         })
         .collect();
     let p = out.join("mesh_force.png");
-    gearflex::job::plot_atomic(&p, |tmp| {
+    gearflex::io::plot_atomic(&p, |tmp| {
         line_plot(
             tmp,
             &format!("{}: tooth force per stage", spec.name),
@@ -606,7 +608,7 @@ fn speeds_plot(
             y,
         })
         .collect();
-    gearflex::job::plot_atomic(path, |tmp| {
+    gearflex::io::plot_atomic(path, |tmp| {
         line_plot(tmp, title, "time [s]", "speed [rad/s]", &series)
     })?;
     println!("wrote {}", path.display());
@@ -636,7 +638,7 @@ fn run_torsional(
         return Err(Error::param("--duration-s / --dt-s", "must be positive"));
     }
     let mut settings = SimSettings::dopri(duration_s, dt_s, 1e-8);
-    settings.progress = !quiet;
+    settings.progress = gearflex::io::Reporter::terminal_if(!quiet);
     if let Some(h) = implicit_step_s {
         settings.integrator =
             Integrator::Trapezoid(gearflex::integrate::implicit::TrapezoidSettings {
@@ -652,12 +654,12 @@ fn run_torsional(
         source: e,
     })?;
     let p = out.join("torsional.csv");
-    gearflex::job::write_atomic(&p, |w| w.write_all(r.to_csv().as_bytes()))?;
+    gearflex::io::write_atomic(&p, |w| w.write_all(r.to_csv().as_bytes()))?;
     let mut ev = String::from("time,event\n");
     for (t, what) in &r.events {
         ev.push_str(&format!("{t:.9},{what}\n"));
     }
-    gearflex::job::write_atomic(&out.join("events.csv"), |w| w.write_all(ev.as_bytes()))?;
+    gearflex::io::write_atomic(&out.join("events.csv"), |w| w.write_all(ev.as_bytes()))?;
     let e = r.energy;
     println!(
         "{}: {duration_s} s simulated in {wall:.2} s ({} steps, {} rejected, {} located events, {} transitions); wrote {}",
@@ -743,7 +745,7 @@ fn main() -> ExitCode {
             cases.and_then(|cases| {
                 let mut lines = Vec::new();
                 for (m, dir) in &cases {
-                    let s = gearflex::job::run_job(m, dir, !quiet)?;
+                    let s = gearflex::job::run_job(m, dir, &gearflex::io::Reporter::terminal_if(!quiet))?;
                     for l in &s.tvms_labels {
                         println!("mesh stiffness: {l}");
                     }
@@ -1037,9 +1039,9 @@ fn main() -> ExitCode {
             let m = match web {
                 Some(None) => {
                     let spec = match &housing_spec {
-                        Some(p) => gearflex::system::model::load_toml::<
-                            gearflex::mesh::housing::HousingSpec,
-                        >(p)?,
+                        Some(p) => {
+                            gearflex::io::load_toml::<gearflex::mesh::housing::HousingSpec>(p)?
+                        }
                         None => gearflex::mesh::housing::HousingSpec {
                             element_size_m,
                             layers_through_wall: layers,
@@ -1093,7 +1095,7 @@ fn main() -> ExitCode {
                     ))
                 }
             };
-            gearflex::reduction::export::write_atomic(&out, &text)?;
+            gearflex::io::write_text_atomic(&out, &text)?;
             println!(
                 "wrote {} ({} nodes, {} elements, {} DOF, metres)",
                 out.display(),

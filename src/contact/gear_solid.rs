@@ -20,6 +20,7 @@
 //! micrometre penetrations in metres would be lost (see ../shared/DESIGN.md section 6).
 
 use crate::error::{Error, Result};
+use crate::tooth::involute::inv;
 use rapier3d_f64::parry::math::{Isometry, Point, Real, Vector};
 use rapier3d_f64::parry::query::contact::contact_support_map_support_map;
 use rapier3d_f64::parry::shape::SupportMap;
@@ -108,11 +109,6 @@ pub struct GearSolid {
     pub root_radius_m: f64,
     /// The tooth solid, centred on the local +x axis [mm].
     pub tooth: ExtrudedTooth,
-}
-
-/// `inv(a) = tan a - a`.
-fn inv(a: f64) -> f64 {
-    a.tan() - a
 }
 
 impl GearSolid {

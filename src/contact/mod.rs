@@ -221,12 +221,12 @@ fn segments() -> usize {
 impl ChainSpec {
     /// Parse TOML; `file` names the source in errors.
     pub fn parse(text: &str, file: &str) -> Result<Self> {
-        crate::system::model::parse_toml(text, file)
+        crate::io::parse_toml(text, file)
     }
 
     /// Read a chain file.
     pub fn load(path: &std::path::Path) -> Result<Self> {
-        crate::system::model::load_toml(path)
+        crate::io::load_toml(path)
     }
 
     /// The built-in seed-001 chain.

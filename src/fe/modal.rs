@@ -8,10 +8,10 @@
 
 use super::assembly::{SolidAssembly, SparseSym};
 use crate::error::{Error, Result};
+use crate::fe::coupling::{rbe2_rows, Master};
+use crate::linalg::lanczos::{lowest_eigenpairs, Eigenpairs};
+use crate::linalg::sparse::SparseCholesky;
 use crate::mesh::Mesh;
-use crate::reduction::coupling::{rbe2_rows, Master};
-use crate::reduction::guyan::SparseCholesky;
-use crate::reduction::lanczos::{lowest_eigenpairs, Eigenpairs};
 use faer::sparse::SymbolicSparseColMat;
 use sprs::{CsMat, TriMat};
 

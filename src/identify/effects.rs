@@ -16,113 +16,13 @@
 //! | `extra_mode` | inertia | `J` [kg m^2], `f` [Hz] | a flexible mode the model lacks (web, housing, coupling): an inertia `J` on a spring `J (2 pi f)^2` to the location, 2 % of critical damping |
 
 use crate::error::{Error, Result};
+pub use crate::model::identify::EffectKind;
 use crate::torsional::load::{LoadSpec, SineSpec};
 use crate::torsional::{FrictionSpec, TorsionalSpec};
 use serde::Serialize;
 
-/// Kinds of effect.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum EffectKind {
-    /// Viscous damping to ground at an inertia.
-    ViscousDamping,
-    /// Coulomb friction to ground at an inertia.
-    CoulombFriction,
-    /// Backlash of a mesh.
-    Backlash,
-    /// Mesh stiffness scale.
-    MeshStiffness,
-    /// Shaft (or support) stiffness scale.
-    ShaftStiffness,
-    /// An external torque ripple at one frequency on an inertia.
-    TorqueRipple,
-    /// Run-out of a gear.
-    Eccentricity,
-    /// A local defect of one tooth of a gear.
-    ToothDefect,
-    /// A flexible mode the model lacks, hung on an inertia.
-    ExtraMode,
-}
-
 /// Damping ratio of an added flexible mode [-].
 pub const EXTRA_MODE_DAMPING_RATIO: f64 = 0.02;
-
-impl EffectKind {
-    /// The kinds considered unless a model names others: the six recovered on
-    /// synthetic data by `tests/identify.rs` from rest. The rest are opt-in:
-    /// `eccentricity` and `tooth_defect` act once per gear revolution and were
-    /// validated on a spinning train only (from rest the gears turn a few radians;
-    /// left in by default a run-out took up the chaotic rattle left after a backlash
-    /// fit, a 62 um run-out with 27 % held-out gain; a defect costs one scan
-    /// simulation per tooth); `extra_mode` is recovered but costs 42 scan simulations
-    /// per inertia and round (see `tests/identify.rs`).
-    pub const DEFAULT: [EffectKind; 6] = [
-        EffectKind::ViscousDamping,
-        EffectKind::CoulombFriction,
-        EffectKind::Backlash,
-        EffectKind::MeshStiffness,
-        EffectKind::ShaftStiffness,
-        EffectKind::TorqueRipple,
-    ];
-
-    /// Every kind.
-    pub const ALL: [EffectKind; 9] = [
-        EffectKind::ViscousDamping,
-        EffectKind::CoulombFriction,
-        EffectKind::Backlash,
-        EffectKind::MeshStiffness,
-        EffectKind::ShaftStiffness,
-        EffectKind::TorqueRipple,
-        EffectKind::Eccentricity,
-        EffectKind::ToothDefect,
-        EffectKind::ExtraMode,
-    ];
-
-    /// The name used in model files and reports.
-    pub fn name(self) -> &'static str {
-        match self {
-            EffectKind::ViscousDamping => "viscous_damping",
-            EffectKind::CoulombFriction => "coulomb_friction",
-            EffectKind::Backlash => "backlash",
-            EffectKind::MeshStiffness => "mesh_stiffness",
-            EffectKind::ShaftStiffness => "shaft_stiffness",
-            EffectKind::TorqueRipple => "torque_ripple",
-            EffectKind::Eccentricity => "eccentricity",
-            EffectKind::ToothDefect => "tooth_defect",
-            EffectKind::ExtraMode => "extra_mode",
-        }
-    }
-
-    /// Parse a name (an error lists the kinds).
-    pub fn parse(s: &str) -> Result<Self> {
-        Self::ALL
-            .into_iter()
-            .find(|k| k.name() == s)
-            .ok_or_else(|| {
-                Error::param(
-                    format!("effect kind `{s}`"),
-                    format!(
-                        "unknown (known: {})",
-                        Self::ALL.map(|k| k.name()).join(", ")
-                    ),
-                )
-            })
-    }
-
-    /// Names of its parameters, with units.
-    pub fn parameter_names(self) -> &'static [&'static str] {
-        match self {
-            EffectKind::ViscousDamping => &["c_nm_s_per_rad"],
-            EffectKind::CoulombFriction => &["torque_nm"],
-            EffectKind::Backlash => &["backlash_m"],
-            EffectKind::MeshStiffness | EffectKind::ShaftStiffness => &["scale"],
-            EffectKind::TorqueRipple => &["sin_amplitude_nm", "cos_amplitude_nm", "frequency_hz"],
-            EffectKind::Eccentricity => &["sin_amplitude_m", "cos_amplitude_m"],
-            EffectKind::ToothDefect => &["stiffness_loss", "entry_angle_rad"],
-            EffectKind::ExtraMode => &["inertia_kg_m2", "frequency_hz"],
-        }
-    }
-}
 
 /// An effect at a location with its parameters.
 #[derive(Debug, Clone, PartialEq, Serialize)]

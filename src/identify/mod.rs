@@ -44,97 +44,15 @@ pub mod synthetic;
 use crate::calibrate::{levenberg_marquardt, Fit, LmSettings};
 use crate::error::{Error, Result};
 use crate::integrate::implicit::TrapezoidSettings;
+pub use crate::model::identify::{IdentifySpec, InputSpec, ParameterSpec};
 use crate::signal::bundle::{nrmse_percent, Bundle};
 use crate::torsional::load::LoadSpec;
 use crate::torsional::sim::{simulate, Integrator, SimSettings};
 use crate::torsional::TorsionalSpec;
 use effects::{Effect, EffectKind};
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 use std::sync::atomic::{AtomicUsize, Ordering};
-
-/// The `[identify]` section of a torsional model file.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct IdentifySpec {
-    /// Measured channels applied as torques on inertias.
-    pub inputs: Vec<InputSpec>,
-    /// Channels to match (simulation column names, present in the data).
-    pub outputs: Vec<String>,
-    /// Equivalent parameters to calibrate before looking for effects.
-    #[serde(default)]
-    pub calibrate: Vec<ParameterSpec>,
-    /// The last fraction of the record held out (default 0.3).
-    #[serde(default = "default_hold_out")]
-    pub hold_out_fraction: f64,
-    /// Integration step [s] (default: the data's sampling step).
-    #[serde(default)]
-    pub step_s: Option<f64>,
-    /// Effects added at most (default 3).
-    #[serde(default = "default_max_effects")]
-    pub max_effects: usize,
-    /// Relative reduction of the held-out squared error an effect must bring
-    /// (default 0.10; see the module doc).
-    #[serde(default = "default_margin")]
-    pub min_holdout_improvement: f64,
-    /// Effect kinds considered (default [`EffectKind::DEFAULT`]: the kinds validated on
-    /// synthetic data; `eccentricity`, `tooth_defect` and `extra_mode` must be named).
-    #[serde(default)]
-    pub kinds: Option<Vec<String>>,
-    /// Residual samples per channel at most (the data are decimated to it for the
-    /// fits; default 1000).
-    #[serde(default = "default_samples")]
-    pub samples_per_channel: usize,
-}
-
-fn default_hold_out() -> f64 {
-    0.3
-}
-fn default_max_effects() -> usize {
-    3
-}
-fn default_margin() -> f64 {
-    0.10
-}
-fn default_samples() -> usize {
-    1000
-}
-fn one() -> f64 {
-    1.0
-}
-
-/// A measured input: channel `channel` times `scale` applied on `inertia`. A
-/// `torque:...` channel is a torque on it [N m]; a `speed:...` channel is a speed it
-/// is made to follow [rad/s], by a servo spring-damper to the measured speed and its
-/// integral (a `speed_table` drive named `input_<inertia>`): stiffness the larger of
-/// `J (2 pi servo_hz)^2` and 100 times the stiffness of the shafts and meshes at the
-/// inertia, critical damping on the inertia.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct InputSpec {
-    /// Column of the data.
-    pub channel: String,
-    /// Inertia it acts on.
-    pub inertia: String,
-    /// Factor to N m or rad/s (default 1).
-    #[serde(default = "one")]
-    pub scale: f64,
-    /// Servo frequency of a speed input on its inertia alone [Hz] (default `1 / (pi h)` at the integration
-    /// step `h`: `omega h = 2`, where the trapezoidal rule damps the servo's own
-    /// motion out in one step).
-    #[serde(default)]
-    pub servo_hz: Option<f64>,
-}
-
-/// An equivalent parameter to calibrate: an effect of the catalogue at a location.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ParameterSpec {
-    /// Effect kind (`viscous_damping`, `shaft_stiffness`, ...).
-    pub kind: String,
-    /// Element.
-    pub location: String,
-}
 
 /// One candidate's outcome in a round.
 #[derive(Debug, Clone, Serialize)]
@@ -921,10 +839,10 @@ fn found(
 }
 
 /// Settings of a run (besides the model's `[identify]`).
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Default)]
 pub struct IdentifySettings {
-    /// Show progress bars.
-    pub progress: bool,
+    /// Where the screened candidates of each round are reported.
+    pub progress: crate::io::Reporter,
 }
 
 /// The full closed loop on a model and data (see the module doc).
@@ -938,10 +856,7 @@ pub fn identify(
     let n_all = pb.data.time_s.len();
     let split = pb.hold[0];
     let kinds: Vec<EffectKind> = match &pb.config.kinds {
-        Some(k) => k
-            .iter()
-            .map(|s| EffectKind::parse(s))
-            .collect::<Result<_>>()?,
+        Some(k) => k.clone(),
         None => EffectKind::DEFAULT.to_vec(),
     };
 
@@ -1003,10 +918,10 @@ pub fn identify(
         let mut free = Vec::new();
         let mut boxes = Vec::new();
         for p in &pb.config.calibrate {
-            let kind = EffectKind::parse(&p.kind)?;
+            let kind = p.kind;
             if matches!(kind, EffectKind::TorqueRipple | EffectKind::ExtraMode) {
                 return Err(Error::param(
-                    format!("identify.calibrate `{}` at `{}`", p.kind, p.location),
+                    format!("identify.calibrate `{}` at `{}`", p.kind.name(), p.location),
                     "needs a frequency: leave ripples and modes to the search",
                 ));
             }
@@ -1154,13 +1069,11 @@ pub fn identify(
                 ));
             }
         }
-        let bar = settings.progress.then(|| {
-            crate::job::progress_bar(
-                cands.len() as u64,
-                "{msg} [{bar:40}] {pos}/{len} candidates",
-                &format!("round {}", rounds.len() + 1),
-            )
-        });
+        settings.progress.stage(
+            &format!("round {}", rounds.len() + 1),
+            cands.len() as u64,
+            "candidates",
+        );
         // screening: one-parameter effects on their grid, torque ripples (linear in
         // their amplitudes) by two Levenberg-Marquardt iterations
         let mut screened: Vec<(Effect, Bounds, f64)> = cands
@@ -1204,15 +1117,11 @@ pub fn identify(
                         })
                         .min_by(|a, b| a.1.total_cmp(&b.1))
                 };
-                if let Some(bar) = &bar {
-                    bar.inc(1);
-                }
+                settings.progress.inc();
                 out.map(|(fe, cost)| (fe, b.clone(), cost))
             })
             .collect();
-        if let Some(bar) = bar {
-            bar.finish_and_clear();
-        }
+        settings.progress.finish();
         screened.sort_by(|a, b| a.2.total_cmp(&b.2));
         // full fits of the best three
         let mut scores: Vec<CandidateScore> = screened

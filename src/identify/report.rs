@@ -5,7 +5,7 @@
 
 use super::Report;
 use crate::error::{Error, Result};
-use crate::job::{plot_atomic, write_atomic};
+use crate::io::{plot_atomic, write_atomic};
 use crate::signal::plot::{line_plot, Series};
 use crate::signal::spectrum::amplitude_spectrum;
 use std::fmt::Write as _;

@@ -12,8 +12,8 @@ use super::runup::{correct_state, flank_forces, solve_flanks, RunConfig, RunOutp
 use crate::error::{Error, Result};
 use crate::fe::assembly::SparseSym;
 use crate::fe::modal::shifted;
+use crate::linalg::sparse::SparseCholesky;
 use crate::linalg::Matrix;
-use crate::reduction::guyan::SparseCholesky;
 use crate::system::builder::Mesh;
 use std::f64::consts::PI;
 

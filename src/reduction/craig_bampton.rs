@@ -10,11 +10,11 @@
 //! Basis `T = [T_static, [0; Phi_fixed]]`, reduced by
 //! [`super::guyan::form_reduced`].
 
-use super::coupling::Master;
 use super::guyan::{condense, form_reduced, Condensation, ReducedBody};
 use super::lanczos::{lowest_eigenpairs, Eigenpairs};
 use crate::error::{Error, Result};
 use crate::fe::assembly::SolidAssembly;
+use crate::fe::coupling::Master;
 use crate::linalg::Matrix;
 use crate::mesh::Mesh;
 

@@ -11,9 +11,10 @@
 //!
 //! Units are SI (N, m, kg, s): set Nastran/Adams/Simpack units accordingly.
 
-use super::coupling::CouplingKind;
 use super::guyan::{MasterInfo, ReducedBody};
 use crate::error::{Error, Result};
+use crate::fe::coupling::CouplingKind;
+use crate::io::write_text_atomic as write_atomic;
 use crate::linalg::Matrix;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
@@ -40,16 +41,6 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
         path: path.display().to_string(),
         source: e,
     }
-}
-
-/// Write `text` to `path` atomically (temporary name, then rename).
-pub fn write_atomic(path: &Path, text: &str) -> Result<()> {
-    let tmp = path.with_extension(format!(
-        "{}.partial",
-        path.extension().and_then(|e| e.to_str()).unwrap_or("")
-    ));
-    std::fs::write(&tmp, text).map_err(io(&tmp))?;
-    std::fs::rename(&tmp, path).map_err(io(path))
 }
 
 fn to_csmat(a: &Matrix) -> sprs::CsMat<f64> {

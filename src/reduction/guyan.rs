@@ -17,101 +17,13 @@
 //! (symbolic analysis with AMD ordering, then numeric; a geometric nested dissection was tried and filled 30-60 % more on these bodies), and all right-hand sides
 //! are solved together.
 
-use super::coupling::{rbe2_rows, rbe3_weights, CouplingKind, Master};
 use crate::error::{Error, Result};
 use crate::fe::assembly::{SolidAssembly, SparseSym};
+use crate::fe::coupling::{rbe2_rows, rbe3_weights, CouplingKind, Master};
+pub use crate::linalg::sparse::SparseCholesky;
 use crate::linalg::Matrix;
 use crate::mesh::Mesh;
 use faer::linalg::solvers::Solve;
-use faer::Side;
-
-/// A sparse Cholesky factor `A = L L^T` (faer's supernodal/simplicial
-/// factorisation; the symbolic analysis is kept).
-pub struct SparseCholesky {
-    symbolic: faer::sparse::linalg::cholesky::SymbolicCholesky<usize>,
-    values: Vec<f64>,
-    n: usize,
-}
-
-impl SparseCholesky {
-    /// Factorise a symmetric positive definite sparse matrix (lower triangle
-    /// read), with faer's approximate-minimum-degree ordering.
-    pub fn new(a: &SparseSym, what: &str) -> Result<Self> {
-        Self::with_ordering(a, what, None)
-    }
-
-    fn with_ordering(
-        a: &SparseSym,
-        what: &str,
-        perm: Option<(Vec<usize>, Vec<usize>)>,
-    ) -> Result<Self> {
-        use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, SymmetricOrdering};
-        let n = a.n();
-        let ord = match &perm {
-            Some((f, i)) => SymmetricOrdering::Custom(faer::perm::PermRef::new_checked(f, i, n)),
-            None => SymmetricOrdering::Amd,
-        };
-        let symbolic = factorize_symbolic_cholesky(
-            (*a.pattern).as_ref(),
-            Side::Lower,
-            ord,
-            Default::default(),
-        )
-        .map_err(|e| Error::Numerical(format!("{what}: symbolic Cholesky failed: {e:?}")))?;
-        let mut values = Vec::new();
-        values.try_reserve_exact(symbolic.len_val()).map_err(|_| {
-            Error::Numerical(format!(
-                "{what}: out of memory for a Cholesky factor of {} values",
-                symbolic.len_val()
-            ))
-        })?;
-        values.resize(symbolic.len_val(), 0.0);
-        let par = faer::get_global_parallelism();
-        let scratch = symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default());
-        let mut mem = dyn_stack::MemBuffer::try_new(scratch).map_err(|_| {
-            Error::Numerical(format!("{what}: out of memory for Cholesky workspace"))
-        })?;
-        symbolic
-            .factorize_numeric_llt::<f64>(&mut values, a.as_faer(), Side::Lower, Default::default(), par, dyn_stack::MemStack::new(&mut mem), Default::default())
-            .map_err(|_| {
-                Error::Numerical(format!(
-                    "{what}: matrix is not positive definite: the body is not restrained (a rigid-body motion is left free)"
-                ))
-            })?;
-        Ok(SparseCholesky {
-            symbolic,
-            values,
-            n,
-        })
-    }
-
-    /// Number of values in the factor `L`.
-    pub fn factor_len(&self) -> usize {
-        self.values.len()
-    }
-
-    /// Solve in place for all columns of `b`.
-    pub fn solve(&self, b: &mut Matrix) {
-        let par = faer::get_global_parallelism();
-        let mut mem =
-            dyn_stack::MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(b.ncols(), par));
-        faer::sparse::linalg::cholesky::LltRef::new(&self.symbolic, &self.values)
-            .solve_in_place_with_conj(
-                faer::Conj::No,
-                b.as_mut(),
-                par,
-                dyn_stack::MemStack::new(&mut mem),
-            );
-    }
-    /// Solve one vector in place.
-    pub fn solve_vec(&self, x: &mut [f64]) {
-        let mut m = Matrix::from_fn(self.n, 1, |i, _| x[i]);
-        self.solve(&mut m);
-        for (i, v) in x.iter_mut().enumerate() {
-            *v = m[(i, 0)];
-        }
-    }
-}
 
 /// Description of a master in a reduced body.
 #[derive(Debug, Clone)]

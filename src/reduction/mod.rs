@@ -4,11 +4,11 @@
 //! eigenpairs by [`lanczos`]), and [`export`] of reduced matrices
 //! (Matrix Market, Nastran DMIG).
 
-pub mod coupling;
+pub use crate::fe::coupling;
 pub mod craig_bampton;
 pub mod export;
 pub mod guyan;
-pub mod lanczos;
+pub use crate::linalg::lanczos;
 
 pub use coupling::{CouplingKind, Master};
 pub use craig_bampton::craig_bampton;

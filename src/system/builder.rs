@@ -3,7 +3,7 @@
 //! all expressed on the free DOFs.
 
 use super::mesh_spring::{line_of_action, Flank, LineOfAction};
-use super::model::{GearPairSpec, ModelFile, TvmsSpec};
+use super::model::{GearPairSpec, ModelFile, ProbeSpec, TvmsSpec};
 use super::rbe::DofTransform;
 use super::shaft::{Segment, ShaftSpec};
 use super::structure::{dof_index, Structure, DOF_NAMES};
@@ -111,18 +111,14 @@ pub fn build_tvms(
         Some(d) => d.join(f),
         None => std::path::PathBuf::from(f),
     };
-    let need = |v: &Option<Vec<f64>>, f: &str| {
-        v.clone().ok_or_else(|| {
-            Error::param(
-                format!("{what}.tvms.{f}"),
-                format!("required for kind `{}`", spec.kind),
-            )
-        })
-    };
-    match spec.kind.as_str() {
-        "potential_energy" => {
+    match spec {
+        TvmsSpec::PotentialEnergy {
+            pair_file,
+            torques_nm,
+            samples,
+        } => {
             use crate::tooth::tables::{standard_pair_file, PairFile};
-            let mut pf = match &spec.pair_file {
+            let mut pf = match pair_file {
                 Some(f) => {
                     let pf = if f == "builtin:seed004_pair" {
                         PairFile::parse(
@@ -155,39 +151,23 @@ pub fn build_tvms(
                     geom.face_width_m,
                 ),
             };
-            if let Some(n) = spec.samples {
-                pf.positions = Some(n);
+            if let Some(n) = samples {
+                pf.positions = Some(*n);
             }
-            let torques = need(&spec.torques_nm, "torques_nm")?;
-            let (_, t) = pf.compute(&torques).map_err(|e| {
-                Error::param(format!("{what}.tvms"), format!("tooth contact: {e}"))
-            })?;
+            let (_, t) = pf
+                .compute(torques_nm)
+                .map_err(|e| Error::param(format!("{what}.tvms"), format!("tooth contact: {e}")))?;
             t.tvms(format!(
                 "potential-energy TVMS ({what}: eps_alpha = {:.3}, torques {:?} N m)",
                 t.contact_ratio, t.torques_nm
             ))
         }
-        "ste_json" => {
-            let f = spec.file.as_ref().ok_or_else(|| {
-                Error::param(format!("{what}.tvms.file"), "required for kind `ste_json`")
-            })?;
-            crate::tooth::tables::read_json(&resolve(f))
+        TvmsSpec::SteJson { file } => crate::tooth::tables::read_json(&resolve(file)),
+        TvmsSpec::Iso6336Standin { samples } => {
+            Ok(iso6336::standin_table(geom, samples.unwrap_or(200).max(4)))
         }
-        "iso6336_standin" => Ok(iso6336::standin_table(
-            geom,
-            spec.samples.unwrap_or(200).max(4),
-        )),
-        "constant" => {
-            let k = spec
-                .stiffness_n_per_m
-                .as_ref()
-                .and_then(|v| v.as_float().or(v.as_integer().map(|i| i as f64)))
-                .ok_or_else(|| {
-                    Error::param(
-                        format!("{what}.tvms.stiffness_n_per_m"),
-                        "a number [N/m] is required",
-                    )
-                })?;
+        TvmsSpec::Constant { stiffness_n_per_m } => {
+            let k = *stiffness_n_per_m;
             if !(k > 0.0 && k.is_finite()) {
                 return Err(Error::param(
                     format!("{what}.tvms.stiffness_n_per_m"),
@@ -196,43 +176,27 @@ pub fn build_tvms(
             }
             Ok(TvmsTable::constant(k))
         }
-        "table" => {
-            let rows: Vec<Vec<f64>> = spec
-                .stiffness_n_per_m
-                .as_ref()
-                .and_then(|v| v.clone().try_into().ok())
-                .ok_or_else(|| {
-                    Error::param(
-                        format!("{what}.tvms.stiffness_n_per_m"),
-                        "an array of rows [N/m] is required",
-                    )
-                })?;
-            TvmsTable::new(
-                need(&spec.positions, "positions")?,
-                need(&spec.torques_nm, "torques_nm")?,
-                rows,
-                format!("table ({what})"),
-            )
-        }
-        "ste_table" => {
-            let ste = spec.ste_m.clone().ok_or_else(|| {
-                Error::param(
-                    format!("{what}.tvms.ste_m"),
-                    "required for kind `ste_table`",
-                )
-            })?;
-            TvmsTable::from_ste(
-                need(&spec.positions, "positions")?,
-                need(&spec.torques_nm, "torques_nm")?,
-                &ste,
-                geom.base_radii_m()[0],
-                format!("STE table via Eq. 6 ({what})"),
-            )
-        }
-        other => Err(Error::param(
-            format!("{what}.tvms.kind"),
-            format!("unknown kind `{other}` (potential_energy, ste_json, iso6336_standin, constant, table, ste_table)"),
-        )),
+        TvmsSpec::Table {
+            positions,
+            torques_nm,
+            stiffness_n_per_m,
+        } => TvmsTable::new(
+            positions.clone(),
+            torques_nm.clone(),
+            stiffness_n_per_m.clone(),
+            format!("table ({what})"),
+        ),
+        TvmsSpec::SteTable {
+            positions,
+            torques_nm,
+            ste_m,
+        } => TvmsTable::from_ste(
+            positions.clone(),
+            torques_nm.clone(),
+            ste_m,
+            geom.base_radii_m()[0],
+            format!("STE table via Eq. 6 ({what})"),
+        ),
     }
 }
 
@@ -621,10 +585,10 @@ impl GearSystem {
         // probes
         let mut probes = Vec::new();
         for (i, p) in model.probes.iter().enumerate() {
-            let what = format!("probes[{i}] `{}`", p.name);
-            if p.kind == "bearing_radial_force" {
+            let what = format!("probes[{i}] `{}`", p.name());
+            if let ProbeSpec::BearingRadialForce { node: pn, .. } = p {
                 if let Some((_, _, ns, nh, k)) =
-                    bearing_rows.iter().find(|b| b.0 == p.node || b.1 == p.node)
+                    bearing_rows.iter().find(|b| b.0 == *pn || b.1 == *pn)
                 {
                     // spring force k_r (u_shaft - u_housing) in x and y
                     let mut k_rows: [Vec<f64>; 2] = [vec![], vec![]];
@@ -638,7 +602,7 @@ impl GearSystem {
                     }
                     let z = vec![0.0; nf];
                     probes.push(Probe {
-                        name: p.name.clone(),
+                        name: p.name().to_string(),
                         kind: ProbeKind::Radial {
                             k_rows,
                             m_rows: [z.clone(), z],
@@ -647,22 +611,25 @@ impl GearSystem {
                     continue;
                 }
             }
-            let n = node(&st, &p.node, &what)?;
-            let kind = match p.kind.as_str() {
-                "displacement" => {
-                    let d = p.dof.as_deref().ok_or_else(|| Error::param(format!("{what}.dof"), "required for `displacement`"))?;
-                    let di = dof_index(d).ok_or_else(|| Error::param(format!("{what}.dof"), format!("unknown DOF `{d}`")))?;
+            let n = node(&st, p.node(), &what)?;
+            let kind = match p {
+                ProbeSpec::Displacement { dof: d, .. } => {
+                    let di = dof_index(d).ok_or_else(|| {
+                        Error::param(format!("{what}.dof"), format!("unknown DOF `{d}`"))
+                    })?;
                     let mut r = vec![0.0; st.ndof()];
                     r[6 * n + di] = 1.0;
                     ProbeKind::Displacement(to_free(&r))
                 }
-                "shaft_torque" => {
+                ProbeSpec::ShaftTorque { .. } => {
                     let b = st
                         .beams
                         .iter()
                         .find(|b| b.nodes[0] == n)
                         .or_else(|| st.beams.iter().find(|b| b.nodes[1] == n))
-                        .ok_or_else(|| Error::param(format!("{what}.node"), "no shaft element at this node"))?;
+                        .ok_or_else(|| {
+                            Error::param(format!("{what}.node"), "no shaft element at this node")
+                        })?;
                     let mut r = vec![0.0; st.ndof()];
                     r[6 * b.nodes[1] + 5] += b.torsional_stiffness_nm_per_rad;
                     r[6 * b.nodes[0] + 5] -= b.torsional_stiffness_nm_per_rad;
@@ -672,13 +639,16 @@ impl GearSystem {
                     }
                     ProbeKind::Displacement(to_free(&r))
                 }
-                "tangential_displacement" => {
-                    let pname = p.pair.as_deref().ok_or_else(|| Error::param(format!("{what}.pair"), "required"))?;
+                ProbeSpec::TangentialDisplacement { pair: pname, .. } => {
                     let pi = model
                         .gear_pairs
                         .iter()
-                        .position(|g| g.name == pname)
-                        .ok_or_else(|| Error::UnknownName { kind: "gear pair", name: pname.into(), by: what.clone() })?;
+                        .position(|g| g.name == *pname)
+                        .ok_or_else(|| Error::UnknownName {
+                            kind: "gear pair",
+                            name: pname.clone(),
+                            by: what.clone(),
+                        })?;
                     let pd = &pair_data[pi];
                     let on_gear = node_shaft[n] == node_shaft[pd.9];
                     let radius = pd.1.pitch_radii_m()[if on_gear { 1 } else { 0 }];
@@ -689,27 +659,30 @@ impl GearSystem {
                     r[6 * n + 5] = radius;
                     ProbeKind::Displacement(to_free(&r))
                 }
-                "bearing_radial_force" => {
+                ProbeSpec::BearingRadialForce { .. } => {
                     let mut k_rows: [Vec<f64>; 2] = [vec![], vec![]];
                     let mut m_rows: [Vec<f64>; 2] = [vec![], vec![]];
                     for d in 0..2 {
-                        let c = col_of(6 * n + d).filter(|c| fixed_cols.contains(c)).ok_or_else(|| {
-                            Error::param(format!("{what}.node"), format!("{}.{} is not a fixed DOF: no reaction to report", p.node, DOF_NAMES[d]))
-                        })?;
+                        let c = col_of(6 * n + d)
+                            .filter(|c| fixed_cols.contains(c))
+                            .ok_or_else(|| {
+                                Error::param(
+                                    format!("{what}.node"),
+                                    format!(
+                                        "{}.{} is not a fixed DOF: no reaction to report",
+                                        p.node(),
+                                        DOF_NAMES[d]
+                                    ),
+                                )
+                            })?;
                         k_rows[d] = free.iter().map(|&j| k_ind[(c, j)]).collect();
                         m_rows[d] = free.iter().map(|&j| m_ind[(c, j)]).collect();
                     }
                     ProbeKind::Radial { k_rows, m_rows }
                 }
-                o => {
-                    return Err(Error::param(
-                        format!("{what}.kind"),
-                        format!("unknown `{o}` (displacement, shaft_torque, tangential_displacement, bearing_radial_force)"),
-                    ))
-                }
             };
             probes.push(Probe {
-                name: p.name.clone(),
+                name: p.name().to_string(),
                 kind,
             });
         }

@@ -13,10 +13,10 @@ use super::fe_body::body_mesh;
 use super::model::ModelFile;
 use crate::error::{Error, Result};
 use crate::fe::assembly::{SolidAssembly, SparseSym};
+use crate::fe::coupling::{rbe3_weights, CouplingKind, Master};
 use crate::fe::modal::rigidly_constrained;
 use crate::integrate::sparse_runup::{sparse_from_dense, SparseGearSystem, SparseProbe};
 use crate::linalg::Matrix;
-use crate::reduction::coupling::{rbe3_weights, CouplingKind, Master};
 
 /// Full model and what it is made of.
 pub struct FullModel {

@@ -2,7 +2,8 @@
 //! and its unit is in its name. See the README for the full schema and
 //! `models/seed004.toml` for a complete example.
 
-use crate::error::{Error, Result};
+use crate::error::Result;
+use crate::io::{load_toml, parse_toml};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 
@@ -229,30 +230,56 @@ pub struct LoadSpec {
     pub value: f64,
 }
 
-/// Mesh stiffness source.
+/// Mesh stiffness source, tagged by `kind`.
 #[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct TvmsSpec {
-    /// `potential_energy` (computed here from the tooth geometry, see
-    /// [`crate::tooth::ste`]), `ste_json` (a table written by `gearflex ste`),
-    /// `iso6336_standin`, `constant`, `table` (stiffness) or `ste_table` (Eq. 6).
-    pub kind: String,
-    /// `constant`: k [N/m].
-    pub stiffness_n_per_m: Option<toml::Value>,
-    /// `table`/`ste_table`: mesh positions (fractions of a cycle, 0..1).
-    pub positions: Option<Vec<f64>>,
-    /// `table`/`ste_table`: pinion torques [N m].
-    pub torques_nm: Option<Vec<f64>>,
-    /// `ste_table`: STE along the line of action [m], one row per torque.
-    pub ste_m: Option<Vec<Vec<f64>>>,
-    /// `iso6336_standin` / `potential_energy`: samples per mesh cycle (default 200 / 100).
-    pub samples: Option<usize>,
-    /// `ste_json`: path of the `ste.json` (relative to the model file).
-    pub file: Option<String>,
-    /// `potential_energy`: pair file with the full tooth geometry (relative to the
-    /// model file, or `builtin:seed004_pair`); default: standard gears (x = 0, h_a* = 1, h_f* = 1.25,
-    /// rho* = 0.38, steel) from this pair's teeth, module, angles and width.
-    pub pair_file: Option<String>,
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum TvmsSpec {
+    /// Computed here from the tooth geometry by the potential-energy method (see
+    /// [`crate::tooth::ste`]).
+    PotentialEnergy {
+        /// Pair file with the full tooth geometry (relative to the model file, or
+        /// `builtin:seed004_pair`); default: standard gears (x = 0, h_a* = 1,
+        /// h_f* = 1.25, rho* = 0.38, steel) from this pair's teeth, module, angles and
+        /// width.
+        pair_file: Option<String>,
+        /// Pinion torques [N m] of the table's rows.
+        torques_nm: Vec<f64>,
+        /// Samples per mesh cycle (default 100).
+        samples: Option<usize>,
+    },
+    /// A table written by `gearflex ste`.
+    SteJson {
+        /// Path of the `ste.json` (relative to the model file).
+        file: String,
+    },
+    /// The ISO 6336 stand-in wave (mean c_gamma_alpha, single/double contact).
+    Iso6336Standin {
+        /// Samples per mesh cycle (default 200).
+        samples: Option<usize>,
+    },
+    /// A constant stiffness.
+    Constant {
+        /// k [N/m].
+        stiffness_n_per_m: f64,
+    },
+    /// A stiffness table over position and torque.
+    Table {
+        /// Mesh positions (fractions of a cycle, 0..1).
+        positions: Vec<f64>,
+        /// Pinion torques [N m].
+        torques_nm: Vec<f64>,
+        /// Stiffness [N/m], one row per torque.
+        stiffness_n_per_m: Vec<Vec<f64>>,
+    },
+    /// A static transmission error table, stiffness by seed 004's Eq. 6.
+    SteTable {
+        /// Mesh positions (fractions of a cycle, 0..1).
+        positions: Vec<f64>,
+        /// Pinion torques [N m].
+        torques_nm: Vec<f64>,
+        /// STE along the line of action [m], one row per torque.
+        ste_m: Vec<Vec<f64>>,
+    },
 }
 
 /// Gear pair.
@@ -339,21 +366,63 @@ fn default_csv_every() -> usize {
     5
 }
 
-/// Output probe.
+/// Output probe, tagged by `kind`; `name` is its column in the outputs.
 #[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ProbeSpec {
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ProbeSpec {
+    /// A DOF of a node [m or rad].
+    Displacement {
+        /// Column name.
+        name: String,
+        /// Node name.
+        node: String,
+        /// DOF (`ux`, `uy`, `uz`, `rx`, `ry`, `rz`).
+        dof: String,
+    },
+    /// Torque in the shaft element at a node [N m].
+    ShaftTorque {
+        /// Column name.
+        name: String,
+        /// Node name.
+        node: String,
+    },
+    /// Displacement of a gear node along the pair's tangent at its pitch radius [m].
+    TangentialDisplacement {
+        /// Column name.
+        name: String,
+        /// Node name.
+        node: String,
+        /// Gear pair.
+        pair: String,
+    },
+    /// Radial reaction of a bearing or a fixed support [N].
+    BearingRadialForce {
+        /// Column name.
+        name: String,
+        /// Node name.
+        node: String,
+    },
+}
+
+impl ProbeSpec {
     /// Column name in the outputs.
-    pub name: String,
-    /// `shaft_torque` [N m], `bearing_radial_force` [N], `tangential_displacement` [m],
-    /// or `displacement` [m or rad] (with `dof`).
-    pub kind: String,
-    /// Node name.
-    pub node: String,
-    /// Gear pair (for `tangential_displacement`).
-    pub pair: Option<String>,
-    /// DOF (for `displacement`).
-    pub dof: Option<String>,
+    pub fn name(&self) -> &str {
+        match self {
+            Self::Displacement { name, .. }
+            | Self::ShaftTorque { name, .. }
+            | Self::TangentialDisplacement { name, .. }
+            | Self::BearingRadialForce { name, .. } => name,
+        }
+    }
+    /// Node the probe reads.
+    pub fn node(&self) -> &str {
+        match self {
+            Self::Displacement { node, .. }
+            | Self::ShaftTorque { node, .. }
+            | Self::TangentialDisplacement { node, .. }
+            | Self::BearingRadialForce { node, .. } => node,
+        }
+    }
 }
 
 /// Report settings.
@@ -362,24 +431,6 @@ pub struct ProbeSpec {
 pub struct ReportSpec {
     /// Probe whose spectrogram is drawn.
     pub spectrogram_probe: Option<String>,
-}
-
-/// Parse TOML text into `T`; `file` names the source in errors (line and column
-/// included). Shared by model files and pair files.
-pub fn parse_toml<T: serde::de::DeserializeOwned>(text: &str, file: &str) -> Result<T> {
-    toml::from_str(text).map_err(|e| Error::ModelFile {
-        file: file.to_string(),
-        reason: e.to_string(),
-    })
-}
-
-/// Read a TOML file into `T` (errors name the file).
-pub fn load_toml<T: serde::de::DeserializeOwned>(path: &std::path::Path) -> Result<T> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
-        path: path.display().to_string(),
-        source: e,
-    })?;
-    parse_toml(&text, &path.display().to_string())
 }
 
 impl ModelFile {

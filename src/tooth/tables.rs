@@ -25,7 +25,7 @@ use super::involute::{GearSpec, Pair, PairSpec};
 use super::ste::{compute, SteOptions, SteTable};
 use super::tvms::TvmsTable;
 use crate::error::{Error, Result};
-use crate::reduction::export::write_atomic;
+use crate::io::write_text_atomic as write_atomic;
 use crate::signal::plot::{line_plot, points_plot, Series};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -67,11 +67,11 @@ pub struct PairFile {
 impl PairFile {
     /// Parse TOML text; `file` names the source in errors (with line and column).
     pub fn parse(text: &str, file: &str) -> Result<Self> {
-        crate::system::model::parse_toml(text, file)
+        crate::io::parse_toml(text, file)
     }
     /// Read a pair file.
     pub fn load(path: &Path) -> Result<Self> {
-        crate::system::model::load_toml(path)
+        crate::io::load_toml(path)
     }
     /// The pair geometry.
     pub fn spec(&self) -> PairSpec {

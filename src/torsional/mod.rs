@@ -393,9 +393,9 @@ pub struct TorsionalSpec {
     #[serde(default)]
     pub frictions: Vec<FrictionSpec>,
     /// What `gearflex identify` matches and fits (measured inputs, outputs, the
-    /// equivalent parameters to calibrate; [`crate::identify::IdentifySpec`]).
+    /// equivalent parameters to calibrate; [`crate::model::identify::IdentifySpec`]).
     #[serde(default)]
-    pub identify: Option<crate::identify::IdentifySpec>,
+    pub identify: Option<crate::model::identify::IdentifySpec>,
     /// Directory that relative file names (measured loads) are taken from.
     #[serde(skip)]
     pub base_dir: Option<std::path::PathBuf>,
@@ -432,13 +432,13 @@ pub struct TorsionalModel {
 impl TorsionalSpec {
     /// Parse TOML; `file` names the source in errors.
     pub fn parse(text: &str, file: &str) -> Result<Self> {
-        crate::system::model::parse_toml(text, file)
+        crate::io::parse_toml(text, file)
     }
 
     /// Read and parse a model file; relative file names in it are taken from its
     /// directory.
     pub fn load(path: &std::path::Path) -> Result<Self> {
-        let mut s: Self = crate::system::model::load_toml(path)?;
+        let mut s: Self = crate::io::load_toml(path)?;
         s.base_dir = path.parent().map(|p| p.to_path_buf());
         Ok(s)
     }

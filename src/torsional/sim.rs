@@ -58,7 +58,7 @@ enum Stepper {
 }
 
 /// Settings of a simulation.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct SimSettings {
     /// Simulated time [s].
     pub duration_s: f64,
@@ -66,8 +66,8 @@ pub struct SimSettings {
     pub output_dt_s: f64,
     /// Integrator.
     pub integrator: Integrator,
-    /// Show a progress bar.
-    pub progress: bool,
+    /// Where the simulated fraction is reported (per mille of `duration_s`).
+    pub progress: crate::io::Reporter,
 }
 
 impl SimSettings {
@@ -84,7 +84,7 @@ impl SimSettings {
                 h_max_s: output_dt_s,
                 event_tolerance_s: 1e-10,
             }),
-            progress: false,
+            progress: crate::io::Reporter::silent(),
         }
     }
 }
@@ -868,13 +868,9 @@ pub fn simulate(spec: &TorsionalSpec, settings: &SimSettings) -> Result<SimResul
         Integrator::Trapezoid(s) => Stepper::Trapezoid(Trapezoid::new(dim_max, s)?),
     };
     let mut stats = DopriStats::default();
-    let bar = settings.progress.then(|| {
-        crate::job::progress_bar(
-            1000,
-            "{msg} [{bar:40}] {percent}% simulated, ETA {eta}",
-            &spec.name,
-        )
-    });
+    settings
+        .progress
+        .stage(&spec.name, 1000, "per mille simulated");
 
     let mut t = 0.0;
     let mut k_out: u64 = 0;
@@ -947,9 +943,9 @@ pub fn simulate(spec: &TorsionalSpec, settings: &SimSettings) -> Result<SimResul
             record(&mut h, spec, t, &y, &mut columns);
             time_s.push(t);
             k_out += 1;
-            if let Some(b) = &bar {
-                b.set_position((1000.0 * t / settings.duration_s) as u64);
-            }
+            settings
+                .progress
+                .set((1000.0 * t / settings.duration_s) as u64);
         }
         if t >= settings.duration_s - eps {
             break;
@@ -999,9 +995,7 @@ pub fn simulate(spec: &TorsionalSpec, settings: &SimSettings) -> Result<SimResul
             t = stop;
         }
     }
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
+    settings.progress.finish();
     h.full(&y);
     energy.stored_end_j = h.stored_energy_j();
     let m = h.m();

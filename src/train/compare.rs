@@ -427,7 +427,7 @@ impl Comparison {
     /// Write `comparison.csv` and plots of the connecting torque and the reserved mesh
     /// force (whole run, and the last 20 ms) into `dir`; returns the files written.
     pub fn write(&self, dir: &std::path::Path) -> Result<Vec<std::path::PathBuf>> {
-        use crate::job::plot_atomic;
+        use crate::io::plot_atomic;
         use crate::signal::plot::{line_plot, Series};
         std::fs::create_dir_all(dir).map_err(|e| Error::Io {
             path: dir.display().to_string(),
@@ -459,7 +459,7 @@ impl Comparison {
             csv.push('\n');
         }
         let path = dir.join("comparison.csv");
-        crate::job::write_atomic(&path, |w| w.write_all(csv.as_bytes()))?;
+        crate::io::write_atomic(&path, |w| w.write_all(csv.as_bytes()))?;
         let mut files = vec![path];
         let labels: Vec<String> = self
             .variants

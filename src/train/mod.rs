@@ -204,12 +204,12 @@ impl Default for TrainDamping {
 impl TrainSpec {
     /// Parse TOML text; `file` names the source in errors.
     pub fn parse(text: &str, file: &str) -> Result<Self> {
-        crate::system::model::parse_toml(text, file)
+        crate::io::parse_toml(text, file)
     }
 
     /// Read a train file.
     pub fn load(path: &std::path::Path) -> Result<Self> {
-        crate::system::model::load_toml(path)
+        crate::io::load_toml(path)
     }
 
     /// The built-in train ([`DEFAULT_TRAIN_TOML`]).

@@ -15,8 +15,8 @@
 //! applying `Op`, which a purely relative test on the highest of many wanted
 //! modes can never beat. The space grows to at most `6 count + 10 b + 60`.
 
+use super::Matrix;
 use crate::error::{Error, Result};
-use crate::linalg::Matrix;
 use faer::Side;
 
 /// Converged eigenpairs: `lambda` [rad^2/s^2] ascending and M-orthonormal vectors.

@@ -1,8 +1,13 @@
-//! Thin wrappers over faer for the dense problems of a reduced gear system:
-//! the generalised symmetric eigenproblem `K phi = omega^2 M phi` and LU solves.
+//! Linear algebra over faer, at the bottom of the data flow (it knows no model type).
 //!
-//! Everything here is `f64` and dense: assembled gear systems have tens to a few
-//! hundred DOFs, where dense factorisations are fastest.
+//! - this file: the dense problems of a reduced gear system, the generalised
+//!   symmetric eigenproblem `K phi = omega^2 M phi` and LU solves (assembled gear
+//!   systems have tens to a few hundred DOFs, where dense factorisations are fastest);
+//! - [`sparse`]: symmetric sparse matrices and their Cholesky factor (FE bodies);
+//! - [`lanczos`]: the lowest eigenpairs of large sparse pencils (shift-invert Lanczos).
+
+pub mod lanczos;
+pub mod sparse;
 
 use crate::error::{Error, Result};
 use faer::linalg::solvers::Solve;

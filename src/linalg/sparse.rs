@@ -1,0 +1,195 @@
+//! Sparse symmetric matrices and their Cholesky factor (faer's supernodal or
+//! simplicial factorisation, symbolic analysis kept so that new values reuse it).
+
+use super::Matrix;
+use crate::error::{Error, Result};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
+use faer::Side;
+
+/// Symmetric sparse matrix in CSC with a shared pattern.
+#[derive(Debug, Clone)]
+pub struct SparseSym {
+    /// Pattern (shared between K and M).
+    pub pattern: std::sync::Arc<SymbolicSparseColMat<usize>>,
+    /// Values, one per pattern entry.
+    pub values: Vec<f64>,
+}
+
+impl SparseSym {
+    /// Dimension.
+    pub fn n(&self) -> usize {
+        self.pattern.nrows()
+    }
+    /// faer view.
+    pub fn as_faer(&self) -> SparseColMatRef<'_, usize, f64> {
+        SparseColMatRef::new((*self.pattern).as_ref(), &self.values)
+    }
+    /// `y = A x` for a vector.
+    pub fn mul_vec(&self, x: &[f64], y: &mut [f64]) {
+        y.iter_mut().for_each(|v| *v = 0.0);
+        let cp = self.pattern.col_ptr();
+        let ri = self.pattern.row_idx();
+        for j in 0..self.n() {
+            let xj = x[j];
+            if xj == 0.0 {
+                continue;
+            }
+            for p in cp[j]..cp[j + 1] {
+                y[ri[p]] += self.values[p] * xj;
+            }
+        }
+    }
+    /// `Y = A X` for a block of columns, in one pass over `A`.
+    pub fn mul_mat(&self, x: &crate::linalg::Matrix) -> crate::linalg::Matrix {
+        let (n, r) = (self.n(), x.ncols());
+        // row-major copies keep the r values of a row together
+        let mut xr = vec![0.0; n * r];
+        for c in 0..r {
+            let col = x.col(c);
+            for i in 0..n {
+                xr[i * r + c] = col[i];
+            }
+        }
+        let mut yr = vec![0.0; n * r];
+        let cp = self.pattern.col_ptr();
+        let ri = self.pattern.row_idx();
+        for j in 0..n {
+            let xj = &xr[j * r..(j + 1) * r];
+            for p in cp[j]..cp[j + 1] {
+                let v = self.values[p];
+                let yi = &mut yr[ri[p] * r..(ri[p] + 1) * r];
+                for (a, b) in yi.iter_mut().zip(xj) {
+                    *a += v * b;
+                }
+            }
+        }
+        crate::linalg::Matrix::from_fn(n, r, |i, c| yr[i * r + c])
+    }
+    /// Entry `(i, j)` (0 if outside the pattern).
+    pub fn get(&self, i: usize, j: usize) -> f64 {
+        let cp = self.pattern.col_ptr();
+        let ri = &self.pattern.row_idx()[cp[j]..cp[j + 1]];
+        match ri.binary_search(&i) {
+            Ok(p) => self.values[cp[j] + p],
+            Err(_) => 0.0,
+        }
+    }
+    /// Principal submatrix on `keep` (DOF -> new index or `usize::MAX` to drop).
+    pub fn principal_submatrix(&self, keep: &[usize], n_new: usize) -> SparseSym {
+        let cp = self.pattern.col_ptr();
+        let ri = self.pattern.row_idx();
+        let mut col_ptr = vec![0usize; n_new + 1];
+        let mut row_idx = vec![];
+        let mut vals = vec![];
+        // columns in new order: old columns sorted by new index (keep is monotone)
+        let mut old_of_new = vec![0usize; n_new];
+        for (o, &nw) in keep.iter().enumerate() {
+            if nw != usize::MAX {
+                old_of_new[nw] = o;
+            }
+        }
+        for (nj, &oj) in old_of_new.iter().enumerate() {
+            for p in cp[oj]..cp[oj + 1] {
+                let ni = keep[ri[p]];
+                if ni != usize::MAX {
+                    row_idx.push(ni);
+                    vals.push(self.values[p]);
+                }
+            }
+            col_ptr[nj + 1] = row_idx.len();
+        }
+        let pattern = SymbolicSparseColMat::new_checked(n_new, n_new, col_ptr, None, row_idx);
+        SparseSym {
+            pattern: std::sync::Arc::new(pattern),
+            values: vals,
+        }
+    }
+}
+
+/// A sparse Cholesky factor `A = L L^T` (faer's supernodal/simplicial
+/// factorisation; the symbolic analysis is kept).
+pub struct SparseCholesky {
+    symbolic: faer::sparse::linalg::cholesky::SymbolicCholesky<usize>,
+    values: Vec<f64>,
+    n: usize,
+}
+
+impl SparseCholesky {
+    /// Factorise a symmetric positive definite sparse matrix (lower triangle
+    /// read), with faer's approximate-minimum-degree ordering.
+    pub fn new(a: &SparseSym, what: &str) -> Result<Self> {
+        Self::with_ordering(a, what, None)
+    }
+
+    fn with_ordering(
+        a: &SparseSym,
+        what: &str,
+        perm: Option<(Vec<usize>, Vec<usize>)>,
+    ) -> Result<Self> {
+        use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, SymmetricOrdering};
+        let n = a.n();
+        let ord = match &perm {
+            Some((f, i)) => SymmetricOrdering::Custom(faer::perm::PermRef::new_checked(f, i, n)),
+            None => SymmetricOrdering::Amd,
+        };
+        let symbolic = factorize_symbolic_cholesky(
+            (*a.pattern).as_ref(),
+            Side::Lower,
+            ord,
+            Default::default(),
+        )
+        .map_err(|e| Error::Numerical(format!("{what}: symbolic Cholesky failed: {e:?}")))?;
+        let mut values = Vec::new();
+        values.try_reserve_exact(symbolic.len_val()).map_err(|_| {
+            Error::Numerical(format!(
+                "{what}: out of memory for a Cholesky factor of {} values",
+                symbolic.len_val()
+            ))
+        })?;
+        values.resize(symbolic.len_val(), 0.0);
+        let par = faer::get_global_parallelism();
+        let scratch = symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default());
+        let mut mem = dyn_stack::MemBuffer::try_new(scratch).map_err(|_| {
+            Error::Numerical(format!("{what}: out of memory for Cholesky workspace"))
+        })?;
+        symbolic
+            .factorize_numeric_llt::<f64>(&mut values, a.as_faer(), Side::Lower, Default::default(), par, dyn_stack::MemStack::new(&mut mem), Default::default())
+            .map_err(|_| {
+                Error::Numerical(format!(
+                    "{what}: matrix is not positive definite: the body is not restrained (a rigid-body motion is left free)"
+                ))
+            })?;
+        Ok(SparseCholesky {
+            symbolic,
+            values,
+            n,
+        })
+    }
+
+    /// Number of values in the factor `L`.
+    pub fn factor_len(&self) -> usize {
+        self.values.len()
+    }
+
+    /// Solve in place for all columns of `b`.
+    pub fn solve(&self, b: &mut Matrix) {
+        let par = faer::get_global_parallelism();
+        let mut mem =
+            dyn_stack::MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(b.ncols(), par));
+        faer::sparse::linalg::cholesky::LltRef::new(&self.symbolic, &self.values)
+            .solve_in_place_with_conj(
+                faer::Conj::No,
+                b.as_mut(),
+                par,
+                dyn_stack::MemStack::new(&mut mem),
+            );
+    }
+    /// Solve one vector in place.
+    pub fn solve_vec(&self, x: &mut [f64]) {
+        let mut m = Matrix::from_fn(self.n, 1, |i, _| x[i]);
+        self.solve(&mut m);
+        for (i, v) in x.iter_mut().enumerate() {
+            *v = m[(i, 0)];
+        }
+    }
+}

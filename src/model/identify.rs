@@ -1,0 +1,190 @@
+//! The `[identify]` section of a model file: which measured channels drive the model,
+//! which are matched, which equivalent parameters are declared, and the catalogue of
+//! effect kinds that the closed loop ([`crate::identify`]) may add.
+
+use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+
+/// Kinds of effect.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EffectKind {
+    /// Viscous damping to ground at an inertia.
+    ViscousDamping,
+    /// Coulomb friction to ground at an inertia.
+    CoulombFriction,
+    /// Backlash of a mesh.
+    Backlash,
+    /// Mesh stiffness scale.
+    MeshStiffness,
+    /// Shaft (or support) stiffness scale.
+    ShaftStiffness,
+    /// An external torque ripple at one frequency on an inertia.
+    TorqueRipple,
+    /// Run-out of a gear.
+    Eccentricity,
+    /// A local defect of one tooth of a gear.
+    ToothDefect,
+    /// A flexible mode the model lacks, hung on an inertia.
+    ExtraMode,
+}
+
+impl EffectKind {
+    /// The kinds considered unless a model names others: the six recovered on
+    /// synthetic data by `tests/identify.rs` from rest. The rest are opt-in:
+    /// `eccentricity` and `tooth_defect` act once per gear revolution and were
+    /// validated on a spinning train only (from rest the gears turn a few radians;
+    /// left in by default a run-out took up the chaotic rattle left after a backlash
+    /// fit, a 62 um run-out with 27 % held-out gain; a defect costs one scan
+    /// simulation per tooth); `extra_mode` is recovered but costs 42 scan simulations
+    /// per inertia and round (see `tests/identify.rs`).
+    pub const DEFAULT: [EffectKind; 6] = [
+        EffectKind::ViscousDamping,
+        EffectKind::CoulombFriction,
+        EffectKind::Backlash,
+        EffectKind::MeshStiffness,
+        EffectKind::ShaftStiffness,
+        EffectKind::TorqueRipple,
+    ];
+
+    /// Every kind.
+    pub const ALL: [EffectKind; 9] = [
+        EffectKind::ViscousDamping,
+        EffectKind::CoulombFriction,
+        EffectKind::Backlash,
+        EffectKind::MeshStiffness,
+        EffectKind::ShaftStiffness,
+        EffectKind::TorqueRipple,
+        EffectKind::Eccentricity,
+        EffectKind::ToothDefect,
+        EffectKind::ExtraMode,
+    ];
+
+    /// The name used in model files and reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            EffectKind::ViscousDamping => "viscous_damping",
+            EffectKind::CoulombFriction => "coulomb_friction",
+            EffectKind::Backlash => "backlash",
+            EffectKind::MeshStiffness => "mesh_stiffness",
+            EffectKind::ShaftStiffness => "shaft_stiffness",
+            EffectKind::TorqueRipple => "torque_ripple",
+            EffectKind::Eccentricity => "eccentricity",
+            EffectKind::ToothDefect => "tooth_defect",
+            EffectKind::ExtraMode => "extra_mode",
+        }
+    }
+
+    /// Parse a name (an error lists the kinds).
+    pub fn parse(s: &str) -> Result<Self> {
+        Self::ALL
+            .into_iter()
+            .find(|k| k.name() == s)
+            .ok_or_else(|| {
+                Error::param(
+                    format!("effect kind `{s}`"),
+                    format!(
+                        "unknown (known: {})",
+                        Self::ALL.map(|k| k.name()).join(", ")
+                    ),
+                )
+            })
+    }
+
+    /// Names of its parameters, with units.
+    pub fn parameter_names(self) -> &'static [&'static str] {
+        match self {
+            EffectKind::ViscousDamping => &["c_nm_s_per_rad"],
+            EffectKind::CoulombFriction => &["torque_nm"],
+            EffectKind::Backlash => &["backlash_m"],
+            EffectKind::MeshStiffness | EffectKind::ShaftStiffness => &["scale"],
+            EffectKind::TorqueRipple => &["sin_amplitude_nm", "cos_amplitude_nm", "frequency_hz"],
+            EffectKind::Eccentricity => &["sin_amplitude_m", "cos_amplitude_m"],
+            EffectKind::ToothDefect => &["stiffness_loss", "entry_angle_rad"],
+            EffectKind::ExtraMode => &["inertia_kg_m2", "frequency_hz"],
+        }
+    }
+}
+
+/// The `[identify]` section of a torsional model file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct IdentifySpec {
+    /// Measured channels applied as torques on inertias.
+    pub inputs: Vec<InputSpec>,
+    /// Channels to match (simulation column names, present in the data).
+    pub outputs: Vec<String>,
+    /// Equivalent parameters to calibrate before looking for effects.
+    #[serde(default)]
+    pub calibrate: Vec<ParameterSpec>,
+    /// The last fraction of the record held out (default 0.3).
+    #[serde(default = "default_hold_out")]
+    pub hold_out_fraction: f64,
+    /// Integration step [s] (default: the data's sampling step).
+    #[serde(default)]
+    pub step_s: Option<f64>,
+    /// Effects added at most (default 3).
+    #[serde(default = "default_max_effects")]
+    pub max_effects: usize,
+    /// Relative reduction of the held-out squared error an effect must bring
+    /// (default 0.10; see the module doc).
+    #[serde(default = "default_margin")]
+    pub min_holdout_improvement: f64,
+    /// Effect kinds considered (default [`EffectKind::DEFAULT`]: the kinds validated on
+    /// synthetic data; `eccentricity`, `tooth_defect` and `extra_mode` must be named).
+    #[serde(default)]
+    pub kinds: Option<Vec<EffectKind>>,
+    /// Residual samples per channel at most (the data are decimated to it for the
+    /// fits; default 1000).
+    #[serde(default = "default_samples")]
+    pub samples_per_channel: usize,
+}
+
+fn default_hold_out() -> f64 {
+    0.3
+}
+fn default_max_effects() -> usize {
+    3
+}
+fn default_margin() -> f64 {
+    0.10
+}
+fn default_samples() -> usize {
+    1000
+}
+fn one() -> f64 {
+    1.0
+}
+
+/// A measured input: channel `channel` times `scale` applied on `inertia`. A
+/// `torque:...` channel is a torque on it [N m]; a `speed:...` channel is a speed it
+/// is made to follow [rad/s], by a servo spring-damper to the measured speed and its
+/// integral (a `speed_table` drive named `input_<inertia>`): stiffness the larger of
+/// `J (2 pi servo_hz)^2` and 100 times the stiffness of the shafts and meshes at the
+/// inertia, critical damping on the inertia.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InputSpec {
+    /// Column of the data.
+    pub channel: String,
+    /// Inertia it acts on.
+    pub inertia: String,
+    /// Factor to N m or rad/s (default 1).
+    #[serde(default = "one")]
+    pub scale: f64,
+    /// Servo frequency of a speed input on its inertia alone [Hz] (default `1 / (pi h)` at the integration
+    /// step `h`: `omega h = 2`, where the trapezoidal rule damps the servo's own
+    /// motion out in one step).
+    #[serde(default)]
+    pub servo_hz: Option<f64>,
+}
+
+/// An equivalent parameter to calibrate: an effect of the catalogue at a location.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParameterSpec {
+    /// Effect kind (`viscous_damping`, `shaft_stiffness`, ...).
+    pub kind: EffectKind,
+    /// Element.
+    pub location: String,
+}
