@@ -12,6 +12,7 @@ pub mod job;
 pub mod linalg;
 pub mod mesh;
 pub mod model;
+pub mod parts;
 pub mod reduction;
 pub mod signal;
 pub mod study;

@@ -87,6 +87,61 @@ impl Scheme {
             name: "generalized_alpha",
         })
     }
+    /// The Newmark predictors from the state `(u, v, a)` at `t_n`:
+    /// `u* = u + dt v + dt^2 (1/2 - beta) a`, `v* = v + dt (1 - gamma) a`
+    /// (so that `u_{n+1} = u* + beta dt^2 a_{n+1}`, `v_{n+1} = v* + gamma dt a_{n+1}`).
+    /// Every Newmark-family integrator of the crate steps through this and
+    /// [`Scheme::correct`].
+    #[inline]
+    pub fn predict(
+        &self,
+        dt: f64,
+        u: &[f64],
+        v: &[f64],
+        a: &[f64],
+        us: &mut [f64],
+        vs: &mut [f64],
+    ) {
+        let (b, g) = (self.beta, self.gamma);
+        for i in 0..u.len() {
+            us[i] = u[i] + dt * v[i] + dt * dt * (0.5 - b) * a[i];
+            vs[i] = v[i] + dt * (1.0 - g) * a[i];
+        }
+    }
+
+    /// The Newmark correctors: `u = u* + beta dt^2 a_{n+1}`, `v = v* + gamma dt a_{n+1}`.
+    #[inline]
+    pub fn correct(
+        &self,
+        dt: f64,
+        us: &[f64],
+        vs: &[f64],
+        a_new: &[f64],
+        u: &mut [f64],
+        v: &mut [f64],
+    ) {
+        let (bdt2, gdt) = (self.beta * dt * dt, self.gamma * dt);
+        for i in 0..us.len() {
+            u[i] = us[i] + bdt2 * a_new[i];
+            v[i] = vs[i] + gdt * a_new[i];
+        }
+    }
+
+    /// The displacement form of the step for Newton iterations on `u_{n+1}`:
+    /// `a_{n+1} = c0 (u_{n+1} - u_n) - c1 v_n - c2 a_n` with `c0 = 1 / (beta dt^2)`,
+    /// `c1 = 1 / (beta dt)`, `c2 = 1 / (2 beta) - 1`, and `d v_{n+1} / d u_{n+1} =
+    /// gamma dt c0`; returns `(c0, c1, c2, gamma dt c0)`.
+    pub fn displacement_form(&self, dt: f64) -> (f64, f64, f64, f64) {
+        let b = self.beta;
+        let c0 = 1.0 / (b * dt * dt);
+        (
+            c0,
+            1.0 / (b * dt),
+            1.0 / (2.0 * b) - 1.0,
+            self.gamma * dt * c0,
+        )
+    }
+
     /// From a model-file name.
     pub fn from_name(name: &str, hht_alpha: Option<f64>, rho_inf: Option<f64>) -> Result<Self> {
         match name {
@@ -161,12 +216,8 @@ pub fn integrate_linear(
     for step in 1..=steps {
         let t1 = step as f64 * dt;
         let tf = t1 - af * dt;
-        let us: Vec<f64> = (0..n)
-            .map(|i| s.u[i] + dt * s.v[i] + dt * dt * (0.5 - beta) * s.a[i])
-            .collect();
-        let vs: Vec<f64> = (0..n)
-            .map(|i| s.v[i] + dt * (1.0 - gamma) * s.a[i])
-            .collect();
+        let (mut us, mut vs) = (vec![0.0; n], vec![0.0; n]);
+        scheme.predict(dt, &s.u, &s.v, &s.a, &mut us, &mut vs);
         let ff = f(tf);
         let ud: Vec<f64> = (0..n).map(|i| (1.0 - af) * us[i] + af * s.u[i]).collect();
         let vd: Vec<f64> = (0..n).map(|i| (1.0 - af) * vs[i] + af * s.v[i]).collect();
@@ -176,11 +227,9 @@ pub fn integrate_linear(
         let rhs = faer::Mat::from_fn(n, 1, |i, _| ff[i] - ku[i] - cv[i] - am * ma[i]);
         let a1 = lu.solve(&rhs);
         for i in 0..n {
-            let a = a1[(i, 0)];
-            s.u[i] = us[i] + beta * dt * dt * a;
-            s.v[i] = vs[i] + gamma * dt * a;
-            s.a[i] = a;
+            s.a[i] = a1[(i, 0)];
         }
+        scheme.correct(dt, &us, &vs, &s.a, &mut s.u, &mut s.v);
         if s.u.iter().any(|x| !x.is_finite()) {
             return Err(Error::Diverged {
                 time_s: t1,

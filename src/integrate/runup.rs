@@ -243,8 +243,7 @@ fn mesh_position(sys: &GearSystem, cfg: &RunConfig, j: usize, t: f64) -> f64 {
 
 /// End of a generalised-alpha step, after [`solve_flanks`]; shared by the modal and
 /// the sparse solver. Acceleration `a = y - sum_k x_k z_k` (`z_k = S^-1 g_k`), then
-/// the Newmark update `u = u* + beta dt^2 a`, `v = v* + gamma dt a` from the
-/// predictors `u*`, `v*`.
+/// the scheme's Newmark corrector ([`Scheme::correct`]) from the predictors `u*`, `v*`.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn correct_state(
     y: &[f64],
@@ -252,8 +251,8 @@ pub(crate) fn correct_state(
     sol: &[f64],
     us: &[f64],
     vs: &[f64],
-    beta_dt2: f64,
-    gamma_dt: f64,
+    scheme: &Scheme,
+    dt: f64,
     u: &mut [f64],
     v: &mut [f64],
     a: &mut [f64],
@@ -266,9 +265,8 @@ pub(crate) fn correct_state(
             }
         }
         a[i] = ai;
-        u[i] = us[i] + beta_dt2 * ai;
-        v[i] = vs[i] + gamma_dt * ai;
     }
+    scheme.correct(dt, us, vs, a, u, v);
 }
 
 /// Flank forces `k_k max(delta_k, 0)` of the active flanks (drive, coast per mesh)
@@ -552,10 +550,7 @@ pub fn run_modal(
         for (j, m) in sys.meshes.iter().enumerate() {
             kvals[j] = m.tvms.stiffness(mesh_position(sys, cfg, j, t1), torque[j]);
         }
-        for i in 0..nm {
-            us[i] = q[i] + dt * qd[i] + dt * dt * (0.5 - beta) * qdd[i];
-            vs[i] = qd[i] + dt * (1.0 - gamma) * qdd[i];
-        }
+        cfg.scheme.predict(dt, &q, &qd, &qdd, &mut us, &mut vs);
         for k in 0..nf {
             psi_us[k] = dot(&psi[k], &us);
         }
@@ -600,8 +595,8 @@ pub fn run_modal(
             &sol,
             &us,
             &vs,
-            beta * dt * dt,
-            gamma * dt,
+            &cfg.scheme,
+            dt,
             &mut q,
             &mut qd,
             &mut qdd,
@@ -712,14 +707,13 @@ pub fn run_reference(sys: &GearSystem, cfg: &RunConfig, steps: usize) -> Result<
         for (j, me) in sys.meshes.iter().enumerate() {
             kvals[j] = me.tvms.stiffness(mesh_position(sys, cfg, j, t1), torque[j]);
         }
-        let us: Vec<f64> = (0..n)
-            .map(|i| u[i] + dt * v[i] + dt * dt * (0.5 - beta) * a[i])
-            .collect();
-        let vs: Vec<f64> = (0..n).map(|i| v[i] + dt * (1.0 - gamma) * a[i]).collect();
+        let (mut us, mut vs) = (vec![0.0; n], vec![0.0; n]);
+        cfg.scheme.predict(dt, &u, &v, &a, &mut us, &mut vs);
         let fm_n = fvec(&force);
         let mut act = active.clone();
         let mut iters = 0;
-        let (mut unew, mut anew);
+        let (mut unew, mut vnew) = (vec![0.0; n], vec![0.0; n]);
+        let mut anew;
         loop {
             iters += 1;
             let mut s = Matrix::from_fn(n, n, |i, j| {
@@ -749,9 +743,8 @@ pub fn run_reference(sys: &GearSystem, cfg: &RunConfig, steps: usize) -> Result<
                 }
             }
             anew = lu_solve(&s, &rhs);
-            unew = (0..n)
-                .map(|i| us[i] + beta * dt * dt * anew[i])
-                .collect::<Vec<f64>>();
+            cfg.scheme
+                .correct(dt, &us, &vs, &anew, &mut unew, &mut vnew);
             let mut changed = false;
             for (k, f) in fl.iter().enumerate() {
                 let want = dot(gs[k], &unew) - f.gap > 0.0;
@@ -765,9 +758,7 @@ pub fn run_reference(sys: &GearSystem, cfg: &RunConfig, steps: usize) -> Result<
             }
         }
         active = act;
-        for i in 0..n {
-            v[i] = vs[i] + gamma * dt * anew[i];
-        }
+        v = vnew;
         u = unew;
         a = anew;
         force = mesh_force(&u, &active, &kvals);

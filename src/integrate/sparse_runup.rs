@@ -336,9 +336,8 @@ pub fn run_sparse(sys: &SparseGearSystem, cfg: &RunConfig) -> Result<(RunOutput,
                 .tvms
                 .stiffness(mesh_position(&sys.meshes[j], cfg, t1), torque[j]);
         }
+        cfg.scheme.predict(dt, &u, &v, &a, &mut us, &mut vs);
         for i in 0..n {
-            us[i] = u[i] + dt * v[i] + dt * dt * (0.5 - beta) * a[i];
-            vs[i] = v[i] + dt * (1.0 - gamma) * a[i];
             w[i] = (1.0 - af) * vs[i] + af * v[i];
         }
         // r = f - am M a - C w - (1-af) K us - af (K u + f_mesh,n), C = al M + be K
@@ -389,8 +388,8 @@ pub fn run_sparse(sys: &SparseGearSystem, cfg: &RunConfig) -> Result<(RunOutput,
             &sol,
             &us,
             &vs,
-            beta * dt * dt,
-            gamma * dt,
+            &cfg.scheme,
+            dt,
             &mut u,
             &mut v,
             &mut a,

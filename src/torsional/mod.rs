@@ -532,13 +532,7 @@ impl MeshLine {
     /// Compression beyond the dead zone [m]: `delta` on the drive flank (`delta > 0`),
     /// `delta + b` on the coast flank (`delta < -b`), else 0 (seed 003 Eq. 14).
     pub fn penetration(&self, delta: f64) -> f64 {
-        if delta > 0.0 {
-            delta
-        } else if delta < -self.backlash_m {
-            delta + self.backlash_m
-        } else {
-            0.0
-        }
+        crate::parts::gear_mesh::penetration(delta, self.backlash_m).0
     }
     /// Stiffness at the current mesh position [N/m]; a table with torque rows is read
     /// at the driver torque `k(pos, 0) delta r_driver` of the current compression.

@@ -39,7 +39,7 @@ use crate::error::{Error, Result};
 use crate::integrate::dopri::{Dopri, DopriSettings, DopriStats, EventSystem, StintEnd};
 use crate::integrate::implicit::{Trapezoid, TrapezoidSettings};
 use crate::linalg::Matrix;
-use crate::train::lumped::CONTACT_DAMPING_RAMP_M;
+use crate::parts::gear_mesh;
 use std::collections::HashMap;
 use std::rc::Rc;
 
@@ -547,27 +547,17 @@ impl<'a> Hybrid<'a> {
     }
 }
 
-/// Mesh force `F` [N] and its elastic part, dead zone of the backlash (seed 003
-/// Eq. 14): drive flank `F = max(k delta + s c delta', 0)` for `delta > 0`, coast flank
-/// `F = min(k (delta + b) + s c delta', 0)` for `delta < -b`, else 0. Returns the
-/// force, its elastic part and `delta'`. The damping
-/// fades in over the first [`CONTACT_DAMPING_RAMP_M`] of contact
-/// (`s = min(1, penetration / 0.1 um)`, as in the lumped trains) so that `F` is
-/// continuous and the implicit equations have a solution at the flanks.
+/// Mesh force `F` [N], its elastic part and the compression rate `delta'` [m/s] of a
+/// mesh line, by the one mesh force law ([`crate::parts::gear_mesh`]: dead zone of the
+/// backlash, seed 003 Eq. 14; no tension; damping ramped in over the first 0.1 um).
 fn mesh_force(ml: &MeshLine, th: &[f64], om: &[f64]) -> (f64, f64, f64) {
-    let pen = ml.penetration(ml.delta(th));
+    let (pen, slope) = gear_mesh::penetration(ml.delta(th), ml.backlash_m);
     let rate: f64 = ml.coeffs.iter().map(|&(i, c)| c * om[i]).sum();
     if pen == 0.0 {
         return (0.0, 0.0, rate);
     }
-    let el = ml.stiffness(th) * pen;
-    let damping = (pen.abs() / CONTACT_DAMPING_RAMP_M).min(1.0) * ml.damping_n_s_per_m * rate;
-    let force = if pen > 0.0 {
-        (el + damping).max(0.0)
-    } else {
-        (el + damping).min(0.0)
-    };
-    (force, el, rate)
+    let f = gear_mesh::contact_force(pen, slope, rate, ml.stiffness(th), ml.damping_n_s_per_m);
+    (f.force_n, f.elastic_n, rate)
 }
 
 impl EventSystem for Hybrid<'_> {

@@ -5,15 +5,9 @@
 //!
 //! Equation of motion: `M a + C v + K q + sum_e a_e F_e(q, v, t) = f_0 + f(t)`, where a
 //! mesh element `e` sees the compression along its line of action `delta_e = a_e . q`
-//! [m] and carries
-//!
-//! `F_e = g(delta_e) / C_e(t) + s(g) c_e d(delta_e)/dt` (the damping only while in contact,
-//! faded in by `s = min(1, |g| / 0.1 um)` so that the force is continuous, and the
-//! total clipped so that the teeth push but never pull),
-//!
-//! with the backlash dead zone `g(delta) = delta` for `delta > 0` (drive flank),
-//! `0` for `-b <= delta <= 0` (the teeth apart), `delta + b` for `delta < -b` (coast flank)
-//! (seed 003's dead-zone function with the drive flank at zero), and the compliance
+//! [m] and carries the one mesh force law of [`crate::parts::gear_mesh`] (dead zone of
+//! the backlash, seed 003 Eq. 14; damping only in contact, ramped in over 0.1 um; no
+//! tension) with the stiffness `k_e = 1 / C_e(t)`, the compliance
 //! `C_e(t) = sum_p w_p / k_p(phi_p)` [m/N] a weighted sum of mesh-stiffness tables read
 //! at mesh positions `phi_p = (q_j / rad) * cycles_per_rad` [cycles]. A single pair has
 //! one part with weight 1; seed 002's equivalent pair has several (see
@@ -25,10 +19,8 @@ use crate::tooth::tvms::TvmsTable;
 use faer::linalg::solvers::Solve;
 use std::sync::Arc;
 
-/// Penetration over which a mesh's damping force fades in as the teeth meet [m]
-/// (0.1 um, against static mesh deflections of several um): the damping acts only in
-/// contact, and without the ramp the force would jump when the teeth meet or part.
-pub const CONTACT_DAMPING_RAMP_M: f64 = 1e-7;
+pub use crate::parts::gear_mesh::CONTACT_DAMPING_RAMP_M;
+use crate::parts::gear_mesh::{contact_force, penetration};
 
 /// One compliance contribution of a mesh element.
 #[derive(Debug, Clone)]
@@ -110,17 +102,6 @@ impl MeshElement {
             .iter()
             .map(|p| p.weight / p.table.mean_stiffness(0.0))
             .sum::<f64>()
-    }
-
-    /// Dead-zone function `g(delta)` [m] and its slope.
-    fn gap(&self, d: f64) -> (f64, f64) {
-        if self.backlash_m <= 0.0 || d > 0.0 {
-            (d, 1.0)
-        } else if d < -self.backlash_m {
-            (d + self.backlash_m, 1.0)
-        } else {
-            (0.0, 0.0)
-        }
     }
 }
 
@@ -222,26 +203,11 @@ impl LumpedSystem {
             let d = m.delta(q);
             let dd = m.delta(v);
             let k = m.stiffness_n_per_m(q, hint[e]);
-            let (gap, slope) = m.gap(d);
-            // damping fades in over the first CONTACT_DAMPING_RAMP_M of contact, so the
-            // force stays continuous when the teeth meet or part
-            let (sd, dsd) = if m.backlash_m <= 0.0 || gap.abs() >= CONTACT_DAMPING_RAMP_M {
-                (1.0, 0.0)
-            } else {
-                (
-                    gap.abs() / CONTACT_DAMPING_RAMP_M,
-                    gap.signum() * slope / CONTACT_DAMPING_RAMP_M,
-                )
-            };
-            let c = m.damping_n_s_per_m;
-            let mut f = k * gap + c * sd * dd;
-            let mut tangent = (k * slope + c * dsd * dd, c * sd);
-            // teeth push, never pull: a separating flank's damping cannot make the
-            // force adhesive (drive flank F >= 0, coast flank F <= 0)
-            if (gap > 0.0 && f < 0.0) || (gap < 0.0 && f > 0.0) {
-                f = 0.0;
-                tangent = (0.0, 0.0);
-            }
+            // the one mesh force law (crate::parts::gear_mesh)
+            let (gap, slope) = penetration(d, m.backlash_m);
+            let mf = contact_force(gap, slope, dd, k, m.damping_n_s_per_m);
+            let f = mf.force_n;
+            let tangent = (mf.d_delta_n_per_m, mf.d_rate_n_s_per_m);
             for &(i, a) in &m.coeffs {
                 g[i] += a * f;
             }
@@ -347,11 +313,9 @@ impl LumpedSystem {
                 format!("expected {n} values, got {} and {}", q0.len(), v0.len()),
             ));
         }
-        let (beta, gamma) = (0.25, 0.5);
-        let c0 = 1.0 / (beta * dt_s * dt_s);
-        let c1 = 1.0 / (beta * dt_s);
-        let c2 = 1.0 / (2.0 * beta) - 1.0;
-        let cv = gamma * dt_s * c0; // dv/dq
+        let scheme = crate::integrate::newmark::Scheme::average_acceleration();
+        let gamma = scheme.gamma;
+        let (c0, c1, c2, cv) = scheme.displacement_form(dt_s);
         let mut hint = vec![0.0; self.meshes.len()];
         // initial acceleration from the equation of motion
         let (forces, g, _) = self.mesh_terms(&q0, &v0, &hint);
@@ -387,11 +351,9 @@ impl LumpedSystem {
         for step in 1..=steps {
             let t = t0_s + step as f64 * dt_s;
             let f = self.external_load(t);
-            // predictor: constant acceleration
-            for i in 0..n {
-                q[i] = s.q[i] + dt_s * s.v[i] + 0.25 * dt_s * dt_s * s.a[i];
-            }
+            // predictor: constant acceleration (the scheme's u*, the Newton start)
             let (mut a, mut v) = (vec![0.0; n], vec![0.0; n]);
+            scheme.predict(dt_s, &s.q, &s.v, &s.a, &mut q, &mut v);
             // residual R(q) = f - M a - C v - K q - g(q, v) and the Newton matrix
             // (the tangent scalars per mesh, each mesh's gap g for the slope terms, and the
             // force scale of the residual)
@@ -562,7 +524,7 @@ impl LumpedSystem {
             .meshes
             .iter()
             .map(|m| {
-                let (g, _) = m.gap(m.delta(q));
+                let (g, _) = penetration(m.delta(q), m.backlash_m);
                 0.5 * m.stiffness_n_per_m(q, 0.0) * g * g
             })
             .sum();
