@@ -1,0 +1,80 @@
+//! Pieces shared by the subcommands: solid-mesh options, the model loader, spinners.
+
+use gearflex::system::model::{ModelFile, SEED004_TOML};
+use std::path::PathBuf;
+
+/// Solid-mesh options (unit and material) of `modes` and `reduce`.
+#[derive(clap::Args, Clone)]
+pub struct SolidArgs {
+    /// Unit of the mesh coordinates: m or mm.
+    #[arg(long, default_value = "m")]
+    pub mesh_unit: String,
+    /// Young's modulus [Pa].
+    #[arg(long, default_value_t = 200e9)]
+    pub youngs_modulus_pa: f64,
+    /// Poisson ratio [-].
+    #[arg(long, default_value_t = 0.3)]
+    pub poisson_ratio: f64,
+    /// Density [kg/m^3].
+    #[arg(long, default_value_t = 7800.0)]
+    pub density_kg_m3: f64,
+}
+
+impl SolidArgs {
+    pub fn load(
+        &self,
+        path: &std::path::Path,
+    ) -> gearflex::error::Result<(gearflex::mesh::Mesh, gearflex::fe::material::Isotropic)> {
+        let scale = match self.mesh_unit.as_str() {
+            "m" => 1.0,
+            "mm" => 1e-3,
+            u => {
+                return Err(gearflex::error::Error::param(
+                    "--mesh-unit",
+                    format!("`{u}`: use m or mm"),
+                ))
+            }
+        };
+        let mat = gearflex::fe::material::Isotropic::new(
+            self.youngs_modulus_pa,
+            self.poisson_ratio,
+            self.density_kg_m3,
+        )?;
+        Ok((gearflex::mesh::Mesh::load(path, scale)?, mat))
+    }
+}
+
+pub fn is_mesh(p: &Option<PathBuf>) -> bool {
+    p.as_ref()
+        .and_then(|p| p.extension())
+        .and_then(|e| e.to_str())
+        .map(|e| e == "msh" || e == "inp")
+        .unwrap_or(false)
+}
+
+pub fn print_freqs(f: &[f64], json: bool) {
+    if json {
+        println!("{}", serde_json::json!({ "frequencies_hz": f }));
+    } else {
+        for (i, x) in f.iter().enumerate() {
+            println!("{:4} {:14.4} Hz", i + 1, x);
+        }
+    }
+}
+
+pub fn load(model: &Option<PathBuf>) -> gearflex::error::Result<ModelFile> {
+    match model {
+        Some(p) => ModelFile::load(p),
+        None => ModelFile::parse(SEED004_TOML, "<built-in seed004.toml>"),
+    }
+}
+
+pub fn spinner(msg: &'static str, quiet: bool) -> indicatif::ProgressBar {
+    if quiet {
+        return indicatif::ProgressBar::hidden();
+    }
+    let b = indicatif::ProgressBar::new_spinner();
+    b.set_message(msg);
+    b.enable_steady_tick(std::time::Duration::from_millis(120));
+    b
+}

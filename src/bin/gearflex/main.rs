@@ -1,0 +1,394 @@
+//! The gearflex command line: argument parsing and dispatch; each subcommand lives in
+//! its own file and is a thin layer over the library.
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+mod common;
+mod identify;
+mod mesh;
+mod modes;
+mod reduce;
+mod run;
+mod simplify;
+mod ste;
+
+use common::{is_mesh, SolidArgs};
+
+#[derive(Parser)]
+#[command(
+    name = "gearflex",
+    version,
+    about = "Dynamics of gear transmissions: Timoshenko shafts, mesh springs, Newmark run-ups"
+)]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Run the run-up of a model file (default: the built-in seed-004 pair) and write CSV and PNG outputs.
+    /// With --contact, MODEL is a gear-chain file (see `models/seed001_contact.toml`,
+    /// the default) run on the rapier/parry contact path or on its spring model.
+    Run {
+        /// Model file (TOML). Omit for the built-in seed-004 model (or, with --contact,
+        /// the built-in seed-001 chain).
+        model: Option<PathBuf>,
+        /// Output directory.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+        /// `rapier`: the contact path (3D involute teeth, IMPACT law); `spring`: the
+        /// chain's spring model (TVMS + backlash), for the cross-check.
+        #[arg(long)]
+        contact: Option<String>,
+        /// Contact runs: simulated time [s].
+        #[arg(long, default_value_t = 0.2)]
+        duration_s: f64,
+        /// Contact runs: time step [s] (default 2e-6 for rapier, 1e-5 for spring);
+        /// torsional runs: output interval [s] (default 1e-4).
+        #[arg(long)]
+        dt_s: Option<f64>,
+        /// MODEL is a torsional model: simulate it from its initial speeds with its
+        /// loads, drives, clutch schedules and friction (adaptive Dormand-Prince with
+        /// events) and write `torsional.csv` (`speed:<inertia>` [rad/s],
+        /// `torque:<shaft|clutch|friction|drive>` [N m], `force:<mesh>` [N], ...) and
+        /// `events.csv`.
+        #[arg(long, conflicts_with = "contact")]
+        torsional: bool,
+        /// Torsional runs: use the implicit trapezoidal rule with this step [s]
+        /// (stiff models) instead of Dormand-Prince.
+        #[arg(long)]
+        implicit_step_s: Option<f64>,
+    },
+    /// Print natural frequencies [Hz]: of a model file's assembled system (mean mesh
+    /// stiffness), or of a solid mesh (.msh / .inp) with --free or --bearings.
+    Modes {
+        /// Model file (TOML) or mesh (.msh, .inp). Omit for the built-in seed-004 model.
+        model: Option<PathBuf>,
+        /// Print JSON: {"frequencies_hz": [...]}.
+        #[arg(long)]
+        json: bool,
+        /// Print only the lowest N (meshes: default 12).
+        #[arg(long)]
+        count: Option<usize>,
+        /// Mesh: free-free (six ~0 Hz rigid-body modes first).
+        #[arg(long, conflicts_with = "bearings")]
+        free: bool,
+        /// Mesh: each bearing seat tied rigidly to a node on the axis at its centre,
+        /// translations fixed, rotations free.
+        #[arg(long)]
+        bearings: bool,
+        /// Mesh: node sets of the bearing seats for --bearings.
+        #[arg(long, default_value = "seat_1,seat_2", value_delimiter = ',')]
+        seats: Vec<String>,
+        /// Mesh: node sets held fixed (all DOFs), for example `feet` of a housing.
+        #[arg(long, value_delimiter = ',')]
+        clamped: Vec<String>,
+        /// MODEL is a torsional model graph (inertias, shafts, gears, clutches): its
+        /// natural frequencies in every clutch state.
+        #[arg(long)]
+        torsional: bool,
+        #[command(flatten)]
+        solid: SolidArgs,
+    },
+    /// Reduce a solid mesh to master nodes and write K.mtx, M.mtx, dofs.json, body.dmig.
+    Reduce {
+        /// Mesh file (.msh Gmsh 4.1 ASCII, or .inp Abaqus/CalculiX).
+        mesh: PathBuf,
+        /// Masters: NAME:rbe2|rbe3:SET[@x,y,z],... (position [m] defaults to the set centroid).
+        #[arg(long)]
+        masters: String,
+        /// `guyan`, `cb:N` (Craig-Bampton with the N lowest fixed-interface modes)
+        /// or `cb-eim:N` (N modes chosen by effective interface mass).
+        #[arg(long, default_value = "guyan")]
+        method: String,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+        #[command(flatten)]
+        solid: SolidArgs,
+    },
+    /// Write a built-in parametric gear-body mesh (.msh or .inp by extension).
+    Mesh {
+        /// `seed004-gear-thick`, `seed004-gear-thin`, `housing` (the seed-004
+        /// gearbox housing, or the one in --housing-spec), or `block` (a box for checks).
+        body: String,
+        /// housing: wall thickness [m] (seed-004 housing).
+        #[arg(long, default_value_t = 0.02)]
+        wall_m: f64,
+        /// housing: target element edge in the wall planes [m].
+        #[arg(long, default_value_t = 0.015)]
+        element_size_m: f64,
+        /// housing: elements through the wall.
+        #[arg(long, default_value_t = 2)]
+        layers: usize,
+        /// housing: a TOML file with the housing parameters (see `mesh::housing::HousingSpec`);
+        /// overrides --wall-m, --element-size-m and --layers.
+        #[arg(long)]
+        housing_spec: Option<PathBuf>,
+        /// block: lengths [m] `lx,ly,lz`.
+        #[arg(long, value_delimiter = ',', default_value = "0.2,0.02,0.03")]
+        lengths_m: Vec<f64>,
+        /// block: divisions `nx,ny,nz`.
+        #[arg(long, value_delimiter = ',', default_value = "10,2,2")]
+        divisions: Vec<usize>,
+        /// block: element type tet4, tet10, hex8 or hex20.
+        #[arg(long, default_value = "hex20")]
+        element: String,
+        /// Output file (.msh or .inp).
+        #[arg(long)]
+        out: PathBuf,
+        /// Elements around the circumference.
+        #[arg(long, default_value_t = 36)]
+        n_theta: usize,
+        /// Multiplier of radial/axial divisions.
+        #[arg(long, default_value_t = 1)]
+        refine: usize,
+        /// Use hex8 instead of hex20.
+        #[arg(long)]
+        linear: bool,
+    },
+    /// Loaded static transmission error and mesh stiffness tables of a gear pair
+    /// (potential-energy tooth model) at several pinion torques: ste.csv, ste.json
+    /// (read by `tvms = {kind = "ste_json", file = ...}`) and plots.
+    Ste {
+        /// Pair file (TOML; see `models/seed004_pair.toml`).
+        pair: PathBuf,
+        /// Pinion torques [N m], comma separated.
+        #[arg(
+            long,
+            value_delimiter = ',',
+            allow_negative_numbers = true,
+            default_value = "50,100,250"
+        )]
+        torques: Vec<f64>,
+        /// Output directory.
+        #[arg(long, default_value = "out/ste")]
+        out: PathBuf,
+        /// Print a JSON summary: contact_ratio, and per torque
+        /// mean_mesh_stiffness_n_per_m and ste_peak_to_peak_m.
+        #[arg(long)]
+        json: bool,
+        /// Include the compliance of the FE gear body of this model (its first gear
+        /// pair's gear node, under the model's supports) in series: the STE of the
+        /// pair including that body. Keep it off for tables a system with that FE
+        /// body will use (no double counting).
+        #[arg(long)]
+        body_model: Option<PathBuf>,
+    },
+    /// Seed 002's simplified modelling of a parallel-shaft train: the complete lumped
+    /// model and the one-reserved-pair model (as written, and with the support
+    /// energy) on a common load scenario, cost and error side by side; writes
+    /// comparison.csv and plots.
+    Simplify {
+        /// Train file (TOML; see `models/parallel_train.toml`). Omit for the built-in
+        /// three-stage train with two idlers.
+        train: Option<PathBuf>,
+        /// Reserved mesh (default: the middle one).
+        #[arg(long)]
+        reserved: Option<String>,
+        /// Energy transmission factor of the removed meshes, in (0, 1].
+        #[arg(long, default_value_t = 1.0)]
+        energy_transmission: f64,
+        /// Length of the run [s].
+        #[arg(long, default_value_t = 1.0)]
+        duration_s: f64,
+        /// Time step [s].
+        #[arg(long, default_value_t = 2e-5)]
+        dt_s: f64,
+        /// Output directory.
+        #[arg(long, default_value = "out/simplify")]
+        out: PathBuf,
+        /// Print the train file of the built-in train and exit.
+        #[arg(long)]
+        print_default: bool,
+    },
+    /// The closed loop on measured data: calibrate the torsional MODEL's declared
+    /// parameters, analyse the residual, add the effects the data support, and report
+    /// the error before and after (DIR/report.json, report.md, plots). The model's
+    /// [identify] section names the input and output channels.
+    Identify {
+        /// Torsional model file with an [identify] section.
+        #[arg(long)]
+        model: PathBuf,
+        /// Measured-data bundle (CSV: time, then `<quantity>:<element>` columns).
+        /// With --synthesize, the file to write instead.
+        #[arg(long)]
+        data: PathBuf,
+        /// Report directory.
+        #[arg(long, default_value = "out/identify")]
+        report: PathBuf,
+        /// Instead: write synthetic data of MODEL to DATA (the high-fidelity path,
+        /// sensor filter and noise; the demo inputs of models/identify_demo.toml) with
+        /// this effect switched on, `kind:location:p1[,p2,...]` (for example
+        /// `torque_ripple:motor:0.24,0.18,37`), or `none`.
+        #[arg(long)]
+        synthesize: Option<String>,
+        /// Synthetic data: duration [s] and sampling rate [Hz].
+        #[arg(long, default_value_t = 4.0)]
+        duration_s: f64,
+        /// See --duration-s.
+        #[arg(long, default_value_t = 5000.0)]
+        rate_hz: f64,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Print the built-in seed-004 model file.
+    Example,
+}
+
+/// `gearflex identify`.
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let r = match cli.cmd {
+        Cmd::Run {
+            model,
+            out,
+            quiet,
+            contact: Some(path_kind),
+            duration_s,
+            dt_s,
+            ..
+        } => run::contact(&model, &out, quiet, &path_kind, duration_s, dt_s),
+        Cmd::Run {
+            model,
+            out,
+            quiet,
+            duration_s,
+            dt_s,
+            torsional: true,
+            implicit_step_s,
+            ..
+        } => run::torsional(
+            &model,
+            &out,
+            quiet,
+            duration_s,
+            dt_s.unwrap_or(1e-4),
+            implicit_step_s,
+        ),
+        Cmd::Run {
+            model, out, quiet, ..
+        } => run::runup(&model, &out, quiet),
+        Cmd::Modes {
+            model,
+            json,
+            count,
+            free,
+            bearings,
+            seats,
+            clamped,
+            solid,
+            ..
+        } if is_mesh(&model) => modes::mesh(
+            &model, json, count, free, bearings, &seats, &clamped, &solid,
+        ),
+        Cmd::Identify {
+            model,
+            data,
+            report,
+            synthesize,
+            duration_s,
+            rate_hz,
+            quiet,
+        } => identify::run(
+            &model,
+            &data,
+            &report,
+            synthesize.as_deref(),
+            duration_s,
+            rate_hz,
+            quiet,
+        ),
+        Cmd::Modes {
+            model,
+            json,
+            count,
+            torsional: true,
+            ..
+        } => modes::torsional(&model, json, count),
+        Cmd::Modes {
+            model, json, count, ..
+        } => modes::system(&model, json, count),
+        Cmd::Ste {
+            pair,
+            torques,
+            out,
+            json,
+            body_model,
+        } => ste::run(&pair, &torques, &out, json, &body_model),
+        Cmd::Reduce {
+            mesh,
+            masters,
+            method,
+            out,
+            solid,
+        } => reduce::run(&mesh, &masters, &method, &out, &solid),
+        Cmd::Mesh {
+            body,
+            out,
+            n_theta,
+            refine,
+            linear,
+            lengths_m,
+            divisions,
+            element,
+            wall_m,
+            element_size_m,
+            layers,
+            housing_spec,
+        } => mesh::run(
+            &body,
+            &out,
+            n_theta,
+            refine,
+            linear,
+            &lengths_m,
+            &divisions,
+            &element,
+            wall_m,
+            element_size_m,
+            layers,
+            &housing_spec,
+        ),
+        Cmd::Simplify {
+            train,
+            reserved,
+            energy_transmission,
+            duration_s,
+            dt_s,
+            out,
+            print_default,
+        } => {
+            if print_default {
+                print!("{}", gearflex::train::DEFAULT_TRAIN_TOML);
+                return ExitCode::SUCCESS;
+            }
+            simplify::run(
+                &train,
+                &reserved,
+                energy_transmission,
+                duration_s,
+                dt_s,
+                &out,
+            )
+        }
+        Cmd::Example => {
+            print!("{}", gearflex::system::model::SEED004_TOML);
+            Ok(())
+        }
+    };
+    match r {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

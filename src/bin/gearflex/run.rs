@@ -1,0 +1,283 @@
+//! `gearflex run`: the run-up job, the torsional simulation and the contact path.
+
+use super::common::load;
+use gearflex::error::Result;
+use gearflex::system::model::{ModelFile, SEED004_TOML};
+use std::path::{Path, PathBuf};
+
+/// The run-up job on `model` (default: the two built-in seed-004 cases).
+pub fn runup(model: &Option<PathBuf>, out: &Path, quiet: bool) -> Result<()> {
+    // the built-in job runs two cases: seed 004's damping, and beta = 5e-6 s
+    let cases: gearflex::error::Result<Vec<(ModelFile, PathBuf)>> = match &model {
+        Some(_) => load(model).map(|m| vec![(m, out.to_path_buf())]),
+        None => load(&None).and_then(|m| {
+            let text = SEED004_TOML
+                .replace("rayleigh_beta_s = 1.5e-8", "rayleigh_beta_s = 5e-6")
+                .replace(
+                    "name = \"seed004_rigid_discs\"",
+                    "name = \"seed004_rigid_discs_beta5e-6\"",
+                );
+            let m2 = ModelFile::parse(&text, "<built-in seed004.toml, beta = 5e-6 s>")?;
+            Ok(vec![
+                (m.clone(), out.join(&m.name)),
+                (m2.clone(), out.join(&m2.name)),
+            ])
+        }),
+    };
+    cases.and_then(|cases| {
+                let mut lines = Vec::new();
+                for (m, dir) in &cases {
+                    let s = gearflex::job::run_job(m, dir, &gearflex::io::Reporter::terminal_if(!quiet))?;
+                    for l in &s.tvms_labels {
+                        println!("mesh stiffness: {l}");
+                    }
+                    for f in &s.files {
+                        println!("wrote {}", f.display());
+                    }
+                    if let Some(r) = s.df_over_10_from_rpm {
+                        println!(
+                            "warning: case {}: the dynamic factor exceeds 10 from {r:.0} rpm: the mesh-stiffness variation \
+                             drives a parametric instability at this damping. The refactorising reference solver agrees \
+                             with the modal solver step by step, so this is the model, not the low-rank update; the onset \
+                             speed is not converged in dt there. Add damping or a measured TVMS before reading DF there.",
+                            s.case
+                        );
+                    }
+                    lines.push(s.line());
+                }
+                for l in lines {
+                    println!("{l}");
+                }
+                Ok(())
+            })
+}
+
+/// `gearflex run --contact rapier|spring`: a gear chain on the contact path or its
+/// spring model; writes `contact.csv` (columns `speed:<member>` [rad/s],
+/// `force:<stage>` [N]) and plots, atomically.
+pub fn contact(
+    model: &Option<PathBuf>,
+    out: &std::path::Path,
+    quiet: bool,
+    kind: &str,
+    duration_s: f64,
+    dt_s: Option<f64>,
+) -> gearflex::error::Result<()> {
+    use gearflex::contact::{cross_check, Chain, ChainSpec, RunSettings};
+    use gearflex::error::Error;
+    let spec = match model {
+        Some(p) => ChainSpec::load(p)?,
+        None => ChainSpec::seed001(),
+    };
+    let chain = Chain::new(&spec)?;
+    let (dt, label) = match kind {
+        "rapier" => (dt_s.unwrap_or(2e-6), "contact path (rapier/parry, IMPACT)"),
+        "spring" => (dt_s.unwrap_or(1e-5), "spring model (TVMS + backlash)"),
+        other => {
+            return Err(Error::param(
+                "--contact",
+                format!("`{other}`: say `rapier` or `spring`"),
+            ))
+        }
+    };
+    let steps = (duration_s / dt).round() as usize;
+    let every = (steps / 20000).max(1);
+    let settings = RunSettings {
+        dt_s: dt,
+        duration_s,
+        sample_every: every,
+    };
+    println!(
+        "{}: {label}, {duration_s} s at dt {dt} s ({steps} steps)",
+        spec.name
+    );
+    let signals = if kind == "rapier" {
+        let bar = if quiet {
+            indicatif::ProgressBar::hidden()
+        } else {
+            indicatif::ProgressBar::new(1000)
+        };
+        let r =
+            gearflex::contact::run(&chain, &settings, |f| bar.set_position((f * 1000.0) as u64))?;
+        bar.finish_and_clear();
+        println!(
+            "wall {:.2} s: {:.2} us per step, {:.2} us per tooth-pair query, {:.2} queries per step, {} shaft(s) as rapier joint motors",
+            r.wall_s,
+            1e6 * r.wall_s / r.steps as f64,
+            1e6 * r.contact_wall_s / r.queries.max(1) as f64,
+            r.queries as f64 / r.steps as f64,
+            r.implicit_shafts
+        );
+        cross_check::Signals::from_contact_run(r)
+    } else {
+        let (s, model) = cross_check::spring_signals(&chain, &settings)?;
+        for (i, (k1, k2, eps)) in model.stiffness.iter().enumerate() {
+            println!(
+                "stage {}: single {k1:.4e} N/m, double {k2:.4e} N/m, contact ratio {eps:.3}",
+                i + 1
+            );
+        }
+        println!("wall {:.2} s", s.wall_s);
+        s
+    };
+    std::fs::create_dir_all(out).map_err(|e| Error::Io {
+        path: out.display().to_string(),
+        source: e,
+    })?;
+    let mut csv = String::from("t_s");
+    for n in &chain.names {
+        csv.push_str(&format!(",speed:{n}"));
+    }
+    for i in 0..chain.meshes.len() {
+        csv.push_str(&format!(",force:stage{}", i + 1));
+    }
+    csv.push('\n');
+    for k in 0..signals.t_s.len() {
+        csv.push_str(&format!("{:.9}", signals.t_s[k]));
+        for w in &signals.speeds_rad_s {
+            csv.push_str(&format!(",{:.9e}", w[k]));
+        }
+        for f in &signals.mesh_force_n {
+            csv.push_str(&format!(",{:.6e}", f[k]));
+        }
+        csv.push('\n');
+    }
+    let path = out.join("contact.csv");
+    gearflex::io::write_atomic(&path, |w| w.write_all(csv.as_bytes()))?;
+    println!("wrote {}", path.display());
+    use gearflex::signal::plot::{line_plot, Series};
+    speeds_plot(
+        &out.join("speeds.png"),
+        &format!("{}: member speeds", spec.name),
+        &chain.names,
+        &signals.t_s,
+        &signals.speeds_rad_s,
+    )?;
+    let labels: Vec<String> = (1..=chain.meshes.len())
+        .map(|i| format!("stage {i}"))
+        .collect();
+    let series: Vec<Series> = labels
+        .iter()
+        .zip(&signals.mesh_force_n)
+        .map(|(l, f)| Series {
+            label: l,
+            x: &signals.t_s,
+            y: f,
+        })
+        .collect();
+    let p = out.join("mesh_force.png");
+    gearflex::io::plot_atomic(&p, |tmp| {
+        line_plot(
+            tmp,
+            &format!("{}: tooth force per stage", spec.name),
+            "time [s]",
+            "force [N]",
+            &series,
+        )
+    })?;
+    println!("wrote {}", p.display());
+    Ok(())
+}
+
+/// One line per member: speed [rad/s] against time [s], drawn atomically.
+fn speeds_plot(
+    path: &std::path::Path,
+    title: &str,
+    names: &[String],
+    t_s: &[f64],
+    speeds: &[Vec<f64>],
+) -> gearflex::error::Result<()> {
+    use gearflex::signal::plot::{line_plot, Series};
+    let series: Vec<Series> = names
+        .iter()
+        .zip(speeds)
+        .map(|(l, y)| Series {
+            label: l,
+            x: t_s,
+            y,
+        })
+        .collect();
+    gearflex::io::plot_atomic(path, |tmp| {
+        line_plot(tmp, title, "time [s]", "speed [rad/s]", &series)
+    })?;
+    println!("wrote {}", path.display());
+    Ok(())
+}
+
+/// `gearflex run --torsional MODEL`: the hybrid simulation of a torsional model
+/// (`torsional::sim`): `torsional.csv` (`time`, `speed:<inertia>`, `angle:<inertia>`,
+/// `torque:<shaft | clutch | friction | drive>`, `force:<mesh>`, `current:<drive>`,
+/// `flux:<drive>`), `events.csv`, a speed plot, written atomically.
+pub fn torsional(
+    model: &Option<PathBuf>,
+    out: &std::path::Path,
+    quiet: bool,
+    duration_s: f64,
+    dt_s: f64,
+    implicit_step_s: Option<f64>,
+) -> gearflex::error::Result<()> {
+    use gearflex::error::Error;
+    use gearflex::torsional::sim::{simulate, Integrator, SimSettings};
+    use gearflex::torsional::TorsionalSpec;
+    let path = model
+        .as_ref()
+        .ok_or_else(|| Error::param("run --torsional", "give the torsional model file"))?;
+    let spec = TorsionalSpec::load(path)?;
+    if !(duration_s > 0.0 && dt_s > 0.0) {
+        return Err(Error::param("--duration-s / --dt-s", "must be positive"));
+    }
+    let mut settings = SimSettings::dopri(duration_s, dt_s, 1e-8);
+    settings.progress = gearflex::io::Reporter::terminal_if(!quiet);
+    if let Some(h) = implicit_step_s {
+        settings.integrator =
+            Integrator::Trapezoid(gearflex::integrate::implicit::TrapezoidSettings {
+                h_s: h,
+                ..Default::default()
+            });
+    }
+    let wall = std::time::Instant::now();
+    let r = simulate(&spec, &settings)?;
+    let wall = wall.elapsed().as_secs_f64();
+    std::fs::create_dir_all(out).map_err(|e| Error::Io {
+        path: out.display().to_string(),
+        source: e,
+    })?;
+    let p = out.join("torsional.csv");
+    gearflex::io::write_atomic(&p, |w| w.write_all(r.to_csv().as_bytes()))?;
+    let mut ev = String::from("time,event\n");
+    for (t, what) in &r.events {
+        ev.push_str(&format!("{t:.9},{what}\n"));
+    }
+    gearflex::io::write_atomic(&out.join("events.csv"), |w| w.write_all(ev.as_bytes()))?;
+    let e = r.energy;
+    println!(
+        "{}: {duration_s} s simulated in {wall:.2} s ({} steps, {} rejected, {} located events, {} transitions); wrote {}",
+        spec.name,
+        r.stats.accepted,
+        r.stats.rejected,
+        r.stats.events_s.len(),
+        r.events.len(),
+        p.display()
+    );
+    println!(
+        "energy: input {:.6e} J = dissipated {:.6e} + clutch impacts {:.6e} + stored change {:.6e} (residual {:.2e} J)",
+        e.input_j,
+        e.dissipated_j,
+        e.impact_loss_j,
+        e.stored_end_j - e.stored_start_j,
+        e.residual_j()
+    );
+    let names: Vec<String> = spec.inertias.iter().map(|j| j.name.clone()).collect();
+    let speeds: Vec<Vec<f64>> = names
+        .iter()
+        .map(|n| r.column(&format!("speed:{n}")).map(|c| c.to_vec()))
+        .collect::<gearflex::error::Result<_>>()?;
+    speeds_plot(
+        &out.join("speeds.png"),
+        &format!("{}: speeds", spec.name),
+        &names,
+        &r.time_s,
+        &speeds,
+    )?;
+    Ok(())
+}
