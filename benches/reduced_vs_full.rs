@@ -4,8 +4,8 @@
 //! `cargo run --release --example reduced_vs_full` prints the split into set-up
 //! and per-step time, with the errors.
 use criterion::{criterion_group, criterion_main, Criterion};
-use gearflex::integrate::runup::run_modal;
-use gearflex::integrate::sparse_runup::run_sparse;
+use gearflex::analysis::runup::run_modal;
+use gearflex::analysis::sparse_runup::run_sparse;
 use gearflex::system::builder::GearSystem;
 use gearflex::system::full_body::full_system;
 use gearflex::system::model::{ModelFile, SEED004_FE_THIN_TOML};

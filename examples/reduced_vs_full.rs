@@ -11,8 +11,8 @@
 //! The full model takes ~45 ms per step here (24 000 DOF), so the five
 //! 2000-step windows take about 12 minutes; the reduced models take milliseconds
 //! per window (their set-up, mostly the fixed-interface eigenproblem, seconds).
-use gearflex::integrate::runup::{run_modal, RunOutput};
-use gearflex::integrate::sparse_runup::run_sparse;
+use gearflex::analysis::runup::{run_modal, RunOutput};
+use gearflex::analysis::sparse_runup::run_sparse;
 use gearflex::system::builder::GearSystem;
 use gearflex::system::full_body::full_system;
 use gearflex::system::model::{ModelFile, SEED004_FE_THIN_TOML};

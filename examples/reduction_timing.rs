@@ -79,7 +79,7 @@ fn main() -> Result<(), gearflex::error::Error> {
     let t_build = t.elapsed().as_secs_f64();
     let (cfg, _) = gearflex::job::run_config(&model)?;
     let t = Instant::now();
-    let out = gearflex::integrate::runup::run_modal(&sys, &cfg, None)?;
+    let out = gearflex::analysis::runup::run_modal(&sys, &cfg, None)?;
     let t_run = t.elapsed().as_secs_f64();
     println!("thin-web run-up: {} steps on {} DOF in {t_run:.2} s (system build incl. mesh + Guyan {t_build:.2} s)", out.time_s.len() - 1, sys.ndof());
     println!("peak RSS {:.0} MiB", peak_rss_mib());

@@ -22,12 +22,12 @@
 //! reduced to bearing-hole nodes, bearing and housing stiffness act in series,
 //! thinner walls lower the support stiffness.
 
+use crate::analysis::runup::{run_modal, RunConfig};
 use crate::error::{Error, Result};
 use crate::fe::assembly::SolidAssembly;
 use crate::fe::material::Isotropic;
 use crate::fe::modal::{lowest_modes, rigidly_constrained, to_hz};
 use crate::integrate::newmark::Scheme;
-use crate::integrate::runup::{run_modal, RunConfig};
 use crate::mesh::housing::HousingSpec;
 use crate::reduction::{CouplingKind, Master};
 use crate::system::builder::GearSystem;

@@ -4,9 +4,9 @@
 //! Files are written under a temporary name and renamed when complete, so a file that
 //! exists under its final name is whole.
 
+use crate::analysis::runup::{run_modal, RunConfig, RunOutput};
 use crate::error::{Error, Result};
 use crate::integrate::newmark::Scheme;
-use crate::integrate::runup::{run_modal, RunConfig, RunOutput};
 use crate::io::{plot_atomic, write_atomic, Reporter};
 use crate::signal::dynamic_factor::{per_cycle, CycleDf};
 use crate::signal::plot::{line_plot, spectrogram_plot, Overlay, Series};
@@ -98,7 +98,7 @@ pub struct JobResult {
     /// The run settings.
     pub config: RunConfig,
     /// Time histories.
-    pub output: crate::integrate::runup::RunOutput,
+    pub output: crate::analysis::runup::RunOutput,
 }
 
 /// Run a model and write all outputs to `out_dir`, reporting the steps to `progress`.

@@ -1,5 +1,6 @@
 //! gearflex: dynamics of gear transmissions.
 #![warn(missing_docs)]
+pub mod analysis;
 pub mod calibrate;
 pub mod contact;
 pub mod error;

@@ -96,7 +96,7 @@ fn static_mesh_force_with_the_fe_gear_balances_the_torque() {
     let model = ModelFile::parse(SEED004_FE_THIN_TOML, "thin").unwrap();
     let sys = GearSystem::build(&model).unwrap();
     let (cfg, _) = gearflex::job::run_config(&model).unwrap();
-    let u = gearflex::integrate::runup::static_solution(&sys, &cfg).unwrap();
+    let u = gearflex::analysis::runup::static_solution(&sys, &cfg).unwrap();
     let m = &sys.meshes[0];
     let delta: f64 = m.g_drive.iter().zip(&u).map(|(g, x)| g * x).sum();
     let k = m.tvms.stiffness(0.0, 250.0);

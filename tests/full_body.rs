@@ -1,7 +1,7 @@
 //! The unreduced solid body inside the system: statics, and the reduced
 //! models' natural frequencies as Rayleigh-Ritz upper bounds of the full ones.
 
-use gearflex::integrate::sparse_runup::run_sparse;
+use gearflex::analysis::sparse_runup::run_sparse;
 use gearflex::system::builder::GearSystem;
 use gearflex::system::full_body::full_system;
 use gearflex::system::model::{ModelFile, SEED004_FE_THIN_TOML};

@@ -1,6 +1,6 @@
 //! RBE / rigid-joint transforms and the line-of-action mesh spring.
+use gearflex::analysis::runup::{run_modal, static_solution, RunConfig};
 use gearflex::integrate::newmark::Scheme;
-use gearflex::integrate::runup::{run_modal, static_solution, RunConfig};
 use gearflex::linalg::{congruence, dot, generalized_eigen, matvec, Matrix};
 use gearflex::system::builder::GearSystem;
 use gearflex::system::mesh_spring::{

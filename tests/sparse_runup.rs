@@ -1,7 +1,7 @@
 //! The sparse factor-once solver against the modal solver on the same system.
 
-use gearflex::integrate::runup::run_modal;
-use gearflex::integrate::sparse_runup::{run_sparse, SparseGearSystem};
+use gearflex::analysis::runup::run_modal;
+use gearflex::analysis::sparse_runup::{run_sparse, SparseGearSystem};
 use gearflex::system::builder::GearSystem;
 use gearflex::system::model::{ModelFile, SEED004_FE_THIN_TOML};
 

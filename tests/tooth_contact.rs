@@ -346,7 +346,7 @@ fn the_built_in_run_up_uses_the_potential_energy_table() {
 /// peak-to-peak (seed 004, Figure 6).
 #[test]
 fn system_te_with_an_fe_body_equals_the_pair_ste_including_the_body() {
-    use gearflex::integrate::runup::static_solution;
+    use gearflex::analysis::runup::static_solution;
     use gearflex::system::builder::GearSystem;
     use gearflex::system::fe_body::loa_compliance;
     use gearflex::system::model::{ModelFile, SEED004_FE_THICK_TOML, SEED004_FE_THIN_TOML};

@@ -524,7 +524,8 @@ fn dormand_prince_with_events_agrees_with_newmark() {
     // the backlash model from rest on the coast flank, motor torque only, 30 ms:
     // free flight, impact, rattle in the backlash. The explicit adaptive path (events at
     // every flank contact) and the implicit Newmark path must agree
-    use gearflex::integrate::dopri::{integrate_dopri, DopriSettings};
+    use gearflex::integrate::dopri::DopriSettings;
+    use gearflex::train::lumped_dopri::integrate_dopri;
     let b = 50e-6;
     let spec = meshed(b, 0.0);
     let model = TorsionalModel::new(&spec).unwrap();

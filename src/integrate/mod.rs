@@ -1,8 +1,7 @@
-//! Time integration: Newmark-family schemes, the gear-system run-up, and adaptive
-//! Dormand-Prince with events for lumped systems.
+//! Time integration, independent of any model type: Newmark-family schemes, the
+//! event-located stepping loop, adaptive Dormand-Prince and the implicit trapezoidal
+//! rule. The gear-system run-ups that use them are in [`crate::analysis`].
 pub mod dopri;
 pub mod events;
 pub mod implicit;
 pub mod newmark;
-pub mod runup;
-pub mod sparse_runup;

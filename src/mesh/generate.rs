@@ -13,7 +13,7 @@
 
 use super::{Element, FacetKind, FacetSet, Mesh};
 use crate::error::{Error, Result};
-use crate::fe::element::ElementKind;
+use crate::mesh::element::ElementKind;
 use std::collections::HashMap;
 
 /// One block of the (r, z) profile.
@@ -508,7 +508,7 @@ pub fn block(l: [f64; 3], n: [usize; 3], kind: ElementKind) -> Result<Mesh> {
                                 let mut nodes: Vec<usize> =
                                     p.iter().map(|q| at(f * q[0], f * q[1], f * q[2])).collect();
                                 if kind == ElementKind::Tet10 {
-                                    for [a, b] in crate::fe::element::TET10_EDGES {
+                                    for [a, b] in crate::mesh::element::TET10_EDGES {
                                         nodes.push(at(
                                             p[a][0] + p[b][0],
                                             p[a][1] + p[b][1],

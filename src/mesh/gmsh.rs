@@ -13,7 +13,7 @@
 
 use super::{Element, FacetKind, FacetSet, Mesh};
 use crate::error::{Error, Result};
-use crate::fe::element::ElementKind;
+use crate::mesh::element::ElementKind;
 use std::collections::{BTreeMap, HashMap};
 use std::fmt::Write as _;
 

@@ -24,7 +24,7 @@
 
 use super::{Element, Mesh};
 use crate::error::{Error, Result};
-use crate::fe::element::ElementKind;
+use crate::mesh::element::ElementKind;
 use serde::Deserialize;
 use std::collections::{BTreeSet, HashMap};
 

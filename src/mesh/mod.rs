@@ -3,15 +3,19 @@
 //!
 //! Readers and writers: [`gmsh`] (MSH 4.1 ASCII), [`abaqus`] (.inp: C3D4, C3D10,
 //! C3D8, C3D20). [`generate`] builds axisymmetric gear bodies without any external
-//! tool.
+//! tool. [`element`] and [`quadrature`] hold the isoparametric geometry of the element
+//! kinds (shape functions, Jacobians, volumes), so a mesh checks its own elements
+//! without the FE layer above it.
 
 pub mod abaqus;
+pub mod element;
 pub mod generate;
 pub mod gmsh;
 pub mod housing;
+pub mod quadrature;
 
 use crate::error::{Error, Result};
-use crate::fe::element::{element_volume, ElementKind};
+use element::{element_volume, ElementKind};
 use std::collections::BTreeMap;
 
 /// A volume element: kind, node indices (0-based into [`Mesh::nodes`]) in the

@@ -4,3 +4,8 @@
 //! torsional model files and used by the closed loop).
 
 pub mod identify;
+
+/// Names of the six DOFs of a structural node, in their order: translations `ux`,
+/// `uy`, `uz` [m] and rotations `rx`, `ry`, `rz` [rad] (the names model files use in
+/// `fixed`, `dof` and parameter paths).
+pub const DOF_NAMES: [&str; 6] = ["ux", "uy", "uz", "rx", "ry", "rz"];

@@ -63,7 +63,7 @@ impl ReducedBody {
     pub fn dof_labels(&self) -> Vec<String> {
         let mut v = vec![];
         for m in &self.masters {
-            for d in crate::system::structure::DOF_NAMES {
+            for d in crate::model::DOF_NAMES {
                 v.push(format!("{}.{d}", m.name));
             }
         }

@@ -11,11 +11,11 @@
 use super::builder::GearSystem;
 use super::fe_body::body_mesh;
 use super::model::ModelFile;
+use super::sparse::{sparse_from_dense, SparseGearSystem, SparseProbe};
 use crate::error::{Error, Result};
 use crate::fe::assembly::{SolidAssembly, SparseSym};
 use crate::fe::coupling::{rbe3_weights, CouplingKind, Master};
 use crate::fe::modal::rigidly_constrained;
-use crate::integrate::sparse_runup::{sparse_from_dense, SparseGearSystem, SparseProbe};
 use crate::linalg::Matrix;
 
 /// Full model and what it is made of.
@@ -74,7 +74,7 @@ pub fn full_system(model: &ModelFile) -> Result<FullModel> {
         masters.push(ms);
     }
     // reduced DOFs: which belong to which master component
-    let names = crate::system::structure::DOF_NAMES;
+    let names = crate::model::DOF_NAMES;
     let mut owner: Vec<Option<(usize, usize)>> = vec![None; red.ndof()];
     for (i, l) in red.dof_labels.iter().enumerate() {
         if let Some((node, dof)) = l.rsplit_once('.') {

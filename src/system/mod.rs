@@ -8,5 +8,6 @@ pub mod mesh_spring;
 pub mod model;
 pub mod rbe;
 pub mod shaft;
+pub mod sparse;
 pub mod structure;
 pub mod timoshenko;

@@ -8,8 +8,7 @@ use super::timoshenko::{beam_matrices, ShearModel};
 use crate::linalg::Matrix;
 use sprs::TriMat;
 
-/// Names of the six nodal DOFs.
-pub const DOF_NAMES: [&str; 6] = ["ux", "uy", "uz", "rx", "ry", "rz"];
+pub use crate::model::DOF_NAMES;
 
 /// Parse a DOF name (`ux`..`rz`).
 pub fn dof_index(name: &str) -> Option<usize> {

@@ -40,6 +40,7 @@
 
 pub mod compare;
 pub mod lumped;
+pub mod lumped_dopri;
 pub mod simplify;
 
 use crate::error::{Error, Result};

@@ -20,8 +20,8 @@
 //! Contact states are found inside each step: the step is solved with a guessed active
 //! set, the flank deflections are checked, and the set is corrected until consistent.
 
-use super::newmark::Scheme;
 use crate::error::{Error, Result};
+use crate::integrate::newmark::Scheme;
 use crate::linalg::{dot, generalized_eigen, lu_solve, matvec, matvec_t, Matrix};
 use crate::system::builder::{GearSystem, ProbeKind};
 use std::f64::consts::PI;

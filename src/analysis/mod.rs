@@ -1,0 +1,6 @@
+//! Analyses of an assembled gear system, above the system and the time integrators:
+//! the modal Sherman-Morrison-Woodbury run-up ([`runup`]) and the factor-once sparse
+//! run-up of a full, unreduced model ([`sparse_runup`]).
+
+pub mod runup;
+pub mod sparse_runup;
