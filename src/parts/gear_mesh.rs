@@ -27,6 +27,7 @@ pub const CONTACT_DAMPING_RAMP_M: f64 = 1e-7;
 
 /// The dead-zone penetration `p(delta)` [m] and its slope `dp/d delta` [-] for a
 /// backlash `backlash_m` >= 0 (see the module doc).
+#[inline]
 pub fn penetration(delta_m: f64, backlash_m: f64) -> (f64, f64) {
     if delta_m > 0.0 {
         (delta_m, 1.0)
@@ -53,6 +54,7 @@ pub struct MeshForce {
 /// The force law of the module doc: penetration `p` [m] with its slope `dp/d delta`
 /// (from [`penetration`]), compression rate `delta'` [m/s], stiffness `k` [N/m] and
 /// damping `c` [N s/m].
+#[inline]
 pub fn contact_force(
     penetration_m: f64,
     slope: f64,

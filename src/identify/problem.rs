@@ -1,0 +1,681 @@
+//! The identification problem: a model with its `[identify]` section and the data,
+//! the simulation of the model with candidate effects, residuals, NRMSE, the
+//! parameter boxes of the catalogue and the fits (see the module doc of
+//! [`crate::identify`]).
+
+use super::effects::{Effect, EffectKind};
+use crate::calibrate::{levenberg_marquardt, Fit, LmSettings};
+use crate::error::{Error, Result};
+use crate::integrate::implicit::TrapezoidSettings;
+use crate::model::identify::IdentifySpec;
+use crate::signal::bundle::{nrmse_percent, Bundle};
+use crate::torsional::load::LoadSpec;
+use crate::torsional::sim::{simulate, Integrator, SimSettings};
+use crate::torsional::TorsionalSpec;
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// A model, its data and the windows.
+pub struct Problem {
+    /// The nominal model with the measured inputs as table loads.
+    pub spec: TorsionalSpec,
+    /// The identify section.
+    pub config: IdentifySpec,
+    /// The data, time shifted to start at 0, uniformly sampled.
+    pub data: Bundle,
+    /// Measured output columns (aligned with `config.outputs`).
+    pub measured: Vec<Vec<f64>>,
+    /// Channel scales (standard deviation on the training window).
+    pub scale: Vec<f64>,
+    /// Decimated sample indices of the training and held-out windows.
+    pub train: Vec<usize>,
+    /// See `train`.
+    pub hold: Vec<usize>,
+    /// Sampling step [s].
+    pub dt_s: f64,
+    /// Frequencies of the inputs' own spectral lines [Hz] (a residual line there may
+    /// be an error of the input path, not an excitation the model lacks).
+    pub input_lines_hz: Vec<f64>,
+    /// The largest measured input torque [N m] (the scale of torque parameters).
+    pub input_peak_nm: f64,
+    /// Samples a training simulation runs (to the last training index).
+    pub(super) train_len: usize,
+    /// Frequencies an added mode is searched in [Hz]: half the nominal model's lowest
+    /// natural frequency to twice its highest, at most a fifth of the sampling rate.
+    pub(super) mode_band_hz: (f64, f64),
+    /// [`Problem::energy_damping_estimate`] of every inertia that has one (a function
+    /// of the data alone, computed once).
+    pub(super) damping_estimates: std::collections::BTreeMap<String, f64>,
+    pub(super) sims: AtomicUsize,
+}
+
+impl Problem {
+    /// Set up from a model (with `[identify]`) and a data bundle.
+    pub fn new(spec: &TorsionalSpec, data: &Bundle) -> Result<Self> {
+        let config = spec.identify.clone().ok_or_else(|| {
+            Error::param(
+                "identify",
+                format!(
+                    "model `{}` has no [identify] section naming its inputs and outputs",
+                    spec.name
+                ),
+            )
+        })?;
+        if !(config.hold_out_fraction > 0.0 && config.hold_out_fraction < 0.9) {
+            return Err(Error::param(
+                "identify.hold_out_fraction",
+                "must lie in (0, 0.9)",
+            ));
+        }
+        if config.outputs.is_empty() {
+            return Err(Error::param("identify.outputs", "names no channel"));
+        }
+        // channel names against the model
+        let known = |q: &str, e: &str| match q {
+            "speed" | "angle" => spec.inertias.iter().any(|j| j.name == e),
+            "torque" => {
+                spec.shafts.iter().any(|s| s.name == e)
+                    || spec.inertias.iter().any(|j| j.name == e)
+                    || spec.frictions.iter().any(|f| f.name == e)
+                    || spec.clutches.iter().any(|c| c.name == e)
+                    || spec.drives.iter().any(|d| d.name() == e)
+            }
+            "force" => spec.meshes.iter().any(|m| m.name == e),
+            _ => true,
+        };
+        data.check_channels(known)?;
+        // uniform sampling from t = 0
+        let t = &data.time_s;
+        let n = t.len();
+        let dt = (t[n - 1] - t[0]) / (n - 1) as f64;
+        let uniform = (1..n).all(|i| ((t[i] - t[i - 1]) - dt).abs() < 1e-6 * dt);
+        let mut data = if uniform {
+            data.clone()
+        } else {
+            data.resample(dt)?
+        };
+        let t0 = data.time_s[0];
+        for v in data.time_s.iter_mut() {
+            *v -= t0;
+        }
+        let mut nominal = spec.clone();
+        nominal.identify = None;
+        for inp in &config.inputs {
+            let col = data.column(&inp.channel)?;
+            if !spec.inertias.iter().any(|j| j.name == inp.inertia) {
+                return Err(Error::param(
+                    format!("identify.inputs `{}`", inp.channel),
+                    format!("no inertia `{}` in the model", inp.inertia),
+                ));
+            }
+            let values: Vec<f64> = col.iter().map(|v| v * inp.scale).collect();
+            if inp.channel.starts_with("speed:") {
+                let h = config.step_s.unwrap_or(dt);
+                let f = inp.servo_hz.unwrap_or(1.0 / (std::f64::consts::PI * h));
+                if !(f > 0.0 && f.is_finite()) {
+                    return Err(Error::param(
+                        format!("identify.inputs `{}`.servo_hz", inp.channel),
+                        format!("must be > 0, got {f}"),
+                    ));
+                }
+                let j =
+                    spec.inertias[spec.inertia_index(&inp.inertia, String::new())?].inertia_kg_m2;
+                // the servo must also dominate the elements at the inertia (a light
+                // inertia between stiff shafts would not follow a servo tuned on its
+                // own inertia): 100 times their stiffness at least, so that it follows
+                // the measured speed's angle within about 1 %
+                let at = &inp.inertia;
+                let k_shafts: f64 = spec
+                    .shafts
+                    .iter()
+                    .map(|sh| {
+                        if &sh.between[0] == at {
+                            sh.stiffness_nm_per_rad * sh.ratio * sh.ratio
+                        } else if &sh.between[1] == at {
+                            sh.stiffness_nm_per_rad
+                        } else {
+                            0.0
+                        }
+                    })
+                    .sum::<f64>()
+                    + spec
+                        .meshes
+                        .iter()
+                        .map(|m| {
+                            if &m.driver == at {
+                                m.stiffness_n_per_m * m.driver_base_radius_m.powi(2)
+                            } else if &m.driven == at {
+                                m.stiffness_n_per_m * m.driven_base_radius_m.powi(2)
+                            } else {
+                                0.0
+                            }
+                        })
+                        .sum::<f64>();
+                let k = (j * (std::f64::consts::TAU * f).powi(2)).max(100.0 * k_shafts);
+                nominal
+                    .drives
+                    .push(crate::torsional::drive::DriveSpec::SpeedTable {
+                        name: format!("input_{}", inp.inertia),
+                        inertia: inp.inertia.clone(),
+                        time_s: data.time_s.clone(),
+                        speed_rad_s: values,
+                        stiffness_nm_per_rad: k,
+                        damping_nm_s_per_rad: 2.0 * (k * j).sqrt(),
+                    });
+            } else if inp.channel.starts_with("torque:") {
+                nominal.loads.push(LoadSpec::Table {
+                    inertia: inp.inertia.clone(),
+                    time_s: data.time_s.clone(),
+                    torque_nm: values,
+                });
+            } else {
+                return Err(Error::param(
+                    format!("identify.inputs `{}`", inp.channel),
+                    "an input is a `torque:` or a `speed:` channel",
+                ));
+            }
+        }
+        let measured: Vec<Vec<f64>> = config
+            .outputs
+            .iter()
+            .map(|c| data.column(c).map(|v| v.to_vec()))
+            .collect::<Result<_>>()?;
+        let n = data.time_s.len();
+        let split = ((1.0 - config.hold_out_fraction) * n as f64) as usize;
+        let stride = |len: usize| (len / config.samples_per_channel.max(10)).max(1);
+        let train: Vec<usize> = (0..split).step_by(stride(split)).collect();
+        let hold: Vec<usize> = (split..n).step_by(stride(n - split)).collect();
+        let scale = measured
+            .iter()
+            .zip(&config.outputs)
+            .map(|(m, name)| {
+                let w = &m[..split];
+                let mean = w.iter().sum::<f64>() / w.len() as f64;
+                let sd =
+                    (w.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / w.len() as f64).sqrt();
+                if sd > 0.0 {
+                    Ok(sd)
+                } else {
+                    Err(Error::param(
+                        format!("channel `{name}`"),
+                        "is constant on the training window: nothing to match",
+                    ))
+                }
+            })
+            .collect::<Result<Vec<f64>>>()?;
+        // the inputs' lines: peaks far above their spectrum's median
+        let mut input_lines_hz = Vec::new();
+        for inp in &config.inputs {
+            let x = &data.column(&inp.channel)?[..split];
+            let (f, a) = crate::signal::spectrum::amplitude_spectrum(x, dt);
+            if f.len() > 4 {
+                let mut sorted = a.clone();
+                sorted.sort_by(f64::total_cmp);
+                let median = sorted[sorted.len() / 2].max(1e-300);
+                for (fp, ap) in crate::signal::spectrum::peaks(&f, &a, 20, 0.0, 3.0 * f[1]) {
+                    if ap > 30.0 * median {
+                        input_lines_hz.push(fp);
+                    }
+                }
+            }
+        }
+        let input_peak_nm = nominal
+            .loads
+            .iter()
+            .filter_map(|l| match l {
+                LoadSpec::Table { torque_nm, .. } => {
+                    Some(torque_nm.iter().fold(0.0f64, |m, v| m.max(v.abs())))
+                }
+                _ => None,
+            })
+            .fold(0.0f64, f64::max)
+            .max(1e-6);
+        let train_len = train.last().copied().unwrap_or(1) + 1;
+        let f_top = 0.2 / dt;
+        let mode_band_hz = crate::torsional::TorsionalModel::new(&nominal)
+            .and_then(|m| m.modes())
+            .ok()
+            .and_then(|(f, _)| {
+                let elastic: Vec<f64> = f.into_iter().filter(|v| *v > 0.1).collect();
+                let lo = elastic.first()?;
+                let hi = elastic.last()?;
+                Some(((0.5 * lo).min(0.5 * f_top), (2.0 * hi).min(f_top)))
+            })
+            .unwrap_or((1.0, f_top));
+        let mut pb = Problem {
+            mode_band_hz,
+            damping_estimates: Default::default(),
+            input_lines_hz,
+            input_peak_nm,
+            train_len,
+            spec: nominal,
+            config,
+            data,
+            measured,
+            scale,
+            train,
+            hold,
+            dt_s: dt,
+            sims: AtomicUsize::new(0),
+        };
+        pb.damping_estimates = pb
+            .spec
+            .inertias
+            .iter()
+            .filter_map(|j| Some((j.name.clone(), pb.energy_damping_estimate(&j.name)?)))
+            .collect();
+        Ok(pb)
+    }
+
+    /// The model with `effects` added.
+    pub fn model_with(&self, effects: &[Effect]) -> Result<TorsionalSpec> {
+        let mut s = self.spec.clone();
+        for e in effects {
+            e.apply(&mut s)?;
+        }
+        Ok(s)
+    }
+
+    /// The output channels of the model with `effects`, at the data's times.
+    pub fn simulate(&self, effects: &[Effect]) -> Result<Vec<Vec<f64>>> {
+        self.simulate_samples(effects, self.data.time_s.len())
+    }
+
+    /// The same for the first `n` samples only (the fits need the training window).
+    pub(super) fn simulate_samples(&self, effects: &[Effect], n: usize) -> Result<Vec<Vec<f64>>> {
+        let s = self.model_with(effects)?;
+        let duration = self.data.time_s[n - 1];
+        let mut set = SimSettings::dopri(duration, self.dt_s, 1e-8);
+        set.integrator = Integrator::Trapezoid(TrapezoidSettings {
+            h_s: self.config.step_s.unwrap_or(self.dt_s),
+            ..TrapezoidSettings::default()
+        });
+        self.sims.fetch_add(1, Ordering::Relaxed);
+        let r = simulate(&s, &set)?;
+        self.config
+            .outputs
+            .iter()
+            .map(|c| {
+                let col = r.column(c)?;
+                Ok((0..n).map(|i| col[i.min(col.len() - 1)]).collect())
+            })
+            .collect()
+    }
+
+    /// Scaled residuals `(model - measured) / scale` at the indices `idx`.
+    pub fn residuals(&self, sim: &[Vec<f64>], idx: &[usize]) -> Vec<f64> {
+        let mut out = Vec::with_capacity(idx.len() * sim.len());
+        for (c, col) in sim.iter().enumerate() {
+            for &i in idx {
+                out.push((col[i] - self.measured[c][i]) / self.scale[c]);
+            }
+        }
+        out
+    }
+
+    /// Simulations run so far.
+    pub fn simulations(&self) -> usize {
+        self.sims.load(Ordering::Relaxed)
+    }
+
+    /// NRMSE per channel over the samples `from..to`.
+    pub(super) fn nrmse(
+        &self,
+        sim: &[Vec<f64>],
+        from: usize,
+        to: usize,
+    ) -> std::collections::BTreeMap<String, f64> {
+        self.config
+            .outputs
+            .iter()
+            .enumerate()
+            .map(|(c, name)| {
+                (
+                    name.clone(),
+                    nrmse_percent(&sim[c][from..to], &self.measured[c][from..to]),
+                )
+            })
+            .collect()
+    }
+
+    /// Seed 000's energy balance (Eqs. 2-7, in the mean-power form of
+    /// [`crate::torsional::equivalent_damping::mean_power_damping`]) for a viscous loss
+    /// to ground at the inertia `location`: with its speed `w` and every torque `T_k`
+    /// on it measured (the shafts' `torque:` channels, torque inputs), over the
+    /// training window of length `T`,
+    ///
+    /// `c = (mean(sum_k s_k T_k w) - J (w(T)^2 - w(0)^2) / (2 T)) / mean(w^2) - c_0`
+    /// [N m s/rad],
+    ///
+    /// `s_k` the torque's sign on the inertia (`+1` at a shaft's second end, `-r` at
+    /// its first, `+1` for an input) and `c_0` the model's own damping there. None
+    /// where a torque on it is not measured (a mesh, friction, clutch, drive or speed
+    /// input acts on it, or a shaft torque is missing) or the balance is not positive.
+    pub fn energy_damping_estimate(&self, location: &str) -> Option<f64> {
+        let s = &self.spec;
+        let j = s.inertias.iter().find(|j| j.name == location)?;
+        let busy = s
+            .meshes
+            .iter()
+            .any(|m| m.driver == location || m.driven == location)
+            || s.frictions
+                .iter()
+                .any(|f| f.inertia == location || f.other.as_deref() == Some(location))
+            || s.clutches
+                .iter()
+                .any(|c| c.between.iter().any(|b| b == location))
+            || s.drives.iter().any(|d| d.inertia() == location)
+            || s.loads
+                .iter()
+                .any(|l| !matches!(l, LoadSpec::Table { .. }) && l.inertia() == location);
+        if busy {
+            return None;
+        }
+        let n = self.hold.first().copied()?;
+        let w = self.data.column(&format!("speed:{location}")).ok()?;
+        let mut torques: Vec<(&[f64], f64)> = Vec::new();
+        for sh in &s.shafts {
+            let sign = if sh.between[1] == location {
+                1.0
+            } else if sh.between[0] == location {
+                -sh.ratio
+            } else {
+                continue;
+            };
+            torques.push((self.data.column(&format!("torque:{}", sh.name)).ok()?, sign));
+        }
+        for inp in self.config.inputs.iter().filter(|i| i.inertia == location) {
+            torques.push((self.data.column(&inp.channel).ok()?, inp.scale));
+        }
+        let power: f64 = (0..n)
+            .map(|k| torques.iter().map(|(t, sg)| sg * t[k]).sum::<f64>() * w[k])
+            .sum::<f64>()
+            / n as f64;
+        let duration = self.data.time_s[n - 1] - self.data.time_s[0];
+        let stored =
+            0.5 * j.inertia_kg_m2 * (w[n - 1].powi(2) - w[0].powi(2)) / duration.max(1e-300);
+        let w2 = (0..n).map(|k| w[k] * w[k]).sum::<f64>() / n as f64;
+        let c = (power - stored) / w2.max(1e-300) - j.damping_nm_s_per_rad;
+        (c > 0.0 && c.is_finite()).then_some(c)
+    }
+
+    /// Start, bounds and typical size of an effect's parameters at `location`.
+    pub(super) fn parameter_box(
+        &self,
+        kind: EffectKind,
+        location: &str,
+        freq_hz: f64,
+    ) -> Result<Bounds> {
+        let s = &self.spec;
+        let inputs_max = self.input_peak_nm;
+        let inertia = |name: &str| -> Result<f64> {
+            let by = format!("{} at `{name}`", kind.name());
+            Ok(s.inertias[s.inertia_index(name, by)?].inertia_kg_m2)
+        };
+        Ok(match kind {
+            EffectKind::ViscousDamping => {
+                // a fraction of the critical damping of the inertia on its shafts
+                let j = inertia(location)?;
+                let k: f64 = s
+                    .shafts
+                    .iter()
+                    .filter(|sh| sh.between.iter().any(|b| b == location))
+                    .map(|sh| sh.stiffness_nm_per_rad)
+                    .sum::<f64>()
+                    .max(1e-6);
+                let crit = 2.0 * (k * j).sqrt();
+                let mut b = Bounds::new(
+                    vec![0.02 * crit],
+                    vec![0.0],
+                    vec![2.0 * crit],
+                    vec![0.02 * crit],
+                )
+                .with_grid(1e-3 * crit, 0.3 * crit, 7);
+                // the energy balance's estimate, where the data give one, is the
+                // start (tried with the grid when the damping is declared in
+                // `calibrate`; the search screens on the grid alone: there the
+                // estimate, biased by the sensors' filtering of a rattle, let a
+                // spurious damping take up the rattle left after a backlash fit)
+                if let Some(&c) = self
+                    .damping_estimates
+                    .get(location)
+                    .filter(|c| **c < 2.0 * crit)
+                {
+                    b.start = vec![c];
+                }
+                b
+            }
+            EffectKind::CoulombFriction => Bounds::new(
+                vec![0.02 * inputs_max],
+                vec![0.0],
+                vec![inputs_max],
+                vec![0.02 * inputs_max],
+            )
+            .with_grid(3e-3 * inputs_max, 0.3 * inputs_max, 7),
+            EffectKind::Backlash => {
+                Bounds::new(vec![1e-5], vec![0.0], vec![1e-3], vec![1e-5]).with_grid(3e-6, 3e-4, 7)
+            }
+            EffectKind::MeshStiffness | EffectKind::ShaftStiffness => {
+                Bounds::new(vec![1.0], vec![0.1], vec![10.0], vec![1.0]).with_grid(0.3, 3.0, 9)
+            }
+            EffectKind::Eccentricity => {
+                // run-out up to 1 % of the gear's base radius
+                let r = s
+                    .meshes
+                    .iter()
+                    .find_map(|m| {
+                        if m.driver == location {
+                            Some(m.driver_base_radius_m)
+                        } else if m.driven == location {
+                            Some(m.driven_base_radius_m)
+                        } else {
+                            None
+                        }
+                    })
+                    .unwrap_or(0.01);
+                Bounds::new(
+                    vec![0.0, 0.0],
+                    vec![-0.01 * r, -0.01 * r],
+                    vec![0.01 * r, 0.01 * r],
+                    vec![1e-4 * r, 1e-4 * r],
+                )
+            }
+            EffectKind::ToothDefect => {
+                // one scan point per tooth of the gear, at a loss of a quarter
+                let by = format!("tooth_defect at `{location}`");
+                let z = gear_teeth(s, location).ok_or_else(|| {
+                    Error::param(by, "not a gear of a mesh that gives driver_teeth")
+                })?;
+                let pitch = std::f64::consts::TAU / z;
+                let mut b = Bounds::new(
+                    vec![0.25, 0.0],
+                    vec![0.0, -pitch],
+                    vec![0.95, std::f64::consts::TAU],
+                    vec![0.1, 0.25 * pitch],
+                );
+                b.scan = (0..z as usize)
+                    .map(|k| vec![0.25, k as f64 * pitch])
+                    .collect();
+                b
+            }
+            EffectKind::ExtraMode => {
+                // scanned first: the mode's inertia at 3, 10 and 30 % of its host's,
+                // its frequency on 14 log-spaced points from half the model's lowest
+                // natural frequency to twice its highest (at most a fifth of the
+                // sampling rate); a mode the model lacks moves its neighbours, so the
+                // residual's lines do not tell where it sits
+                let j = inertia(location)?;
+                let (f_lo, f_hi) = self.mode_band_hz;
+                let mut b = Bounds::new(
+                    vec![0.1 * j, (f_lo * f_hi).sqrt()],
+                    vec![1e-4 * j, f_lo],
+                    vec![2.0 * j, f_hi],
+                    vec![0.05 * j, f_lo],
+                );
+                for rj in [0.03, 0.1, 0.3] {
+                    for k in 0..14 {
+                        b.scan
+                            .push(vec![rj * j, f_lo * (f_hi / f_lo).powf(k as f64 / 13.0)]);
+                    }
+                }
+                b
+            }
+            EffectKind::TorqueRipple => {
+                let df = 1.0 / (self.data.time_s[self.train_len - 1]).max(1e-9);
+                Bounds::new(
+                    vec![0.0, 0.0, freq_hz],
+                    vec![-inputs_max, -inputs_max, (freq_hz - 1.5 * df).max(0.0)],
+                    vec![inputs_max, inputs_max, freq_hz + 1.5 * df],
+                    vec![0.01 * inputs_max, 0.01 * inputs_max, freq_hz.max(1.0)],
+                )
+            }
+        })
+    }
+
+    /// Scaled `1/2 SSR` on the training window with `effects`.
+    pub(super) fn train_cost(&self, effects: &[Effect]) -> Option<f64> {
+        let sim = self.simulate_samples(effects, self.train_len).ok()?;
+        Some(0.5 * ssr(&self.residuals(&sim, &self.train)))
+    }
+
+    /// A one-parameter effect refined `levels` times on a grid of 7 log-spaced values
+    /// between the neighbours (on its current grid) of its best value.
+    pub(super) fn refine_on_grids(
+        &self,
+        base: &[Effect],
+        e: &Effect,
+        b: &Bounds,
+        levels: usize,
+    ) -> Effect {
+        let mut grid = b.grid.clone();
+        let mut best = e.clone();
+        for _ in 0..levels {
+            let v = best.parameters[0];
+            let k = grid
+                .iter()
+                .enumerate()
+                .min_by(|x, y| (x.1 - v).abs().total_cmp(&(y.1 - v).abs()))
+                .map_or(0, |(k, _)| k);
+            let lo = grid[k.saturating_sub(1)].max(1e-300);
+            let hi = grid[(k + 1).min(grid.len() - 1)];
+            grid = (0..7)
+                .map(|i| lo * (hi / lo).powf(i as f64 / 6.0))
+                .collect();
+            let scored: Vec<(f64, f64)> = grid
+                .par_iter()
+                .filter_map(|v| {
+                    let mut with = base.to_vec();
+                    with.push(Effect {
+                        parameters: vec![*v],
+                        ..e.clone()
+                    });
+                    self.train_cost(&with).map(|c| (*v, c))
+                })
+                .collect();
+            if let Some((v, _)) = scored.into_iter().min_by(|a, b| a.1.total_cmp(&b.1)) {
+                best.parameters = vec![v];
+            }
+        }
+        best
+    }
+
+    /// Fit the parameters of `free` (with `fixed` effects in the model too) on the
+    /// training window.
+    pub(super) fn fit(
+        &self,
+        fixed: &[Effect],
+        free: &[Effect],
+        boxes: &[Bounds],
+        iterations: usize,
+    ) -> Result<(Vec<Effect>, Fit)> {
+        let mut p0 = Vec::new();
+        let (mut lo, mut hi, mut typ) = (Vec::new(), Vec::new(), Vec::new());
+        for (e, b) in free.iter().zip(boxes) {
+            for k in 0..e.parameters.len() {
+                p0.push(e.parameters[k].clamp(b.lo[k], b.hi[k]));
+                lo.push(b.lo[k]);
+                hi.push(b.hi[k]);
+                typ.push(b.typical[k]);
+            }
+        }
+        let build = |p: &[f64]| -> Vec<Effect> {
+            let mut out: Vec<Effect> = fixed.to_vec();
+            let mut k = 0;
+            for e in free {
+                let n = e.parameters.len();
+                out.push(Effect {
+                    parameters: p[k..k + n].to_vec(),
+                    ..e.clone()
+                });
+                k += n;
+            }
+            out
+        };
+        let fit = levenberg_marquardt(
+            |p: &[f64]| {
+                let sim = self.simulate_samples(&build(p), self.train_len)?;
+                Ok(self.residuals(&sim, &self.train))
+            },
+            &p0,
+            &lo,
+            &hi,
+            &typ,
+            &LmSettings {
+                max_iterations: iterations,
+                // differences over 1e-3 of a parameter's size: event-driven models
+                // (backlash, friction) are only piecewise smooth in their parameters,
+                // and an event located to 1e-10 s makes smaller differences noise
+                fd_relative: 1e-3,
+                ..LmSettings::default()
+            },
+        )?;
+        let effects = build(&fit.p)[fixed.len()..].to_vec();
+        Ok((effects, fit))
+    }
+}
+
+/// Start, bounds, typical magnitudes of an effect's parameters.
+#[derive(Debug, Clone, Default)]
+pub(super) struct Bounds {
+    pub(super) start: Vec<f64>,
+    pub(super) lo: Vec<f64>,
+    pub(super) hi: Vec<f64>,
+    pub(super) typical: Vec<f64>,
+    /// Screening values of a one-parameter effect (log-spaced over its plausible
+    /// range; empty: screen by Levenberg-Marquardt iterations instead).
+    pub(super) grid: Vec<f64>,
+    /// Starts tried before those iterations (the best one is iterated from): for
+    /// costs with many minima, such as in the angle of a defective tooth or the
+    /// frequency of a mode.
+    pub(super) scan: Vec<Vec<f64>>,
+}
+
+impl Bounds {
+    pub(super) fn new(start: Vec<f64>, lo: Vec<f64>, hi: Vec<f64>, typical: Vec<f64>) -> Self {
+        Bounds {
+            start,
+            lo,
+            hi,
+            typical,
+            grid: vec![],
+            scan: vec![],
+        }
+    }
+
+    /// With `points` log-spaced screening values from `a` to `b`.
+    pub(super) fn with_grid(mut self, a: f64, b: f64, points: usize) -> Self {
+        self.grid = (0..points)
+            .map(|i| a * (b / a).powf(i as f64 / (points - 1) as f64))
+            .collect();
+        self
+    }
+}
+
+/// Teeth of the gear `name` of a mesh that gives `driver_teeth`, if any.
+pub(super) fn gear_teeth(spec: &TorsionalSpec, name: &str) -> Option<f64> {
+    spec.meshes.iter().find_map(|m| m.teeth_of(name))
+}
+
+pub(super) fn ssr(r: &[f64]) -> f64 {
+    r.iter().map(|v| v * v).sum()
+}

@@ -1,0 +1,488 @@
+//! The closed loop itself: rounds of residual analysis, candidate screening, full fits,
+//! acceptance and the joint refit (see the module doc of [`crate::identify`]).
+
+use super::effects::{Effect, EffectKind};
+use super::problem::{gear_teeth, ssr, Bounds, Problem};
+use super::{residual, CandidateScore, FoundEffect, Report, ReportSeries};
+use crate::error::{Error, Result};
+use crate::signal::bundle::Bundle;
+use crate::torsional::TorsionalSpec;
+use rayon::prelude::*;
+
+/// Settings of a run (besides the model's `[identify]`).
+#[derive(Debug, Clone, Default)]
+pub struct IdentifySettings {
+    /// Where the screened candidates of each round are reported.
+    pub progress: crate::io::Reporter,
+}
+
+/// The full closed loop on a model and data (see the module doc).
+pub fn identify(
+    spec: &TorsionalSpec,
+    data: &Bundle,
+    settings: &IdentifySettings,
+) -> Result<Report> {
+    let wall = std::time::Instant::now();
+    let pb = Problem::new(spec, data)?;
+    let n_all = pb.data.time_s.len();
+    let split = pb.hold[0];
+    let kinds: Vec<EffectKind> = match &pb.config.kinds {
+        Some(k) => k.clone(),
+        None => EffectKind::DEFAULT.to_vec(),
+    };
+
+    // nominal
+    let sim0 = pb.simulate(&[])?;
+    let nrmse_before = pb.nrmse(&sim0, 0, n_all);
+    let nrmse_holdout_before = pb.nrmse(&sim0, split, n_all);
+    let analyse = |sim: &[Vec<f64>],
+                   effects: &[Effect]|
+     -> Result<(Vec<residual::ResidualLine>, Vec<residual::Signature>)> {
+        let model = pb.model_with(effects)?;
+        let mean_speed = |name: &str| -> Option<f64> {
+            let c = pb
+                .config
+                .outputs
+                .iter()
+                .position(|o| o == &format!("speed:{name}"))?;
+            Some(pb.measured[c][..split].iter().sum::<f64>() / split as f64)
+        };
+        let kin = residual::Kinematics::new(&model, &mean_speed);
+        let res: Vec<Vec<f64>> = (0..sim.len())
+            .map(|c| (0..split).map(|i| sim[c][i] - pb.measured[c][i]).collect())
+            .collect();
+        let mut lines = residual::residual_lines(&pb.config.outputs, &res, pb.dt_s, &kin, 4, 0.5);
+        let df = 1.0 / pb.data.time_s[split - 1];
+        for l in &mut lines {
+            let tol = (2.0 * df).max(0.02 * l.frequency_hz);
+            if let Some(f) = pb
+                .input_lines_hz
+                .iter()
+                .find(|f| (*f - l.frequency_hz).abs() <= tol)
+            {
+                l.label = format!("input line {f:.2} Hz ({})", l.label);
+            }
+        }
+        let sigs = (0..sim.len())
+            .map(|c| {
+                residual::signature(
+                    &pb.config.outputs[c],
+                    &pb.data.time_s[..split],
+                    &sim[c][..split],
+                    &pb.measured[c][..split],
+                )
+            })
+            .collect();
+        Ok((lines, sigs))
+    };
+    let (lines_before, signatures_before) = analyse(&sim0, &[])?;
+
+    // declared equivalent parameters
+    // effects in the model with the bounds they were fitted in (kept, so that a
+    // joint refit stays in the box the candidate was screened in)
+    let mut accepted: Vec<Effect> = Vec::new();
+    let mut accepted_boxes: Vec<Bounds> = Vec::new();
+    let mut calibrated_effects: Vec<Effect> = Vec::new();
+    let mut calibrated_boxes: Vec<Bounds> = Vec::new();
+    let mut calibrated: Vec<FoundEffect> = Vec::new();
+    if !pb.config.calibrate.is_empty() {
+        let mut free = Vec::new();
+        let mut boxes = Vec::new();
+        for p in &pb.config.calibrate {
+            let kind = p.kind;
+            if matches!(kind, EffectKind::TorqueRipple | EffectKind::ExtraMode) {
+                return Err(Error::param(
+                    format!("identify.calibrate `{}` at `{}`", p.kind.name(), p.location),
+                    "needs a frequency: leave ripples and modes to the search",
+                ));
+            }
+            let b = pb.parameter_box(kind, &p.location, 0.0)?;
+            free.push(Effect {
+                kind,
+                location: p.location.clone(),
+                parameters: b.start.clone(),
+            });
+            boxes.push(b);
+        }
+        // one-parameter kinds start from their best grid point (the others held at
+        // their starts), as the search's candidates do; then all together by LM
+        for i in 0..free.len() {
+            if boxes[i].grid.is_empty() {
+                continue;
+            }
+            let others: Vec<Effect> = free
+                .iter()
+                .enumerate()
+                .filter(|(k, _)| *k != i)
+                .map(|(_, e)| e.clone())
+                .collect();
+            let coarse = boxes[i]
+                .grid
+                .iter()
+                .chain(&boxes[i].start)
+                .filter_map(|v| {
+                    let trial = Effect {
+                        parameters: vec![*v],
+                        ..free[i].clone()
+                    };
+                    let mut with = others.clone();
+                    with.push(trial.clone());
+                    pb.train_cost(&with).map(|c| (trial, c))
+                })
+                .min_by(|a, b| a.1.total_cmp(&b.1));
+            if let Some((best, _)) = coarse {
+                free[i] = pb.refine_on_grids(&others, &best, &boxes[i], 2);
+            }
+        }
+        let (fitted, fit) = pb.fit(&[], &free, &boxes, 20)?;
+        let mut k = 0;
+        for e in &fitted {
+            let n = e.parameters.len();
+            calibrated.push(found(e, &fit.sd[k..k + n], 0.0, 0.0, vec![]));
+            k += n;
+        }
+        calibrated_effects = fitted;
+        calibrated_boxes = boxes;
+    }
+    let mut current = pb.simulate(&calibrated_effects)?;
+    let mut rounds = Vec::new();
+    let mut found_effects: Vec<FoundEffect> = Vec::new();
+    let n_res = (pb.train.len() * pb.config.outputs.len()) as f64;
+    for _round in 0..pb.config.max_effects {
+        let base: Vec<Effect> = calibrated_effects
+            .iter()
+            .chain(&accepted)
+            .cloned()
+            .collect();
+        let r_train = pb.residuals(&current, &pb.train);
+        let r_hold = pb.residuals(&current, &pb.hold);
+        let (ssr0, hold0) = (ssr(&r_train), ssr(&r_hold));
+        let (lines, _) = analyse(&current, &base)?;
+        // candidates
+        let mut cands: Vec<(Effect, Bounds)> = Vec::new();
+        let mut ripple_f: Vec<f64> = Vec::new();
+        let mut by_prominence = lines.clone();
+        by_prominence.sort_by(|a, b| b.prominence.total_cmp(&a.prominence));
+        // torque ripples at the strongest lines that neither the kinematics nor the
+        // inputs explain
+        for l in by_prominence.iter().filter(|l| l.label == "fixed line") {
+            if ripple_f.iter().all(|f| (f - l.frequency_hz).abs() > 0.5) && ripple_f.len() < 2 {
+                ripple_f.push(l.frequency_hz);
+            }
+        }
+        for kind in &kinds {
+            let locations: Vec<(String, f64)> = match kind {
+                EffectKind::ViscousDamping | EffectKind::CoulombFriction => pb
+                    .spec
+                    .inertias
+                    .iter()
+                    .map(|j| (j.name.clone(), 0.0))
+                    .collect(),
+                EffectKind::TorqueRipple => pb
+                    .spec
+                    .inertias
+                    .iter()
+                    .flat_map(|j| ripple_f.iter().map(move |f| (j.name.clone(), *f)))
+                    .collect(),
+                EffectKind::ExtraMode => pb
+                    .spec
+                    .inertias
+                    .iter()
+                    .map(|j| (j.name.clone(), 0.0))
+                    .collect(),
+                EffectKind::Eccentricity => pb
+                    .spec
+                    .inertias
+                    .iter()
+                    .filter(|j| {
+                        pb.spec
+                            .meshes
+                            .iter()
+                            .any(|m| m.driver == j.name || m.driven == j.name)
+                    })
+                    .map(|j| (j.name.clone(), 0.0))
+                    .collect(),
+                EffectKind::ToothDefect => pb
+                    .spec
+                    .inertias
+                    .iter()
+                    .filter(|j| gear_teeth(&pb.spec, &j.name).is_some())
+                    .map(|j| (j.name.clone(), 0.0))
+                    .collect(),
+                EffectKind::Backlash | EffectKind::MeshStiffness => pb
+                    .spec
+                    .meshes
+                    .iter()
+                    .map(|m| (m.name.clone(), 0.0))
+                    .collect(),
+                EffectKind::ShaftStiffness => pb
+                    .spec
+                    .shafts
+                    .iter()
+                    .map(|s| (s.name.clone(), 0.0))
+                    .collect(),
+            };
+            for (loc, f) in locations {
+                // an effect already in at the same place is not a new candidate
+                if base.iter().any(|e| {
+                    e.kind == *kind && e.location == loc && *kind != EffectKind::TorqueRipple
+                }) {
+                    continue;
+                }
+                let b = pb.parameter_box(*kind, &loc, f)?;
+                cands.push((
+                    Effect {
+                        kind: *kind,
+                        location: loc,
+                        parameters: b.start.clone(),
+                    },
+                    b,
+                ));
+            }
+        }
+        settings.progress.stage(
+            &format!("round {}", rounds.len() + 1),
+            cands.len() as u64,
+            "candidates",
+        );
+        // screening: one-parameter effects on their grid, torque ripples (linear in
+        // their amplitudes) by two Levenberg-Marquardt iterations
+        let mut screened: Vec<(Effect, Bounds, f64)> = cands
+            .par_iter()
+            .filter_map(|(e, b)| {
+                let out = if b.grid.is_empty() {
+                    // a scanned parameter starts from its best scan value
+                    let start = b
+                        .scan
+                        .par_iter()
+                        .filter_map(|v| {
+                            let trial = Effect {
+                                parameters: v.clone(),
+                                ..e.clone()
+                            };
+                            let mut with = base.clone();
+                            with.push(trial.clone());
+                            pb.train_cost(&with).map(|c| (trial, c))
+                        })
+                        .min_by(|a, b| a.1.total_cmp(&b.1))
+                        .map_or_else(|| e.clone(), |(t, _)| t);
+                    pb.fit(
+                        &base,
+                        std::slice::from_ref(&start),
+                        std::slice::from_ref(b),
+                        2,
+                    )
+                    .ok()
+                    .map(|(fe, fit)| (fe[0].clone(), fit.cost))
+                } else {
+                    b.grid
+                        .par_iter()
+                        .filter_map(|v| {
+                            let trial = Effect {
+                                parameters: vec![*v],
+                                ..e.clone()
+                            };
+                            let mut with = base.clone();
+                            with.push(trial.clone());
+                            pb.train_cost(&with).map(|c| (trial, c))
+                        })
+                        .min_by(|a, b| a.1.total_cmp(&b.1))
+                };
+                settings.progress.inc();
+                out.map(|(fe, cost)| (fe, b.clone(), cost))
+            })
+            .collect();
+        settings.progress.finish();
+        screened.sort_by(|a, b| a.2.total_cmp(&b.2));
+        // full fits of the best three
+        let mut scores: Vec<CandidateScore> = screened
+            .par_iter()
+            .take(FULL_FITS)
+            .filter_map(|(e, b, _)| {
+                // one-parameter effects: two finer grids around the best point first
+                // (a rattling model's cost is rough in its backlash or friction, and
+                // Levenberg-Marquardt alone stalls in the nearest dip), then the
+                // Levenberg-Marquardt polish
+                let e = if b.grid.is_empty() {
+                    e.clone()
+                } else {
+                    pb.refine_on_grids(&base, e, b, 2)
+                };
+                let (fe, fit) = pb
+                    .fit(&base, std::slice::from_ref(&e), std::slice::from_ref(b), 15)
+                    .ok()?;
+                let mut with = base.clone();
+                with.push(fe[0].clone());
+                let sim = pb.simulate(&with).ok()?;
+                let h1 = ssr(&pb.residuals(&sim, &pb.hold));
+                let k = fe[0].parameters.len() as f64;
+                let dbic = n_res * (ssr0 / (2.0 * fit.cost).max(1e-300)).ln() - k * n_res.ln();
+                Some(CandidateScore {
+                    effect: fe[0].clone(),
+                    cost: fit.cost,
+                    delta_bic: dbic,
+                    holdout_improvement: Some(1.0 - h1 / hold0.max(1e-300)),
+                    bounds: b.clone(),
+                    sd: fit.sd.clone(),
+                })
+            })
+            .collect();
+        scores.sort_by(|a, b| b.delta_bic.total_cmp(&a.delta_bic));
+        for (e, b, cost) in screened.iter().skip(FULL_FITS) {
+            scores.push(CandidateScore {
+                effect: e.clone(),
+                cost: *cost,
+                delta_bic: n_res * (ssr0 / (2.0 * cost).max(1e-300)).ln()
+                    - e.parameters.len() as f64 * n_res.ln(),
+                holdout_improvement: None,
+                bounds: b.clone(),
+                sd: vec![],
+            });
+        }
+        let best = scores
+            .iter()
+            .find(|s| {
+                s.delta_bic > 10.0
+                    && s.holdout_improvement.unwrap_or(0.0) >= pb.config.min_holdout_improvement
+            })
+            .cloned();
+        rounds.push(scores);
+        let Some(best) = best else { break };
+        let best_box = best.bounds.clone();
+        // refit everything found so far with the new effect (the calibrated
+        // parameters too), each in its own box, then keep the refit values
+        let mut free: Vec<Effect> = calibrated_effects.clone();
+        free.extend(accepted.iter().cloned());
+        free.push(best.effect.clone());
+        let mut boxes: Vec<Bounds> = calibrated_boxes.clone();
+        boxes.extend(accepted_boxes.iter().cloned());
+        boxes.push(best_box.clone());
+        // (if the joint refit fails, a simulation or a subproblem failing on the way,
+        // the effects keep their one-by-one values and the new one its own fit's
+        // standard deviations: nothing is repeated)
+        let (refit, sd) = match pb.fit(&[], &free, &boxes, 10) {
+            Ok((refit, fit)) => {
+                let offset: usize = refit[..refit.len() - 1]
+                    .iter()
+                    .map(|e| e.parameters.len())
+                    .sum();
+                let k = refit.last().map_or(0, |e| e.parameters.len());
+                let sd = fit.sd[offset..offset + k].to_vec();
+                (refit, sd)
+            }
+            Err(_) => (free, best.sd.clone()),
+        };
+        accepted_boxes.push(best_box);
+        let nc = calibrated_effects.len();
+        calibrated_effects = refit[..nc].to_vec();
+        accepted = refit[nc..].to_vec();
+        let new = refit.last().unwrap();
+        let explained: Vec<residual::ResidualLine> = lines
+            .iter()
+            .filter(|l| match new.kind {
+                // a gear's run-out or defect acts at its rotation orders
+                EffectKind::Eccentricity | EffectKind::ToothDefect => {
+                    l.label.starts_with("order ")
+                        && l.label.contains(&format!(" of {} (", new.location))
+                }
+                _ => new
+                    .frequency_hz()
+                    .is_some_and(|f| (l.frequency_hz - f).abs() < (0.02 * f).max(1.0)),
+            })
+            .cloned()
+            .collect();
+        let mut f = found(
+            new,
+            &sd,
+            best.delta_bic,
+            best.holdout_improvement.unwrap_or(0.0),
+            explained,
+        );
+        f.alternatives = rounds
+            .last()
+            .into_iter()
+            .flatten()
+            .filter(|c| {
+                c.effect != best.effect
+                    && c.holdout_improvement.is_some()
+                    && c.delta_bic > 0.99 * best.delta_bic
+            })
+            .cloned()
+            .collect();
+        found_effects.push(f);
+        // the refit values of earlier effects replace theirs
+        for (f, e) in found_effects.iter_mut().zip(&accepted) {
+            f.parameters = e.named_parameters().into_iter().collect();
+        }
+        for (c, e) in calibrated.iter_mut().zip(&calibrated_effects) {
+            c.parameters = e.named_parameters().into_iter().collect();
+        }
+        current = pb.simulate(
+            &calibrated_effects
+                .iter()
+                .chain(&accepted)
+                .cloned()
+                .collect::<Vec<_>>(),
+        )?;
+    }
+    let all: Vec<Effect> = calibrated_effects
+        .iter()
+        .chain(&accepted)
+        .cloned()
+        .collect();
+    let (lines_after, signatures_after) = analyse(&current, &all)?;
+    Ok(Report {
+        model: spec.name.clone(),
+        data: data.source.clone(),
+        channels: pb.config.outputs.clone(),
+        nrmse_before,
+        nrmse_after: pb.nrmse(&current, 0, n_all),
+        nrmse_holdout_before,
+        nrmse_holdout_after: pb.nrmse(&current, split, n_all),
+        calibrated,
+        effects: found_effects,
+        rounds,
+        lines_before,
+        lines_after,
+        signatures_before,
+        signatures_after,
+        damping_estimates: pb.damping_estimates.clone(),
+        simulations: pb.simulations(),
+        wall_s: wall.elapsed().as_secs_f64(),
+        series: ReportSeries {
+            time_s: pb.data.time_s.clone(),
+            measured: pb.measured.clone(),
+            before: sim0,
+            after: current,
+        },
+    })
+}
+
+/// Candidates fitted fully in a round (after the screening).
+const FULL_FITS: usize = 3;
+
+fn found(
+    e: &Effect,
+    sd: &[f64],
+    delta_bic: f64,
+    hold: f64,
+    lines: Vec<residual::ResidualLine>,
+) -> FoundEffect {
+    let names = e.named_parameters();
+    FoundEffect {
+        kind: e.kind,
+        location: e.location.clone(),
+        parameters: names.iter().cloned().collect(),
+        sd: e
+            .kind
+            .parameter_names()
+            .iter()
+            .zip(sd)
+            .map(|(n, s)| (n.to_string(), *s))
+            .collect(),
+        delta_bic,
+        holdout_improvement: hold,
+        explained_lines: lines,
+        alternatives: vec![],
+    }
+}
