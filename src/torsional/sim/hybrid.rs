@@ -1,0 +1,480 @@
+//! The hybrid system behind [`super::simulate`]: the torsional model's reduced
+//! coordinates for the current clutch state, the forces of shafts, meshes (through the
+//! one mesh force law), loads and drives, and the lock state changes at located events.
+
+use super::super::drive::Drive;
+use super::super::load::Load;
+use super::super::{ClutchSpec, MeshLine, TorsionalModel, TorsionalSpec};
+use super::EFFICIENCY_SPEED_BAND_RAD_S;
+use crate::error::{Error, Result};
+use crate::integrate::dopri::EventSystem;
+use crate::linalg::Matrix;
+use crate::parts::gear_mesh;
+use std::collections::HashMap;
+use std::rc::Rc;
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) enum Lock {
+    /// A clutch not engaged.
+    Open,
+    /// Stuck / closed.
+    Locked,
+    /// Slipping with the sign of the slip speed.
+    Slipping(f64),
+}
+
+#[derive(Debug, Clone)]
+pub(super) struct Element {
+    pub(super) name: String,
+    pub(super) a: usize,
+    pub(super) b: Option<usize>,
+    pub(super) kinetic: f64,
+    pub(super) static_: f64,
+    pub(super) viscous: f64,
+    /// No capacity: closes at once.
+    pub(super) rigid: bool,
+}
+
+pub(super) struct ModeData {
+    pub(super) t: Matrix,
+    /// The nonzeros of each row of `T` (the hot loops read these).
+    pub(super) t_rows: Vec<Vec<(usize, f64)>>,
+    /// `(T^T M T)^-1 T^T`, row-major.
+    pub(super) a_flat: Vec<f64>,
+    /// `(T^T M T)^-1 T^T M`: the M-orthogonal projection onto the mode.
+    pub(super) p: Matrix,
+    /// `G^+` rows, and for every lockable element its row (if locked).
+    pub(super) g_pinv: Matrix,
+    pub(super) lock_row: Vec<Option<usize>>,
+}
+
+#[derive(Debug, Clone, Copy)]
+pub(super) enum Ev {
+    Flank,
+    Slip(usize),
+    Stick,
+}
+
+pub(super) struct Hybrid<'a> {
+    pub(super) spec: &'a TorsionalSpec,
+    pub(super) locks: Vec<ClutchSpec>,
+    pub(super) n: usize,
+    pub(super) mass: Vec<f64>,
+    pub(super) ground_c: Vec<f64>,
+    pub(super) shafts: Vec<(usize, Option<usize>, f64, f64, f64)>,
+    pub(super) meshes: Vec<MeshLine>,
+    pub(super) elements: Vec<Element>,
+    pub(super) state: Vec<Lock>,
+    pub(super) loads: Vec<Load>,
+    pub(super) drives: Vec<(usize, Drive, usize)>,
+    pub(super) nx: usize,
+    pub(super) cache: HashMap<Vec<bool>, Rc<ModeData>>,
+    pub(super) mode: Rc<ModeData>,
+    pub(super) theta0: Vec<f64>,
+    pub(super) ev_map: Vec<Ev>,
+    // scratch
+    pub(super) th: Vec<f64>,
+    pub(super) om: Vec<f64>,
+    pub(super) f: Vec<f64>,
+}
+
+impl<'a> Hybrid<'a> {
+    pub(super) fn m(&self) -> usize {
+        self.mode.t.ncols()
+    }
+
+    pub(super) fn flags(state: &[Lock]) -> Vec<bool> {
+        state.iter().map(|s| *s == Lock::Locked).collect()
+    }
+
+    pub(super) fn mode_for(&mut self, state: &[Lock]) -> Result<Rc<ModeData>> {
+        let key = Self::flags(state);
+        if let Some(m) = self.cache.get(&key) {
+            return Ok(m.clone());
+        }
+        let tm = TorsionalModel::with_locks(self.spec, &self.locks, &key)?;
+        let t = tm.transform.clone();
+        let (n, m) = (t.nrows(), t.ncols());
+        let mt = Matrix::from_fn(n, m, |i, j| self.mass[i] * t[(i, j)]);
+        let mr = t.transpose() * &mt;
+        let inv = if m > 0 {
+            let lu = mr.partial_piv_lu();
+            use faer::linalg::solvers::Solve;
+            lu.solve(Matrix::identity(m, m))
+        } else {
+            Matrix::zeros(0, 0)
+        };
+        let a = &inv * t.transpose();
+        let p = &inv * mt.transpose();
+        let cols = &tm.constraints;
+        let lock_row = tm.lock_constraint.clone();
+        let nc = cols.len();
+        let g = Matrix::from_fn(n, nc, |i, j| cols[j][i]);
+        let g_pinv = if nc > 0 {
+            let gram = g.transpose() * &g;
+            let evd = gram
+                .self_adjoint_eigen(faer::Side::Lower)
+                .map_err(|e| Error::Numerical(format!("constraint multipliers: {e:?}")))?;
+            let (lam, u) = (evd.S(), evd.U());
+            let top = (0..nc)
+                .map(|i| lam[i].abs())
+                .fold(0.0f64, f64::max)
+                .max(1e-300);
+            let inv = Matrix::from_fn(nc, nc, |i, j| {
+                (0..nc)
+                    .filter(|&k| lam[k].abs() > 1e-10 * top)
+                    .map(|k| u[(i, k)] * u[(j, k)] / lam[k])
+                    .sum()
+            });
+            inv * g.transpose()
+        } else {
+            Matrix::zeros(0, n)
+        };
+        let t_rows = (0..n)
+            .map(|i| {
+                (0..m)
+                    .filter(|&j| t[(i, j)] != 0.0)
+                    .map(|j| (j, t[(i, j)]))
+                    .collect()
+            })
+            .collect();
+        let a_flat = (0..m)
+            .flat_map(|j| (0..n).map(move |i| (j, i)))
+            .map(|(j, i)| a[(j, i)])
+            .collect();
+        let md = Rc::new(ModeData {
+            t,
+            t_rows,
+            a_flat,
+            p,
+            g_pinv,
+            lock_row,
+        });
+        self.cache.insert(key, md.clone());
+        Ok(md)
+    }
+
+    pub(super) fn full(&mut self, y: &[f64]) {
+        let m = self.m();
+        for (i, row) in self.mode.t_rows.iter().enumerate() {
+            let (mut th, mut om) = (self.theta0[i], 0.0);
+            for &(j, tij) in row {
+                th += tij * y[j];
+                om += tij * y[m + j];
+            }
+            self.th[i] = th;
+            self.om[i] = om;
+        }
+    }
+
+    /// Full generalised forces into `self.f` at `(t, th, om)` with drive states `x`;
+    /// returns (input power, dissipated power) [W].
+    pub(super) fn forces(&mut self, t: f64, x: &[f64]) -> (f64, f64) {
+        let (th, om, f) = (&self.th, &self.om, &mut self.f);
+        f.iter_mut().for_each(|v| *v = 0.0);
+        let (mut p_in, mut p_diss) = (0.0, 0.0);
+        for l in self.loads.iter_mut() {
+            let tq = l.torque_nm(t);
+            f[l.inertia] += tq;
+            p_in += tq * om[l.inertia];
+        }
+        for (i, d, off) in &self.drives {
+            let tq = d.torque_nm(t, th[*i], om[*i], &x[*off..*off + d.n_states()]);
+            f[*i] += tq;
+            p_in += tq * om[*i];
+        }
+        for i in 0..self.n {
+            let c = self.ground_c[i];
+            if c > 0.0 {
+                f[i] -= c * om[i];
+                p_diss += c * om[i] * om[i];
+            }
+        }
+        for &(a, b, k, c, r) in &self.shafts {
+            let tw = r * th[a] - b.map_or(0.0, |b| th[b]);
+            let rate = r * om[a] - b.map_or(0.0, |b| om[b]);
+            let tq = k * tw + c * rate;
+            f[a] -= r * tq;
+            if let Some(b) = b {
+                f[b] += tq;
+            }
+            p_diss += c * rate * rate;
+        }
+        for ml in &self.meshes {
+            let (force, el, rate) = mesh_force(ml, th, om);
+            p_diss += (force - el) * rate;
+            for (k, &(i, c)) in ml.coeffs.iter().enumerate() {
+                let mut g = force * c;
+                if k == 0 && ml.efficiency < 1.0 {
+                    // the driver: power flowing out of it costs 1/eta, back in gives
+                    // eta; the switch is smoothed over EFFICIENCY_SPEED_BAND (the
+                    // factor eta^-x, x = sign(F c) tanh(omega / band)), else a driver
+                    // near standstill under load chatters between the two
+                    let x = g.signum() * (om[i] / EFFICIENCY_SPEED_BAND_RAD_S).tanh();
+                    let loss = ml.efficiency.powf(-x);
+                    p_diss += g * om[i] * (loss - 1.0);
+                    g *= loss;
+                }
+                f[i] -= g;
+            }
+        }
+        for (e, el) in self.elements.iter().enumerate() {
+            if let Lock::Slipping(dir) = self.state[e] {
+                let s = om[el.a] - el.b.map_or(0.0, |b| om[b]);
+                let tq = dir * el.kinetic + el.viscous * s;
+                f[el.a] -= tq;
+                if let Some(b) = el.b {
+                    f[b] += tq;
+                }
+                p_diss += tq * s;
+            }
+        }
+        (p_in, p_diss)
+    }
+
+    /// Constraint multiplier of locked element `e` at the current full state.
+    pub(super) fn lambda(&mut self, t: f64, x: &[f64], e: usize) -> f64 {
+        let Some(row_g) = self.mode.lock_row[e] else {
+            return 0.0;
+        };
+        self.forces(t, x);
+        let (mode, n) = (&self.mode, self.n);
+        let qdd: Vec<f64> = mode
+            .a_flat
+            .chunks(n)
+            .map(|a| a.iter().zip(&self.f).map(|(a, f)| a * f).sum())
+            .collect();
+        mode.t_rows
+            .iter()
+            .enumerate()
+            .map(|(i, row)| {
+                let acc: f64 = row.iter().map(|&(j, tij)| tij * qdd[j]).sum();
+                mode.g_pinv[(row_g, i)] * (self.mass[i] * acc - self.f[i])
+            })
+            .sum()
+    }
+
+    pub(super) fn stored_energy_j(&self) -> f64 {
+        let (th, om) = (&self.th, &self.om);
+        let mut e = 0.0;
+        for i in 0..self.n {
+            e += 0.5 * self.mass[i] * om[i] * om[i];
+        }
+        for &(a, b, k, _, r) in &self.shafts {
+            let tw = r * th[a] - b.map_or(0.0, |b| th[b]);
+            e += 0.5 * k * tw * tw;
+        }
+        for ml in &self.meshes {
+            let c = ml.penetration(ml.delta(th));
+            e += 0.5 * ml.stiffness(th) * c * c;
+        }
+        e
+    }
+
+    pub(super) fn slip(&self, e: usize) -> f64 {
+        let el = &self.elements[e];
+        self.om[el.a] - el.b.map_or(0.0, |b| self.om[b])
+    }
+
+    /// Re-lay the state `y` for the lock states `new` (full angles kept, velocities
+    /// projected); returns the kinetic energy lost [J].
+    pub(super) fn switch(&mut self, new: Vec<Lock>, y: &mut Vec<f64>) -> Result<f64> {
+        self.full(y);
+        let ke0: f64 = (0..self.n)
+            .map(|i| 0.5 * self.mass[i] * self.om[i] * self.om[i])
+            .sum();
+        let mode = self.mode_for(&new)?;
+        let m = mode.t.ncols();
+        let q: Vec<f64> = (0..m)
+            .map(|j| (0..self.n).map(|i| mode.p[(j, i)] * self.th[i]).sum())
+            .collect();
+        let qd: Vec<f64> = (0..m)
+            .map(|j| (0..self.n).map(|i| mode.p[(j, i)] * self.om[i]).sum())
+            .collect();
+        for i in 0..self.n {
+            let tq: f64 = (0..m).map(|j| mode.t[(i, j)] * q[j]).sum();
+            self.theta0[i] = self.th[i] - tq;
+        }
+        let old_m = self.m();
+        let tail: Vec<f64> = y[2 * old_m..].to_vec();
+        y.clear();
+        y.extend_from_slice(&q);
+        y.extend_from_slice(&qd);
+        y.extend_from_slice(&tail);
+        self.mode = mode;
+        self.state = new;
+        self.full(y);
+        let ke1: f64 = (0..self.n)
+            .map(|i| 0.5 * self.mass[i] * self.om[i] * self.om[i])
+            .sum();
+        self.rebuild_events();
+        Ok(ke0 - ke1)
+    }
+
+    pub(super) fn rebuild_events(&mut self) {
+        self.ev_map.clear();
+        for ml in &self.meshes {
+            if ml.backlash_m > 0.0 {
+                self.ev_map.push(Ev::Flank);
+                self.ev_map.push(Ev::Flank);
+            }
+        }
+        for (e, el) in self.elements.iter().enumerate() {
+            match self.state[e] {
+                Lock::Slipping(_) => self.ev_map.push(Ev::Slip(e)),
+                Lock::Locked if !el.rigid => self.ev_map.push(Ev::Stick),
+                _ => {}
+            }
+        }
+    }
+
+    /// Settle the lock states at time `t` after an event or command: stuck elements
+    /// that cannot hold break loose, the elements in `try_stick` (slip speed just
+    /// through zero) stick if they can. Returns the kinetic energy lost and the
+    /// transitions for the event log.
+    pub(super) fn settle(
+        &mut self,
+        t: f64,
+        y: &mut Vec<f64>,
+        mut try_stick: Vec<usize>,
+    ) -> Result<(f64, Vec<String>)> {
+        let mut loss = 0.0;
+        let mut log = Vec::new();
+        let ne = self.elements.len();
+        for _round in 0..(4 * ne + 4) {
+            let m = self.m();
+            let x: Vec<f64> = y[2 * m..2 * m + self.nx].to_vec();
+            self.full(y);
+            // 1. stuck elements beyond their static capacity
+            let mut worst: Option<(usize, f64, f64)> = None;
+            for e in 0..ne {
+                if self.state[e] == Lock::Locked && !self.elements[e].rigid {
+                    let lam = self.lambda(t, &x, e);
+                    let ratio = lam.abs() / self.elements[e].static_;
+                    if ratio > 1.0 && worst.is_none_or(|w| ratio > w.1) {
+                        worst = Some((e, ratio, lam));
+                    }
+                }
+            }
+            if let Some((e, _, lam)) = worst {
+                let mut st = self.state.clone();
+                st[e] = Lock::Slipping(-lam.signum());
+                loss += self.switch(st, y)?;
+                log.push(format!(
+                    "{} breaks loose ({:.4} N m > {:.4} N m)",
+                    self.elements[e].name,
+                    lam.abs(),
+                    self.elements[e].static_
+                ));
+                continue;
+            }
+            // 2. slipping elements at zero slip: stick if they can
+            let Some(e) = try_stick.pop() else { break };
+            if !matches!(self.state[e], Lock::Slipping(_)) {
+                continue;
+            }
+            let saved = (
+                self.state.clone(),
+                y.clone(),
+                self.mode.clone(),
+                self.theta0.clone(),
+            );
+            let mut st = self.state.clone();
+            st[e] = Lock::Locked;
+            let l = self.switch(st, y)?;
+            let m = self.m();
+            let x: Vec<f64> = y[2 * m..2 * m + self.nx].to_vec();
+            self.full(y);
+            let lam = self.lambda(t, &x, e);
+            if lam.abs() <= self.elements[e].static_ {
+                loss += l;
+                log.push(format!("{} sticks", self.elements[e].name));
+            } else {
+                // cannot hold: back, slipping the other way
+                self.state = saved.0;
+                *y = saved.1;
+                self.mode = saved.2;
+                self.theta0 = saved.3;
+                self.state[e] = Lock::Slipping(-lam.signum());
+                self.rebuild_events();
+                log.push(format!("{} reverses", self.elements[e].name));
+            }
+        }
+        Ok((loss, log))
+    }
+}
+
+/// Mesh force `F` [N], its elastic part and the compression rate `delta'` [m/s] of a
+/// mesh line, by the one mesh force law ([`crate::parts::gear_mesh`]: dead zone of the
+/// backlash, seed 003 Eq. 14; no tension; damping ramped in over the first 0.1 um).
+pub(super) fn mesh_force(ml: &MeshLine, th: &[f64], om: &[f64]) -> (f64, f64, f64) {
+    let (pen, slope) = gear_mesh::penetration(ml.delta(th), ml.backlash_m);
+    let rate: f64 = ml.coeffs.iter().map(|&(i, c)| c * om[i]).sum();
+    if pen == 0.0 {
+        return (0.0, 0.0, rate);
+    }
+    let f = gear_mesh::contact_force(pen, slope, rate, ml.stiffness(th), ml.damping_n_s_per_m);
+    (f.force_n, f.elastic_n, rate)
+}
+
+impl EventSystem for Hybrid<'_> {
+    fn dim(&self) -> usize {
+        2 * self.m() + self.nx + 2
+    }
+    fn controlled(&self) -> usize {
+        2 * self.m() + self.nx
+    }
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
+        let m = self.m();
+        self.full(y);
+        let x = &y[2 * m..2 * m + self.nx];
+        let (p_in, p_diss) = self.forces(t, x);
+        let n = self.n;
+        let a = &self.mode.a_flat;
+        for j in 0..m {
+            dy[j] = y[m + j];
+            dy[m + j] = a[j * n..(j + 1) * n]
+                .iter()
+                .zip(&self.f)
+                .map(|(a, f)| a * f)
+                .sum();
+        }
+        for (i, d, off) in &self.drives {
+            let k = d.n_states();
+            if k > 0 {
+                d.derivatives(
+                    self.om[*i],
+                    &x[*off..*off + k],
+                    &mut dy[2 * m + off..2 * m + off + k],
+                );
+            }
+        }
+        dy[2 * m + self.nx] = p_in;
+        dy[2 * m + self.nx + 1] = p_diss;
+    }
+    fn events(&mut self, t: f64, y: &[f64], out: &mut Vec<f64>) {
+        self.full(y);
+        for ml in &self.meshes {
+            if ml.backlash_m > 0.0 {
+                let d = ml.delta(&self.th);
+                out.push(d);
+                out.push(d + ml.backlash_m);
+            }
+        }
+        let m = self.m();
+        let mut x: Vec<f64> = Vec::new();
+        for e in 0..self.elements.len() {
+            match self.state[e] {
+                Lock::Slipping(_) => out.push(self.slip(e)),
+                Lock::Locked if !self.elements[e].rigid => {
+                    if x.is_empty() {
+                        x = y[2 * m..2 * m + self.nx].to_vec();
+                    }
+                    let lam = self.lambda(t, &x, e);
+                    out.push(self.elements[e].static_ - lam.abs());
+                }
+                _ => {}
+            }
+        }
+    }
+}
