@@ -14,7 +14,7 @@
 use super::guyan::{MasterInfo, ReducedBody};
 use crate::error::{Error, Result};
 use crate::fe::coupling::CouplingKind;
-use crate::io::write_text_atomic as write_atomic;
+use crate::io::write_text_atomic;
 use crate::linalg::Matrix;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
@@ -97,11 +97,11 @@ pub fn write_reduced(body: &ReducedBody, dir: &Path) -> Result<()> {
         dofs: body.dof_labels(),
         fixed_interface_hz: body.fixed_interface_hz.clone(),
     };
-    write_atomic(
+    write_text_atomic(
         &dir.join("dofs.json"),
         &serde_json::to_string_pretty(&dofs).expect("serialisable"),
     )?;
-    write_atomic(&dir.join("body.dmig"), &to_dmig(body))?;
+    write_text_atomic(&dir.join("body.dmig"), &to_dmig(body))?;
     Ok(())
 }
 

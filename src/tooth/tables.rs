@@ -25,7 +25,7 @@ use super::involute::{GearSpec, Pair, PairSpec};
 use super::ste::{compute, SteOptions, SteTable};
 use super::tvms::TvmsTable;
 use crate::error::{Error, Result};
-use crate::io::write_text_atomic as write_atomic;
+use crate::io::write_text_atomic;
 use crate::signal::plot::{line_plot, points_plot, Series};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -192,12 +192,12 @@ pub fn write(pair: &Pair, t: &SteTable, dir: &Path) -> Result<Vec<PathBuf>> {
         csv.push('\n');
     }
     let f = dir.join("ste.csv");
-    write_atomic(&f, &csv)?;
+    write_text_atomic(&f, &csv)?;
     files.push(f);
     let f = dir.join("ste.json");
     let text = serde_json::to_string_pretty(&to_json(pair, t))
         .map_err(|e| Error::Numerical(format!("JSON: {e}")))?;
-    write_atomic(&f, &text)?;
+    write_text_atomic(&f, &text)?;
     files.push(f);
     let um: Vec<Vec<f64>> = t
         .ste_m

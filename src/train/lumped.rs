@@ -19,7 +19,6 @@ use crate::tooth::tvms::TvmsTable;
 use faer::linalg::solvers::Solve;
 use std::sync::Arc;
 
-pub use crate::parts::gear_mesh::CONTACT_DAMPING_RAMP_M;
 use crate::parts::gear_mesh::{contact_force, penetration};
 
 /// One compliance contribution of a mesh element.
