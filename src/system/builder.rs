@@ -36,6 +36,12 @@ pub struct Mesh {
     pub tvms: TvmsTable,
     /// Pinion speed / reference speed [-] (signless kinematic ratio).
     pub speed_ratio: f64,
+    /// Node of the pinion.
+    pub pinion_node: String,
+    /// Node of the gear.
+    pub gear_node: String,
+    /// Pinion sense of rotation about `+z`.
+    pub pinion_rotation: super::mesh_spring::Rotation,
 }
 
 /// Kind of an output probe.
@@ -212,8 +218,17 @@ fn pair_geometry(p: &GearPairSpec) -> PairGeometry {
 }
 
 impl GearSystem {
-    /// Assemble a model.
+    /// Assemble a model and check that it is restrained (no zero-stiffness mode with
+    /// the meshes at their mean stiffness).
     pub fn build(model: &ModelFile) -> Result<Self> {
+        let sys = Self::build_unrestrained(model)?;
+        sys.check_restrained()?;
+        Ok(sys)
+    }
+
+    /// Assemble a model that may have rigid-body modes (a structure inside a
+    /// torsional model, whose shafts turn).
+    pub fn build_unrestrained(model: &ModelFile) -> Result<Self> {
         let mut mats = BTreeMap::new();
         for (name, m) in &model.materials {
             let mat = Material {
@@ -536,7 +551,9 @@ impl GearSystem {
 
         // meshes
         let mut meshes = Vec::new();
-        for (name, geom, drive, coast, c1, c2, backlash, tvms, _n1, _n2) in &pair_data {
+        for ((name, geom, drive, coast, c1, c2, backlash, tvms, _n1, _n2), spec) in
+            pair_data.iter().zip(&model.gear_pairs)
+        {
             let g = |loa: &LineOfAction| {
                 let mut r = vec![0.0; st.ndof()];
                 for i in 0..3 {
@@ -555,6 +572,9 @@ impl GearSystem {
                 backlash_m: *backlash,
                 tvms: tvms.clone(),
                 speed_ratio: 1.0,
+                pinion_node: spec.pinion_node.clone(),
+                gear_node: spec.gear_node.clone(),
+                pinion_rotation: spec.pinion_rotation,
             });
         }
         // kinematic speed ratios: breadth-first from the first pair's pinion shaft
@@ -687,7 +707,7 @@ impl GearSystem {
             });
         }
 
-        let sys = GearSystem {
+        Ok(GearSystem {
             name: model.name.clone(),
             mass,
             stiffness,
@@ -701,9 +721,7 @@ impl GearSystem {
             transform,
             free_columns: free,
             fe_bodies,
-        };
-        sys.check_restrained()?;
-        Ok(sys)
+        })
     }
 
     /// Stiffness with every mesh at its mean stiffness (drive flank) [N/m].

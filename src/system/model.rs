@@ -11,7 +11,9 @@ use std::collections::BTreeMap;
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ModelFile {
-    /// Case name, used in outputs and the summary line.
+    /// Case name, used in outputs and the summary line (may be left out in a
+    /// torsional model's `[structure]`).
+    #[serde(default)]
     pub name: String,
     /// Free text.
     #[serde(default)]

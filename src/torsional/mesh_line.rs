@@ -46,8 +46,18 @@ impl ToothDefect {
 pub struct MeshLine {
     /// Name.
     pub name: String,
-    /// `d delta / d theta_i` [m/rad].
+    /// `d delta / d theta_i` [m/rad] (or [m/m] for a translation of a structure DOF).
     pub coeffs: Vec<(usize, f64)>,
+    /// The coast flank's own line when it is not the drive flank's (the full 3D line of
+    /// action of a gear pair between 6-DOF structure nodes, whose coast line is the
+    /// mirror of the drive line): the coast compression is
+    /// `delta_c = sum c'_i theta_i` with these `c'` (`delta_c = -g_coast . u`, the coast
+    /// flank loaded when `delta_c < -b`). `None`: the coast flank is the drive line's
+    /// other side, `delta_c = delta` (a lumped mesh).
+    pub coast_coeffs: Option<Vec<(usize, f64)>>,
+    /// Driver base radius [m]: a torque-dependent table is read at the driver torque
+    /// `k delta r_driver`.
+    pub driver_radius_m: f64,
     /// Stiffness table (positions in mesh cycles).
     pub table: std::sync::Arc<crate::tooth::tvms::TvmsTable>,
     /// Mesh cycles per radian of each inertia, and the phase [cycles].
@@ -86,6 +96,41 @@ impl MeshLine {
     pub fn penetration(&self, delta: f64) -> f64 {
         crate::parts::gear_mesh::penetration(delta, self.backlash_m).0
     }
+
+    /// The loaded flank at `theta`: its penetration [m] and slope (as
+    /// [`crate::parts::gear_mesh::penetration`]) and its compression functional. With
+    /// one line (`coast_coeffs` `None`) this is the dead zone of `delta`; with a coast
+    /// line of its own the drive flank is loaded when `delta > 0`, else the coast flank
+    /// when `delta_c < -b` (the two are exclusive unless the lateral motion exceeds the
+    /// backlash; the drive flank then takes precedence).
+    pub fn flank(&self, theta: &[f64]) -> (f64, f64, &[(usize, f64)]) {
+        let d = self.delta(theta);
+        match &self.coast_coeffs {
+            None => {
+                let (p, s) = crate::parts::gear_mesh::penetration(d, self.backlash_m);
+                (p, s, &self.coeffs)
+            }
+            Some(cc) => {
+                if d > 0.0 {
+                    return (d, 1.0, &self.coeffs);
+                }
+                let dc: f64 = cc.iter().map(|&(i, c)| c * theta[i]).sum();
+                let (p, s) = crate::parts::gear_mesh::penetration(dc.min(0.0), self.backlash_m);
+                (p, s, cc)
+            }
+        }
+    }
+
+    /// The two flank event functions at `theta`: `delta` (drive flank meets) and
+    /// `delta_c + b` (coast flank meets).
+    pub fn flank_events(&self, theta: &[f64]) -> [f64; 2] {
+        let d = self.delta(theta);
+        let dc = match &self.coast_coeffs {
+            None => d,
+            Some(cc) => cc.iter().map(|&(i, c)| c * theta[i]).sum(),
+        };
+        [d, dc + self.backlash_m]
+    }
     /// Stiffness at the current mesh position [N/m]; a table with torque rows is read
     /// at the driver torque `k(pos, 0) delta r_driver` of the current compression.
     /// Local tooth defects multiply it by their factors ([`ToothDefect::factor`]).
@@ -106,7 +151,7 @@ impl MeshLine {
         if self.table.torques_nm.len() == 1 {
             return k0;
         }
-        let torque = k0 * self.delta(theta).abs() * self.coeffs[0].1.abs();
+        let torque = k0 * self.delta(theta).abs() * self.driver_radius_m;
         self.table.stiffness(pos, torque)
     }
 }
@@ -231,7 +276,7 @@ pub(super) fn mesh_lines(
             let pitch = std::f64::consts::TAU / z.max(1.0);
             defects.push(ToothDefect {
                 inertia: i,
-                entry_rad: spec.inertias[i].initial_angle_rad + d.entry_angle_rad,
+                entry_rad: spec.initial_angle_rad(i) + d.entry_angle_rad,
                 window_rad: me.contact_ratio.unwrap_or(1.0) * pitch,
                 edge_rad: 0.1 * pitch,
                 loss: d.stiffness_loss,
@@ -241,6 +286,8 @@ pub(super) fn mesh_lines(
         out.push(MeshLine {
             name: me.name.clone(),
             coeffs: vec![(a, me.driver_base_radius_m), (b, -me.driven_base_radius_m)],
+            coast_coeffs: None,
+            driver_radius_m: me.driver_base_radius_m,
             table: Arc::new(table),
             phase,
             damping_n_s_per_m: me.damping_n_s_per_m,
@@ -252,7 +299,7 @@ pub(super) fn mesh_lines(
                 .filter(|(_, r, _)| r[0] != 0.0 || r[1] != 0.0)
                 .map(|(i, r, sg)| {
                     let (a, b) = (sg * r[0], sg * r[1]);
-                    let (s0, c0) = spec.inertias[i].initial_angle_rad.sin_cos();
+                    let (s0, c0) = spec.initial_angle_rad(i).sin_cos();
                     (i, a, b, a * s0 + b * c0)
                 })
                 .collect(),
@@ -319,6 +366,8 @@ pub(super) fn mesh_lines(
             ] {
                 out.push(MeshLine {
                     name: format!("{}.{flank}{}", pl.name, k + 1),
+                    driver_radius_m: coeffs[0].1.abs(),
+                    coast_coeffs: None,
                     coeffs,
                     table: Arc::new(TvmsTable::constant(kk)),
                     phase: (vec![], k as f64 * zs / np),
@@ -331,6 +380,9 @@ pub(super) fn mesh_lines(
                 });
             }
         }
+    }
+    if let Some(b) = spec.structure_block()? {
+        out.extend(b.mesh_lines()?);
     }
     Ok(out)
 }

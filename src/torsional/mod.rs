@@ -25,6 +25,7 @@ pub mod load;
 mod mesh_line;
 pub mod sim;
 mod spec;
+pub mod structure;
 
 use mesh_line::mesh_lines;
 pub use mesh_line::{MeshLine, ToothDefect};
@@ -83,8 +84,9 @@ impl TorsionalModel {
                 format!("{} states for {} clutches", closed.len(), locks.len()),
             ));
         }
-        let n = spec.inertias.len();
-        if n == 0 {
+        let block = spec.structure_block()?;
+        let n = spec.n_coordinates()?;
+        if spec.inertias.is_empty() && block.is_none() {
             return Err(Error::param("inertias", "at least one inertia"));
         }
         for (i, j) in spec.inertias.iter().enumerate() {
@@ -118,6 +120,17 @@ impl TorsionalModel {
         for (i, j) in spec.inertias.iter().enumerate() {
             mass[(i, i)] = j.inertia_kg_m2;
             damping[(i, i)] += j.damping_nm_s_per_rad;
+        }
+        if let Some(b) = &block {
+            // the structure's own M_s, C_s, K_s on its block of coordinates
+            let (o, ns) = (b.offset, b.ndof());
+            for i in 0..ns {
+                for j in 0..ns {
+                    mass[(o + i, o + j)] = b.mass[(i, j)];
+                    damping[(o + i, o + j)] = b.damping[(i, j)];
+                    stiffness[(o + i, o + j)] = b.stiffness[(i, j)];
+                }
+            }
         }
         for (s, sh) in spec.shafts.iter().enumerate() {
             let p = format!("shafts[{s}] ({})", sh.name);
@@ -366,7 +379,7 @@ impl TorsionalModel {
                 .collect();
         }
         Ok(TorsionalModel {
-            names: spec.inertias.iter().map(|j| j.name.clone()).collect(),
+            names: spec.coordinate_names()?,
             mass,
             damping,
             stiffness,
@@ -442,6 +455,12 @@ impl TorsionalModel {
         let nr = m.nrows();
         let mut meshes = Vec::new();
         for line in mesh_lines(spec, &index)? {
+            if line.coast_coeffs.is_some() {
+                return Err(Error::param(
+                    format!("structure.gear_pairs ({})", line.name),
+                    "a structure's gear pairs need the hybrid simulation (torsional::sim::simulate)",
+                ));
+            }
             if !line.phase.0.is_empty() || line.efficiency < 1.0 {
                 return Err(Error::param(
                     format!("meshes ({})", line.name),
@@ -469,7 +488,7 @@ impl TorsionalModel {
                     weight: 1.0,
                     phase_dof: 0,
                     cycles_per_rad: 0.0,
-                    base_radius_m: line.coeffs[0].1.abs(),
+                    base_radius_m: line.driver_radius_m,
                 }],
                 backlash_m: line.backlash_m,
                 damping_n_s_per_m: line.damping_n_s_per_m,

@@ -291,6 +291,12 @@ pub fn simulate(spec: &TorsionalSpec, settings: &SimSettings) -> Result<SimResul
         })
         .collect::<Result<Vec<_>>>()?;
     let meshes = super::mesh_lines(spec, &index)?;
+    // output columns: every inertia, and the structure's geared rotations
+    let block = spec.structure_block()?;
+    let mut observed: Vec<usize> = (0..spec.inertias.len()).collect();
+    if let Some(b) = &block {
+        observed.extend(b.observed());
+    }
     let init_state: Vec<Lock> = (0..locks.len())
         .map(|e| {
             if e >= spec.clutches.len() || spec.clutches[e].closed {
@@ -305,11 +311,13 @@ pub fn simulate(spec: &TorsionalSpec, settings: &SimSettings) -> Result<SimResul
         spec,
         locks: locks.clone(),
         n,
-        mass: spec.inertias.iter().map(|j| j.inertia_kg_m2).collect(),
-        ground_c: spec
-            .inertias
-            .iter()
-            .map(|j| j.damping_nm_s_per_rad)
+        mass: (0..n)
+            .map(|i| spec.inertias.get(i).map_or(0.0, |j| j.inertia_kg_m2))
+            .collect(),
+        block: block.clone(),
+        observed: observed.clone(),
+        ground_c: (0..n)
+            .map(|i| spec.inertias.get(i).map_or(0.0, |j| j.damping_nm_s_per_rad))
             .collect(),
         shafts,
         meshes,
@@ -327,7 +335,7 @@ pub fn simulate(spec: &TorsionalSpec, settings: &SimSettings) -> Result<SimResul
             g_pinv: Matrix::zeros(0, 0),
             lock_row: vec![],
         }),
-        theta0: spec.inertias.iter().map(|j| j.initial_angle_rad).collect(),
+        theta0: (0..n).map(|i| spec.initial_angle_rad(i)).collect(),
         ev_map: vec![],
         th: vec![0.0; n],
         om: vec![0.0; n],
@@ -336,11 +344,7 @@ pub fn simulate(spec: &TorsionalSpec, settings: &SimSettings) -> Result<SimResul
     // start: all open with the given speeds, then lock what starts locked
     h.mode = h.mode_for(&open)?;
     let m0 = h.m();
-    let w0: Vec<f64> = spec
-        .inertias
-        .iter()
-        .map(|j| j.initial_speed_rad_s)
-        .collect();
+    let w0: Vec<f64> = (0..n).map(|i| spec.initial_speed_rad_s(i)).collect();
     let mut y: Vec<f64> = vec![0.0; 2 * m0 + nx + 2];
     for j in 0..m0 {
         y[m0 + j] = (0..n).map(|i| h.mode.p[(j, i)] * w0[i]).sum();
@@ -373,8 +377,11 @@ pub fn simulate(spec: &TorsionalSpec, settings: &SimSettings) -> Result<SimResul
     let mut next_sample: Vec<u64> = vec![0; samples.len()];
     let n_out = (settings.duration_s / settings.output_dt_s).round() as u64;
 
-    let mut names: Vec<String> = base.names.iter().map(|x| format!("speed:{x}")).collect();
-    names.extend(base.names.iter().map(|x| format!("angle:{x}")));
+    let mut names: Vec<String> = observed
+        .iter()
+        .map(|&i| format!("speed:{}", base.names[i]))
+        .collect();
+    names.extend(observed.iter().map(|&i| format!("angle:{}", base.names[i])));
     names.extend(spec.shafts.iter().map(|s| format!("torque:{}", s.name)));
     names.extend(h.meshes.iter().map(|m| format!("force:{}", m.name)));
     names.extend(h.elements.iter().map(|e| format!("torque:{}", e.name)));
@@ -570,11 +577,11 @@ fn record(h: &mut Hybrid, spec: &TorsionalSpec, t: f64, y: &[f64], columns: &mut
     h.full(y);
     let x: Vec<f64> = y[2 * m..2 * m + h.nx].to_vec();
     let mut c = 0;
-    for i in 0..h.n {
+    for &i in &h.observed {
         columns[c].push(h.om[i]);
         c += 1;
     }
-    for i in 0..h.n {
+    for &i in &h.observed {
         columns[c].push(h.th[i]);
         c += 1;
     }

@@ -343,9 +343,23 @@ pub struct TorsionalSpec {
     /// equivalent parameters to calibrate; [`crate::model::identify::IdentifySpec`]).
     #[serde(default)]
     pub identify: Option<crate::model::identify::IdentifySpec>,
+    /// A linear structure whose free DOFs join the inertias (Timoshenko shafts, FE
+    /// bodies, bearings, housings, 3D gear pairs; see [`super::structure`]); its DOFs
+    /// are named `node.dof` wherever an inertia can be named.
+    #[serde(default)]
+    pub structure: Option<crate::system::model::ModelFile>,
+    /// Condense the structure (Craig-Bampton on the DOFs the elements name), keeping
+    /// its fixed-interface modes up to this frequency [Hz]; absent: every DOF kept.
+    #[serde(default)]
+    pub structure_modes_up_to_hz: Option<f64>,
     /// Directory that relative file names (measured loads) are taken from.
     #[serde(skip)]
     pub base_dir: Option<std::path::PathBuf>,
+    /// The assembled structure, built on first use (structure once, values many: the
+    /// clutch states and the simulation reuse it). Clones share it; change
+    /// `structure` only on a fresh spec.
+    #[serde(skip)]
+    pub(crate) built_structure: std::sync::OnceLock<std::sync::Arc<super::structure::StructureBlock>>,
 }
 
 impl TorsionalSpec {
@@ -370,16 +384,96 @@ impl TorsionalSpec {
         }
     }
 
-    /// The index of inertia `name`, or an error naming `by`, the reference.
+    /// The index of inertia `name`, or of the structure DOF labelled `name`
+    /// (`node.dof`, after the inertias), or an error naming `by`, the reference.
     pub fn inertia_index(&self, name: &str, by: String) -> Result<usize> {
-        self.inertias
-            .iter()
-            .position(|j| j.name == name)
-            .ok_or_else(|| Error::UnknownName {
-                kind: "inertia",
-                name: name.to_string(),
-                by,
-            })
+        if let Some(i) = self.inertias.iter().position(|j| j.name == name) {
+            return Ok(i);
+        }
+        if let Some(b) = self.structure_block()? {
+            if let Some(i) = b.index(name) {
+                return Ok(i);
+            }
+            if super::structure::looks_like_dof(name) {
+                return Err(Error::param(
+                    by,
+                    format!("`{name}` is not a free DOF of the structure (unknown node, or fixed by a support)"),
+                ));
+            }
+        }
+        Err(Error::UnknownName {
+            kind: "inertia",
+            name: name.to_string(),
+            by,
+        })
+    }
+
+    /// The assembled `[structure]`, if the model has one (built once, then shared).
+    pub fn structure_block(&self) -> Result<Option<std::sync::Arc<super::structure::StructureBlock>>> {
+        let Some(st) = &self.structure else {
+            return Ok(None);
+        };
+        if let Some(b) = self.built_structure.get() {
+            return Ok(Some(b.clone()));
+        }
+        // every name an element gives (the interface, if the structure is condensed)
+        let mut refs: Vec<&str> = Vec::new();
+        for s in &self.shafts {
+            refs.extend(s.between.iter().map(|x| x.as_str()));
+        }
+        for c in &self.clutches {
+            refs.extend(c.between.iter().map(|x| x.as_str()));
+        }
+        for f in &self.frictions {
+            refs.push(&f.inertia);
+            refs.extend(f.other.as_deref());
+        }
+        for g in &self.gears {
+            refs.extend([g.driver.as_str(), g.driven.as_str()]);
+        }
+        for m in &self.meshes {
+            refs.extend([m.driver.as_str(), m.driven.as_str()]);
+        }
+        for p in &self.planetary {
+            refs.extend([p.sun.as_str(), p.ring.as_str(), p.carrier.as_str()]);
+            refs.extend(p.planets.iter().map(|x| x.as_str()));
+        }
+        refs.extend(self.torques.iter().map(|t| t.inertia.as_str()));
+        refs.extend(self.loads.iter().map(|l| l.inertia()));
+        refs.extend(self.drives.iter().map(|d| d.inertia()));
+        let b = std::sync::Arc::new(super::structure::StructureBlock::build(
+            st,
+            self.base_dir.as_deref(),
+            self.inertias.len(),
+            &refs,
+            self.structure_modes_up_to_hz,
+        )?);
+        let _ = self.built_structure.set(b.clone());
+        Ok(Some(b))
+    }
+
+    /// Initial angle of coordinate `i` [rad]: the inertia's, 0 for a structure DOF.
+    pub fn initial_angle_rad(&self, i: usize) -> f64 {
+        self.inertias.get(i).map_or(0.0, |j| j.initial_angle_rad)
+    }
+
+    /// Initial speed of coordinate `i` [rad/s]: the inertia's, 0 for a structure DOF.
+    pub fn initial_speed_rad_s(&self, i: usize) -> f64 {
+        self.inertias.get(i).map_or(0.0, |j| j.initial_speed_rad_s)
+    }
+
+    /// Number of coordinates: the inertias, then the structure's free DOFs.
+    pub fn n_coordinates(&self) -> Result<usize> {
+        Ok(self.inertias.len() + self.structure_block()?.map_or(0, |b| b.ndof()))
+    }
+
+    /// Names of the coordinates: the inertias, then the structure DOF labels.
+    pub fn coordinate_names(&self) -> Result<Vec<String>> {
+        let mut v: Vec<String> = self.inertias.iter().map(|j| j.name.clone()).collect();
+        if let Some(b) = self.structure_block()? {
+            v.extend(b.labels.iter().cloned());
+        }
+        Ok(v)
     }
 
     /// The clutches and the friction elements as one list of lockable elements, in

@@ -59,7 +59,13 @@ pub(super) struct Hybrid<'a> {
     pub(super) spec: &'a TorsionalSpec,
     pub(super) locks: Vec<ClutchSpec>,
     pub(super) n: usize,
+    /// Inertias' masses on the diagonal (zero on the structure's coordinates, whose
+    /// mass matrix is `block`'s).
     pub(super) mass: Vec<f64>,
+    /// The linear structure on coordinates `offset..` (see [`super::super::structure`]).
+    pub(super) block: Option<std::sync::Arc<super::super::structure::StructureBlock>>,
+    /// Coordinates with `speed:` and `angle:` output columns.
+    pub(super) observed: Vec<usize>,
     pub(super) ground_c: Vec<f64>,
     pub(super) shafts: Vec<(usize, Option<usize>, f64, f64, f64)>,
     pub(super) meshes: Vec<MeshLine>,
@@ -95,7 +101,8 @@ impl<'a> Hybrid<'a> {
         let tm = TorsionalModel::with_locks(self.spec, &self.locks, &key)?;
         let t = tm.transform.clone();
         let (n, m) = (t.nrows(), t.ncols());
-        let mt = Matrix::from_fn(n, m, |i, j| self.mass[i] * t[(i, j)]);
+        // M T with M the inertias' diagonal and the structure's block
+        let mt = &tm.mass * &t;
         let mr = t.transpose() * &mt;
         let inv = if m > 0 {
             let lu = mr.partial_piv_lu();
@@ -190,6 +197,20 @@ impl<'a> Hybrid<'a> {
                 p_diss += c * om[i] * om[i];
             }
         }
+        if let Some(b) = &self.block {
+            // -K_s u - C_s u' on the structure's coordinates
+            let (o, ns) = (b.offset, b.ndof());
+            let (k, c) = (&b.stiffness, &b.damping);
+            for i in 0..ns {
+                let (mut fk, mut fc) = (0.0, 0.0);
+                for j in 0..ns {
+                    fk += k[(i, j)] * th[o + j];
+                    fc += c[(i, j)] * om[o + j];
+                }
+                f[o + i] -= fk + fc;
+                p_diss += fc * om[o + i];
+            }
+        }
         for &(a, b, k, c, r) in &self.shafts {
             let tw = r * th[a] - b.map_or(0.0, |b| th[b]);
             let rate = r * om[a] - b.map_or(0.0, |b| om[b]);
@@ -201,9 +222,9 @@ impl<'a> Hybrid<'a> {
             p_diss += c * rate * rate;
         }
         for ml in &self.meshes {
-            let (force, el, rate) = mesh_force(ml, th, om);
+            let (force, el, rate, line) = mesh_force(ml, th, om);
             p_diss += (force - el) * rate;
-            for (k, &(i, c)) in ml.coeffs.iter().enumerate() {
+            for (k, &(i, c)) in line.iter().enumerate() {
                 let mut g = force * c;
                 if k == 0 && ml.efficiency < 1.0 {
                     // the driver: power flowing out of it costs 1/eta, back in gives
@@ -244,28 +265,51 @@ impl<'a> Hybrid<'a> {
             .chunks(n)
             .map(|a| a.iter().zip(&self.f).map(|(a, f)| a * f).sum())
             .collect();
-        mode.t_rows
+        let acc: Vec<f64> = mode
+            .t_rows
             .iter()
-            .enumerate()
-            .map(|(i, row)| {
-                let acc: f64 = row.iter().map(|&(j, tij)| tij * qdd[j]).sum();
-                mode.g_pinv[(row_g, i)] * (self.mass[i] * acc - self.f[i])
-            })
+            .map(|row| row.iter().map(|&(j, tij)| tij * qdd[j]).sum())
+            .collect();
+        let ma = self.mass_times(&acc);
+        (0..n)
+            .map(|i| mode.g_pinv[(row_g, i)] * (ma[i] - self.f[i]))
             .sum()
+    }
+
+    /// `M v` over the full coordinates (the inertias' diagonal and the structure's
+    /// mass block).
+    pub(super) fn mass_times(&self, v: &[f64]) -> Vec<f64> {
+        let mut out: Vec<f64> = self.mass.iter().zip(v).map(|(m, v)| m * v).collect();
+        if let Some(b) = &self.block {
+            let (o, ns) = (b.offset, b.ndof());
+            for i in 0..ns {
+                out[o + i] += (0..ns).map(|j| b.mass[(i, j)] * v[o + j]).sum::<f64>();
+            }
+        }
+        out
+    }
+
+    /// Kinetic energy `v^T M v / 2` [J] of full velocities `v`.
+    pub(super) fn kinetic_j(&self, v: &[f64]) -> f64 {
+        0.5 * self.mass_times(v).iter().zip(v).map(|(a, b)| a * b).sum::<f64>()
     }
 
     pub(super) fn stored_energy_j(&self) -> f64 {
         let (th, om) = (&self.th, &self.om);
-        let mut e = 0.0;
-        for i in 0..self.n {
-            e += 0.5 * self.mass[i] * om[i] * om[i];
+        let mut e = self.kinetic_j(om);
+        if let Some(b) = &self.block {
+            let (o, ns) = (b.offset, b.ndof());
+            for i in 0..ns {
+                let ku: f64 = (0..ns).map(|j| b.stiffness[(i, j)] * th[o + j]).sum();
+                e += 0.5 * th[o + i] * ku;
+            }
         }
         for &(a, b, k, _, r) in &self.shafts {
             let tw = r * th[a] - b.map_or(0.0, |b| th[b]);
             e += 0.5 * k * tw * tw;
         }
         for ml in &self.meshes {
-            let c = ml.penetration(ml.delta(th));
+            let c = ml.flank(th).0;
             e += 0.5 * ml.stiffness(th) * c * c;
         }
         e
@@ -280,9 +324,7 @@ impl<'a> Hybrid<'a> {
     /// projected); returns the kinetic energy lost [J].
     pub(super) fn switch(&mut self, new: Vec<Lock>, y: &mut Vec<f64>) -> Result<f64> {
         self.full(y);
-        let ke0: f64 = (0..self.n)
-            .map(|i| 0.5 * self.mass[i] * self.om[i] * self.om[i])
-            .sum();
+        let ke0 = self.kinetic_j(&self.om);
         let mode = self.mode_for(&new)?;
         let m = mode.t.ncols();
         let q: Vec<f64> = (0..m)
@@ -304,9 +346,7 @@ impl<'a> Hybrid<'a> {
         self.mode = mode;
         self.state = new;
         self.full(y);
-        let ke1: f64 = (0..self.n)
-            .map(|i| 0.5 * self.mass[i] * self.om[i] * self.om[i])
-            .sum();
+        let ke1 = self.kinetic_j(&self.om);
         self.rebuild_events();
         Ok(ke0 - ke1)
     }
@@ -407,14 +447,20 @@ impl<'a> Hybrid<'a> {
 /// Mesh force `F` [N], its elastic part and the compression rate `delta'` [m/s] of a
 /// mesh line, by the one mesh force law ([`crate::parts::gear_mesh`]: dead zone of the
 /// backlash, seed 003 Eq. 14; no tension; damping ramped in over the first 0.1 um).
-pub(super) fn mesh_force(ml: &MeshLine, th: &[f64], om: &[f64]) -> (f64, f64, f64) {
-    let (pen, slope) = gear_mesh::penetration(ml.delta(th), ml.backlash_m);
-    let rate: f64 = ml.coeffs.iter().map(|&(i, c)| c * om[i]).sum();
+/// The functional the force acts along is the loaded flank's ([`MeshLine::flank`]),
+/// returned last.
+pub(super) fn mesh_force<'m>(
+    ml: &'m MeshLine,
+    th: &[f64],
+    om: &[f64],
+) -> (f64, f64, f64, &'m [(usize, f64)]) {
+    let (pen, slope, line) = ml.flank(th);
+    let rate: f64 = line.iter().map(|&(i, c)| c * om[i]).sum();
     if pen == 0.0 {
-        return (0.0, 0.0, rate);
+        return (0.0, 0.0, rate, line);
     }
     let f = gear_mesh::contact_force(pen, slope, rate, ml.stiffness(th), ml.damping_n_s_per_m);
-    (f.force_n, f.elastic_n, rate)
+    (f.force_n, f.elastic_n, rate, line)
 }
 
 impl EventSystem for Hybrid<'_> {
@@ -456,9 +502,7 @@ impl EventSystem for Hybrid<'_> {
         self.full(y);
         for ml in &self.meshes {
             if ml.backlash_m > 0.0 {
-                let d = ml.delta(&self.th);
-                out.push(d);
-                out.push(d + ml.backlash_m);
+                out.extend(ml.flank_events(&self.th));
             }
         }
         let m = self.m();

@@ -1,0 +1,193 @@
+//! A linear structure (Timoshenko shafts, discs, FE bodies, bearings, housing, 3D gear
+//! pairs) inside a torsional model (`[structure]`, `gearflex::torsional::structure`):
+//! limit tests against the run-up world it joins.
+//!
+//! The run-up integrates small vibrations about a prescribed rigid rotation with the
+//! driven shaft's end locked; the torsional model integrates absolute angles with a
+//! stiff speed servo in place of the lock. Two differences are physical, not
+//! numerical, and the tests account for them by closed forms:
+//! - the run-up leaves out the torque that accelerates the rigid rotation, so under a
+//!   ramp `alpha_p` the pinion's mesh force is lower by `J_p alpha_p / r_b1` in the
+//!   torsional model (`J_p` the pinion shaft and disc, from their dimensions);
+//! - the run-up reads the TVMS at the nominal angle, the torsional model at the
+//!   pinion's actual angle, which lags by the static wind-up (0.015 rad here, 0.05
+//!   mesh cycles), so mesh-frequency waveforms are compared by their statistics.
+
+use gearflex::analysis::runup::{run_modal, RunConfig, RunOutput};
+use gearflex::integrate::implicit::TrapezoidSettings;
+use gearflex::integrate::newmark::Scheme;
+use gearflex::system::builder::GearSystem;
+use gearflex::system::model::{ModelFile, SEED004_TOML, SEED004_TVMS_LINE};
+use gearflex::torsional::sim::{simulate, Integrator, SimResult, SimSettings};
+use gearflex::torsional::TorsionalSpec;
+use std::f64::consts::PI;
+
+/// The run-up model text as a `[structure]` table: top-level keys under
+/// `[structure]`, every table header prefixed, the sections a structure does not take
+/// (`[run]`, `[[loads]]`, `[[probes]]`, `[report]`) dropped, and the rotation lock
+/// of the driven shaft's end released.
+fn as_structure(run_up: &str) -> String {
+    let mut out = String::from("[structure]\n");
+    let mut skip = false;
+    for line in run_up.lines() {
+        let t = line.trim_start();
+        if t.starts_with('[') {
+            let name = t.trim_start_matches('[').split(']').next().unwrap_or("");
+            skip = matches!(name, "run" | "loads" | "probes" | "report");
+            if !skip {
+                out.push_str(if t.starts_with("[[") { "[[structure." } else { "[structure." });
+                out.push_str(t.trim_start_matches('['));
+                out.push('\n');
+            }
+            continue;
+        }
+        if skip {
+            continue;
+        }
+        out.push_str(&line.replace(
+            "fixed = [\"ux\", \"uy\", \"uz\", \"rz\"]",
+            "fixed = [\"ux\", \"uy\", \"uz\"]",
+        ));
+        out.push('\n');
+    }
+    out
+}
+
+const TORQUE_NM: f64 = 250.0;
+const RPM: f64 = 3000.0;
+const DUR_S: f64 = 0.04;
+const DT_S: f64 = 1e-5;
+
+/// The seed-004 rigid-disc model with shaft elements of `el` m and Rayleigh beta
+/// 5e-6 s (the paper's 1.5e-8 s would leave the start transient ringing through the
+/// comparison window), TVMS line `tvms`.
+fn base(el: f64, tvms: &str) -> String {
+    SEED004_TOML
+        .replace("rayleigh_beta_s = 1.5e-8", "rayleigh_beta_s = 5e-6")
+        .replace("max_element_length_m = 0.02", &format!("max_element_length_m = {el}"))
+        .replace(SEED004_TVMS_LINE, tvms)
+}
+
+/// The run-up from 0 to `RPM` over `DUR_S`.
+fn run_up(text: &str) -> RunOutput {
+    let sys = GearSystem::build(&ModelFile::parse(text, "seed004").unwrap()).unwrap();
+    let cfg = RunConfig {
+        speed_start_rpm: 0.0,
+        speed_end_rpm: RPM,
+        duration_s: DUR_S,
+        dt_s: DT_S,
+        scheme: Scheme::average_acceleration(),
+        modal_cutoff_hz: 0.0,
+    };
+    run_modal(&sys, &cfg, None).unwrap()
+}
+
+/// The same structure in a torsional model: the pinion torque rising smoothly over
+/// 20 ms (the run-up starts in static equilibrium; a step would ring the gear shaft's
+/// 480 Hz torsion mode, which beta damps by 0.8 %), a 1e9 N m/rad speed servo on the
+/// driven shaft's end ramping to the gear speed, the trapezoidal rule at the run-up's
+/// step. `extra` goes to the top level.
+fn torsional(text: &str, extra: &str) -> SimResult {
+    let (mut ts, mut tq): (Vec<f64>, Vec<f64>) = (0..=20)
+        .map(|k| {
+            let x = k as f64 / 20.0;
+            (0.02 * x, TORQUE_NM * x * x * (3.0 - 2.0 * x))
+        })
+        .unzip();
+    ts.push(DUR_S);
+    tq.push(TORQUE_NM);
+    let w_gear = -RPM * PI / 30.0 * 19.0 / 100.0;
+    let model = format!(
+        "name = \"limit\"\ninertias = []\n{extra}\n\
+         loads = [{{ kind = \"table\", inertia = \"B1_1.rz\", time_s = {ts:?}, torque_nm = {tq:?} }}]\n\
+         [[drives]]\nkind = \"speed\"\nname = \"servo\"\ninertia = \"B2_2.rz\"\nspeed_rad_s = {w_gear}\n\
+         ramp_s = {DUR_S}\nstiffness_nm_per_rad = 1e9\ndamping_nm_s_per_rad = 1.4e4\n{}",
+        as_structure(text)
+    );
+    let spec = TorsionalSpec::parse(&model, "limit").unwrap();
+    let settings = SimSettings {
+        duration_s: DUR_S,
+        output_dt_s: DT_S,
+        integrator: Integrator::Trapezoid(TrapezoidSettings {
+            h_s: DT_S,
+            rtol: 1e-8,
+            atol: 1e-12,
+            ..Default::default()
+        }),
+        progress: gearflex::io::Reporter::silent(),
+    };
+    simulate(&spec, &settings).unwrap()
+}
+
+/// Mean and standard deviation of the torsional model's mesh force and the run-up's
+/// (drive minus coast) over the second half.
+fn stats(res: &SimResult, out: &RunOutput) -> ([f64; 2], [f64; 2]) {
+    let f = res.column("force:mesh1").unwrap();
+    let (mut a, mut b) = (Vec::new(), Vec::new());
+    for (k, t) in res.time_s.iter().enumerate() {
+        if *t >= 0.5 * DUR_S {
+            let i = (t / DT_S).round() as usize;
+            a.push(f[k]);
+            b.push(out.drive_force_n[0][i] - out.coast_force_n[0][i]);
+        }
+    }
+    let ms = |v: &[f64]| {
+        let m = v.iter().sum::<f64>() / v.len() as f64;
+        [m, (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / v.len() as f64).sqrt()]
+    };
+    (ms(&a), ms(&b))
+}
+
+/// Base radius of the seed-004 pinion [m]: m z cos(alpha) / 2.
+fn rb1() -> f64 {
+    2.625e-3 * 19.0 * (20.0f64).to_radians().cos() / 2.0
+}
+
+/// Polar inertia of the pinion side [kg m^2], from the dimensions: the solid 36 mm
+/// shaft, 0.2 m, and the annular disc 18 .. 24.94 mm, 25 mm wide, steel 7800 kg/m^3.
+fn pinion_inertia() -> f64 {
+    let rho = 7800.0;
+    let ring = |ro: f64, ri: f64, l: f64| rho * PI * l * (ro.powi(4) - ri.powi(4)) / 2.0;
+    ring(0.018, 0.0, 0.2) + ring(0.0249375, 0.018, 0.025)
+}
+
+#[test]
+fn constant_mesh_stiffness_gives_the_run_up_force_less_the_inertia_torque() {
+    let text = base(0.1, "tvms = { kind = \"constant\", stiffness_n_per_m = 4e8 }");
+    let out = run_up(&text);
+    let res = torsional(&text, "");
+    let (h, r) = stats(&res, &out);
+    // the run-up: statics, F = T / r_b1
+    let f_static = TORQUE_NM / rb1();
+    assert!((r[0] / f_static - 1.0).abs() < 1e-6, "run-up {} vs {f_static}", r[0]);
+    // the torsional model: F = (T - J_p alpha_p) / r_b1
+    let alpha = RPM * PI / 30.0 / DUR_S;
+    let f_expected = (TORQUE_NM - pinion_inertia() * alpha) / rb1();
+    eprintln!(
+        "mesh force: run-up {:.2} N, torsional {:.2} N (std {:.2}), closed form {:.2} N",
+        r[0], h[0], h[1], f_expected
+    );
+    assert!((h[0] / f_expected - 1.0).abs() < 5e-4, "{} vs {f_expected}", h[0]);
+}
+
+#[test]
+fn tvms_run_up_statistics_agree_and_condensation_converges() {
+    let text = base(0.05, SEED004_TVMS_LINE);
+    let out = run_up(&text);
+    let full = torsional(&text, "");
+    let cond = torsional(&text, "structure_modes_up_to_hz = 20000.0");
+    let (h, r) = stats(&full, &out);
+    let inertia_n = pinion_inertia() * RPM * PI / 30.0 / DUR_S / rb1();
+    eprintln!(
+        "mesh force mean/std: torsional {:.1}/{:.1} N, run-up {:.1}/{:.1} N, run-up less inertia {:.1} N",
+        h[0], h[1], r[0], r[1], r[0] - inertia_n
+    );
+    assert!((h[0] / (r[0] - inertia_n) - 1.0).abs() < 5e-3);
+    assert!((h[1] / r[1] - 1.0).abs() < 0.03);
+    // Craig-Bampton with the modes to 20 kHz against every DOF
+    let (a, b) = (full.column("force:mesh1").unwrap(), cond.column("force:mesh1").unwrap());
+    let peak = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let dev = a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    eprintln!("condensed to 20 kHz: max deviation {dev:.1} N of peak {peak:.1} N");
+    assert!(dev < 0.01 * peak);
+}
