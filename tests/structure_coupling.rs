@@ -191,3 +191,141 @@ fn tvms_run_up_statistics_agree_and_condensation_converges() {
     eprintln!("condensed to 20 kHz: max deviation {dev:.1} N of peak {peak:.1} N");
     assert!(dev < 0.01 * peak);
 }
+
+/// The mixed model of `models/mixed_dtc_fe_housing.toml` (DTC motor, clutch, the
+/// seed-004 pair with the reduced thin-web FE gear on bearings in the reduced housing)
+/// with every structural stiffness x1000 (steel, bearings) and a constant mesh
+/// stiffness, against the torsional-only model of the same drivetrain: the pinion and
+/// the gear as rigid inertias (the pinion's from its dimensions, the gear body's the
+/// rigid-rotation inertia of its reduced mass), the mesh lumped along the line of
+/// action with the base radii. The motor, clutch, coupling and load are the same
+/// lines of the same file.
+#[test]
+fn mixed_model_with_a_stiff_structure_is_the_torsional_model() {
+    let file = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/mixed_dtc_fe_housing.toml"),
+    )
+    .unwrap();
+    let k_mesh = 4.0e8;
+    let const_tvms = format!("tvms = {{ kind = \"constant\", stiffness_n_per_m = {k_mesh} }}");
+    // a scenario without stick-slip chatter or backlash rattle, which turn a 1e-6
+    // difference into a different sequence of events: the clutch closed from the start,
+    // the load on from 20 ms
+    for want in ["schedule = [{ at_s = 0.05, closed = true }]", "at_s = 0.2, rise_s = 0.02", "tvms = ", "ball = "] {
+        assert!(file.contains(want), "the model file changed: no `{want}`");
+    }
+    let file = file
+        .replace(
+            "closed = false, kinetic_nm = 100.0, static_nm = 130.0, schedule = [{ at_s = 0.05, closed = true }]",
+            "closed = true, kinetic_nm = 100.0, static_nm = 130.0",
+        )
+        .replace("after_nm = 300.0, at_s = 0.2, rise_s = 0.02", "after_nm = 300.0, at_s = 0.02, rise_s = 0.02");
+    let mut stiff = String::new();
+    for line in file.lines() {
+        let l = if line.starts_with("tvms = ") {
+            const_tvms.clone()
+        } else if line.starts_with("ball = ") {
+            "radial_n_per_m = 1e12".to_string()
+        } else {
+            line.replace("youngs_modulus_pa = 200e9", "youngs_modulus_pa = 200e12")
+                .replace("axial_n_per_m = 5e7", "axial_n_per_m = 5e10")
+        };
+        stiff.push_str(&l);
+        stiff.push('\n');
+    }
+    let dur = 0.09;
+    let settings = |h: f64| SimSettings {
+        duration_s: dur,
+        output_dt_s: 1e-4,
+        integrator: Integrator::Trapezoid(TrapezoidSettings {
+            h_s: h,
+            rtol: 1e-8,
+            atol: 1e-12,
+            ..Default::default()
+        }),
+        progress: gearflex::io::Reporter::silent(),
+    };
+    let mixed = TorsionalSpec::parse(&stiff, "mixed").unwrap();
+    let block = mixed.structure_block().unwrap().unwrap();
+    let sys = &block.system;
+    let j_gear = {
+        let r: Vec<f64> = sys
+            .dof_labels
+            .iter()
+            .map(|l| ["B2_1.rz", "B2_2.rz", "O2.rz"].contains(&l.as_str()) as u8 as f64)
+            .collect();
+        let mut j = 0.0;
+        for a in 0..r.len() {
+            for b in 0..r.len() {
+                j += r[a] * sys.mass[(a, b)] * r[b];
+            }
+        }
+        j
+    };
+    let rb2 = 2.625e-3 * 100.0 * (20.0f64).to_radians().cos() / 2.0;
+    // the torsional-only model: the file's lines up to [structure], the structure DOFs
+    // renamed to the two rigid gears
+    let head: String = file
+        .lines()
+        .take_while(|l| !l.starts_with("[structure]"))
+        .filter(|l| !l.starts_with("structure_modes_up_to_hz"))
+        .map(|l| {
+            // the torsional world does not track the sense of rotation: the gear and the
+            // load turn +, so the resisting load torque is negative there
+            let l = l.replace("B1_1.rz", "pinion").replace("B2_2.rz", "gear");
+            format!("{}\n", l.replace("after_nm = 300.0", "after_nm = -300.0"))
+        })
+        .collect::<String>()
+        .replace(
+            "  { name = \"load\", inertia_kg_m2 = 0.8 },",
+            &format!(
+                "  {{ name = \"load\", inertia_kg_m2 = 0.8 }},\n  {{ name = \"pinion\", inertia_kg_m2 = {} }},\n  {{ name = \"gear\", inertia_kg_m2 = {j_gear} }},",
+                pinion_inertia_el(0.05)
+            ),
+        );
+    let lumped = format!(
+        "{head}\nmeshes = [{{ name = \"mesh1\", driver = \"pinion\", driven = \"gear\", driver_base_radius_m = {}, driven_base_radius_m = {rb2}, stiffness_n_per_m = {k_mesh}, damping_n_s_per_m = 0.0, backlash_m = 1.0e-4 }}]\n",
+        rb1()
+    );
+    // `meshes` must come before the first table: put it ahead of [[drives]]
+    let lumped = {
+        let (a, b) = lumped.split_at(lumped.find("[[drives]]").unwrap());
+        let mesh_line = lumped.lines().last().unwrap();
+        format!("{a}{mesh_line}\n{}", b.trim_end().trim_end_matches(mesh_line))
+    };
+    let torsional_only = TorsionalSpec::parse(&lumped, "lumped").unwrap();
+    let a = simulate(&mixed, &settings(2e-5)).unwrap();
+    let b = simulate(&torsional_only, &settings(2e-5)).unwrap();
+    let mean = |r: &SimResult, c: &str, sign: f64| {
+        let v: Vec<f64> = r
+            .time_s
+            .iter()
+            .zip(r.column(c).unwrap())
+            .filter(|(t, _)| **t >= 0.07)
+            .map(|(_, v)| sign * v)
+            .collect();
+        v.iter().sum::<f64>() / v.len() as f64
+    };
+    for (ca, cb, sign) in [
+        ("speed:motor", "speed:motor", 1.0),
+        ("speed:load", "speed:load", -1.0),
+        ("torque:clutch", "torque:clutch", 1.0),
+        ("force:mesh1", "force:mesh1", 1.0),
+    ] {
+        let (x, y) = (mean(&a, ca, sign), mean(&b, cb, 1.0));
+        eprintln!("{ca}: mixed {x:.4}, torsional-only {y:.4} ({:+.2e})", x / y - 1.0);
+        // measured: within 1e-5 (the x1000 stiffness leaves 1e-3 of the compliance)
+        assert!((x / y - 1.0).abs() < 1e-4, "{ca}: {x} vs {y}");
+    }
+    let (fa, fb) = (a.column("force:mesh1").unwrap(), b.column("force:mesh1").unwrap());
+    let peak = fb.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let dev = fa.iter().zip(fb).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    eprintln!("mesh force: max deviation {dev:.2} N of peak {peak:.1} N");
+    assert!(dev < 1e-3 * peak);
+}
+
+/// Polar inertia of the pinion side [kg m^2] (as [`pinion_inertia`]; the shaft's
+/// discretisation `_el` does not change it: consistent masses keep the total).
+fn pinion_inertia_el(_el: f64) -> f64 {
+    pinion_inertia()
+}
