@@ -515,3 +515,37 @@ torques = [{ inertia = "motor", torque_nm = 2.0 }]
     assert!(o.join("speeds.png").is_file());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_drivetrain_file_says_what_it_is() {
+    // no --torsional: a top-level `inertias` list makes it a drivetrain model, for
+    // modes and for run alike; the output equals the flagged command's
+    let (dir, f) = temp_model(
+        "says",
+        "c.toml",
+        r#"
+name = "clutch"
+inertias = [{ name = "a", inertia_kg_m2 = 0.2 }, { name = "b", inertia_kg_m2 = 0.05 }, { name = "c", inertia_kg_m2 = 0.15 }]
+shafts = [{ name = "s", between = ["a", "b"], stiffness_nm_per_rad = 1.0e4 }]
+clutches = [{ name = "bc", between = ["b", "c"] }]
+torques = [{ inertia = "a", torque_nm = 1.0 }]
+"#,
+    );
+    let flagged = gf(&["modes", "--torsional", f.to_str().unwrap(), "--json"]);
+    let plain = gf(&["modes", f.to_str().unwrap(), "--json"]);
+    assert!(plain.status.success(), "{}", String::from_utf8_lossy(&plain.stderr));
+    assert_eq!(plain.stdout, flagged.stdout);
+    let o = dir.join("o");
+    let out = gf(&["run", f.to_str().unwrap(), "--duration-s", "0.1", "--out", o.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    // a constant torque on a free train: a = T t / J_total on every inertia after 0.1 s
+    let csv = std::fs::read_to_string(o.join("torsional.csv")).unwrap();
+    let head: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let row: Vec<f64> = csv.lines().last().unwrap().split(',').map(|x| x.parse().unwrap()).collect();
+    let w_a = row[head.iter().position(|h| *h == "speed:a").unwrap()];
+    // mean speed of the shaft-coupled a-b: the open clutch leaves c at rest
+    let w_b = row[head.iter().position(|h| *h == "speed:b").unwrap()];
+    let mean = (0.2 * w_a + 0.05 * w_b) / 0.25;
+    assert!((mean / (1.0 * 0.1 / 0.25) - 1.0).abs() < 1e-6, "{mean}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

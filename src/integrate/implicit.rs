@@ -62,8 +62,10 @@ pub struct TrapezoidKernel {
     f1: Vec<f64>,
     yp: Vec<f64>,
     jac: Option<Matrix>,
-    /// The iteration matrix's factors and the step they are for.
-    lu: Option<(f64, faer::linalg::solvers::PartialPivLu<f64>)>,
+    /// The iteration matrix's factors for the steps they are for (a few: steps that
+    /// land on control samples and output times alternate with the full step), all
+    /// for the current Jacobian.
+    lu: Vec<(f64, faer::linalg::solvers::PartialPivLu<f64>)>,
     /// The step to try next [s] (`h_s` unless Newton failed recently).
     h_next: f64,
 }
@@ -93,7 +95,7 @@ impl Trapezoid {
                 f1: vec![0.0; dim],
                 yp: vec![0.0; dim],
                 jac: None,
-                lu: None,
+                lu: Vec::new(),
                 h_next: settings.h_s,
             },
             dim,
@@ -165,11 +167,17 @@ impl StepKernel for TrapezoidKernel {
         sys.rhs(t, y, f0);
         if self.jac.is_none() {
             self.jac = Some(fd_jacobian(sys, t, y, f0, yp, f1));
-            self.lu = None;
+            self.lu.clear();
         }
-        if self.lu.as_ref().is_none_or(|(hl, _)| *hl != h) {
-            self.lu = Some((h, iteration_matrix(self.jac.as_ref().unwrap(), h)));
+        let mut at = self.lu.iter().position(|(hl, _)| *hl == h);
+        if at.is_none() {
+            if self.lu.len() >= 3 {
+                self.lu.remove(0);
+            }
+            self.lu.push((h, iteration_matrix(self.jac.as_ref().unwrap(), h)));
+            at = Some(self.lu.len() - 1);
         }
+        let mut at = at.unwrap();
         // explicit Euler predictor
         for i in 0..n {
             out[i] = y[i] + h * f0[i];
@@ -182,10 +190,12 @@ impl StepKernel for TrapezoidKernel {
                 sys.rhs(t + h, out, f1);
                 let fr = f1.to_vec();
                 let jac = fd_jacobian(sys, t + h, out, &fr, yp, f1);
-                self.lu = Some((h, iteration_matrix(&jac, h)));
+                self.lu.clear();
+                self.lu.push((h, iteration_matrix(&jac, h)));
+                at = 0;
                 self.jac = Some(jac);
             }
-            let lu = &self.lu.as_ref().unwrap().1;
+            let lu = &self.lu[at].1;
             sys.rhs(t + h, out, f1);
             let r = Matrix::from_fn(n, 1, |i, _| -(out[i] - y[i] - 0.5 * h * (f0[i] + f1[i])));
             let r0: f64 = (0..nc).map(|i| r[(i, 0)].abs()).fold(0.0, f64::max);
@@ -252,9 +262,12 @@ impl StepKernel for TrapezoidKernel {
         self.h_next = (2.0 * self.h_next).min(self.settings.h_s);
     }
 
-    fn restart(&mut self) {
-        self.jac = None;
-    }
+    /// A stint starts (after an output time, a control sample, an event or a change of
+    /// the system). The Jacobian is kept: a system of another dimension is detected in
+    /// `step`, and a stale one shows as slow Newton convergence, which takes a fresh
+    /// one (dropping it at every stop made a Jacobian per step for a model with a
+    /// controller sampled at the step, and a Jacobian is `dim` right-hand sides).
+    fn restart(&mut self) {}
 
     fn event_tolerance_s(&self) -> f64 {
         self.settings.event_tolerance_s

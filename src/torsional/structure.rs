@@ -53,6 +53,8 @@ pub struct StructureBlock {
     /// Index of the first structure coordinate among the model's coordinates (after
     /// the inertias).
     pub offset: usize,
+    /// `[K_s | C_s]` row by row, flat (the simulation's hot loop reads these).
+    pub kc_rows: Vec<f64>,
 }
 
 impl StructureBlock {
@@ -108,11 +110,13 @@ impl StructureBlock {
             Matrix::from_fn(mm.nrows(), mm.ncols(), |i, j| a * mm[(i, j)] + b * kk[(i, j)])
         };
         let Some(fc) = modes_up_to_hz else {
+            let damping = rayleigh(&system.mass, &system.stiffness);
             return Ok(StructureBlock {
                 labels: system.dof_labels.clone(),
                 mass: system.mass.clone(),
+                kc_rows: kc_rows(&system.stiffness, &damping),
                 stiffness: system.stiffness.clone(),
-                damping: rayleigh(&system.mass, &system.stiffness),
+                damping,
                 kept: (0..n).map(Some).collect(),
                 system,
                 offset,
@@ -202,6 +206,7 @@ impl StructureBlock {
             system,
             labels,
             mass,
+            kc_rows: kc_rows(&stiffness, &damping),
             stiffness,
             damping,
             kept,
@@ -280,6 +285,17 @@ impl StructureBlock {
         }
         v
     }
+}
+
+/// `[K | C]` row by row, flat: row `i` is `K[i, ..]` then `C[i, ..]`.
+fn kc_rows(k: &Matrix, c: &Matrix) -> Vec<f64> {
+    let n = k.nrows();
+    let mut v = Vec::with_capacity(2 * n * n);
+    for i in 0..n {
+        v.extend((0..n).map(|j| k[(i, j)]));
+        v.extend((0..n).map(|j| c[(i, j)]));
+    }
+    v
 }
 
 /// Is `label` shaped like a structure DOF label (`node.ux` .. `node.rz`, `body.qK`)?

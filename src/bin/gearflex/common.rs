@@ -52,6 +52,20 @@ pub fn is_mesh(p: &Option<PathBuf>) -> bool {
         .unwrap_or(false)
 }
 
+/// Does the model file say it is a torsional model (a top-level `inertias` list)? The
+/// file says what it is; `--torsional` is no longer needed to read one. A file that
+/// does not parse is left to the loader, whose error names the line.
+pub fn is_torsional_file(p: &Option<PathBuf>) -> bool {
+    let Some(p) = p else { return false };
+    if is_mesh(&Some(p.clone())) {
+        return false;
+    }
+    std::fs::read_to_string(p)
+        .ok()
+        .and_then(|t| t.parse::<toml::Table>().ok())
+        .is_some_and(|t| t.contains_key("inertias"))
+}
+
 pub fn print_freqs(f: &[f64], json: bool) {
     if json {
         println!("{}", serde_json::json!({ "frequencies_hz": f }));

@@ -13,7 +13,7 @@ mod run;
 mod simplify;
 mod ste;
 
-use common::{is_mesh, SolidArgs};
+use common::{is_mesh, is_torsional_file, SolidArgs};
 
 #[derive(Parser)]
 #[command(
@@ -262,10 +262,10 @@ fn main() -> ExitCode {
             quiet,
             duration_s,
             dt_s,
-            torsional: true,
+            torsional,
             implicit_step_s,
             ..
-        } => run::torsional(
+        } if torsional || is_torsional_file(&model) => run::torsional(
             &model,
             &out,
             quiet,
@@ -310,9 +310,9 @@ fn main() -> ExitCode {
             model,
             json,
             count,
-            torsional: true,
+            torsional,
             ..
-        } => modes::torsional(&model, json, count),
+        } if torsional || is_torsional_file(&model) => modes::torsional(&model, json, count),
         Cmd::Modes {
             model, json, count, ..
         } => modes::system(&model, json, count),

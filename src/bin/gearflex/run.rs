@@ -228,12 +228,24 @@ pub fn torsional(
     }
     let mut settings = SimSettings::dopri(duration_s, dt_s, 1e-8);
     settings.progress = gearflex::io::Reporter::terminal_if(!quiet);
+    // the integrator from what the model holds: a structure's stiff DOFs (bearings,
+    // housing, FE bodies) need the implicit rule, at 2e-5 s unless given, with Newton
+    // tolerances for absolute angles beside micrometre deflections
+    let structure = spec.structure.is_some();
+    let implicit_step_s = implicit_step_s.or(structure.then_some(2e-5));
     if let Some(h) = implicit_step_s {
-        settings.integrator =
-            Integrator::Trapezoid(gearflex::integrate::implicit::TrapezoidSettings {
-                h_s: h,
-                ..Default::default()
-            });
+        let mut ts = gearflex::integrate::implicit::TrapezoidSettings {
+            h_s: h,
+            ..Default::default()
+        };
+        if structure {
+            ts.rtol = 1e-8;
+            ts.atol = 1e-12;
+        }
+        settings.integrator = Integrator::Trapezoid(ts);
+        if !quiet {
+            println!("integrator: implicit trapezoidal rule, step {h:e} s");
+        }
     }
     let wall = std::time::Instant::now();
     let r = simulate(&spec, &settings)?;
@@ -267,7 +279,11 @@ pub fn torsional(
         e.stored_end_j - e.stored_start_j,
         e.residual_j()
     );
-    let names: Vec<String> = spec.inertias.iter().map(|j| j.name.clone()).collect();
+    let names: Vec<String> = r
+        .names
+        .iter()
+        .filter_map(|n| n.strip_prefix("speed:").map(str::to_string))
+        .collect();
     let speeds: Vec<Vec<f64>> = names
         .iter()
         .map(|n| r.column(&format!("speed:{n}")).map(|c| c.to_vec()))

@@ -200,15 +200,13 @@ impl<'a> Hybrid<'a> {
         if let Some(b) = &self.block {
             // -K_s u - C_s u' on the structure's coordinates
             let (o, ns) = (b.offset, b.ndof());
-            let (k, c) = (&b.stiffness, &b.damping);
-            for i in 0..ns {
-                let (mut fk, mut fc) = (0.0, 0.0);
-                for j in 0..ns {
-                    fk += k[(i, j)] * th[o + j];
-                    fc += c[(i, j)] * om[o + j];
-                }
+            let (u, v) = (&th[o..o + ns], &om[o..o + ns]);
+            for (i, row) in b.kc_rows.chunks_exact(2 * ns).enumerate() {
+                let (kr, cr) = row.split_at(ns);
+                let fk: f64 = kr.iter().zip(u).map(|(a, b)| a * b).sum();
+                let fc: f64 = cr.iter().zip(v).map(|(a, b)| a * b).sum();
                 f[o + i] -= fk + fc;
-                p_diss += fc * om[o + i];
+                p_diss += fc * v[i];
             }
         }
         for &(a, b, k, c, r) in &self.shafts {
