@@ -549,3 +549,39 @@ torques = [{ inertia = "a", torque_nm = 1.0 }]
     assert!((mean / (1.0 * 0.1 / 0.25) - 1.0).abs() < 1e-6, "{mean}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn set_changes_a_parameter_by_its_path() {
+    // two equal inertias on one shaft: f = sqrt(k (1/J_a + 1/J_b)) / 2 pi; doubling b's
+    // inertia by --set moves the frequency to the closed form of the new values
+    let (dir, f) = temp_model(
+        "set",
+        "s.toml",
+        r#"
+name = "pair"
+inertias = [{ name = "a", inertia_kg_m2 = 0.1 }, { name = "b", inertia_kg_m2 = 0.1 }]
+shafts = [{ name = "s", between = ["a", "b"], stiffness_nm_per_rad = 1.0e4 }]
+"#,
+    );
+    let freq = |extra: &[&str]| -> f64 {
+        let mut args = vec!["modes", f.to_str().unwrap(), "--json"];
+        args.extend_from_slice(extra);
+        let out = gf(&args);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        v["frequencies_hz"][1].as_f64().unwrap()
+    };
+    let tau = std::f64::consts::TAU;
+    assert!((freq(&[]) / ((1.0e4f64 * 20.0).sqrt() / tau) - 1.0).abs() < 1e-10);
+    let changed = freq(&["--set", "inertias.b.inertia_kg_m2=0.2", "--set", "shafts.s.stiffness_nm_per_rad=4e4"]);
+    assert!((changed / ((4.0e4f64 * 15.0).sqrt() / tau) - 1.0).abs() < 1e-10, "{changed}");
+    // a wrong entry name, a wrong key: errors that name what is there
+    let out = gf(&["modes", f.to_str().unwrap(), "--set", "inertias.c.inertia_kg_m2=1"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("its names: `a`, `b`"));
+    let out = gf(&["modes", f.to_str().unwrap(), "--set", "inertias.b.inertia=1"]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("(with --set)") && err.contains("unknown field `inertia`"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

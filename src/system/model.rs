@@ -447,6 +447,31 @@ impl ModelFile {
         m.base_dir = path.parent().map(|p| p.to_path_buf());
         Ok(m)
     }
+
+    /// Parse `text` (named `file` in errors) with parameters changed by path first
+    /// ([`crate::model::path`]).
+    pub fn parse_with(text: &str, file: &str, sets: &[(String, toml::Value)]) -> Result<Self> {
+        if sets.is_empty() {
+            return Self::parse(text, file);
+        }
+        let text = crate::model::path::apply(text, sets, file)?;
+        Self::parse(&text, &format!("{file} (with --set)"))
+    }
+
+    /// [`Self::load`] with parameters changed by path first.
+    pub fn load_with(path: &std::path::Path, sets: &[(String, toml::Value)]) -> Result<Self> {
+        if sets.is_empty() {
+            return Self::load(path);
+        }
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| crate::error::Error::Io {
+            path: file.clone(),
+            source: e,
+        })?;
+        let mut m = Self::parse_with(&text, &file, sets)?;
+        m.base_dir = path.parent().map(|p| p.to_path_buf());
+        Ok(m)
+    }
 }
 
 /// Built-in seed-004 model with the driven gear as a Guyan-reduced thick-web FE body.

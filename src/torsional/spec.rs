@@ -376,6 +376,25 @@ impl TorsionalSpec {
         Ok(s)
     }
 
+    /// [`Self::load`] with parameters changed by path first
+    /// ([`crate::model::path`]: `structure.bearings.B1_1.radial_n_per_m`,
+    /// `inertias.motor.inertia_kg_m2`); errors in the changed file name it as
+    /// `FILE (with --set)`.
+    pub fn load_with(path: &std::path::Path, sets: &[(String, toml::Value)]) -> Result<Self> {
+        if sets.is_empty() {
+            return Self::load(path);
+        }
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
+            path: file.clone(),
+            source: e,
+        })?;
+        let text = crate::model::path::apply(&text, sets, &file)?;
+        let mut s = Self::parse(&text, &format!("{file} (with --set)"))?;
+        s.base_dir = path.parent().map(|p| p.to_path_buf());
+        Ok(s)
+    }
+
     /// A file named in the model, relative to the model file's directory.
     pub fn resolve(&self, file: &str) -> std::path::PathBuf {
         match &self.base_dir {

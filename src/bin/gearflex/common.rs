@@ -76,11 +76,21 @@ pub fn print_freqs(f: &[f64], json: bool) {
     }
 }
 
-pub fn load(model: &Option<PathBuf>) -> gearflex::error::Result<ModelFile> {
+pub fn load(model: &Option<PathBuf>, sets: &Sets) -> gearflex::error::Result<ModelFile> {
     match model {
-        Some(p) => ModelFile::load(p),
-        None => ModelFile::parse(SEED004_TOML, "<built-in seed004.toml>"),
+        Some(p) => ModelFile::load_with(p, sets),
+        None => ModelFile::parse_with(SEED004_TOML, "<built-in seed004.toml>", sets),
     }
+}
+
+/// Parameter changes of `--set PATH=VALUE`.
+pub type Sets = Vec<(String, toml::Value)>;
+
+/// Parse the `--set` arguments.
+pub fn sets(args: &[String]) -> gearflex::error::Result<Sets> {
+    args.iter()
+        .map(|a| gearflex::model::path::parse_assignment(a))
+        .collect()
 }
 
 pub fn spinner(msg: &'static str, quiet: bool) -> indicatif::ProgressBar {

@@ -13,7 +13,7 @@ mod run;
 mod simplify;
 mod ste;
 
-use common::{is_mesh, is_torsional_file, SolidArgs};
+use common::{is_mesh, is_torsional_file, sets, SolidArgs};
 
 #[derive(Parser)]
 #[command(
@@ -63,6 +63,11 @@ enum Cmd {
         /// (stiff models) instead of Dormand-Prince.
         #[arg(long)]
         implicit_step_s: Option<f64>,
+        /// Change a parameter of the model file by its path before the run, e.g.
+        /// `--set structure.bearings.B1_1.radial_n_per_m=2e8` (lists by entry name;
+        /// repeatable; see docs/model.md).
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        set: Vec<String>,
     },
     /// Print natural frequencies [Hz]: of a model file's assembled system (mean mesh
     /// stiffness), or of a solid mesh (.msh / .inp) with --free or --bearings.
@@ -92,6 +97,9 @@ enum Cmd {
         /// natural frequencies in every clutch state.
         #[arg(long)]
         torsional: bool,
+        /// Change a parameter of the model file by its path first (repeatable).
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        set: Vec<String>,
         #[command(flatten)]
         solid: SolidArgs,
     },
@@ -254,8 +262,18 @@ fn main() -> ExitCode {
             contact: Some(path_kind),
             duration_s,
             dt_s,
+            set,
             ..
-        } => run::contact(&model, &out, quiet, &path_kind, duration_s, dt_s),
+        } => {
+            if !set.is_empty() {
+                Err(gearflex::error::Error::param(
+                    "--set",
+                    "not available for contact-path chain files yet",
+                ))
+            } else {
+                run::contact(&model, &out, quiet, &path_kind, duration_s, dt_s)
+            }
+        }
         Cmd::Run {
             model,
             out,
@@ -264,18 +282,26 @@ fn main() -> ExitCode {
             dt_s,
             torsional,
             implicit_step_s,
+            set,
             ..
-        } if torsional || is_torsional_file(&model) => run::torsional(
-            &model,
-            &out,
-            quiet,
-            duration_s,
-            dt_s.unwrap_or(1e-4),
-            implicit_step_s,
-        ),
+        } if torsional || is_torsional_file(&model) => sets(&set).and_then(|s| {
+            run::torsional(
+                &model,
+                &out,
+                quiet,
+                duration_s,
+                dt_s.unwrap_or(1e-4),
+                implicit_step_s,
+                &s,
+            )
+        }),
         Cmd::Run {
-            model, out, quiet, ..
-        } => run::runup(&model, &out, quiet),
+            model,
+            out,
+            quiet,
+            set,
+            ..
+        } => sets(&set).and_then(|s| run::runup(&model, &out, quiet, &s)),
         Cmd::Modes {
             model,
             json,
@@ -311,11 +337,18 @@ fn main() -> ExitCode {
             json,
             count,
             torsional,
+            set,
             ..
-        } if torsional || is_torsional_file(&model) => modes::torsional(&model, json, count),
+        } if torsional || is_torsional_file(&model) => {
+            sets(&set).and_then(|s| modes::torsional(&model, json, count, &s))
+        }
         Cmd::Modes {
-            model, json, count, ..
-        } => modes::system(&model, json, count),
+            model,
+            json,
+            count,
+            set,
+            ..
+        } => sets(&set).and_then(|s| modes::system(&model, json, count, &s)),
         Cmd::Ste {
             pair,
             torques,

@@ -77,16 +77,17 @@ pub fn mesh(
 }
 
 /// Modes of a torsional model, per clutch state.
-pub fn torsional(model: &Option<PathBuf>, json: bool, count: Option<usize>) -> Result<()> {
+pub fn torsional(
+    model: &Option<PathBuf>,
+    json: bool,
+    count: Option<usize>,
+    sets: &super::common::Sets,
+) -> Result<()> {
     use gearflex::torsional::{TorsionalModel, TorsionalSpec};
     let path = model.as_ref().ok_or_else(|| {
         gearflex::error::Error::param("modes --torsional", "give the torsional model file")
     })?;
-    let text = std::fs::read_to_string(path).map_err(|e| gearflex::error::Error::Io {
-        path: path.display().to_string(),
-        source: e,
-    })?;
-    let spec = TorsionalSpec::parse(&text, &path.display().to_string())?;
+    let spec = TorsionalSpec::load_with(path, sets)?;
     let states = TorsionalModel::modes_per_clutch_state(&spec)?;
     let names: Vec<&str> = spec.clutches.iter().map(|c| c.name.as_str()).collect();
     let mut out = Vec::new();
@@ -130,8 +131,13 @@ pub fn torsional(model: &Option<PathBuf>, json: bool, count: Option<usize>) -> R
 }
 
 /// Modes of a system model (default: the built-in seed-004 pair).
-pub fn system(model: &Option<PathBuf>, json: bool, count: Option<usize>) -> Result<()> {
-    let m = load(model)?;
+pub fn system(
+    model: &Option<PathBuf>,
+    json: bool,
+    count: Option<usize>,
+    sets: &super::common::Sets,
+) -> Result<()> {
+    let m = load(model, sets)?;
     let sys = GearSystem::build(&m)?;
     let mut f = sys.natural_frequencies_hz()?;
     if let Some(c) = count {

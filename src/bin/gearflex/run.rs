@@ -6,18 +6,23 @@ use gearflex::system::model::{ModelFile, SEED004_TOML};
 use std::path::{Path, PathBuf};
 
 /// The run-up job on `model` (default: the two built-in seed-004 cases).
-pub fn runup(model: &Option<PathBuf>, out: &Path, quiet: bool) -> Result<()> {
+pub fn runup(
+    model: &Option<PathBuf>,
+    out: &Path,
+    quiet: bool,
+    sets: &super::common::Sets,
+) -> Result<()> {
     // the built-in job runs two cases: seed 004's damping, and beta = 5e-6 s
     let cases: gearflex::error::Result<Vec<(ModelFile, PathBuf)>> = match &model {
-        Some(_) => load(model).map(|m| vec![(m, out.to_path_buf())]),
-        None => load(&None).and_then(|m| {
+        Some(_) => load(model, sets).map(|m| vec![(m, out.to_path_buf())]),
+        None => load(&None, sets).and_then(|m| {
             let text = SEED004_TOML
                 .replace("rayleigh_beta_s = 1.5e-8", "rayleigh_beta_s = 5e-6")
                 .replace(
                     "name = \"seed004_rigid_discs\"",
                     "name = \"seed004_rigid_discs_beta5e-6\"",
                 );
-            let m2 = ModelFile::parse(&text, "<built-in seed004.toml, beta = 5e-6 s>")?;
+            let m2 = ModelFile::parse_with(&text, "<built-in seed004.toml, beta = 5e-6 s>", sets)?;
             Ok(vec![
                 (m.clone(), out.join(&m.name)),
                 (m2.clone(), out.join(&m2.name)),
@@ -215,6 +220,7 @@ pub fn torsional(
     duration_s: f64,
     dt_s: f64,
     implicit_step_s: Option<f64>,
+    sets: &super::common::Sets,
 ) -> gearflex::error::Result<()> {
     use gearflex::error::Error;
     use gearflex::torsional::sim::{simulate, Integrator, SimSettings};
@@ -222,7 +228,7 @@ pub fn torsional(
     let path = model
         .as_ref()
         .ok_or_else(|| Error::param("run --torsional", "give the torsional model file"))?;
-    let spec = TorsionalSpec::load(path)?;
+    let spec = TorsionalSpec::load_with(path, sets)?;
     if !(duration_s > 0.0 && dt_s > 0.0) {
         return Err(Error::param("--duration-s / --dt-s", "must be positive"));
     }
