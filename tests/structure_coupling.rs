@@ -88,6 +88,11 @@ fn run_up(text: &str) -> RunOutput {
 /// driven shaft's end ramping to the gear speed, the trapezoidal rule at the run-up's
 /// step. `extra` goes to the top level.
 fn torsional(text: &str, extra: &str) -> SimResult {
+    torsional_with(&as_structure(text), extra)
+}
+
+/// [`torsional`] with the `[structure]` table given as it is.
+fn torsional_with(structure: &str, extra: &str) -> SimResult {
     let (mut ts, mut tq): (Vec<f64>, Vec<f64>) = (0..=20)
         .map(|k| {
             let x = k as f64 / 20.0;
@@ -101,8 +106,7 @@ fn torsional(text: &str, extra: &str) -> SimResult {
         "name = \"limit\"\ninertias = []\n{extra}\n\
          loads = [{{ kind = \"table\", inertia = \"B1_1.rz\", time_s = {ts:?}, torque_nm = {tq:?} }}]\n\
          [[drives]]\nkind = \"speed\"\nname = \"servo\"\ninertia = \"B2_2.rz\"\nspeed_rad_s = {w_gear}\n\
-         ramp_s = {DUR_S}\nstiffness_nm_per_rad = 1e9\ndamping_nm_s_per_rad = 1.4e4\n{}",
-        as_structure(text)
+         ramp_s = {DUR_S}\nstiffness_nm_per_rad = 1e9\ndamping_nm_s_per_rad = 1.4e4\n{structure}"
     );
     let spec = TorsionalSpec::parse(&model, "limit").unwrap();
     let settings = SimSettings {
@@ -328,4 +332,59 @@ fn mixed_model_with_a_stiff_structure_is_the_torsional_model() {
 /// discretisation `_el` does not change it: consistent masses keep the total).
 fn pinion_inertia_el(_el: f64) -> f64 {
     pinion_inertia()
+}
+
+/// The mixed model's structure (`models/mixed_dtc_fe_housing.toml`: the reduced
+/// thin-web FE gear on bearings in series with the reduced housing) with the motor,
+/// clutch and load replaced by a speed servo on the gear body's seat and the torque on
+/// the pinion shaft's end, against the run-up of the same structure (the seat's
+/// rotation locked): the other limit of item 6. Constant mesh stiffness: the mesh
+/// force is `(T - J_p alpha_p) / r_b1` against the run-up's `T / r_b1`; with the
+/// potential-energy TVMS the second-half statistics agree as for the rigid-disc pair.
+#[test]
+fn mixed_structure_under_a_speed_source_is_the_run_up() {
+    let file = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/mixed_dtc_fe_housing.toml"),
+    )
+    .unwrap();
+    let structure = &file[file.find("[structure]\n").expect("a [structure] table")..];
+    // back to a run-up model: prefixes off, the seat's rotation locked, the torque on
+    let run_up_text = |tvms: &str| -> String {
+        let mut t = String::new();
+        for line in structure.lines().skip(1) {
+            let l = if line.starts_with("tvms = ") { tvms.to_string() } else { line.replace("structure.", "") };
+            t.push_str(&l);
+            t.push('\n');
+        }
+        t.replace("name = \"seed004 pair, thin-web FE gear, FE housing\"\n", "")
+            + "[[supports]]\nnode = \"B2_2\"\nfixed = [\"rz\"]\n[[loads]]\nnode = \"B1_1\"\ndof = \"rz\"\nvalue = 250.0\n"
+    };
+    let with_name = |t: String| format!("name = \"mixed structure\"\n{t}");
+    for (tvms, constant) in [
+        ("tvms = { kind = \"constant\", stiffness_n_per_m = 4e8 }", true),
+        (SEED004_TVMS_LINE, false),
+    ] {
+        let text = with_name(run_up_text(tvms));
+        let out = run_up(&text);
+        let st = structure
+            .lines()
+            .map(|l| if l.starts_with("tvms = ") { tvms } else { l })
+            .collect::<Vec<_>>()
+            .join("\n");
+        let res = torsional_with(&st, "");
+        let (h, r) = stats(&res, &out);
+        let inertia_n = pinion_inertia() * RPM * PI / 30.0 / DUR_S / rb1();
+        eprintln!(
+            "{}: torsional {:.1}/{:.1} N, run-up {:.1}/{:.1} N (mean/std), run-up less inertia {:.1} N",
+            if constant { "constant k" } else { "TVMS" },
+            h[0], h[1], r[0], r[1], r[0] - inertia_n
+        );
+        if constant {
+            assert!((r[0] * rb1() / TORQUE_NM - 1.0).abs() < 1e-6);
+            assert!((h[0] / (r[0] - inertia_n) - 1.0).abs() < 5e-4);
+        } else {
+            assert!((h[0] / (r[0] - inertia_n) - 1.0).abs() < 5e-3);
+            assert!((h[1] / r[1] - 1.0).abs() < 0.03);
+        }
+    }
 }

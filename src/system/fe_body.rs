@@ -99,8 +99,57 @@ pub fn body_mesh(spec: &FeBodySpec, base_dir: Option<&Path>, what: &str) -> Resu
     Mesh::load(&path, scale)
 }
 
+/// Reductions kept in this process (structure once, values many): the last
+/// [`REDUCTIONS_KEPT`], by everything a reduction reads.
+static REDUCTIONS: std::sync::Mutex<Vec<(String, std::sync::Arc<(ReducedBody, FeBodySummary)>)>> =
+    std::sync::Mutex::new(Vec::new());
+
+/// How many reductions [`reduce_body`] keeps for reuse.
+pub const REDUCTIONS_KEPT: usize = 4;
+
 /// Mesh, assemble and reduce one body. Master positions are in mesh coordinates.
+///
+/// A reduction is kept for reuse by the same process: a model read again with other
+/// bearing, mesh, drive or damping values (`--set`, a study, a limit test) gets the
+/// body's reduction without redoing it. The key is everything the reduction reads:
+/// the body's spec (mesh source and generator parameters, masters, method, origin),
+/// the material, the model's directory and, for a mesh file, its length and
+/// modification time. A reused reduction reports `reduce_wall_s = 0`.
 pub fn reduce_body(
+    spec: &FeBodySpec,
+    material: Isotropic,
+    base_dir: Option<&Path>,
+    what: &str,
+) -> Result<(ReducedBody, FeBodySummary)> {
+    let file = if spec.mesh.starts_with("builtin:") {
+        String::new()
+    } else {
+        let p = Path::new(&spec.mesh);
+        let p = match base_dir {
+            Some(d) if p.is_relative() => d.join(p),
+            _ => p.to_path_buf(),
+        };
+        std::fs::metadata(&p)
+            .map(|m| format!("{} {:?}", m.len(), m.modified().ok()))
+            .unwrap_or_default()
+    };
+    let key = format!("{spec:?}|{material:?}|{base_dir:?}|{file}");
+    if let Some((_, hit)) = REDUCTIONS.lock().ok().and_then(|c| c.iter().find(|(k, _)| *k == key).cloned()) {
+        let (red, mut summary) = (hit.0.clone(), hit.1.clone());
+        summary.reduce_wall_s = 0.0;
+        return Ok((red, summary));
+    }
+    let made = reduce_body_once(spec, material, base_dir, what)?;
+    if let Ok(mut c) = REDUCTIONS.lock() {
+        if c.len() >= REDUCTIONS_KEPT {
+            c.remove(0);
+        }
+        c.push((key, std::sync::Arc::new(made.clone())));
+    }
+    Ok(made)
+}
+
+fn reduce_body_once(
     spec: &FeBodySpec,
     material: Isotropic,
     base_dir: Option<&Path>,
