@@ -1,7 +1,8 @@
 //! Per-step cost of the seed-004 run-up: modal Sherman-Morrison-Woodbury solver
 //! (factor once) against the naive solver that refactorises every step.
 use criterion::{criterion_group, criterion_main, Criterion};
-use gearflex::analysis::runup::{run_modal, run_reference, RunConfig};
+use gearflex::analysis::runup::{run_modal, RunConfig};
+use gearflex::analysis::runup_reference::run_reference;
 use gearflex::integrate::newmark::Scheme;
 use gearflex::system::builder::GearSystem;
 use gearflex::system::model::{ModelFile, SEED004_TOML};

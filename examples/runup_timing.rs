@@ -4,7 +4,8 @@
 //! the accuracy of truncated modal bases against the full one.
 //!
 //! `cargo run --release --example runup_timing`
-use gearflex::analysis::runup::{run_modal, run_reference, RunConfig};
+use gearflex::analysis::runup::{run_modal, RunConfig};
+use gearflex::analysis::runup_reference::run_reference;
 use gearflex::job::run_config;
 use gearflex::system::builder::GearSystem;
 use gearflex::system::model::{ModelFile, SEED004_TOML};

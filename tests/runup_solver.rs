@@ -1,6 +1,7 @@
 //! The modal Sherman-Morrison-Woodbury run-up against the naive solver that
 //! refactorises every step, and steady behaviour with a constant mesh stiffness.
-use gearflex::analysis::runup::{run_modal, run_reference, RunConfig};
+use gearflex::analysis::runup::{run_modal, RunConfig};
+use gearflex::analysis::runup_reference::run_reference;
 use gearflex::integrate::newmark::Scheme;
 use gearflex::system::builder::GearSystem;
 use gearflex::system::model::{ModelFile, SEED004_TOML};

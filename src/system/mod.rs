@@ -11,3 +11,4 @@ pub mod shaft;
 pub mod sparse;
 pub mod structure;
 pub mod timoshenko;
+pub mod tvms_source;
