@@ -42,7 +42,9 @@ fn main() -> gearflex::error::Result<()> {
     let duration: f64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(0.35);
     let wall = std::time::Instant::now();
     let spec = TorsionalSpec::load(&path)?;
-    let block = spec.structure_block()?.expect("the model has a [structure]");
+    let block = spec
+        .structure_block()?
+        .expect("the model has a [structure]");
     println!(
         "{}: {} inertias + structure of {} free DOFs condensed to {} coordinates ({:.1} s to assemble and reduce)",
         spec.name,
@@ -105,9 +107,24 @@ fn main() -> gearflex::error::Result<()> {
     gearflex::io::write_text_atomic(&out.join("signals.csv"), &r.to_csv())?;
     let t = &r.time_s;
     for (file, title, ylabel, cols) in [
-        ("speeds.png", "Speeds", "speed [rad/s]", vec!["speed:motor", "speed:O1.rz", "speed:O2.rz"]),
-        ("mesh_force.png", "Mesh force", "force [N]", vec!["force:mesh1"]),
-        ("torques.png", "Motor and clutch torque", "torque [N m]", vec!["torque:dtc", "torque:clutch"]),
+        (
+            "speeds.png",
+            "Speeds",
+            "speed [rad/s]",
+            vec!["speed:motor", "speed:O1.rz", "speed:O2.rz"],
+        ),
+        (
+            "mesh_force.png",
+            "Mesh force",
+            "force [N]",
+            vec!["force:mesh1"],
+        ),
+        (
+            "torques.png",
+            "Motor and clutch torque",
+            "torque [N m]",
+            vec!["torque:dtc", "torque:clutch"],
+        ),
     ] {
         let series: Vec<Series> = cols
             .iter()

@@ -533,15 +533,36 @@ torques = [{ inertia = "a", torque_nm = 1.0 }]
     );
     let flagged = gf(&["modes", "--torsional", f.to_str().unwrap(), "--json"]);
     let plain = gf(&["modes", f.to_str().unwrap(), "--json"]);
-    assert!(plain.status.success(), "{}", String::from_utf8_lossy(&plain.stderr));
+    assert!(
+        plain.status.success(),
+        "{}",
+        String::from_utf8_lossy(&plain.stderr)
+    );
     assert_eq!(plain.stdout, flagged.stdout);
     let o = dir.join("o");
-    let out = gf(&["run", f.to_str().unwrap(), "--duration-s", "0.1", "--out", o.to_str().unwrap()]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = gf(&[
+        "run",
+        f.to_str().unwrap(),
+        "--duration-s",
+        "0.1",
+        "--out",
+        o.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     // a constant torque on a free train: a = T t / J_total on every inertia after 0.1 s
     let csv = std::fs::read_to_string(o.join("torsional.csv")).unwrap();
     let head: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
-    let row: Vec<f64> = csv.lines().last().unwrap().split(',').map(|x| x.parse().unwrap()).collect();
+    let row: Vec<f64> = csv
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
     let w_a = row[head.iter().position(|h| *h == "speed:a").unwrap()];
     // mean speed of the shaft-coupled a-b: the open clutch leaves c at rest
     let w_b = row[head.iter().position(|h| *h == "speed:b").unwrap()];
@@ -567,21 +588,46 @@ shafts = [{ name = "s", between = ["a", "b"], stiffness_nm_per_rad = 1.0e4 }]
         let mut args = vec!["modes", f.to_str().unwrap(), "--json"];
         args.extend_from_slice(extra);
         let out = gf(&args);
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
         v["frequencies_hz"][1].as_f64().unwrap()
     };
     let tau = std::f64::consts::TAU;
     assert!((freq(&[]) / ((1.0e4f64 * 20.0).sqrt() / tau) - 1.0).abs() < 1e-10);
-    let changed = freq(&["--set", "inertias.b.inertia_kg_m2=0.2", "--set", "shafts.s.stiffness_nm_per_rad=4e4"]);
-    assert!((changed / ((4.0e4f64 * 15.0).sqrt() / tau) - 1.0).abs() < 1e-10, "{changed}");
+    let changed = freq(&[
+        "--set",
+        "inertias.b.inertia_kg_m2=0.2",
+        "--set",
+        "shafts.s.stiffness_nm_per_rad=4e4",
+    ]);
+    assert!(
+        (changed / ((4.0e4f64 * 15.0).sqrt() / tau) - 1.0).abs() < 1e-10,
+        "{changed}"
+    );
     // a wrong entry name, a wrong key: errors that name what is there
-    let out = gf(&["modes", f.to_str().unwrap(), "--set", "inertias.c.inertia_kg_m2=1"]);
+    let out = gf(&[
+        "modes",
+        f.to_str().unwrap(),
+        "--set",
+        "inertias.c.inertia_kg_m2=1",
+    ]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("its names: `a`, `b`"));
-    let out = gf(&["modes", f.to_str().unwrap(), "--set", "inertias.b.inertia=1"]);
+    let out = gf(&[
+        "modes",
+        f.to_str().unwrap(),
+        "--set",
+        "inertias.b.inertia=1",
+    ]);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("(with --set)") && err.contains("unknown field `inertia`"), "{err}");
+    assert!(
+        err.contains("(with --set)") && err.contains("unknown field `inertia`"),
+        "{err}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -35,7 +35,11 @@ fn as_structure(run_up: &str) -> String {
             let name = t.trim_start_matches('[').split(']').next().unwrap_or("");
             skip = matches!(name, "run" | "loads" | "probes" | "report");
             if !skip {
-                out.push_str(if t.starts_with("[[") { "[[structure." } else { "[structure." });
+                out.push_str(if t.starts_with("[[") {
+                    "[[structure."
+                } else {
+                    "[structure."
+                });
                 out.push_str(t.trim_start_matches('['));
                 out.push('\n');
             }
@@ -64,7 +68,10 @@ const DT_S: f64 = 1e-5;
 fn base(el: f64, tvms: &str) -> String {
     SEED004_TOML
         .replace("rayleigh_beta_s = 1.5e-8", "rayleigh_beta_s = 5e-6")
-        .replace("max_element_length_m = 0.02", &format!("max_element_length_m = {el}"))
+        .replace(
+            "max_element_length_m = 0.02",
+            &format!("max_element_length_m = {el}"),
+        )
         .replace(SEED004_TVMS_LINE, tvms)
 }
 
@@ -137,7 +144,10 @@ fn stats(res: &SimResult, out: &RunOutput) -> ([f64; 2], [f64; 2]) {
     }
     let ms = |v: &[f64]| {
         let m = v.iter().sum::<f64>() / v.len() as f64;
-        [m, (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / v.len() as f64).sqrt()]
+        [
+            m,
+            (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / v.len() as f64).sqrt(),
+        ]
     };
     (ms(&a), ms(&b))
 }
@@ -157,13 +167,20 @@ fn pinion_inertia() -> f64 {
 
 #[test]
 fn constant_mesh_stiffness_gives_the_run_up_force_less_the_inertia_torque() {
-    let text = base(0.1, "tvms = { kind = \"constant\", stiffness_n_per_m = 4e8 }");
+    let text = base(
+        0.1,
+        "tvms = { kind = \"constant\", stiffness_n_per_m = 4e8 }",
+    );
     let out = run_up(&text);
     let res = torsional(&text, "");
     let (h, r) = stats(&res, &out);
     // the run-up: statics, F = T / r_b1
     let f_static = TORQUE_NM / rb1();
-    assert!((r[0] / f_static - 1.0).abs() < 1e-6, "run-up {} vs {f_static}", r[0]);
+    assert!(
+        (r[0] / f_static - 1.0).abs() < 1e-6,
+        "run-up {} vs {f_static}",
+        r[0]
+    );
     // the torsional model: F = (T - J_p alpha_p) / r_b1
     let alpha = RPM * PI / 30.0 / DUR_S;
     let f_expected = (TORQUE_NM - pinion_inertia() * alpha) / rb1();
@@ -171,7 +188,11 @@ fn constant_mesh_stiffness_gives_the_run_up_force_less_the_inertia_torque() {
         "mesh force: run-up {:.2} N, torsional {:.2} N (std {:.2}), closed form {:.2} N",
         r[0], h[0], h[1], f_expected
     );
-    assert!((h[0] / f_expected - 1.0).abs() < 5e-4, "{} vs {f_expected}", h[0]);
+    assert!(
+        (h[0] / f_expected - 1.0).abs() < 5e-4,
+        "{} vs {f_expected}",
+        h[0]
+    );
 }
 
 #[test]
@@ -189,9 +210,15 @@ fn tvms_run_up_statistics_agree_and_condensation_converges() {
     assert!((h[0] / (r[0] - inertia_n) - 1.0).abs() < 5e-3);
     assert!((h[1] / r[1] - 1.0).abs() < 0.03);
     // Craig-Bampton with the modes to 20 kHz against every DOF
-    let (a, b) = (full.column("force:mesh1").unwrap(), cond.column("force:mesh1").unwrap());
+    let (a, b) = (
+        full.column("force:mesh1").unwrap(),
+        cond.column("force:mesh1").unwrap(),
+    );
     let peak = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    let dev = a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    let dev = a
+        .iter()
+        .zip(b)
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
     eprintln!("condensed to 20 kHz: max deviation {dev:.1} N of peak {peak:.1} N");
     assert!(dev < 0.01 * peak);
 }
@@ -215,7 +242,12 @@ fn mixed_model_with_a_stiff_structure_is_the_torsional_model() {
     // a scenario without stick-slip chatter or backlash rattle, which turn a 1e-6
     // difference into a different sequence of events: the clutch closed from the start,
     // the load on from 20 ms
-    for want in ["schedule = [{ at_s = 0.05, closed = true }]", "at_s = 0.2, rise_s = 0.02", "tvms = ", "ball = "] {
+    for want in [
+        "schedule = [{ at_s = 0.05, closed = true }]",
+        "at_s = 0.2, rise_s = 0.02",
+        "tvms = ",
+        "ball = ",
+    ] {
         assert!(file.contains(want), "the model file changed: no `{want}`");
     }
     let file = file
@@ -295,7 +327,10 @@ fn mixed_model_with_a_stiff_structure_is_the_torsional_model() {
     let lumped = {
         let (a, b) = lumped.split_at(lumped.find("[[drives]]").unwrap());
         let mesh_line = lumped.lines().last().unwrap();
-        format!("{a}{mesh_line}\n{}", b.trim_end().trim_end_matches(mesh_line))
+        format!(
+            "{a}{mesh_line}\n{}",
+            b.trim_end().trim_end_matches(mesh_line)
+        )
     };
     let torsional_only = TorsionalSpec::parse(&lumped, "lumped").unwrap();
     let a = simulate(&mixed, &settings(2e-5)).unwrap();
@@ -317,13 +352,22 @@ fn mixed_model_with_a_stiff_structure_is_the_torsional_model() {
         ("force:mesh1", "force:mesh1", 1.0),
     ] {
         let (x, y) = (mean(&a, ca, sign), mean(&b, cb, 1.0));
-        eprintln!("{ca}: mixed {x:.4}, torsional-only {y:.4} ({:+.2e})", x / y - 1.0);
+        eprintln!(
+            "{ca}: mixed {x:.4}, torsional-only {y:.4} ({:+.2e})",
+            x / y - 1.0
+        );
         // measured: within 1e-5 (the x1000 stiffness leaves 1e-3 of the compliance)
         assert!((x / y - 1.0).abs() < 1e-4, "{ca}: {x} vs {y}");
     }
-    let (fa, fb) = (a.column("force:mesh1").unwrap(), b.column("force:mesh1").unwrap());
+    let (fa, fb) = (
+        a.column("force:mesh1").unwrap(),
+        b.column("force:mesh1").unwrap(),
+    );
     let peak = fb.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    let dev = fa.iter().zip(fb).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    let dev = fa
+        .iter()
+        .zip(fb)
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
     eprintln!("mesh force: max deviation {dev:.2} N of peak {peak:.1} N");
     assert!(dev < 1e-3 * peak);
 }
@@ -352,7 +396,11 @@ fn mixed_structure_under_a_speed_source_is_the_run_up() {
     let run_up_text = |tvms: &str| -> String {
         let mut t = String::new();
         for line in structure.lines().skip(1) {
-            let l = if line.starts_with("tvms = ") { tvms.to_string() } else { line.replace("structure.", "") };
+            let l = if line.starts_with("tvms = ") {
+                tvms.to_string()
+            } else {
+                line.replace("structure.", "")
+            };
             t.push_str(&l);
             t.push('\n');
         }
@@ -361,7 +409,10 @@ fn mixed_structure_under_a_speed_source_is_the_run_up() {
     };
     let with_name = |t: String| format!("name = \"mixed structure\"\n{t}");
     for (tvms, constant) in [
-        ("tvms = { kind = \"constant\", stiffness_n_per_m = 4e8 }", true),
+        (
+            "tvms = { kind = \"constant\", stiffness_n_per_m = 4e8 }",
+            true,
+        ),
         (SEED004_TVMS_LINE, false),
     ] {
         let text = with_name(run_up_text(tvms));

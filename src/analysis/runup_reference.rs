@@ -3,7 +3,9 @@
 //! same contact logic; the modal Sherman-Morrison-Woodbury solver is checked against it
 //! (`tests/runup_solver.rs`) and timed beside it (`examples/runup_timing.rs`).
 
-use super::runup::{add_rank1, flank_functionals, flanks, mesh_position, static_solution, RunConfig};
+use super::runup::{
+    add_rank1, flank_functionals, flanks, mesh_position, static_solution, RunConfig,
+};
 use crate::error::Result;
 use crate::integrate::newmark::Scheme;
 use crate::linalg::{dot, lu_solve, matvec, Matrix};

@@ -174,7 +174,8 @@ impl StepKernel for TrapezoidKernel {
             if self.lu.len() >= 3 {
                 self.lu.remove(0);
             }
-            self.lu.push((h, iteration_matrix(self.jac.as_ref().unwrap(), h)));
+            self.lu
+                .push((h, iteration_matrix(self.jac.as_ref().unwrap(), h)));
             at = Some(self.lu.len() - 1);
         }
         let mut at = at.unwrap();

@@ -30,7 +30,11 @@ pub fn set(doc: toml::Table, path: &str, value: toml::Value, file: &str) -> Resu
         let next = match cur {
             toml::Value::Table(t) => {
                 if !t.contains_key(*seg) {
-                    return Err(err(format!("no `{seg}` in `{}`; its keys are {}", shown(&here), keys(t))));
+                    return Err(err(format!(
+                        "no `{seg}` in `{}`; its keys are {}",
+                        shown(&here),
+                        keys(t)
+                    )));
                 }
                 t.get_mut(*seg).expect("checked")
             }
@@ -44,17 +48,27 @@ pub fn set(doc: toml::Table, path: &str, value: toml::Value, file: &str) -> Resu
                     .position(|n| n.as_deref() == Some(*seg))
                     .or_else(|| seg.parse::<usize>().ok().filter(|&i| i < a.len()));
                 let Some(at) = at else {
-                    let listed: Vec<String> = names.iter().flatten().map(|n| format!("`{n}`")).collect();
+                    let listed: Vec<String> =
+                        names.iter().flatten().map(|n| format!("`{n}`")).collect();
                     return Err(err(format!(
                         "`{}` has no entry named `{seg}` (its names: {}; or an index below {})",
                         shown(&here),
-                        if listed.is_empty() { "none".to_string() } else { listed.join(", ") },
+                        if listed.is_empty() {
+                            "none".to_string()
+                        } else {
+                            listed.join(", ")
+                        },
                         a.len()
                     )));
                 };
                 &mut a[at]
             }
-            _ => return Err(err(format!("`{}` is a value, not a table or a list", shown(&here)))),
+            _ => {
+                return Err(err(format!(
+                    "`{}` is a value, not a table or a list",
+                    shown(&here)
+                )))
+            }
         };
         cur = next;
         if !here.is_empty() {
@@ -67,7 +81,10 @@ pub fn set(doc: toml::Table, path: &str, value: toml::Value, file: &str) -> Resu
             t.insert(last.to_string(), value);
         }
         toml::Value::Array(_) => {
-            return Err(err(format!("`{}` is a list: name one of its entries before the key", shown(&here))))
+            return Err(err(format!(
+                "`{}` is a list: name one of its entries before the key",
+                shown(&here)
+            )))
         }
         _ => return Err(err(format!("`{}` is a value, not a table", shown(&here)))),
     }
@@ -98,10 +115,12 @@ pub fn apply(text: &str, sets: &[(String, toml::Value)], file: &str) -> Result<S
     if sets.is_empty() {
         return Ok(text.to_string());
     }
-    let mut doc: toml::Table = text.parse().map_err(|e: toml::de::Error| Error::ModelFile {
-        file: file.to_string(),
-        reason: e.to_string(),
-    })?;
+    let mut doc: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| Error::ModelFile {
+            file: file.to_string(),
+            reason: e.to_string(),
+        })?;
     for (p, v) in sets {
         doc = set(doc, p, v.clone(), file)?;
     }
@@ -149,8 +168,14 @@ radial_n_per_m = 1e8
         ];
         let out: toml::Table = apply(TEXT, &sets, "m.toml").unwrap().parse().unwrap();
         assert_eq!(out["inertias"][1]["inertia_kg_m2"].as_float(), Some(0.07));
-        assert_eq!(out["inertias"][0]["damping_nm_s_per_rad"].as_float(), Some(0.5));
-        assert_eq!(out["structure"]["bearings"][0]["radial_n_per_m"].as_float(), Some(2.5e8));
+        assert_eq!(
+            out["inertias"][0]["damping_nm_s_per_rad"].as_float(),
+            Some(0.5)
+        );
+        assert_eq!(
+            out["structure"]["bearings"][0]["radial_n_per_m"].as_float(),
+            Some(2.5e8)
+        );
         assert_eq!(
             out["structure"]["materials"]["steel"]["youngs_modulus_pa"].as_float(),
             Some(210e9)
@@ -159,13 +184,26 @@ radial_n_per_m = 1e8
 
     #[test]
     fn wrong_paths_name_what_is_there() {
-        let e = |p: &str| apply(TEXT, &[parse_assignment(p).unwrap()], "m.toml").unwrap_err().to_string();
+        let e = |p: &str| {
+            apply(TEXT, &[parse_assignment(p).unwrap()], "m.toml")
+                .unwrap_err()
+                .to_string()
+        };
         let m = e("inertias.c.inertia_kg_m2=1");
-        assert!(m.contains("no entry named `c`") && m.contains("`a`, `b`"), "{m}");
+        assert!(
+            m.contains("no entry named `c`") && m.contains("`a`, `b`"),
+            "{m}"
+        );
         let m = e("structure.bearing.B1.radial_n_per_m=1");
-        assert!(m.contains("no `bearing`") && m.contains("`bearings`"), "{m}");
+        assert!(
+            m.contains("no `bearing`") && m.contains("`bearings`"),
+            "{m}"
+        );
         let m = e("inertias.inertia_kg_m2=1");
-        assert!(m.contains("`inertias` is a list: name one of its entries"), "{m}");
+        assert!(
+            m.contains("`inertias` is a list: name one of its entries"),
+            "{m}"
+        );
         let m = e("inertias.x.inertia_kg_m2=1");
         assert!(m.contains("no entry named `x`"), "{m}");
         let m = e("name.x=1");

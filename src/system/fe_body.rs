@@ -134,7 +134,11 @@ pub fn reduce_body(
             .unwrap_or_default()
     };
     let key = format!("{spec:?}|{material:?}|{base_dir:?}|{file}");
-    if let Some((_, hit)) = REDUCTIONS.lock().ok().and_then(|c| c.iter().find(|(k, _)| *k == key).cloned()) {
+    if let Some((_, hit)) = REDUCTIONS
+        .lock()
+        .ok()
+        .and_then(|c| c.iter().find(|(k, _)| *k == key).cloned())
+    {
         let (red, mut summary) = (hit.0.clone(), hit.1.clone());
         summary.reduce_wall_s = 0.0;
         return Ok((red, summary));

@@ -107,4 +107,3 @@ pub fn build_tvms(
         ),
     }
 }
-

@@ -359,7 +359,8 @@ pub struct TorsionalSpec {
     /// clutch states and the simulation reuse it). Clones share it; change
     /// `structure` only on a fresh spec.
     #[serde(skip)]
-    pub(crate) built_structure: std::sync::OnceLock<std::sync::Arc<super::structure::StructureBlock>>,
+    pub(crate) built_structure:
+        std::sync::OnceLock<std::sync::Arc<super::structure::StructureBlock>>,
 }
 
 impl TorsionalSpec {
@@ -428,7 +429,9 @@ impl TorsionalSpec {
     }
 
     /// The assembled `[structure]`, if the model has one (built once, then shared).
-    pub fn structure_block(&self) -> Result<Option<std::sync::Arc<super::structure::StructureBlock>>> {
+    pub fn structure_block(
+        &self,
+    ) -> Result<Option<std::sync::Arc<super::structure::StructureBlock>>> {
         let Some(st) = &self.structure else {
             return Ok(None);
         };

@@ -107,7 +107,9 @@ impl StructureBlock {
         let n = system.ndof();
         let (a, b) = (system.rayleigh_alpha_per_s, system.rayleigh_beta_s);
         let rayleigh = |mm: &Matrix, kk: &Matrix| {
-            Matrix::from_fn(mm.nrows(), mm.ncols(), |i, j| a * mm[(i, j)] + b * kk[(i, j)])
+            Matrix::from_fn(mm.nrows(), mm.ncols(), |i, j| {
+                a * mm[(i, j)] + b * kk[(i, j)]
+            })
         };
         let Some(fc) = modes_up_to_hz else {
             let damping = rayleigh(&system.mass, &system.stiffness);
@@ -142,7 +144,11 @@ impl StructureBlock {
                 }
             }
             for node in [&me.pinion_node, &me.gear_node] {
-                if let Some(i) = system.dof_labels.iter().position(|l| *l == format!("{node}.rz")) {
+                if let Some(i) = system
+                    .dof_labels
+                    .iter()
+                    .position(|l| *l == format!("{node}.rz"))
+                {
                     is_b[i] = true;
                 }
             }
@@ -155,7 +161,13 @@ impl StructureBlock {
         let mii = Matrix::from_fn(ni, ni, |r, c| mm[(ii[r], ii[c])]);
         let basis = crate::linalg::generalized_eigen(&kii, &mii)?;
         if let Some(&l0) = basis.eigenvalues.first() {
-            let top = basis.eigenvalues.last().copied().unwrap_or(1.0).abs().max(1e-300);
+            let top = basis
+                .eigenvalues
+                .last()
+                .copied()
+                .unwrap_or(1.0)
+                .abs()
+                .max(1e-300);
             if l0 <= 1e-12 * top {
                 let (mut best, mut at) = (0.0, 0);
                 for r in 0..ni {
@@ -235,7 +247,12 @@ impl StructureBlock {
             g.iter()
                 .enumerate()
                 .filter(|(_, v)| **v != 0.0)
-                .map(|(i, v)| (self.kept[i].expect("mesh DOFs are in the interface") + self.offset, sign * v))
+                .map(|(i, v)| {
+                    (
+                        self.kept[i].expect("mesh DOFs are in the interface") + self.offset,
+                        sign * v,
+                    )
+                })
                 .collect()
         };
         let mut out = Vec::new();
@@ -244,7 +261,9 @@ impl StructureBlock {
             let Some(ip) = self.index(&label) else {
                 return Err(Error::param(
                     format!("structure.gear_pairs `{}`", me.name),
-                    format!("the pinion rotation `{label}` is not a free DOF (a support fixes it?)"),
+                    format!(
+                        "the pinion rotation `{label}` is not a free DOF (a support fixes it?)"
+                    ),
                 ));
             };
             let sense = match me.pinion_rotation {
@@ -301,7 +320,9 @@ fn kc_rows(k: &Matrix, c: &Matrix) -> Vec<f64> {
 /// Is `label` shaped like a structure DOF label (`node.ux` .. `node.rz`, `body.qK`)?
 pub fn looks_like_dof(label: &str) -> bool {
     match label.rsplit_once('.') {
-        Some((_, d)) => dof_index(d).is_some() || (d.starts_with('q') && d[1..].parse::<usize>().is_ok()),
+        Some((_, d)) => {
+            dof_index(d).is_some() || (d.starts_with('q') && d[1..].parse::<usize>().is_ok())
+        }
         None => false,
     }
 }

@@ -173,4 +173,3 @@ impl TrainSpec {
             .expect("the built-in train parses")
     }
 }
-

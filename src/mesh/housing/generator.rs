@@ -556,4 +556,3 @@ impl<'a> Generator<'a> {
         });
     }
 }
-

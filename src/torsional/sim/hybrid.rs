@@ -289,7 +289,12 @@ impl<'a> Hybrid<'a> {
 
     /// Kinetic energy `v^T M v / 2` [J] of full velocities `v`.
     pub(super) fn kinetic_j(&self, v: &[f64]) -> f64 {
-        0.5 * self.mass_times(v).iter().zip(v).map(|(a, b)| a * b).sum::<f64>()
+        0.5 * self
+            .mass_times(v)
+            .iter()
+            .zip(v)
+            .map(|(a, b)| a * b)
+            .sum::<f64>()
     }
 
     pub(super) fn stored_energy_j(&self) -> f64 {
