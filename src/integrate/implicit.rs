@@ -230,8 +230,13 @@ impl StepKernel for TrapezoidKernel {
                 lam *= 0.5;
             }
             if norm <= 1.0 {
-                if it >= 2 {
-                    // the next step starts with a fresh Jacobian
+                if it >= 3 {
+                    // the next step starts with a fresh Jacobian (after four
+                    // iterations: three are common with a kept Jacobian, one to move
+                    // and two to confirm, and refreshing then cost more than it saved:
+                    // 0.1 s of the mixed model took 4270 Jacobians and 6.4 s with a
+                    // refresh after three, 1579 and 4.3 s after four, 5 % more
+                    // iterations, the same outputs)
                     self.jac = None;
                 }
                 return Ok(0.0);
