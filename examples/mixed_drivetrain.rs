@@ -4,7 +4,7 @@
 //! reduced housing, against a load inertia. Prints the natural frequencies with the
 //! clutch open and closed, then simulates the start-up: the motor runs up, the clutch
 //! closes at 0.05 s, slips and sticks, the load steps at 0.2 s; prints the clutch's
-//! history, the speeds, the mesh force and its mesh-frequency content, and writes
+//! history, the speeds, the mesh force and the bearing forces, and writes
 //! `out/mixed_drivetrain/` (CSV and plots).
 //!
 //! Run: `cargo run --release --example mixed_drivetrain [model.toml] [duration_s]`
@@ -99,6 +99,10 @@ fn main() -> gearflex::error::Result<()> {
         "  motor torque {tm:.1} N m; mesh force {fm:.0} N mean, {fs:.0} N standard deviation; mesh frequency {:.1} Hz",
         wp * 19.0 / (2.0 * std::f64::consts::PI)
     );
+    for b in ["B1_1", "B1_2", "B2_1", "B2_2"] {
+        let (m, sd) = mean_std(&r, &format!("force:{b}"), t0, t1);
+        println!("  bearing {b}: radial force {m:.0} N mean, {sd:.0} N standard deviation");
+    }
     let out = PathBuf::from("out/mixed_drivetrain");
     std::fs::create_dir_all(&out).map_err(|e| gearflex::error::Error::Io {
         path: out.display().to_string(),

@@ -433,6 +433,26 @@ fn mixed_structure_under_a_speed_source_is_the_run_up() {
         if constant {
             assert!((r[0] * rb1() / TORQUE_NM - 1.0).abs() < 1e-6);
             assert!((h[0] / (r[0] - inertia_n) - 1.0).abs() < 5e-4);
+            // each shaft on two bearings with the mesh force at mid-span and a pure
+            // torque at its end (the torque, the servo): by statics each bearing
+            // carries half the mesh force (the gear body is symmetric about its web);
+            // measured within 7e-5
+            let half = |c: &str| {
+                let v: Vec<f64> = res
+                    .time_s
+                    .iter()
+                    .zip(res.column(c).unwrap())
+                    .filter(|(t, _)| **t >= 0.5 * DUR_S)
+                    .map(|(_, v)| *v)
+                    .collect();
+                v.iter().sum::<f64>() / v.len() as f64 / (0.5 * h[0])
+            };
+            for b in ["force:B1_1", "force:B1_2", "force:B2_1", "force:B2_2"] {
+                eprintln!("{b}: {:.5} x half the mesh force", half(b));
+            }
+            for b in ["force:B1_1", "force:B1_2", "force:B2_1", "force:B2_2"] {
+                assert!((half(b) - 1.0).abs() < 1e-3, "{b}: {}", half(b));
+            }
         } else {
             assert!((h[0] / (r[0] - inertia_n) - 1.0).abs() < 5e-3);
             assert!((h[1] / r[1] - 1.0).abs() < 0.03);

@@ -392,6 +392,9 @@ pub fn simulate(spec: &TorsionalSpec, settings: &SimSettings) -> Result<SimResul
             names.push(format!("flux:{}", d.name()));
         }
     }
+    if let Some(b) = &block {
+        names.extend(b.bearing_rows.iter().map(|(n, _)| n.clone()));
+    }
     let mut columns: Vec<Vec<f64>> = vec![Vec::with_capacity(n_out as usize + 1); names.len()];
     let mut time_s = Vec::with_capacity(n_out as usize + 1);
 
@@ -614,6 +617,13 @@ fn record(h: &mut Hybrid, spec: &TorsionalSpec, t: f64, y: &[f64], columns: &mut
             columns[c].push(mm.rms_current_a(xs));
             columns[c + 1].push((xs[0] * xs[0] + xs[1] * xs[1]).sqrt());
             c += 2;
+        }
+    }
+    if let Some(b) = &h.block {
+        for (_, [rx, ry]) in &b.bearing_rows {
+            let f = |r: &[(usize, f64)]| r.iter().map(|&(i, v)| v * h.th[i]).sum::<f64>();
+            columns[c].push(f(rx).hypot(f(ry)));
+            c += 1;
         }
     }
 }

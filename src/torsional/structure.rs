@@ -55,6 +55,11 @@ pub struct StructureBlock {
     pub offset: usize,
     /// `[K_s | C_s]` row by row, flat (the simulation's hot loop reads these).
     pub kc_rows: Vec<f64>,
+    /// Each bearing's spring force in x and y as functionals over the model's
+    /// coordinates, `F_x = r_x . theta` [N]: output `force:<bearing>`, the radial
+    /// magnitude `sqrt(F_x^2 + F_y^2)` (the elastic force; the bearing's share of the
+    /// Rayleigh damping is not in it).
+    pub bearing_rows: Vec<(String, [Vec<(usize, f64)>; 2])>,
 }
 
 impl StructureBlock {
@@ -103,6 +108,14 @@ impl StructureBlock {
         if m.name.is_empty() {
             m.name = "structure".into();
         }
+        // the bearings' forces, read through the run-up's bearing probes
+        for b in &model.bearings {
+            m.probes
+                .push(crate::system::model::ProbeSpec::BearingRadialForce {
+                    name: format!("force:{}", b.name),
+                    node: b.name.clone(),
+                });
+        }
         let system = GearSystem::build_unrestrained(&m)?;
         let n = system.ndof();
         let (a, b) = (system.rayleigh_alpha_per_s, system.rayleigh_beta_s);
@@ -114,6 +127,7 @@ impl StructureBlock {
         let Some(fc) = modes_up_to_hz else {
             let damping = rayleigh(&system.mass, &system.stiffness);
             return Ok(StructureBlock {
+                bearing_rows: bearing_rows(&system, None, offset),
                 labels: system.dof_labels.clone(),
                 mass: system.mass.clone(),
                 kc_rows: kc_rows(&system.stiffness, &damping),
@@ -215,6 +229,7 @@ impl StructureBlock {
             kept[i] = Some(c);
         }
         Ok(StructureBlock {
+            bearing_rows: bearing_rows(&system, Some(&t), offset),
             system,
             labels,
             mass,
@@ -304,6 +319,37 @@ impl StructureBlock {
         }
         v
     }
+}
+
+/// The bearing probes' rows over the model's coordinates: `T^T r` with `T` the
+/// condensation's basis (the identity without one), nonzeros only, offset.
+fn bearing_rows(
+    system: &GearSystem,
+    t: Option<&Matrix>,
+    offset: usize,
+) -> Vec<(String, [Vec<(usize, f64)>; 2])> {
+    use crate::system::builder::ProbeKind;
+    let map = |r: &[f64]| -> Vec<(usize, f64)> {
+        let v: Vec<f64> = match t {
+            Some(t) => crate::linalg::matvec_t(t, r),
+            None => r.to_vec(),
+        };
+        v.into_iter()
+            .enumerate()
+            .filter(|(_, x)| *x != 0.0)
+            .map(|(i, x)| (i + offset, x))
+            .collect()
+    };
+    system
+        .probes
+        .iter()
+        .filter_map(|p| match &p.kind {
+            ProbeKind::Radial { k_rows, .. } => {
+                Some((p.name.clone(), [map(&k_rows[0]), map(&k_rows[1])]))
+            }
+            _ => None,
+        })
+        .collect()
 }
 
 /// `[K | C]` row by row, flat: row `i` is `K[i, ..]` then `C[i, ..]`.
