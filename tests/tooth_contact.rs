@@ -347,8 +347,8 @@ fn the_built_in_run_up_uses_the_potential_energy_table() {
 #[test]
 fn system_te_with_an_fe_body_equals_the_pair_ste_including_the_body() {
     use gearflex::analysis::runup::static_solution;
+    use gearflex::system::body_compliance::loa_compliance;
     use gearflex::system::builder::GearSystem;
-    use gearflex::system::fe_body::loa_compliance;
     use gearflex::system::model::{ModelFile, SEED004_FE_THICK_TOML, SEED004_FE_THIN_TOML};
     let pf = seed004_file();
     let (_, teeth) = pf.compute(&[250.0]).unwrap();

@@ -1,6 +1,7 @@
 //! System assembly: Timoshenko shafts, rigid discs, RBE and rigid-joint transforms,
 //! mesh springs along the line of action, supports and loads.
 pub mod bearing;
+pub mod body_compliance;
 pub mod builder;
 pub mod fe_body;
 pub mod full_body;

@@ -124,7 +124,7 @@ pub struct InductionDtc {
     flux_up: bool,
     /// Torque comparator output (-1, 0, 1).
     torque_dir: i8,
-    pi: super::drive::SpeedPi,
+    pi: super::speed_pi::SpeedPi,
     /// Torque reference of the last sample [N m].
     pub torque_ref_nm: f64,
     /// Number of changes of the voltage vector.
@@ -190,7 +190,7 @@ impl InductionDtc {
             voltage_v: [0.0; 2],
             flux_up: true,
             torque_dir: 0,
-            pi: super::drive::SpeedPi {
+            pi: super::speed_pi::SpeedPi {
                 kp: spec.speed_kp,
                 ki: spec.speed_ki,
                 limit: spec.torque_limit_nm,

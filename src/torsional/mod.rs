@@ -25,6 +25,7 @@ pub mod load;
 mod mesh_line;
 pub mod sim;
 mod spec;
+pub mod speed_pi;
 pub mod structure;
 
 use mesh_line::mesh_lines;

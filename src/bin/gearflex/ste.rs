@@ -18,7 +18,7 @@ pub fn run(
     if let Some(bm) = &body_model {
         let m = ModelFile::load(bm)?;
         let bar = spinner("reducing the FE gear body", json);
-        let c = gearflex::system::fe_body::pair_body_compliance(&m, 0);
+        let c = gearflex::system::body_compliance::pair_body_compliance(&m, 0);
         bar.finish_and_clear();
         let c = c?;
         if !json {
