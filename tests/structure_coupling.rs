@@ -316,7 +316,7 @@ fn mixed_model_with_a_stiff_structure_is_the_torsional_model() {
             "  { name = \"load\", inertia_kg_m2 = 0.8 },",
             &format!(
                 "  {{ name = \"load\", inertia_kg_m2 = 0.8 }},\n  {{ name = \"pinion\", inertia_kg_m2 = {} }},\n  {{ name = \"gear\", inertia_kg_m2 = {j_gear} }},",
-                pinion_inertia_el(0.05)
+                pinion_inertia()
             ),
         );
     let lumped = format!(
@@ -359,6 +359,17 @@ fn mixed_model_with_a_stiff_structure_is_the_torsional_model() {
         // measured: within 1e-5 (the x1000 stiffness leaves 1e-3 of the compliance)
         assert!((x / y - 1.0).abs() < 1e-4, "{ca}: {x} vs {y}");
     }
+    // energy (constant mesh stiffness): input = dissipated + clutch impacts + stored
+    // change, the structure's strain and kinetic energy and its Rayleigh dissipation
+    // included
+    let e = a.energy;
+    eprintln!(
+        "energy: input {:.4} J, residual {:.2e} J",
+        e.input_j,
+        e.residual_j()
+    );
+    // measured 2.1e-6 J of 126 J (1.6e-8)
+    assert!(e.residual_j().abs() < 1e-6 * e.input_j, "{e:?}");
     let (fa, fb) = (
         a.column("force:mesh1").unwrap(),
         b.column("force:mesh1").unwrap(),
@@ -370,12 +381,6 @@ fn mixed_model_with_a_stiff_structure_is_the_torsional_model() {
         .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
     eprintln!("mesh force: max deviation {dev:.2} N of peak {peak:.1} N");
     assert!(dev < 1e-3 * peak);
-}
-
-/// Polar inertia of the pinion side [kg m^2] (as [`pinion_inertia`]; the shaft's
-/// discretisation `_el` does not change it: consistent masses keep the total).
-fn pinion_inertia_el(_el: f64) -> f64 {
-    pinion_inertia()
 }
 
 /// The mixed model's structure (`models/mixed_dtc_fe_housing.toml`: the reduced
