@@ -10,12 +10,12 @@
 //! Run: `cargo run --release --example mixed_drivetrain [model.toml] [duration_s]`
 //! (default `models/mixed_dtc_fe_housing.toml`, 0.35 s).
 
-use gearflex::integrate::implicit::TrapezoidSettings;
 use gearflex::signal::plot::{line_plot, Series};
-use gearflex::torsional::sim::{simulate, Integrator, SimResult, SimSettings};
+use gearflex::torsional::sim::{simulate, SimResult, SimSettings};
 use gearflex::torsional::{TorsionalModel, TorsionalSpec};
 use std::path::PathBuf;
 
+/// Output interval [s] (the implicit step of a structure model, `STRUCTURE_STEP_S`).
 const DT: f64 = 2e-5;
 
 fn mean_std(r: &SimResult, name: &str, a: f64, b: f64) -> (f64, f64) {
@@ -66,17 +66,8 @@ fn main() -> gearflex::error::Result<()> {
             first.join(", ")
         );
     }
-    let settings = SimSettings {
-        duration_s: duration,
-        output_dt_s: DT,
-        integrator: Integrator::Trapezoid(TrapezoidSettings {
-            h_s: DT,
-            rtol: 1e-8,
-            atol: 1e-12,
-            ..Default::default()
-        }),
-        progress: gearflex::io::Reporter::terminal(),
-    };
+    let mut settings = SimSettings::for_model(&spec, duration, DT, None);
+    settings.progress = gearflex::io::Reporter::terminal();
     let wall = std::time::Instant::now();
     let r = simulate(&spec, &settings)?;
     let wall = wall.elapsed().as_secs_f64();

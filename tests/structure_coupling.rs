@@ -14,11 +14,10 @@
 //!   mesh cycles), so mesh-frequency waveforms are compared by their statistics.
 
 use gearflex::analysis::runup::{run_modal, RunConfig, RunOutput};
-use gearflex::integrate::implicit::TrapezoidSettings;
 use gearflex::integrate::newmark::Scheme;
 use gearflex::system::builder::GearSystem;
 use gearflex::system::model::{ModelFile, SEED004_TOML, SEED004_TVMS_LINE};
-use gearflex::torsional::sim::{simulate, Integrator, SimResult, SimSettings};
+use gearflex::torsional::sim::{simulate, SimResult, SimSettings};
 use gearflex::torsional::TorsionalSpec;
 use std::f64::consts::PI;
 
@@ -116,17 +115,7 @@ fn torsional_with(structure: &str, extra: &str) -> SimResult {
          ramp_s = {DUR_S}\nstiffness_nm_per_rad = 1e9\ndamping_nm_s_per_rad = 1.4e4\n{structure}"
     );
     let spec = TorsionalSpec::parse(&model, "limit").unwrap();
-    let settings = SimSettings {
-        duration_s: DUR_S,
-        output_dt_s: DT_S,
-        integrator: Integrator::Trapezoid(TrapezoidSettings {
-            h_s: DT_S,
-            rtol: 1e-8,
-            atol: 1e-12,
-            ..Default::default()
-        }),
-        progress: gearflex::io::Reporter::silent(),
-    };
+    let settings = SimSettings::for_model(&spec, DUR_S, DT_S, Some(DT_S));
     simulate(&spec, &settings).unwrap()
 }
 
@@ -270,18 +259,9 @@ fn mixed_model_with_a_stiff_structure_is_the_torsional_model() {
         stiff.push('\n');
     }
     let dur = 0.09;
-    let settings = |h: f64| SimSettings {
-        duration_s: dur,
-        output_dt_s: 1e-4,
-        integrator: Integrator::Trapezoid(TrapezoidSettings {
-            h_s: h,
-            rtol: 1e-8,
-            atol: 1e-12,
-            ..Default::default()
-        }),
-        progress: gearflex::io::Reporter::silent(),
-    };
     let mixed = TorsionalSpec::parse(&stiff, "mixed").unwrap();
+    // the mixed model's settings for both models, so that they differ in the model only
+    let settings = SimSettings::for_model(&mixed, dur, 1e-4, None);
     let block = mixed.structure_block().unwrap().unwrap();
     let sys = &block.system;
     let j_gear = {
@@ -333,8 +313,8 @@ fn mixed_model_with_a_stiff_structure_is_the_torsional_model() {
         )
     };
     let torsional_only = TorsionalSpec::parse(&lumped, "lumped").unwrap();
-    let a = simulate(&mixed, &settings(2e-5)).unwrap();
-    let b = simulate(&torsional_only, &settings(2e-5)).unwrap();
+    let a = simulate(&mixed, &settings).unwrap();
+    let b = simulate(&torsional_only, &settings).unwrap();
     let mean = |r: &SimResult, c: &str, sign: f64| {
         let v: Vec<f64> = r
             .time_s

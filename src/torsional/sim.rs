@@ -59,6 +59,9 @@ enum Stepper {
     Trapezoid(Trapezoid),
 }
 
+/// Default implicit step of a model with a structure [s] ([`SimSettings::for_model`]).
+pub const STRUCTURE_STEP_S: f64 = 2e-5;
+
 /// Settings of a simulation.
 #[derive(Debug, Clone)]
 pub struct SimSettings {
@@ -73,6 +76,35 @@ pub struct SimSettings {
 }
 
 impl SimSettings {
+    /// The integrator chosen from what `spec` holds, outputs every `output_dt_s`:
+    /// Dormand-Prince (rtol 1e-8) for a torsional graph; the implicit trapezoidal rule
+    /// with `implicit_step_s` when given, and always for a model with a
+    /// `[structure]`, whose bearing, housing and FE-body modes are stiff (step
+    /// [`STRUCTURE_STEP_S`] unless given, Newton tolerances 1e-8 relative and 1e-12
+    /// absolute: absolute angles of hundreds of radians beside micrometre deflections,
+    /// where the default 1e-13 is below round-off and Newton never converges).
+    pub fn for_model(
+        spec: &TorsionalSpec,
+        duration_s: f64,
+        output_dt_s: f64,
+        implicit_step_s: Option<f64>,
+    ) -> Self {
+        let mut s = Self::dopri(duration_s, output_dt_s, 1e-8);
+        let structure = spec.structure.is_some();
+        if let Some(h_s) = implicit_step_s.or(structure.then_some(STRUCTURE_STEP_S)) {
+            let mut ts = TrapezoidSettings {
+                h_s,
+                ..Default::default()
+            };
+            if structure {
+                ts.rtol = 1e-8;
+                ts.atol = 1e-12;
+            }
+            s.integrator = Integrator::Trapezoid(ts);
+        }
+        s
+    }
+
     /// Dormand-Prince with tolerances `rtol`, `rtol * 1e-4` absolute, outputs every
     /// `output_dt_s`.
     pub fn dopri(duration_s: f64, output_dt_s: f64, rtol: f64) -> Self {

@@ -232,26 +232,10 @@ pub fn torsional(
     if !(duration_s > 0.0 && dt_s > 0.0) {
         return Err(Error::param("--duration-s / --dt-s", "must be positive"));
     }
-    let mut settings = SimSettings::dopri(duration_s, dt_s, 1e-8);
+    let mut settings = SimSettings::for_model(&spec, duration_s, dt_s, implicit_step_s);
     settings.progress = gearflex::io::Reporter::terminal_if(!quiet);
-    // the integrator from what the model holds: a structure's stiff DOFs (bearings,
-    // housing, FE bodies) need the implicit rule, at 2e-5 s unless given, with Newton
-    // tolerances for absolute angles beside micrometre deflections
-    let structure = spec.structure.is_some();
-    let implicit_step_s = implicit_step_s.or(structure.then_some(2e-5));
-    if let Some(h) = implicit_step_s {
-        let mut ts = gearflex::integrate::implicit::TrapezoidSettings {
-            h_s: h,
-            ..Default::default()
-        };
-        if structure {
-            ts.rtol = 1e-8;
-            ts.atol = 1e-12;
-        }
-        settings.integrator = Integrator::Trapezoid(ts);
-        if !quiet {
-            println!("integrator: implicit trapezoidal rule, step {h:e} s");
-        }
+    if let (Integrator::Trapezoid(ts), false) = (&settings.integrator, quiet) {
+        println!("integrator: implicit trapezoidal rule, step {:e} s", ts.h_s);
     }
     let wall = std::time::Instant::now();
     let r = simulate(&spec, &settings)?;
