@@ -374,7 +374,7 @@ fn run_contact_writes_named_columns() {
         let head = csv.lines().next().unwrap();
         assert_eq!(
             head,
-            "t_s,speed:motor,speed:gear1,speed:gear2,speed:gear3,speed:gear4,speed:load,force:stage1,force:stage2"
+            "t_s,speed:motor,speed:gear1,speed:gear2,speed:gear3,speed:gear4,speed:load,force:pair1,force:pair2"
         );
         assert!(csv.lines().count() > 100);
         assert!(d.join("speeds.png").is_file() && d.join("mesh_force.png").is_file());
@@ -628,6 +628,66 @@ shafts = [{ name = "s", between = ["a", "b"], stiffness_nm_per_rad = 1.0e4 }]
     assert!(
         err.contains("(with --set)") && err.contains("unknown field `inertia`"),
         "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `run FILE --contact` reads the drivetrain file itself, `--set` included: before the
+/// first tooth contact the chain is linear, so doubling the motor torque by path
+/// doubles every speed; a drivetrain the chain cannot carry is refused naming the file.
+#[test]
+fn contact_path_runs_the_drivetrain_file() {
+    let dir =
+        std::env::temp_dir().join(format!("gearflex_cli_contact_file_{}", std::process::id()));
+    let speed_at_end = |d: &std::path::Path, col: &str| -> f64 {
+        let csv = std::fs::read_to_string(d.join("contact.csv")).unwrap();
+        let head: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+        let k = head.iter().position(|h| *h == col).unwrap();
+        let last = csv.lines().last().unwrap();
+        last.split(',').nth(k).unwrap().parse().unwrap()
+    };
+    let mut w = Vec::new();
+    for (tag, set) in [
+        ("base", None),
+        ("double", Some("torques.0.torque_nm=1.748e-4")),
+    ] {
+        let d = dir.join(tag);
+        let mut args = vec![
+            "run",
+            "models/seed001_space_drive.toml",
+            "--contact",
+            "spring",
+            "--duration-s",
+            "0.01",
+            "--out",
+            d.to_str().unwrap(),
+            "--quiet",
+        ];
+        if let Some(s) = set {
+            args.extend(["--set", s]);
+        }
+        let out = gf(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        w.push(speed_at_end(&d, "speed:gear1"));
+    }
+    assert!(w[0] > 0.0 && (w[1] / w[0] - 2.0).abs() < 1e-6, "{w:?}");
+    let out = gf(&[
+        "run",
+        "models/seed000_shearer.toml",
+        "--contact",
+        "spring",
+        "--out",
+        dir.join("x").to_str().unwrap(),
+    ]);
+    assert!(!out.status.success());
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        e.contains("models/seed000_shearer.toml") && e.contains("contact path"),
+        "{e}"
     );
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -262,9 +262,56 @@ fn spring_model_and_contact_path_agree() {
     assert!((rc / rs - 1.0).abs() < 0.05, "rms {rc} vs {rs}");
 }
 
+/// The seed-001 chain file as it stood before the drivetrain file took over the
+/// contact path (output shaft 500 N m/rad, 10 N m s/rad; the drivetrain file's is
+/// 17.4 N m/rad, 1 N m s/rad, fitted to the paper's braking period).
+const OLD_SEED001_CHAIN: &str = r#"
+name = "seed001_space_drive"
+description = "seed 001 two-stage space drive, contact path; assumptions in the file header"
+motor_inertia_kg_m2 = 1e-5
+flank_segments = 96
+
+[drive]
+kind = "torque"
+torque_nm = 8.74e-5
+
+[[stages]]
+module_m = 0.25e-3
+backlash_m = 15.48e-6
+start_on_coast_flank = true
+impact = { stiffness = 4.7e9, exponent = 1.5, max_damping_n_s_per_m = 20.0, damping_depth_m = 1e-7 }
+pinion = { name = "gear1", teeth = 18, face_width_m = 3e-3, density_kg_per_m3 = 7900.0 }
+gear = { name = "gear2", teeth = 90, face_width_m = 3e-3, density_kg_per_m3 = 4500.0 }
+
+[[stages]]
+module_m = 0.5e-3
+backlash_m = 19.02e-6
+start_on_coast_flank = true
+centre_line_angle_deg = 30.0
+impact = { stiffness = 7.11e9, exponent = 1.5, max_damping_n_s_per_m = 60.0, damping_depth_m = 1e-7 }
+pinion = { name = "gear3", teeth = 18, face_width_m = 6e-3, density_kg_per_m3 = 7900.0 }
+gear = { name = "gear4", teeth = 360, face_width_m = 6e-3, density_kg_per_m3 = 4500.0 }
+
+[[shafts]]
+stiffness_nm_per_rad = 20.0
+damping_nm_s_per_rad = 1e-5
+
+[[shafts]]
+stiffness_nm_per_rad = 50.0
+damping_nm_s_per_rad = 1e-5
+
+[[shafts]]
+stiffness_nm_per_rad = 500.0
+damping_nm_s_per_rad = 10.0
+
+[load]
+inertia_kg_m2 = 25.8
+torque_nm = 0.0
+"#;
+
 #[test]
 fn bad_chains_are_refused_by_name() {
-    let base = gearflex::contact::SEED001_TOML;
+    let base = OLD_SEED001_CHAIN;
     let err = |text: &str| match ChainSpec::parse(text, "c.toml").and_then(|s| Chain::new(&s)) {
         Ok(_) => panic!("accepted"),
         Err(e) => e.to_string(),
@@ -306,4 +353,138 @@ fn bad_chains_are_refused_by_name() {
         "teeth = 5, face_width_m = 3e-3",
     );
     assert!(err(&t).contains("teeth"), "{}", err(&t));
+}
+
+use gearflex::torsional::TorsionalSpec;
+
+fn seed001_drivetrain(text: &str) -> gearflex::error::Result<ChainSpec> {
+    TorsionalSpec::parse(text, "seed001_space_drive.toml")
+        .and_then(|s| ChainSpec::from_drivetrain(&s))
+}
+
+#[test]
+fn the_drivetrain_file_gives_the_seed001_chain() {
+    // one file for both paths: the chain read from models/seed001_space_drive.toml is
+    // the chain the separate chain file described (geometry, circular backlash, IMPACT
+    // laws, coast-flank start, shafts), except the output shaft (see OLD_SEED001_CHAIN)
+    let new = seed001_drivetrain(gearflex::contact::SEED001_TOML).unwrap();
+    let old = ChainSpec::parse(OLD_SEED001_CHAIN, "old.toml").unwrap();
+    let (cn, co) = (Chain::new(&new).unwrap(), Chain::new(&old).unwrap());
+    assert_eq!(cn.names, co.names);
+    assert_eq!(new.stages.len(), 2);
+    for (a, b) in new.stages.iter().zip(&old.stages) {
+        assert_eq!(a.module_m, b.module_m);
+        assert_eq!(a.pressure_angle_deg, b.pressure_angle_deg);
+        assert_eq!(
+            (a.pinion.teeth, a.gear.teeth),
+            (b.pinion.teeth, b.gear.teeth)
+        );
+        assert_eq!(
+            (a.pinion.face_width_m, a.gear.face_width_m),
+            (b.pinion.face_width_m, b.gear.face_width_m)
+        );
+        assert_eq!(a.impact, b.impact);
+        assert_eq!(a.start_on_coast_flank, b.start_on_coast_flank);
+        assert_eq!(a.centre_line_angle_deg, b.centre_line_angle_deg);
+        // the drivetrain's backlash is along the line of action (5 digits in the file)
+        assert!(
+            (a.backlash_m / b.backlash_m - 1.0).abs() < 2e-5,
+            "{} vs {}",
+            a.backlash_m,
+            b.backlash_m
+        );
+    }
+    // inertias: the file's 4-digit values against the pitch-circle discs of the old file
+    for (a, b) in cn.inertias_kg_m2.iter().zip(&co.inertias_kg_m2) {
+        assert!((a / b - 1.0).abs() < 1e-3, "{a} vs {b}");
+    }
+    for (a, b) in cn.positions_m.iter().zip(&co.positions_m) {
+        for k in 0..3 {
+            assert!((a[k] - b[k]).abs() < 1e-12, "{a:?} vs {b:?}");
+        }
+    }
+    for (i, (a, b)) in new.shafts.iter().zip(&old.shafts).enumerate() {
+        if i < 2 {
+            assert_eq!(a.stiffness_nm_per_rad, b.stiffness_nm_per_rad);
+            assert_eq!(a.damping_nm_s_per_rad, b.damping_nm_s_per_rad);
+        } else {
+            assert_eq!(
+                (a.stiffness_nm_per_rad, a.damping_nm_s_per_rad),
+                (17.4, 1.0)
+            );
+        }
+    }
+    match (&new.drive, &old.drive) {
+        (
+            gearflex::contact::DriveSpec::Torque { torque_nm: a },
+            gearflex::contact::DriveSpec::Torque { torque_nm: b },
+        ) => assert_eq!(a, b),
+        _ => panic!("torque drives expected"),
+    }
+    assert_eq!(new.load.inertia_kg_m2, old.load.inertia_kg_m2);
+    assert_eq!(new.load.torque_nm, old.load.torque_nm);
+    assert_eq!(cn.stage_names(), ["pair1", "pair2"]);
+}
+
+#[test]
+fn drivetrains_the_contact_path_cannot_carry_are_refused_by_name() {
+    let base = gearflex::contact::SEED001_TOML;
+    let err = |text: &str| match seed001_drivetrain(text).and_then(|s| Chain::new(&s)) {
+        Ok(_) => panic!("accepted"),
+        Err(e) => e.to_string(),
+    };
+    // a mesh without its tooth geometry
+    let t = base.replacen(
+        ",\n    contact = { module_m = 0.25e-3, face_width_m = 3e-3,\n                impact = { stiffness = 4.7e9, exponent = 1.5, max_damping_n_s_per_m = 20.0, damping_depth_m = 1e-7 } } },",
+        " },",
+        1,
+    );
+    assert_ne!(t, base);
+    let e = err(&t);
+    assert!(
+        e.contains("meshes.pair1.contact") && e.contains("missing"),
+        "{e}"
+    );
+    // base radii that are not the tooth geometry's (module 0.3 mm)
+    let t = base.replace(
+        "contact = { module_m = 0.25e-3",
+        "contact = { module_m = 0.3e-3",
+    );
+    let e = err(&t);
+    assert!(
+        e.contains("meshes.pair1.driver_base_radius_m") && e.contains("base radius"),
+        "{e}"
+    );
+    // a clutch: no counterpart
+    let t = format!("{base}\nclutches = [{{ name = \"c\", between = [\"gear2\", \"gear3\"] }}]\n");
+    let e = err(&t);
+    assert!(
+        e.contains("clutches") && e.contains("no counterpart"),
+        "{e}"
+    );
+    // a branch: a second shaft on the load
+    let t = base.replace(
+        "shafts = [\n",
+        "shafts = [\n  { name = \"extra\", between = [\"load\", \"motor\"], stiffness_nm_per_rad = 1.0 },\n",
+    );
+    let e = err(&t);
+    assert!(
+        e.contains("inertias.motor") && e.contains("2 shafts"),
+        "{e}"
+    );
+    // a mesh that starts neither on its coast flank nor centred (on the drive flank)
+    let t = base.replace(
+        "{ name = \"gear2\", inertia_kg_m2 = 3.397e-7, initial_angle_rad = 1.3760e-3 }",
+        "{ name = \"gear2\", inertia_kg_m2 = 3.397e-7, initial_angle_rad = 0.0 }",
+    );
+    assert_ne!(t, base);
+    let e = err(&t);
+    assert!(e.contains("meshes.pair1 (initial angles)"), "{e}");
+    // a moving start
+    let t = base.replace(
+        "{ name = \"motor\", inertia_kg_m2 = 1.0e-5 }",
+        "{ name = \"motor\", inertia_kg_m2 = 1.0e-5, initial_speed_rad_s = 1.0 }",
+    );
+    let e = err(&t);
+    assert!(e.contains("inertias.motor.initial_speed_rad_s"), "{e}");
 }

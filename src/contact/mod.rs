@@ -20,6 +20,7 @@
 //! scale).
 
 pub mod cross_check;
+mod from_drivetrain;
 pub mod gear_solid;
 pub mod spring_model;
 pub mod world;
@@ -34,69 +35,11 @@ use std::f64::consts::PI;
 /// polygons' vertices stand outside the involute).
 pub const COAST_START_CLEARANCE: f64 = 1e-3;
 
-/// Built-in seed-001 two-stage space drive.
-pub const SEED001_TOML: &str = include_str!("../../models/seed001_contact.toml");
+/// Built-in seed-001 two-stage space drive (the drivetrain file; its meshes carry the
+/// tooth geometry and IMPACT law of the contact path).
+pub const SEED001_TOML: &str = include_str!("../../models/seed001_space_drive.toml");
 
-/// ADAMS IMPACT force law.
-#[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct ImpactLaw {
-    /// Stiffness k [N/m^e].
-    pub stiffness: f64,
-    /// Force exponent e [-].
-    pub exponent: f64,
-    /// Maximum damping c_max [N s/m].
-    pub max_damping_n_s_per_m: f64,
-    /// Penetration at which the damping reaches c_max [m].
-    pub damping_depth_m: f64,
-}
-
-/// ADAMS's cubic `STEP(x, x0, 0, x1, 1) = h^2 (3 - 2 h)`, `h = (x - x0)/(x1 - x0)`
-/// clamped to [0, 1]: the damping ramp of IMPACT and the speed-drive ramps.
-pub fn adams_step(x: f64, x0: f64, x1: f64) -> f64 {
-    let h = ((x - x0) / (x1 - x0)).clamp(0.0, 1.0);
-    h * h * (3.0 - 2.0 * h)
-}
-
-impl ImpactLaw {
-    /// Contact force [N] at penetration `depth_m` > 0 and penetration rate [m/s],
-    /// and its elastic part `k delta^e` [N] (0, 0 out of contact).
-    pub fn force_parts_n(&self, depth_m: f64, rate_m_s: f64) -> (f64, f64) {
-        if depth_m <= 0.0 {
-            return (0.0, 0.0);
-        }
-        let c = self.max_damping_n_s_per_m * adams_step(depth_m, 0.0, self.damping_depth_m);
-        let elastic = self.stiffness * depth_m.powf(self.exponent);
-        ((elastic + c * rate_m_s).max(0.0), elastic)
-    }
-
-    /// Contact force [N] at penetration `depth_m` > 0 and penetration rate [m/s].
-    pub fn force_n(&self, depth_m: f64, rate_m_s: f64) -> f64 {
-        self.force_parts_n(depth_m, rate_m_s).0
-    }
-
-    fn validate(&self, what: &str) -> Result<()> {
-        for (v, n) in [
-            (self.stiffness, "stiffness"),
-            (self.exponent, "exponent"),
-            (self.damping_depth_m, "damping_depth_m"),
-        ] {
-            if !(v > 0.0 && v.is_finite()) {
-                return Err(Error::param(
-                    format!("{what}.{n}"),
-                    format!("must be positive, got {v}"),
-                ));
-            }
-        }
-        if !(self.max_damping_n_s_per_m >= 0.0 && self.max_damping_n_s_per_m.is_finite()) {
-            return Err(Error::param(
-                format!("{what}.max_damping_n_s_per_m"),
-                "must be >= 0",
-            ));
-        }
-        Ok(())
-    }
-}
+pub use crate::parts::impact::{adams_step, ImpactLaw};
 
 /// One gear of a stage.
 #[derive(Debug, Clone, Deserialize)]
@@ -118,6 +61,10 @@ pub struct GearSpec {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StageSpec {
+    /// Name in outputs (`force:<name>`; default `stage<i>`, counted from 1) and in
+    /// errors (`meshes.<name>`, the drivetrain file's mesh; else `stages[<i>]`).
+    #[serde(default)]
+    pub name: Option<String>,
     /// Module [m].
     pub module_m: f64,
     /// Pressure angle [deg].
@@ -212,6 +159,20 @@ pub struct ChainSpec {
     /// Chords per flank of the tooth solids.
     #[serde(default = "segments")]
     pub flank_segments: usize,
+    /// Name of the motor member in outputs (default `motor`).
+    #[serde(default = "motor_name")]
+    pub motor_name: String,
+    /// Name of the load member in outputs (default `load`).
+    #[serde(default = "load_name")]
+    pub load_name: String,
+}
+
+fn motor_name() -> String {
+    "motor".into()
+}
+
+fn load_name() -> String {
+    "load".into()
 }
 
 fn segments() -> usize {
@@ -229,9 +190,13 @@ impl ChainSpec {
         crate::io::load_toml(path)
     }
 
-    /// The built-in seed-001 chain.
+    /// The built-in seed-001 chain: the contact-path reading of the seed-001 drivetrain
+    /// file `models/seed001_space_drive.toml` (one file for both paths).
     pub fn seed001() -> Self {
-        Self::parse(SEED001_TOML, "models/seed001_contact.toml").expect("built-in chain parses")
+        let spec =
+            crate::torsional::TorsionalSpec::parse(SEED001_TOML, "models/seed001_space_drive.toml")
+                .expect("built-in seed-001 model parses");
+        Self::from_drivetrain(&spec).expect("built-in seed-001 model is a contact chain")
     }
 }
 
@@ -307,7 +272,7 @@ impl Chain {
                 pos(*ramp_s, "drive.ramp_s")?;
             }
         }
-        let mut names = vec!["motor".to_string()];
+        let mut names = vec![spec.motor_name.clone()];
         let mut inertias = vec![spec.motor_inertia_kg_m2];
         let mut positions = vec![[0.0, 0.0, -0.01]];
         let mut springs = Vec::new();
@@ -315,7 +280,10 @@ impl Chain {
         let mut centre = [0.0, 0.0];
         let mut prev = 0usize;
         for (s, st) in spec.stages.iter().enumerate() {
-            let what = format!("stages[{s}]");
+            let what = match &st.name {
+                Some(n) => format!("meshes.{n}"),
+                None => format!("stages[{s}]"),
+            };
             st.impact.validate(&format!("{what}.impact"))?;
             pos(st.module_m, &format!("{what}.module_m"))?;
             if !(st.backlash_m >= 0.0 && st.backlash_m.is_finite()) {
@@ -370,7 +338,7 @@ impl Chain {
             prev = ig;
             meshes.push((mesh, ip, ig, st.impact));
         }
-        names.push("load".into());
+        names.push(spec.load_name.clone());
         inertias.push(spec.load.inertia_kg_m2);
         let zl = positions.last().unwrap()[2] + 0.01;
         positions.push([centre[0], centre[1], zl]);
@@ -389,6 +357,16 @@ impl Chain {
             springs,
             meshes,
         })
+    }
+
+    /// Stage names: the spec's `name`, else `stage<i>` (from 1).
+    pub fn stage_names(&self) -> Vec<String> {
+        self.spec
+            .stages
+            .iter()
+            .enumerate()
+            .map(|(i, s)| s.name.clone().unwrap_or_else(|| format!("stage{}", i + 1)))
+            .collect()
     }
 
     /// Kinematic speed ratio of member `i` to the motor, with signs (external meshes

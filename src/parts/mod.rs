@@ -3,3 +3,4 @@
 //! contact path's spring cross-check).
 
 pub mod gear_mesh;
+pub mod impact;

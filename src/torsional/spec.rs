@@ -261,6 +261,36 @@ pub struct MeshSpec {
     /// modal analysis keeps the sound mean stiffness.
     #[serde(default)]
     pub tooth_defects: Vec<ToothDefectSpec>,
+    /// The tooth geometry and IMPACT law of the same mesh for the contact path
+    /// (`gearflex run FILE --contact rapier|spring`): the rapier path replaces this
+    /// mesh's spring by 3D involute tooth solids in contact. Needs `driver_teeth`; the
+    /// base radii must be `m z cos(alpha) / 2` of this geometry (checked).
+    #[serde(default)]
+    pub contact: Option<ToothContactSpec>,
+}
+
+/// Tooth geometry and contact law of a mesh for the contact path (seed 001's ADAMS
+/// model: standard involute spur teeth, thinned by half the backlash each).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ToothContactSpec {
+    /// Module [m].
+    pub module_m: f64,
+    /// Pressure angle [deg] (default 20).
+    #[serde(default = "twenty_deg")]
+    pub pressure_angle_deg: f64,
+    /// Face width of both gears [m].
+    pub face_width_m: f64,
+    /// Direction of the centre line from the driver to the driven gear [deg] (a layout
+    /// choice; it changes nothing in a chain on fixed axes).
+    #[serde(default)]
+    pub centre_line_angle_deg: f64,
+    /// The IMPACT law of each tooth pair.
+    pub impact: crate::parts::impact::ImpactLaw,
+}
+
+fn twenty_deg() -> f64 {
+    20.0
 }
 
 impl MeshSpec {

@@ -29,11 +29,12 @@ struct Cli {
 #[derive(Subcommand)]
 enum Cmd {
     /// Run the run-up of a model file (default: the built-in seed-004 pair) and write CSV and PNG outputs.
-    /// With --contact, MODEL is a gear-chain file (see `models/seed001_contact.toml`,
-    /// the default) run on the rapier/parry contact path or on its spring model.
+    /// With --contact, MODEL is a drivetrain file whose meshes carry `contact` tables
+    /// (default: `models/seed001_space_drive.toml`), run as a chain on the rapier/parry
+    /// contact path or on its spring model.
     Run {
         /// Model file (TOML). Omit for the built-in seed-004 model (or, with --contact,
-        /// the built-in seed-001 chain).
+        /// the built-in seed-001 space drive).
         model: Option<PathBuf>,
         /// Output directory.
         #[arg(long, default_value = "out")]
@@ -264,16 +265,8 @@ fn main() -> ExitCode {
             dt_s,
             set,
             ..
-        } => {
-            if !set.is_empty() {
-                Err(gearflex::error::Error::param(
-                    "--set",
-                    "not available for contact-path chain files yet",
-                ))
-            } else {
-                run::contact(&model, &out, quiet, &path_kind, duration_s, dt_s)
-            }
-        }
+        } => sets(&set)
+            .and_then(|s| run::contact(&model, &out, quiet, &path_kind, duration_s, dt_s, &s)),
         Cmd::Run {
             model,
             out,

@@ -67,13 +67,26 @@ pub fn contact(
     kind: &str,
     duration_s: f64,
     dt_s: Option<f64>,
+    sets: &super::common::Sets,
 ) -> gearflex::error::Result<()> {
     use gearflex::contact::{cross_check, Chain, ChainSpec, RunSettings};
     use gearflex::error::Error;
-    let spec = match model {
-        Some(p) => ChainSpec::load(p)?,
-        None => ChainSpec::seed001(),
+    // one file for both paths: the drivetrain model, its meshes' springs replaced by
+    // the tooth solids of their `contact` tables
+    let drivetrain = match model {
+        Some(p) => gearflex::torsional::TorsionalSpec::load_with(p, sets)?,
+        None => gearflex::torsional::TorsionalSpec::parse(
+            gearflex::contact::SEED001_TOML,
+            "<built-in models/seed001_space_drive.toml>",
+        )?,
     };
+    let spec = ChainSpec::from_drivetrain(&drivetrain).map_err(|e| match model {
+        Some(p) => Error::param(
+            p.display().to_string(),
+            format!("cannot run on the contact path: {e}"),
+        ),
+        None => e,
+    })?;
     let chain = Chain::new(&spec)?;
     let (dt, label) = match kind {
         "rapier" => (dt_s.unwrap_or(2e-6), "contact path (rapier/parry, IMPACT)"),
@@ -133,8 +146,8 @@ pub fn contact(
     for n in &chain.names {
         csv.push_str(&format!(",speed:{n}"));
     }
-    for i in 0..chain.meshes.len() {
-        csv.push_str(&format!(",force:stage{}", i + 1));
+    for n in chain.stage_names() {
+        csv.push_str(&format!(",force:{n}"));
     }
     csv.push('\n');
     for k in 0..signals.t_s.len() {
@@ -158,9 +171,7 @@ pub fn contact(
         &signals.t_s,
         &signals.speeds_rad_s,
     )?;
-    let labels: Vec<String> = (1..=chain.meshes.len())
-        .map(|i| format!("stage {i}"))
-        .collect();
+    let labels = chain.stage_names();
     let series: Vec<Series> = labels
         .iter()
         .zip(&signals.mesh_force_n)
