@@ -691,3 +691,88 @@ fn contact_path_runs_the_drivetrain_file() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Every committed model file runs with `gearflex run FILE` and (where it has masses)
+/// `gearflex modes FILE`, the file saying what it is: a parallel train's complete
+/// lumped model, a pair file's STE tables; a pair has no modes and a retired chain
+/// file is refused with the way to rewrite it.
+#[test]
+fn train_and_pair_files_need_no_flag() {
+    let dir = std::env::temp_dir().join(format!("gearflex_cli_kinds_{}", std::process::id()));
+    let out = gf(&["modes", "models/parallel_train.toml", "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let f: Vec<f64> = v["frequencies_hz"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    // 20 DOFs (motor, 6 shafts x (x, y, theta), load) less the rigid-body rotation,
+    // which is held by the motor's torque-speed slope only in the damping: ~0 Hz first
+    assert_eq!(f.len(), 20, "{f:?}");
+    assert!(f[0].abs() < 1e-3 * f[1], "{f:?}");
+    let d = dir.join("train");
+    let out = gf(&[
+        "run",
+        "models/parallel_train.toml",
+        "--duration-s",
+        "0.02",
+        "--out",
+        d.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let csv = std::fs::read_to_string(d.join("train.csv")).unwrap();
+    assert_eq!(
+        csv.lines().next().unwrap(),
+        "t_s,speed:motor,torque:connecting,force:M1,force:M2,force:M3,force:M4,force:M5"
+    );
+    assert!(csv.lines().count() > 100);
+    let d = dir.join("pair");
+    let out = gf(&[
+        "run",
+        "models/seed004_pair.toml",
+        "--out",
+        d.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(d.join("ste.json").is_file());
+    let out = gf(&["modes", "models/seed004_pair.toml"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no modes"));
+    std::fs::create_dir_all(&dir).unwrap();
+    let chain = dir.join("chain.toml");
+    std::fs::write(
+        &chain,
+        "name = \"c\"\nmotor_inertia_kg_m2 = 1e-5\n[[stages]]\nmodule_m = 1e-3\n",
+    )
+    .unwrap();
+    let out = gf(&[
+        "run",
+        chain.to_str().unwrap(),
+        "--contact",
+        "rapier",
+        "--out",
+        dir.join("c").to_str().unwrap(),
+    ]);
+    assert!(!out.status.success());
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        e.contains("chain.toml") && e.contains("`contact` tables"),
+        "{e}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

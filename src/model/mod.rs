@@ -4,6 +4,7 @@
 //! torsional model files and used by the closed loop).
 
 pub mod identify;
+pub mod kind;
 pub mod path;
 
 /// Names of the six DOFs of a structural node, in their order: translations `ux`,

@@ -1,5 +1,6 @@
 //! Pieces shared by the subcommands: solid-mesh options, the model loader, spinners.
 
+pub use gearflex::model::kind::ModelKind;
 use gearflex::system::model::{ModelFile, SEED004_TOML};
 use std::path::PathBuf;
 
@@ -52,18 +53,13 @@ pub fn is_mesh(p: &Option<PathBuf>) -> bool {
         .unwrap_or(false)
 }
 
-/// Does the model file say it is a torsional model (a top-level `inertias` list)? The
-/// file says what it is; `--torsional` is no longer needed to read one. A file that
-/// does not parse is left to the loader, whose error names the line.
-pub fn is_torsional_file(p: &Option<PathBuf>) -> bool {
-    let Some(p) = p else { return false };
-    if is_mesh(&Some(p.clone())) {
-        return false;
+/// What the model file says it is (`gearflex::model::kind`); None for the built-in
+/// model and for meshes. The file says what it is: no flag is needed to read one.
+pub fn kind(p: &Option<PathBuf>) -> gearflex::error::Result<Option<ModelKind>> {
+    match p {
+        Some(p) if !is_mesh(&Some(p.clone())) => ModelKind::of_file(p).map(Some),
+        _ => Ok(None),
     }
-    std::fs::read_to_string(p)
-        .ok()
-        .and_then(|t| t.parse::<toml::Table>().ok())
-        .is_some_and(|t| t.contains_key("inertias"))
 }
 
 pub fn print_freqs(f: &[f64], json: bool) {

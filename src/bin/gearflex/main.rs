@@ -13,7 +13,7 @@ mod run;
 mod simplify;
 mod ste;
 
-use common::{is_mesh, is_torsional_file, sets, SolidArgs};
+use common::{is_mesh, kind, sets, ModelKind, SolidArgs};
 
 #[derive(Parser)]
 #[command(
@@ -277,24 +277,18 @@ fn main() -> ExitCode {
             implicit_step_s,
             set,
             ..
-        } if torsional || is_torsional_file(&model) => sets(&set).and_then(|s| {
-            run::torsional(
-                &model,
-                &out,
-                quiet,
-                duration_s,
-                dt_s.unwrap_or(1e-4),
-                implicit_step_s,
-                &s,
-            )
+        } => sets(&set).and_then(|s| match kind(&model)? {
+            _ if torsional => run::torsional(&model, &out, quiet, duration_s, dt_s.unwrap_or(1e-4), implicit_step_s, &s),
+            Some(ModelKind::Drivetrain) => run::torsional(&model, &out, quiet, duration_s, dt_s.unwrap_or(1e-4), implicit_step_s, &s),
+            Some(ModelKind::Train) => run::train(model.as_deref().unwrap(), &out, quiet, duration_s, dt_s, &s),
+            Some(ModelKind::Pair) => {
+                if !s.is_empty() {
+                    return Err(gearflex::error::Error::param("--set", "not available for pair files (`gearflex ste`)"));
+                }
+                ste::run(model.as_deref().unwrap(), &[50.0, 100.0, 250.0], &out, false, &None)
+            }
+            Some(ModelKind::Runup) | None => run::runup(&model, &out, quiet, &s),
         }),
-        Cmd::Run {
-            model,
-            out,
-            quiet,
-            set,
-            ..
-        } => sets(&set).and_then(|s| run::runup(&model, &out, quiet, &s)),
         Cmd::Modes {
             model,
             json,
@@ -332,16 +326,17 @@ fn main() -> ExitCode {
             torsional,
             set,
             ..
-        } if torsional || is_torsional_file(&model) => {
-            sets(&set).and_then(|s| modes::torsional(&model, json, count, &s))
-        }
-        Cmd::Modes {
-            model,
-            json,
-            count,
-            set,
-            ..
-        } => sets(&set).and_then(|s| modes::system(&model, json, count, &s)),
+        } => sets(&set).and_then(|s| match kind(&model)? {
+            _ if torsional => modes::torsional(&model, json, count, &s),
+            Some(ModelKind::Drivetrain) => modes::torsional(&model, json, count, &s),
+            Some(ModelKind::Train) => modes::train(model.as_deref().unwrap(), json, count, &s),
+            Some(ModelKind::Pair) => Err(gearflex::error::Error::param(
+                model.as_ref().unwrap().display().to_string(),
+                "a gear-pair file holds teeth, not masses: it has no modes. `gearflex run FILE` (or `gearflex ste FILE`) \
+                 writes its STE and mesh-stiffness tables; name the table in a drivetrain mesh (`tvms_table`) to get modes",
+            )),
+            Some(ModelKind::Runup) | None => modes::system(&model, json, count, &s),
+        }),
         Cmd::Ste {
             pair,
             torques,

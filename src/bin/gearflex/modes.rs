@@ -152,3 +152,30 @@ pub fn system(
     }
     Ok(())
 }
+
+/// Modes of seed 002's parallel train: its complete lumped model, meshes at their
+/// time-mean stiffness (the rigid-body mode first).
+pub fn train(
+    path: &Path,
+    json: bool,
+    count: Option<usize>,
+    sets: &super::common::Sets,
+) -> Result<()> {
+    use gearflex::train::{Train, TrainSpec};
+    let (text, file) = gearflex::model::kind::read_with(path, sets)?;
+    let train = Train::new(&TrainSpec::parse(&text, &file)?)?;
+    let model = train.complete_model()?;
+    let mut f = model.system.natural_frequencies_hz()?;
+    if let Some(c) = count {
+        f.truncate(c);
+    }
+    if !json {
+        println!(
+            "{}: complete lumped model, {} DOFs, meshes at their mean stiffness",
+            train.spec.name,
+            model.system.n_dofs()
+        );
+    }
+    print_freqs(&f, json);
+    Ok(())
+}

@@ -74,7 +74,19 @@ pub fn contact(
     // one file for both paths: the drivetrain model, its meshes' springs replaced by
     // the tooth solids of their `contact` tables
     let drivetrain = match model {
-        Some(p) => gearflex::torsional::TorsionalSpec::load_with(p, sets)?,
+        Some(p) => {
+            let kind = gearflex::model::kind::ModelKind::of_file(p)?;
+            if kind != gearflex::model::kind::ModelKind::Drivetrain {
+                return Err(Error::param(
+                    p.display().to_string(),
+                    format!(
+                        "is {}; the contact path runs a drivetrain file whose meshes have `contact` tables",
+                        kind.describe()
+                    ),
+                ));
+            }
+            gearflex::torsional::TorsionalSpec::load_with(p, sets)?
+        }
         None => gearflex::torsional::TorsionalSpec::parse(
             gearflex::contact::SEED001_TOML,
             "<built-in models/seed001_space_drive.toml>",
@@ -296,5 +308,92 @@ pub fn torsional(
         &r.time_s,
         &speeds,
     )?;
+    Ok(())
+}
+
+/// `gearflex run TRAIN.toml`: seed 002's parallel train, its complete lumped model on
+/// the comparison scenario of `gearflex simplify` (rated torque with two load
+/// harmonics and a step) for `duration_s`, Newmark step `dt_s` (default 2e-5 s);
+/// writes `train.csv` (`t_s`, `speed:motor` [rad/s], `torque:connecting` [N m],
+/// `force:<mesh>` [N]) and a plot.
+pub fn train(
+    path: &Path,
+    out: &Path,
+    quiet: bool,
+    duration_s: f64,
+    dt_s: Option<f64>,
+    sets: &super::common::Sets,
+) -> Result<()> {
+    use gearflex::error::Error;
+    use gearflex::signal::plot::{line_plot, Series};
+    use gearflex::train::{compare, Train, TrainSpec};
+    let (text, file) = gearflex::model::kind::read_with(path, sets)?;
+    let train = Train::new(&TrainSpec::parse(&text, &file)?)?;
+    let model = train.complete_model()?;
+    let default = compare::Scenario::default();
+    let sc = compare::Scenario {
+        duration_s,
+        dt_s: dt_s.unwrap_or(default.dt_s),
+        settle_s: default.settle_s.min(0.5 * duration_s),
+        load_step: default.load_step.filter(|(t, _)| *t < duration_s),
+        ..default
+    };
+    println!(
+        "{}: complete lumped model, {} DOFs, {duration_s} s at dt {} s",
+        train.spec.name,
+        model.system.n_dofs(),
+        sc.dt_s
+    );
+    let bar = super::common::spinner("running the complete lumped model", quiet);
+    let r = compare::run_model(&train, &model, &sc);
+    bar.finish_and_clear();
+    let r = r?;
+    println!(
+        "wall {:.2} s, {} Newton iterations",
+        r.wall_s, r.newton_iterations
+    );
+    std::fs::create_dir_all(out).map_err(|e| Error::Io {
+        path: out.display().to_string(),
+        source: e,
+    })?;
+    let mut csv = String::from("t_s,speed:motor,torque:connecting");
+    for m in &model.meshes {
+        csv.push_str(&format!(",force:{}", m.name));
+    }
+    csv.push('\n');
+    for k in 0..r.t_s.len() {
+        csv.push_str(&format!(
+            "{:.9},{:.9e},{:.9e}",
+            r.t_s[k], r.motor_speed_rad_s[k], r.connecting_torque_nm[k]
+        ));
+        for f in &r.mesh_force_n {
+            csv.push_str(&format!(",{:.6e}", f[k]));
+        }
+        csv.push('\n');
+    }
+    let p = out.join("train.csv");
+    gearflex::io::write_atomic(&p, |w| w.write_all(csv.as_bytes()))?;
+    println!("wrote {}", p.display());
+    let series: Vec<Series> = model
+        .meshes
+        .iter()
+        .zip(&r.mesh_force_n)
+        .map(|(m, f)| Series {
+            label: &m.name,
+            x: &r.t_s,
+            y: f,
+        })
+        .collect();
+    let p = out.join("mesh_force.png");
+    gearflex::io::plot_atomic(&p, |tmp| {
+        line_plot(
+            tmp,
+            &format!("{}: mesh forces", train.spec.name),
+            "time [s]",
+            "mesh force [N]",
+            &series,
+        )
+    })?;
+    println!("wrote {}", p.display());
     Ok(())
 }
