@@ -6,7 +6,8 @@
 //!
 //! Run: `cargo run --release --example seed001_contact [startup|steady|braking|materials|all]`
 //! (about 6 minutes for `all` on this machine; the paper's 50 s steady run and 35 s
-//! braking are shortened to 4 s and braking at 1 s, see the printed settings).
+//! braking are shortened to 4 s and braking at 1 s, with the model file's output shaft
+//! stiffened so that they settle; see the printed settings).
 
 use gearflex::contact::cross_check::{
     backlash_crossing_time, contact_signals, reverse_peak, speed_ratio, spring_signals,
@@ -78,7 +79,17 @@ fn main() -> gearflex::error::Result<()> {
         path: dir.display().to_string(),
         source: e,
     })?;
-    let base = ChainSpec::seed001();
+    let mut base = ChainSpec::seed001();
+    // The model file's output shaft (17.4 N m/rad, 1 N m s/rad, fitted to the paper's
+    // 3.83 s braking period) rings for ~50 s (damping ratio 0.024 on a 7.7 s period):
+    // the paper ran 35-50 s, about 2 h per case on the contact path here. These
+    // shortened runs (4 s steady, braking at 1 s) stiffen it to 500 N m/rad with
+    // 10 N m s/rad so that they settle; the braking times are then not the paper's
+    // (its 35 s runs are left to the torsional path, `examples/seed001_space_drive.rs`).
+    let out_shaft = base.shafts.len() - 1;
+    base.shafts[out_shaft].stiffness_nm_per_rad = 500.0;
+    base.shafts[out_shaft].damping_nm_s_per_rad = 10.0;
+    println!("output shaft stiffened to 500 N m/rad, 10 N m s/rad for the shortened runs (see the source)");
     let all = what == "all";
     let contact_settings = |d: f64| RunSettings {
         dt_s: DT,

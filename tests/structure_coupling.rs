@@ -444,3 +444,59 @@ fn mixed_structure_under_a_speed_source_is_the_run_up() {
         }
     }
 }
+
+/// The trapezoidal step solves the same equations whatever Jacobian steers Newton: the
+/// hybrid system's own Jacobian (linear blocks projected once per mode, meshes and
+/// drives by differences of their force laws) against differences of the whole
+/// right-hand side, on the rigid-disc structure with the TVMS under the servo.
+#[test]
+fn the_structured_jacobian_gives_the_differenced_jacobians_run() {
+    let structure = as_structure(&base(0.05, SEED004_TVMS_LINE));
+    let model = |fd: bool, verify: bool| {
+        let text = format!(
+            "name = \"jac\"\ninertias = []\n\
+             loads = [{{ kind = \"step\", inertia = \"B1_1.rz\", after_nm = {TORQUE_NM}, at_s = 0.0, rise_s = 0.01 }}]\n\
+             [[drives]]\nkind = \"speed\"\nname = \"servo\"\ninertia = \"B2_2.rz\"\nspeed_rad_s = -60.0\n\
+             ramp_s = 0.01\nstiffness_nm_per_rad = 1e9\ndamping_nm_s_per_rad = 1.4e4\n{structure}"
+        );
+        let spec = TorsionalSpec::parse(&text, "jac").unwrap();
+        let mut settings = SimSettings::for_model(&spec, 0.015, DT_S, Some(DT_S));
+        if let gearflex::torsional::sim::Integrator::Trapezoid(ts) = &mut settings.integrator {
+            ts.finite_difference_jacobian = fd;
+            ts.verify_jacobian = verify;
+        } else {
+            panic!("a structure model runs on the trapezoidal rule");
+        }
+        simulate(&spec, &settings).unwrap()
+    };
+    let (a, b) = (model(false, false), model(true, false));
+    // the Jacobian itself, against differences wherever it is formed
+    let c = model(false, true);
+    println!(
+        "Jacobians {} / {}, Newton iterations {} / {}, largest deviation from differences {:.2e} (rows scaled)",
+        a.stats.jacobians, b.stats.jacobians, a.stats.newton_iterations, b.stats.newton_iterations, c.stats.jacobian_deviation
+    );
+    assert!(
+        c.stats.jacobians > 0 && c.stats.jacobian_deviation < 1e-5,
+        "{}",
+        c.stats.jacobian_deviation
+    );
+    assert!(a.stats.newton_iterations as f64 <= 1.02 * b.stats.newton_iterations as f64);
+    let mut worst: f64 = 0.0;
+    for name in ["force:mesh1", "speed:O1.rz", "torque:servo"] {
+        let (x, y) = (a.column(name).unwrap(), b.column(name).unwrap());
+        let scale = y.iter().fold(0.0f64, |s, v| s.max(v.abs()));
+        let d = x
+            .iter()
+            .zip(y)
+            .fold(0.0f64, |s, (p, q)| s.max((p - q).abs()))
+            / scale;
+        println!("{name}: max deviation {d:.2e} of {scale:.4e}");
+        worst = worst.max(d);
+    }
+    println!(
+        "steps {} / {}, rejected {} / {}",
+        a.stats.accepted, b.stats.accepted, a.stats.rejected, b.stats.rejected
+    );
+    assert!(worst < 1e-6, "{worst}");
+}

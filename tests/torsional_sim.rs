@@ -666,3 +666,54 @@ fn seed001_model_file_crosses_its_backlash_in_the_kinematic_time() {
     assert!((angle - 6.88e-3).abs() < 1e-5);
     assert!((exact - 0.0387).abs() < 0.03 * 0.0387);
 }
+
+/// The torsional model's own Jacobian on seed 000's shearer (induction machine under
+/// DTC, meshes with backlash and efficiency, clutch-free): the trapezoidal runs with it
+/// and with differences of the right-hand side agree, and where it is formed it is the
+/// differenced one.
+#[test]
+fn seed000_structured_jacobian_matches_differences() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/seed000_shearer.toml");
+    let s = TorsionalSpec::load(&path).unwrap();
+    let run = |fd: bool, verify: bool| {
+        let mut set = SimSettings::dopri(0.05, 1e-4, 1e-8);
+        set.integrator = Integrator::Trapezoid(TrapezoidSettings {
+            h_s: 2e-5,
+            rtol: 1e-9,
+            atol: 1e-12,
+            finite_difference_jacobian: fd,
+            verify_jacobian: verify,
+            ..TrapezoidSettings::default()
+        });
+        simulate(&s, &set).unwrap()
+    };
+    let (a, b, c) = (run(false, false), run(true, false), run(false, true));
+    println!(
+        "Jacobians {} / {}, Newton iterations {} / {}, largest deviation {:.2e}",
+        a.stats.jacobians,
+        b.stats.jacobians,
+        a.stats.newton_iterations,
+        b.stats.newton_iterations,
+        c.stats.jacobian_deviation
+    );
+    assert!(
+        c.stats.jacobians > 0 && c.stats.jacobian_deviation < 1e-4,
+        "{}",
+        c.stats.jacobian_deviation
+    );
+    let mut worst = (0.0f64, String::new());
+    for (name, x) in a.names.iter().zip(&a.columns) {
+        let y = b.column(name).unwrap();
+        let scale = y.iter().fold(0.0f64, |s, v| s.max(v.abs())).max(1e-30);
+        let d = x
+            .iter()
+            .zip(y)
+            .fold(0.0f64, |s, (p, q)| s.max((p - q).abs()))
+            / scale;
+        if d > worst.0 {
+            worst = (d, name.clone());
+        }
+    }
+    println!("largest output deviation {:.2e} ({})", worst.0, worst.1);
+    assert!(worst.0 < 1e-8, "{worst:?}");
+}

@@ -25,6 +25,12 @@ pub trait EventSystem {
     /// Event function values at `(t, y)`, appended to `out` (cleared by the caller);
     /// their number must not change between calls of one stint.
     fn events(&mut self, t: f64, y: &[f64], out: &mut Vec<f64>);
+    /// The Jacobian `df/dy` at `(t, y)` into `jac` (`dim x dim`, zeroed by the
+    /// caller), when the system can form it from its structure; `false` (the default)
+    /// leaves it to the integrator, which differences `rhs` (`dim` evaluations).
+    fn jacobian(&mut self, _t: f64, _y: &[f64], _jac: &mut crate::linalg::Matrix) -> bool {
+        false
+    }
 }
 
 /// How an [`EventStepper::advance`] ended.
@@ -46,6 +52,14 @@ pub struct StepStats {
     pub rejected: usize,
     /// Times of the located events [s].
     pub events_s: Vec<f64>,
+    /// Implicit methods: Newton iterations in all.
+    pub newton_iterations: usize,
+    /// Implicit methods: Jacobians formed.
+    pub jacobians: usize,
+    /// Implicit methods with `verify_jacobian`: the largest deviation of the system's
+    /// own Jacobian from differences of its right-hand side, relative to the largest
+    /// entry of its row.
+    pub jacobian_deviation: f64,
 }
 
 /// One integration method: a step of a given length and the policy for the next.

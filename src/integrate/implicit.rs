@@ -2,7 +2,8 @@
 //! [`Dopri`](super::dopri::Dopri) with the same event handling.
 //!
 //! One step of `h` solves `y1 = y0 + h/2 (f(t0, y0) + f(t0 + h, y1))` by Newton
-//! iterations with a finite-difference Jacobian `J = df/dy` (`(I - h/2 J) dy = -r`),
+//! iterations with the Jacobian `J = df/dy` (`(I - h/2 J) dy = -r`), the system's own
+//! where it forms one ([`EventSystem::jacobian`]), else by finite differences,
 //! kept across steps while the iterations converge fast. The rule is A-stable and second order; on a mechanical
 //! system it is Newmark's average-acceleration scheme in first-order form, so a step
 //! may be far longer than the period of the stiffest mode. Steps are `h_s`, shortened
@@ -15,8 +16,7 @@
 
 use super::events::{EventStepper, EventSystem, StepKernel};
 use crate::error::{Error, Result};
-use crate::linalg::Matrix;
-use faer::linalg::solvers::Solve;
+use crate::linalg::{Matrix, SmallLu};
 
 /// Settings of the trapezoidal rule.
 #[derive(Debug, Clone, Copy)]
@@ -34,6 +34,14 @@ pub struct TrapezoidSettings {
     /// Shortest step tried after Newton failures [s]; below it the run stops with an
     /// error (default `1e-6 h_s`).
     pub min_step_s: Option<f64>,
+    /// Difference `rhs` for the Jacobian even where the system forms it
+    /// ([`EventSystem::jacobian`]); default false. The Jacobian only steers Newton: the
+    /// step solves the same equations either way (the cross-check of the tests).
+    pub finite_difference_jacobian: bool,
+    /// Also difference `rhs` wherever the system forms its Jacobian, and record the
+    /// largest deviation ([`TrapezoidKernel::jacobian_deviation`]; a check for tests,
+    /// it costs a differenced Jacobian each time).
+    pub verify_jacobian: bool,
 }
 
 impl Default for TrapezoidSettings {
@@ -45,6 +53,8 @@ impl Default for TrapezoidSettings {
             event_tolerance_s: 1e-10,
             max_newton: 30,
             min_step_s: None,
+            finite_difference_jacobian: false,
+            verify_jacobian: false,
         }
     }
 }
@@ -65,9 +75,16 @@ pub struct TrapezoidKernel {
     /// The iteration matrix's factors for the steps they are for (a few: steps that
     /// land on control samples and output times alternate with the full step), all
     /// for the current Jacobian.
-    lu: Vec<(f64, faer::linalg::solvers::PartialPivLu<f64>)>,
+    lu: Vec<(f64, SmallLu)>,
     /// The step to try next [s] (`h_s` unless Newton failed recently).
     h_next: f64,
+    /// Newton iterations in all.
+    pub newton_iterations: usize,
+    /// Jacobians formed.
+    pub jacobians: usize,
+    /// With `verify_jacobian`: the largest deviation of the system's Jacobian from the
+    /// differenced one over the controlled states, relative to its row's largest entry.
+    pub jacobian_deviation: f64,
 }
 
 impl Trapezoid {
@@ -97,9 +114,50 @@ impl Trapezoid {
                 jac: None,
                 lu: Vec::new(),
                 h_next: settings.h_s,
+                newton_iterations: 0,
+                jacobians: 0,
+                jacobian_deviation: 0.0,
             },
             dim,
         ))
+    }
+}
+
+impl TrapezoidKernel {
+    /// `J = df/dy` at `(t, y)`: the system's own ([`EventSystem::jacobian`]) unless
+    /// the settings ask for differences; `fy = f(t, y)` given.
+    fn jacobian<S: EventSystem>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        y: &[f64],
+        fy: &[f64],
+        yp: &mut [f64],
+        fp: &mut [f64],
+    ) -> Matrix {
+        self.jacobians += 1;
+        if !self.settings.finite_difference_jacobian {
+            let n = y.len();
+            let mut jac = Matrix::zeros(n, n);
+            if sys.jacobian(t, y, &mut jac) {
+                if self.settings.verify_jacobian {
+                    let fd = fd_jacobian(sys, t, y, fy, yp, fp);
+                    let c = sys.controlled();
+                    for i in 0..c {
+                        let scale = (0..n)
+                            .map(|j| fd[(i, j)].abs().max(jac[(i, j)].abs()))
+                            .fold(0.0, f64::max)
+                            .max(1e-300);
+                        for j in 0..c {
+                            let d = (fd[(i, j)] - jac[(i, j)]).abs() / scale;
+                            self.jacobian_deviation = self.jacobian_deviation.max(d);
+                        }
+                    }
+                }
+                return jac;
+            }
+        }
+        fd_jacobian(sys, t, y, fy, yp, fp)
     }
 }
 
@@ -127,18 +185,17 @@ fn fd_jacobian<S: EventSystem>(
     jac
 }
 
-/// `(I - h/2 J)` factorised.
-fn iteration_matrix(jac: &Matrix, h: f64) -> faer::linalg::solvers::PartialPivLu<f64> {
+/// `(I - h/2 J)` factorised (on one thread: it is small).
+fn iteration_matrix(jac: &Matrix, h: f64) -> SmallLu {
     let n = jac.nrows();
-    Matrix::from_fn(n, n, |i, j| {
+    SmallLu::new(Matrix::from_fn(n, n, |i, j| {
         let v = -0.5 * h * jac[(i, j)];
         if i == j {
             1.0 + v
         } else {
             v
         }
-    })
-    .partial_piv_lu()
+    }))
 }
 
 impl StepKernel for TrapezoidKernel {
@@ -163,10 +220,55 @@ impl StepKernel for TrapezoidKernel {
         if self.jac.as_ref().is_some_and(|j| j.nrows() != n) {
             self.jac = None;
         }
-        let (f0, f1, yp) = (&mut self.f0[..n], &mut self.f1[..n], &mut self.yp[..n]);
+        let (mut f0, mut f1, mut yp) = (
+            std::mem::take(&mut self.f0),
+            std::mem::take(&mut self.f1),
+            std::mem::take(&mut self.yp),
+        );
+        let r = self.step_with(sys, t, y, h, out, &mut f0[..n], &mut f1[..n], &mut yp[..n]);
+        (self.f0, self.f1, self.yp) = (f0, f1, yp);
+        r
+    }
+
+    fn rejected(&mut self, h: f64, _err: f64) {
+        let h_min = self.settings.min_step_s.unwrap_or(1e-6 * self.settings.h_s);
+        self.h_next = (0.25 * h).max(h_min);
+    }
+
+    fn accepted(&mut self, _h: f64, _err: f64) {
+        self.h_next = (2.0 * self.h_next).min(self.settings.h_s);
+    }
+
+    /// A stint starts (after an output time, a control sample, an event or a change of
+    /// the system). The Jacobian is kept: a system of another dimension is detected in
+    /// `step`, and a stale one shows as slow Newton convergence, which takes a fresh
+    /// one (dropping it at every stop made a Jacobian per step for a model with a
+    /// controller sampled at the step, and a Jacobian is `dim` right-hand sides).
+    fn restart(&mut self) {}
+
+    fn event_tolerance_s(&self) -> f64 {
+        self.settings.event_tolerance_s
+    }
+}
+
+impl TrapezoidKernel {
+    /// [`StepKernel::step`] with its work arrays lent out.
+    #[allow(clippy::too_many_arguments)]
+    fn step_with<S: EventSystem>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        y: &[f64],
+        h: f64,
+        out: &mut [f64],
+        f0: &mut [f64],
+        f1: &mut [f64],
+        yp: &mut [f64],
+    ) -> Result<f64> {
+        let n = y.len();
         sys.rhs(t, y, f0);
         if self.jac.is_none() {
-            self.jac = Some(fd_jacobian(sys, t, y, f0, yp, f1));
+            self.jac = Some(self.jacobian(sys, t, y, f0, yp, f1));
             self.lu.clear();
         }
         let mut at = self.lu.iter().position(|(hl, _)| *hl == h);
@@ -190,21 +292,24 @@ impl StepKernel for TrapezoidKernel {
                 // the step): a fresh Jacobian at the iterate
                 sys.rhs(t + h, out, f1);
                 let fr = f1.to_vec();
-                let jac = fd_jacobian(sys, t + h, out, &fr, yp, f1);
+                let jac = self.jacobian(sys, t + h, out, &fr, yp, f1);
                 self.lu.clear();
                 self.lu.push((h, iteration_matrix(&jac, h)));
                 at = 0;
                 self.jac = Some(jac);
             }
+            self.newton_iterations += 1;
             let lu = &self.lu[at].1;
             sys.rhs(t + h, out, f1);
-            let r = Matrix::from_fn(n, 1, |i, _| -(out[i] - y[i] - 0.5 * h * (f0[i] + f1[i])));
-            let r0: f64 = (0..nc).map(|i| r[(i, 0)].abs()).fold(0.0, f64::max);
-            let dy = lu.solve(&r);
+            let mut dy: Vec<f64> = (0..n)
+                .map(|i| -(out[i] - y[i] - 0.5 * h * (f0[i] + f1[i])))
+                .collect();
+            let r0: f64 = dy[..nc].iter().map(|r| r.abs()).fold(0.0, f64::max);
+            lu.solve_in_place(&mut dy);
             let mut norm: f64 = 0.0;
             for i in 0..nc {
                 let sc = self.settings.atol + self.settings.rtol * out[i].abs();
-                norm = norm.max(dy[(i, 0)].abs() / sc);
+                norm = norm.max(dy[i].abs() / sc);
             }
             if !norm.is_finite() {
                 break;
@@ -215,7 +320,7 @@ impl StepKernel for TrapezoidKernel {
             let mut lam = 1.0;
             for _ in 0..12 {
                 for i in 0..n {
-                    out[i] = yp[i] + lam * dy[(i, 0)];
+                    out[i] = yp[i] + lam * dy[i];
                 }
                 if norm <= 1.0 {
                     break;
@@ -257,25 +362,5 @@ impl StepKernel for TrapezoidKernel {
                 self.settings.max_newton
             ),
         })
-    }
-
-    fn rejected(&mut self, h: f64, _err: f64) {
-        let h_min = self.settings.min_step_s.unwrap_or(1e-6 * self.settings.h_s);
-        self.h_next = (0.25 * h).max(h_min);
-    }
-
-    fn accepted(&mut self, _h: f64, _err: f64) {
-        self.h_next = (2.0 * self.h_next).min(self.settings.h_s);
-    }
-
-    /// A stint starts (after an output time, a control sample, an event or a change of
-    /// the system). The Jacobian is kept: a system of another dimension is detected in
-    /// `step`, and a stale one shows as slow Newton convergence, which takes a fresh
-    /// one (dropping it at every stop made a Jacobian per step for a model with a
-    /// controller sampled at the step, and a Jacobian is `dim` right-hand sides).
-    fn restart(&mut self) {}
-
-    fn event_tolerance_s(&self) -> f64 {
-        self.settings.event_tolerance_s
     }
 }

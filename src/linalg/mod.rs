@@ -80,6 +80,63 @@ pub fn lu_solve(a: &Matrix, b: &[f64]) -> Vec<f64> {
     (0..b.len()).map(|i| x[(i, 0)]).collect()
 }
 
+/// A dense LU factorisation with partial pivoting (`P A = L U`), computed and applied
+/// on one thread: for the small iteration matrices of the time integrators (tens to a
+/// few hundred states), where faer's global thread pool costs more than it saves and
+/// would compete with the threads of a parallel sweep.
+pub struct SmallLu {
+    lu: Matrix,
+    fwd: Vec<usize>,
+    bwd: Vec<usize>,
+}
+
+impl SmallLu {
+    /// Factorise the square matrix `a` (taken over).
+    pub fn new(mut a: Matrix) -> Self {
+        use faer::dyn_stack::{MemBuffer, MemStack};
+        use faer::linalg::lu::partial_pivoting::factor;
+        let n = a.nrows();
+        let mut fwd = vec![0usize; n];
+        let mut bwd = vec![0usize; n];
+        let par = faer::Par::Seq;
+        let mut buf = MemBuffer::new(factor::lu_in_place_scratch::<usize, f64>(
+            n,
+            n,
+            par,
+            Default::default(),
+        ));
+        factor::lu_in_place(
+            a.as_mut(),
+            &mut fwd,
+            &mut bwd,
+            par,
+            MemStack::new(&mut buf),
+            Default::default(),
+        );
+        SmallLu { lu: a, fwd, bwd }
+    }
+
+    /// Solve `A x = b` in place (`b` becomes `x`).
+    pub fn solve_in_place(&self, b: &mut [f64]) {
+        use faer::dyn_stack::{MemBuffer, MemStack};
+        use faer::linalg::lu::partial_pivoting::solve;
+        let n = self.lu.nrows();
+        let par = faer::Par::Seq;
+        let perm = unsafe { faer::perm::PermRef::new_unchecked(&self.fwd, &self.bwd, n) };
+        let mut rhs = faer::MatMut::from_column_major_slice_mut(b, n, 1);
+        let mut buf = MemBuffer::new(solve::solve_in_place_scratch::<usize, f64>(n, 1, par));
+        solve::solve_in_place_with_conj(
+            self.lu.as_ref(),
+            self.lu.as_ref(),
+            perm,
+            faer::Conj::No,
+            rhs.as_mut(),
+            par,
+            MemStack::new(&mut buf),
+        );
+    }
+}
+
 /// `y = A x`.
 pub fn matvec(a: &Matrix, x: &[f64]) -> Vec<f64> {
     let mut y = vec![0.0; a.nrows()];
@@ -149,6 +206,29 @@ pub fn dot(a: &[f64], b: &[f64]) -> f64 {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn small_lu_solves_like_the_threaded_one() {
+        let n = 40;
+        let a = super::Matrix::from_fn(n, n, |i, j| {
+            if i == j {
+                3.0 + i as f64
+            } else {
+                ((i * 7 + j * 3) % 11) as f64 / 11.0 - 0.5
+            }
+        });
+        let b: Vec<f64> = (0..n).map(|i| (i as f64).sin()).collect();
+        let mut x = b.clone();
+        super::SmallLu::new(a.clone()).solve_in_place(&mut x);
+        // residual of A x = b
+        let ax = super::matvec(&a, &x);
+        let worst = ax
+            .iter()
+            .zip(&b)
+            .map(|(p, q)| (p - q).abs())
+            .fold(0.0, f64::max);
+        assert!(worst < 1e-12, "{worst}");
+    }
+
     use super::*;
 
     #[test]

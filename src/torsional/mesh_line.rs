@@ -131,6 +131,21 @@ impl MeshLine {
         };
         [d, dc + self.backlash_m]
     }
+    /// The coordinates the mesh's force depends on (its lines, the mesh position's
+    /// inertias, run-outs and tooth defects), sorted: the columns of its Jacobian.
+    pub fn support(&self) -> Vec<usize> {
+        let mut s: Vec<usize> = self.coeffs.iter().map(|&(i, _)| i).collect();
+        if let Some(cc) = &self.coast_coeffs {
+            s.extend(cc.iter().map(|&(i, _)| i));
+        }
+        s.extend(self.phase.0.iter().map(|&(i, _)| i));
+        s.extend(self.runout.iter().map(|&(i, ..)| i));
+        s.extend(self.defects.iter().map(|d| d.inertia));
+        s.sort_unstable();
+        s.dedup();
+        s
+    }
+
     /// Stiffness at the current mesh position [N/m]; a table with torque rows is read
     /// at the driver torque `k(pos, 0) delta r_driver` of the current compression.
     /// Local tooth defects multiply it by their factors ([`ToothDefect::factor`]).

@@ -366,6 +366,8 @@ pub fn simulate(spec: &TorsionalSpec, settings: &SimSettings) -> Result<SimResul
             p: Matrix::zeros(0, 0),
             g_pinv: Matrix::zeros(0, 0),
             lock_row: vec![],
+            jq_linear: Matrix::zeros(0, 0),
+            jv_linear: Matrix::zeros(0, 0),
         }),
         theta0: (0..n).map(|i| spec.initial_angle_rad(i)).collect(),
         ev_map: vec![],
@@ -585,6 +587,11 @@ pub fn simulate(spec: &TorsionalSpec, settings: &SimSettings) -> Result<SimResul
                 reason: format!("non-finite output {v}"),
             });
         }
+    }
+    if let Stepper::Trapezoid(d) = &stepper {
+        stats.newton_iterations = d.kernel.newton_iterations;
+        stats.jacobians = d.kernel.jacobians;
+        stats.jacobian_deviation = d.kernel.jacobian_deviation;
     }
     Ok(SimResult {
         time_s,

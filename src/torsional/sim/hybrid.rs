@@ -46,6 +46,10 @@ pub(super) struct ModeData {
     /// `G^+` rows, and for every lockable element its row (if locked).
     pub(super) g_pinv: Matrix,
     pub(super) lock_row: Vec<Option<usize>>,
+    /// `A (df/dth)_lin T` and `A (df/dom)_lin T` of the linear elements (`m x m`),
+    /// the constant part of the Jacobian in this mode.
+    pub(super) jq_linear: Matrix,
+    pub(super) jv_linear: Matrix,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -137,7 +141,7 @@ impl<'a> Hybrid<'a> {
         } else {
             Matrix::zeros(0, n)
         };
-        let t_rows = (0..n)
+        let t_rows: Vec<Vec<(usize, f64)>> = (0..n)
             .map(|i| {
                 (0..m)
                     .filter(|&j| t[(i, j)] != 0.0)
@@ -149,6 +153,23 @@ impl<'a> Hybrid<'a> {
             .flat_map(|j| (0..n).map(move |i| (j, i)))
             .map(|(j, i)| a[(j, i)])
             .collect();
+        // the linear elements' Jacobian, projected once per mode
+        let (kf, cf) = self.linear_force_jacobian();
+        let project = |g: &[f64]| -> Matrix {
+            let mut gt = Matrix::zeros(n, m);
+            for i in 0..n {
+                for k in 0..n {
+                    let v = g[i * n + k];
+                    if v != 0.0 {
+                        for &(j, tkj) in &t_rows[k] {
+                            gt[(i, j)] += v * tkj;
+                        }
+                    }
+                }
+            }
+            &a * gt
+        };
+        let (jq_linear, jv_linear) = (project(&kf), project(&cf));
         let md = Rc::new(ModeData {
             t,
             t_rows,
@@ -156,6 +177,8 @@ impl<'a> Hybrid<'a> {
             p,
             g_pinv,
             lock_row,
+            jq_linear,
+            jv_linear,
         });
         self.cache.insert(key, md.clone());
         Ok(md)
@@ -220,22 +243,7 @@ impl<'a> Hybrid<'a> {
             p_diss += c * rate * rate;
         }
         for ml in &self.meshes {
-            let (force, el, rate, line) = mesh_force(ml, th, om);
-            p_diss += (force - el) * rate;
-            for (k, &(i, c)) in line.iter().enumerate() {
-                let mut g = force * c;
-                if k == 0 && ml.efficiency < 1.0 {
-                    // the driver: power flowing out of it costs 1/eta, back in gives
-                    // eta; the switch is smoothed over EFFICIENCY_SPEED_BAND (the
-                    // factor eta^-x, x = sign(F c) tanh(omega / band)), else a driver
-                    // near standstill under load chatters between the two
-                    let x = g.signum() * (om[i] / EFFICIENCY_SPEED_BAND_RAD_S).tanh();
-                    let loss = ml.efficiency.powf(-x);
-                    p_diss += g * om[i] * (loss - 1.0);
-                    g *= loss;
-                }
-                f[i] -= g;
-            }
+            p_diss += mesh_load(ml, th, om, |i, g| f[i] += g);
         }
         for (e, el) in self.elements.iter().enumerate() {
             if let Lock::Slipping(dir) = self.state[e] {
@@ -466,7 +474,227 @@ pub(super) fn mesh_force<'m>(
     (f.force_n, f.elastic_n, rate, line)
 }
 
+/// The generalised forces of mesh `ml` at `(th, om)`, `add(i, g_i)` for each
+/// coordinate of its loaded flank's line; returns the power it dissipates [W] (contact
+/// damping and efficiency loss).
+pub(super) fn mesh_load(
+    ml: &MeshLine,
+    th: &[f64],
+    om: &[f64],
+    mut add: impl FnMut(usize, f64),
+) -> f64 {
+    let (force, el, rate, line) = mesh_force(ml, th, om);
+    let mut p_diss = (force - el) * rate;
+    for (k, &(i, c)) in line.iter().enumerate() {
+        let mut g = force * c;
+        if k == 0 && ml.efficiency < 1.0 {
+            // the driver: power flowing out of it costs 1/eta, back in gives eta; the
+            // switch is smoothed over EFFICIENCY_SPEED_BAND (the factor eta^-x,
+            // x = sign(F c) tanh(omega / band)), else a driver near standstill under
+            // load chatters between the two
+            let x = g.signum() * (om[i] / EFFICIENCY_SPEED_BAND_RAD_S).tanh();
+            let loss = ml.efficiency.powf(-x);
+            p_diss += g * om[i] * (loss - 1.0);
+            g *= loss;
+        }
+        add(i, -g);
+    }
+    p_diss
+}
+
+/// Forward-difference step for a coordinate of value `v` (the integrator's rule).
+fn fd_step(v: f64) -> f64 {
+    1e-7 * v.abs().max(1e-6)
+}
+
+/// Nonzeros `(row, column, value)` of a Jacobian block.
+type Entries = Vec<(usize, usize, f64)>;
+
+impl Hybrid<'_> {
+    /// `df/dth` and `df/dom` of the linear elements' generalised forces (`n x n`,
+    /// row-major): the structure's `-K`, `-C`, shafts and damping to ground. They do
+    /// not change within a mode; [`Self::mode_for`] projects them once.
+    pub(super) fn linear_force_jacobian(&self) -> (Vec<f64>, Vec<f64>) {
+        let n = self.n;
+        let mut kf = vec![0.0; n * n];
+        let mut cf = vec![0.0; n * n];
+        for i in 0..n {
+            cf[i * n + i] -= self.ground_c[i];
+        }
+        if let Some(b) = &self.block {
+            let (o, ns) = (b.offset, b.ndof());
+            for (i, row) in b.kc_rows.chunks_exact(2 * ns).enumerate() {
+                let (kr, cr) = row.split_at(ns);
+                let r = (o + i) * n + o;
+                for j in 0..ns {
+                    kf[r + j] -= kr[j];
+                    cf[r + j] -= cr[j];
+                }
+            }
+        }
+        for &(a, b, k, c, r) in &self.shafts {
+            // f_a -= r (k tw + c rate), f_b += k tw + c rate, tw = r th_a - th_b
+            kf[a * n + a] -= r * r * k;
+            cf[a * n + a] -= r * r * c;
+            if let Some(b) = b {
+                kf[a * n + b] += r * k;
+                kf[b * n + a] += r * k;
+                kf[b * n + b] -= k;
+                cf[a * n + b] += r * c;
+                cf[b * n + a] += r * c;
+                cf[b * n + b] -= c;
+            }
+        }
+        (kf, cf)
+    }
+
+    /// `df/dth`, `df/dom` and `df/dx` of the state-dependent elements at the current
+    /// `self.th`, `self.om` and drive states `x`, as nonzeros: slip damping exactly,
+    /// meshes and drives by differences of their own force laws over the few
+    /// coordinates they read ([`MeshLine::support`]).
+    fn nonlinear_force_jacobian(&mut self, t: f64, x: &[f64]) -> (Entries, Entries, Entries) {
+        let (mut kf, mut cf, mut xf) = (Vec::new(), Vec::new(), Vec::new());
+        for (e, el) in self.elements.iter().enumerate() {
+            if let Lock::Slipping(_) = self.state[e] {
+                let v = el.viscous;
+                if v == 0.0 {
+                    continue;
+                }
+                cf.push((el.a, el.a, -v));
+                if let Some(b) = el.b {
+                    cf.push((el.a, b, v));
+                    cf.push((b, el.a, v));
+                    cf.push((b, b, -v));
+                }
+            }
+        }
+        for (i, d, off) in &self.drives {
+            let (i, off, k) = (*i, *off, d.n_states());
+            let mut xs = x[off..off + k].to_vec();
+            let (th, om) = (self.th[i], self.om[i]);
+            let tq0 = d.torque_nm(t, th, om, &xs);
+            let h = fd_step(th);
+            kf.push((i, i, (d.torque_nm(t, th + h, om, &xs) - tq0) / h));
+            let h = fd_step(om);
+            cf.push((i, i, (d.torque_nm(t, th, om + h, &xs) - tq0) / h));
+            for s in 0..k {
+                let v = xs[s];
+                let h = fd_step(v);
+                xs[s] = v + h;
+                xf.push((i, off + s, (d.torque_nm(t, th, om, &xs) - tq0) / h));
+                xs[s] = v;
+            }
+        }
+        let n = self.n;
+        let mut base = vec![0.0; n];
+        let mut pert = vec![0.0; n];
+        let (th, om) = (&mut self.th, &mut self.om);
+        for ml in &self.meshes {
+            let sup = ml.support();
+            base.iter_mut().for_each(|v| *v = 0.0);
+            mesh_load(ml, th, om, |i, g| base[i] += g);
+            for &s in &sup {
+                for rate in [false, true] {
+                    let v = if rate { om[s] } else { th[s] };
+                    let h = fd_step(v);
+                    if rate {
+                        om[s] = v + h;
+                    } else {
+                        th[s] = v + h;
+                    }
+                    pert.iter_mut().for_each(|p| *p = 0.0);
+                    mesh_load(ml, th, om, |i, g| pert[i] += g);
+                    if rate {
+                        om[s] = v;
+                    } else {
+                        th[s] = v;
+                    }
+                    let out = if rate { &mut cf } else { &mut kf };
+                    for &r in &sup {
+                        let d = (pert[r] - base[r]) / h;
+                        if d != 0.0 {
+                            out.push((r, s, d));
+                        }
+                    }
+                }
+            }
+        }
+        (kf, cf, xf)
+    }
+}
+
 impl EventSystem for Hybrid<'_> {
+    /// `J = df/dy` from the structure of the equations (see [`Hybrid::force_jacobian`]):
+    /// with `th = th0 + T q`, `om = T q'`, the accelerations `q'' = A f` (`A =
+    /// (T^T M T)^-1 T^T`) have `d q''/dq = A (df/dth) T`, `d q''/dq' = A (df/dom) T` and
+    /// `d q''/dx = A df/dx`; drive states by differences of their derivatives; the
+    /// energy accumulators (not under Newton's control) get no rows.
+    fn jacobian(&mut self, t: f64, y: &[f64], jac: &mut Matrix) -> bool {
+        let m = self.m();
+        let (n, nx) = (self.n, self.nx);
+        self.full(y);
+        let x = y[2 * m..2 * m + nx].to_vec();
+        let mode = self.mode.clone();
+        for j in 0..m {
+            jac[(j, m + j)] = 1.0;
+            for k in 0..m {
+                jac[(m + j, k)] = mode.jq_linear[(j, k)];
+                jac[(m + j, m + k)] = mode.jv_linear[(j, k)];
+            }
+        }
+        // A (df/dth) T and A (df/dom) T of the nonzeros (r, s): column r of A times
+        // row s of T
+        let (kf, cf, xf) = self.nonlinear_force_jacobian(t, &x);
+        let a = &mode.a_flat;
+        for (entries, col0) in [(&kf, 0), (&cf, m)] {
+            for &(r, s, v) in entries {
+                for j in 0..m {
+                    let ajr = a[j * n + r] * v;
+                    if ajr != 0.0 {
+                        for &(l, tsl) in &mode.t_rows[s] {
+                            jac[(m + j, col0 + l)] += ajr * tsl;
+                        }
+                    }
+                }
+            }
+        }
+        for &(r, l, v) in &xf {
+            for j in 0..m {
+                jac[(m + j, 2 * m + l)] += a[j * n + r] * v;
+            }
+        }
+        for (i, d, off) in &self.drives {
+            let (i, off, k) = (*i, *off, d.n_states());
+            if k == 0 {
+                continue;
+            }
+            let mut xs = x[off..off + k].to_vec();
+            let om = self.om[i];
+            let mut g0 = vec![0.0; k];
+            let mut g1 = vec![0.0; k];
+            d.derivatives(om, &xs, &mut g0);
+            let h = fd_step(om);
+            d.derivatives(om + h, &xs, &mut g1);
+            for r in 0..k {
+                let dg = (g1[r] - g0[r]) / h;
+                for &(j, tij) in &mode.t_rows[i] {
+                    jac[(2 * m + off + r, m + j)] += dg * tij;
+                }
+            }
+            for s in 0..k {
+                let v = xs[s];
+                let h = fd_step(v);
+                xs[s] = v + h;
+                d.derivatives(om, &xs, &mut g1);
+                xs[s] = v;
+                for r in 0..k {
+                    jac[(2 * m + off + r, 2 * m + off + s)] = (g1[r] - g0[r]) / h;
+                }
+            }
+        }
+        true
+    }
+
     fn dim(&self) -> usize {
         2 * self.m() + self.nx + 2
     }
