@@ -500,3 +500,105 @@ fn the_structured_jacobian_gives_the_differenced_jacobians_run() {
     );
     assert!(worst < 1e-6, "{worst}");
 }
+
+/// identify calibrates a parameter of the structure by its path: "measured" data of
+/// the rigid-disc seed-004 structure between a motor and a load, with the structure's
+/// Young's modulus at 0.8 of the file's (simulated at half identify's step, 5e-6 s
+/// against 1e-5 s, 0.3 % noise), and `parameter_scale` on
+/// `structure.materials.steel.youngs_modulus_pa` in `calibrate`: the fitted scale is
+/// the truth's within 2 %, and the squared error drops below a quarter. The input's
+/// ripple stays below its mean, so the mesh stays on its drive flank (a rattle through
+/// the backlash is chaotic: no step-independent data to match), and the step resolves
+/// the input's lines (at 4e-5 s the fit came out 1.3 % off with torque NRMSE 2.3).
+#[test]
+fn identify_calibrates_a_structure_parameter_by_path() {
+    use gearflex::identify::effects::{Effect, EffectKind};
+    use gearflex::identify::{identify, IdentifySettings};
+    use rand_distr::{Distribution, Normal};
+    const DT: f64 = 1e-4;
+    const N: usize = 801;
+    let path = "structure.materials.steel.youngs_modulus_pa";
+    let structure = as_structure(&base(
+        0.05,
+        "tvms = { kind = \"constant\", stiffness_n_per_m = 4.0e8 }",
+    ));
+    let text = format!(
+        "name = \"calibrate E\"\n\
+         inertias = [{{ name = \"motor\", inertia_kg_m2 = 0.002 }}, {{ name = \"load\", inertia_kg_m2 = 0.05 }}]\n\
+         shafts = [{{ name = \"input\", between = [\"motor\", \"B1_1.rz\"], stiffness_nm_per_rad = 2.0e5, damping_nm_s_per_rad = 20.0 }},\n\
+                   {{ name = \"output\", between = [\"B2_2.rz\", \"load\"], stiffness_nm_per_rad = 1.0e6, damping_nm_s_per_rad = 200.0 }}]\n\
+         [identify]\n\
+         inputs = [{{ channel = \"torque:motor\", inertia = \"motor\" }}]\n\
+         outputs = [\"speed:motor\", \"speed:load\", \"torque:input\", \"torque:output\"]\n\
+         calibrate = [{{ kind = \"parameter_scale\", location = \"{path}\" }}]\n\
+         kinds = []\n\
+         step_s = 1e-5\n\
+         {structure}"
+    );
+    let nominal = TorsionalSpec::parse(&text, "calibrate.toml").unwrap();
+    let truth = Effect {
+        kind: EffectKind::ParameterScale,
+        location: path.into(),
+        parameters: vec![0.8],
+    };
+    let (_, value) = truth.path_change(&nominal).unwrap().unwrap();
+    assert_eq!(value.as_float(), Some(0.8 * 200e9));
+    let mut truth_spec = nominal.with_changes(&[(path.to_string(), value)]).unwrap();
+    truth_spec.identify = None;
+    // the input: 20 N m and a multisine over the structure's lower modes
+    let components: Vec<(f64, f64)> = [23.0, 71.0, 160.0, 330.0, 520.0, 700.0]
+        .iter()
+        .map(|f| (2.5, *f))
+        .collect();
+    // faded in over 10 ms: a jump at the start would ring the modes above what
+    // identify's step resolves (a test of the integrator, not of the calibration)
+    let torque: Vec<f64> = gearflex::identify::synthetic::multisine(20.0, &components, N, DT, 3)
+        .iter()
+        .enumerate()
+        .map(|(k, v)| {
+            let x = (k as f64 * DT / 0.01).min(1.0);
+            v * x * x * (3.0 - 2.0 * x)
+        })
+        .collect();
+    let time_s: Vec<f64> = (0..N).map(|k| k as f64 * DT).collect();
+    truth_spec
+        .loads
+        .push(gearflex::torsional::load::LoadSpec::Table {
+            inertia: "motor".into(),
+            time_s: time_s.clone(),
+            torque_nm: torque.clone(),
+        });
+    let sim = simulate(
+        &truth_spec,
+        &SimSettings::for_model(&truth_spec, time_s[N - 1], DT, Some(5e-6)),
+    )
+    .unwrap();
+    let mut rng = <rand::rngs::StdRng as rand::SeedableRng>::seed_from_u64(5);
+    let mut names = vec!["torque:motor".to_string()];
+    let mut columns = vec![torque];
+    for out in ["speed:motor", "speed:load", "torque:input", "torque:output"] {
+        let x = sim.column(out).unwrap();
+        let mean = x.iter().sum::<f64>() / x.len() as f64;
+        let sd = (x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / x.len() as f64).sqrt();
+        let noise = Normal::new(0.0, 3e-3 * sd).unwrap();
+        columns.push((0..N).map(|k| x[k] + noise.sample(&mut rng)).collect());
+        names.push(out.to_string());
+    }
+    let data = gearflex::signal::bundle::Bundle {
+        source: "synthetic".into(),
+        time_s,
+        names,
+        columns,
+    };
+    let r = identify(&nominal, &data, &IdentifySettings::default()).unwrap();
+    println!(
+        "calibrated {:?}\nbefore {:?}\nafter {:?}\n{} simulations, {:.1} s",
+        r.calibrated, r.nrmse_before, r.nrmse_after, r.simulations, r.wall_s
+    );
+    assert_eq!(r.calibrated.len(), 1);
+    let s = r.calibrated[0].parameters["scale"];
+    assert!((s / 0.8 - 1.0).abs() < 0.02, "scale {s} against 0.8");
+    let total =
+        |m: &std::collections::BTreeMap<String, f64>| m.values().map(|v| v * v).sum::<f64>();
+    assert!(total(&r.nrmse_after) < 0.25 * total(&r.nrmse_before));
+}

@@ -194,8 +194,44 @@ impl Effect {
                     ratio: 1.0,
                 });
             }
+            EffectKind::ParameterScale => {
+                return Err(Error::param(
+                    format!("parameter_scale at `{loc}`"),
+                    "changes the model file by path: apply it with `effects::apply_all`, which re-reads the file",
+                ))
+            }
         }
         Ok(())
+    }
+
+    /// The change by path a `parameter_scale` makes: the path and its new value
+    /// `scale x` the value in `spec`'s file; None for the other kinds.
+    pub fn path_change(&self, spec: &TorsionalSpec) -> Result<Option<(String, toml::Value)>> {
+        if self.kind != EffectKind::ParameterScale {
+            return Ok(None);
+        }
+        let by = format!("parameter_scale at `{}`", self.location);
+        let scale = *self
+            .parameters
+            .first()
+            .filter(|s| s.is_finite())
+            .ok_or_else(|| {
+                Error::param(
+                    &by,
+                    format!("takes one finite scale, got {:?}", self.parameters),
+                )
+            })?;
+        let v = match spec.value_at(&self.location)? {
+            toml::Value::Float(x) => x,
+            toml::Value::Integer(i) => i as f64,
+            other => {
+                return Err(Error::param(
+                    by,
+                    format!("the value there is not a number: {other}"),
+                ))
+            }
+        };
+        Ok(Some((self.location.clone(), toml::Value::Float(v * scale))))
     }
 
     /// The frequency it acts at [Hz], for a ripple or an added mode.
@@ -229,4 +265,34 @@ impl Effect {
         }
         out
     }
+}
+
+/// `spec` with `effects`: the `parameter_scale`s change the file text by path and it is
+/// read again from `file_spec` (with `rebuild` adding what the caller adds to a freshly
+/// read model, the measured inputs of identify), then the other effects change the
+/// typed model. Without a `parameter_scale`, `spec` itself is the start.
+pub fn apply_all(
+    spec: &TorsionalSpec,
+    file_spec: &TorsionalSpec,
+    effects: &[Effect],
+    rebuild: &dyn Fn(TorsionalSpec) -> Result<TorsionalSpec>,
+) -> Result<TorsionalSpec> {
+    let mut sets = Vec::new();
+    for e in effects {
+        if let Some(c) = e.path_change(file_spec)? {
+            sets.push(c);
+        }
+    }
+    let mut s = if sets.is_empty() {
+        spec.clone()
+    } else {
+        rebuild(file_spec.with_changes(&sets)?)?
+    };
+    for e in effects
+        .iter()
+        .filter(|e| e.kind != EffectKind::ParameterScale)
+    {
+        e.apply(&mut s)?;
+    }
+    Ok(s)
 }

@@ -19,6 +19,9 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 pub struct Problem {
     /// The nominal model with the measured inputs as table loads.
     pub spec: TorsionalSpec,
+    /// The model as read from its file (a `parameter_scale` changes its text by path
+    /// and reads it again).
+    pub file_spec: TorsionalSpec,
     /// The identify section.
     pub config: IdentifySpec,
     /// The data, time shifted to start at 0, uniformly sampled.
@@ -72,7 +75,8 @@ impl Problem {
         }
         // channel names against the model
         let known = |q: &str, e: &str| match q {
-            "speed" | "angle" => spec.inertias.iter().any(|j| j.name == e),
+            // an inertia or a structure DOF (`B1_1.rz`)
+            "speed" | "angle" => spec.inertia_index(e, String::new()).is_ok(),
             "torque" => {
                 spec.shafts.iter().any(|s| s.name == e)
                     || spec.inertias.iter().any(|j| j.name == e)
@@ -80,7 +84,13 @@ impl Problem {
                     || spec.clutches.iter().any(|c| c.name == e)
                     || spec.drives.iter().any(|d| d.name() == e)
             }
-            "force" => spec.meshes.iter().any(|m| m.name == e),
+            "force" => {
+                spec.meshes.iter().any(|m| m.name == e)
+                    || spec.structure.as_ref().is_some_and(|s| {
+                        s.bearings.iter().any(|b| b.name == e)
+                            || s.gear_pairs.iter().any(|g| g.name == e)
+                    })
+            }
             _ => true,
         };
         data.check_channels(known)?;
@@ -98,83 +108,7 @@ impl Problem {
         for v in data.time_s.iter_mut() {
             *v -= t0;
         }
-        let mut nominal = spec.clone();
-        nominal.identify = None;
-        for inp in &config.inputs {
-            let col = data.column(&inp.channel)?;
-            if !spec.inertias.iter().any(|j| j.name == inp.inertia) {
-                return Err(Error::param(
-                    format!("identify.inputs `{}`", inp.channel),
-                    format!("no inertia `{}` in the model", inp.inertia),
-                ));
-            }
-            let values: Vec<f64> = col.iter().map(|v| v * inp.scale).collect();
-            if inp.channel.starts_with("speed:") {
-                let h = config.step_s.unwrap_or(dt);
-                let f = inp.servo_hz.unwrap_or(1.0 / (std::f64::consts::PI * h));
-                if !(f > 0.0 && f.is_finite()) {
-                    return Err(Error::param(
-                        format!("identify.inputs `{}`.servo_hz", inp.channel),
-                        format!("must be > 0, got {f}"),
-                    ));
-                }
-                let j =
-                    spec.inertias[spec.inertia_index(&inp.inertia, String::new())?].inertia_kg_m2;
-                // the servo must also dominate the elements at the inertia (a light
-                // inertia between stiff shafts would not follow a servo tuned on its
-                // own inertia): 100 times their stiffness at least, so that it follows
-                // the measured speed's angle within about 1 %
-                let at = &inp.inertia;
-                let k_shafts: f64 = spec
-                    .shafts
-                    .iter()
-                    .map(|sh| {
-                        if &sh.between[0] == at {
-                            sh.stiffness_nm_per_rad * sh.ratio * sh.ratio
-                        } else if &sh.between[1] == at {
-                            sh.stiffness_nm_per_rad
-                        } else {
-                            0.0
-                        }
-                    })
-                    .sum::<f64>()
-                    + spec
-                        .meshes
-                        .iter()
-                        .map(|m| {
-                            if &m.driver == at {
-                                m.stiffness_n_per_m * m.driver_base_radius_m.powi(2)
-                            } else if &m.driven == at {
-                                m.stiffness_n_per_m * m.driven_base_radius_m.powi(2)
-                            } else {
-                                0.0
-                            }
-                        })
-                        .sum::<f64>();
-                let k = (j * (std::f64::consts::TAU * f).powi(2)).max(100.0 * k_shafts);
-                nominal
-                    .drives
-                    .push(crate::torsional::drive::DriveSpec::SpeedTable {
-                        name: format!("input_{}", inp.inertia),
-                        inertia: inp.inertia.clone(),
-                        time_s: data.time_s.clone(),
-                        speed_rad_s: values,
-                        stiffness_nm_per_rad: k,
-                        damping_nm_s_per_rad: 2.0 * (k * j).sqrt(),
-                    });
-            } else if inp.channel.starts_with("torque:") {
-                nominal.loads.push(LoadSpec::Table {
-                    inertia: inp.inertia.clone(),
-                    time_s: data.time_s.clone(),
-                    torque_nm: values,
-                });
-            } else {
-                return Err(Error::param(
-                    format!("identify.inputs `{}`", inp.channel),
-                    "an input is a `torque:` or a `speed:` channel",
-                ));
-            }
-        }
+        let nominal = with_inputs(spec.clone(), spec, &config, &data, dt)?;
         let measured: Vec<Vec<f64>> = config
             .outputs
             .iter()
@@ -249,6 +183,7 @@ impl Problem {
             input_peak_nm,
             train_len,
             spec: nominal,
+            file_spec: spec.clone(),
             config,
             data,
             measured,
@@ -269,11 +204,15 @@ impl Problem {
 
     /// The model with `effects` added.
     pub fn model_with(&self, effects: &[Effect]) -> Result<TorsionalSpec> {
-        let mut s = self.spec.clone();
-        for e in effects {
-            e.apply(&mut s)?;
-        }
-        Ok(s)
+        super::effects::apply_all(&self.spec, &self.file_spec, effects, &|changed| {
+            with_inputs(
+                changed,
+                &self.file_spec,
+                &self.config,
+                &self.data,
+                self.dt_s,
+            )
+        })
     }
 
     /// The output channels of the model with `effects`, at the data's times.
@@ -455,7 +394,7 @@ impl Problem {
             EffectKind::Backlash => {
                 Bounds::new(vec![1e-5], vec![0.0], vec![1e-3], vec![1e-5]).with_grid(3e-6, 3e-4, 7)
             }
-            EffectKind::MeshStiffness | EffectKind::ShaftStiffness => {
+            EffectKind::MeshStiffness | EffectKind::ShaftStiffness | EffectKind::ParameterScale => {
                 Bounds::new(vec![1.0], vec![0.1], vec![10.0], vec![1.0]).with_grid(0.3, 3.0, 9)
             }
             EffectKind::Eccentricity => {
@@ -678,4 +617,93 @@ pub(super) fn gear_teeth(spec: &TorsionalSpec, name: &str) -> Option<f64> {
 
 pub(super) fn ssr(r: &[f64]) -> f64 {
     r.iter().map(|v| v * v).sum()
+}
+
+/// `model` with the measured inputs of `config` from `data` (sampling step `dt` [s]):
+/// torque channels as table loads, speed channels as servo drives (their stiffness from
+/// the nominal model `spec`, so that a changed parameter does not change the servo).
+fn with_inputs(
+    mut model: TorsionalSpec,
+    spec: &TorsionalSpec,
+    config: &IdentifySpec,
+    data: &Bundle,
+    dt: f64,
+) -> Result<TorsionalSpec> {
+    model.identify = None;
+    let nominal = &mut model;
+    for inp in &config.inputs {
+        let col = data.column(&inp.channel)?;
+        if !spec.inertias.iter().any(|j| j.name == inp.inertia) {
+            return Err(Error::param(
+                format!("identify.inputs `{}`", inp.channel),
+                format!("no inertia `{}` in the model", inp.inertia),
+            ));
+        }
+        let values: Vec<f64> = col.iter().map(|v| v * inp.scale).collect();
+        if inp.channel.starts_with("speed:") {
+            let h = config.step_s.unwrap_or(dt);
+            let f = inp.servo_hz.unwrap_or(1.0 / (std::f64::consts::PI * h));
+            if !(f > 0.0 && f.is_finite()) {
+                return Err(Error::param(
+                    format!("identify.inputs `{}`.servo_hz", inp.channel),
+                    format!("must be > 0, got {f}"),
+                ));
+            }
+            let j = spec.inertias[spec.inertia_index(&inp.inertia, String::new())?].inertia_kg_m2;
+            // the servo must also dominate the elements at the inertia (a light
+            // inertia between stiff shafts would not follow a servo tuned on its
+            // own inertia): 100 times their stiffness at least, so that it follows
+            // the measured speed's angle within about 1 %
+            let at = &inp.inertia;
+            let k_shafts: f64 = spec
+                .shafts
+                .iter()
+                .map(|sh| {
+                    if &sh.between[0] == at {
+                        sh.stiffness_nm_per_rad * sh.ratio * sh.ratio
+                    } else if &sh.between[1] == at {
+                        sh.stiffness_nm_per_rad
+                    } else {
+                        0.0
+                    }
+                })
+                .sum::<f64>()
+                + spec
+                    .meshes
+                    .iter()
+                    .map(|m| {
+                        if &m.driver == at {
+                            m.stiffness_n_per_m * m.driver_base_radius_m.powi(2)
+                        } else if &m.driven == at {
+                            m.stiffness_n_per_m * m.driven_base_radius_m.powi(2)
+                        } else {
+                            0.0
+                        }
+                    })
+                    .sum::<f64>();
+            let k = (j * (std::f64::consts::TAU * f).powi(2)).max(100.0 * k_shafts);
+            nominal
+                .drives
+                .push(crate::torsional::drive::DriveSpec::SpeedTable {
+                    name: format!("input_{}", inp.inertia),
+                    inertia: inp.inertia.clone(),
+                    time_s: data.time_s.clone(),
+                    speed_rad_s: values,
+                    stiffness_nm_per_rad: k,
+                    damping_nm_s_per_rad: 2.0 * (k * j).sqrt(),
+                });
+        } else if inp.channel.starts_with("torque:") {
+            nominal.loads.push(LoadSpec::Table {
+                inertia: inp.inertia.clone(),
+                time_s: data.time_s.clone(),
+                torque_nm: values,
+            });
+        } else {
+            return Err(Error::param(
+                format!("identify.inputs `{}`", inp.channel),
+                "an input is a `torque:` or a `speed:` channel",
+            ));
+        }
+    }
+    Ok(model)
 }

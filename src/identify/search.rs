@@ -190,6 +190,8 @@ pub fn identify(
                     .iter()
                     .map(|j| (j.name.clone(), 0.0))
                     .collect(),
+                // a path is the user's to name (in `calibrate`)
+                EffectKind::ParameterScale => Vec::new(),
                 EffectKind::Eccentricity => pb
                     .spec
                     .inertias

@@ -27,6 +27,12 @@ pub enum EffectKind {
     ToothDefect,
     /// A flexible mode the model lacks, hung on an inertia.
     ExtraMode,
+    /// A scale on any number of the model file, named by its parameter path
+    /// (`structure.bearings.B1_1.radial_n_per_m`,
+    /// `structure.materials.steel.youngs_modulus_pa`; [`crate::model::path`]): how a
+    /// bearing, housing, FE-body or mesh parameter of a structure is calibrated.
+    /// Calibration only (`calibrate`): the search does not guess paths.
+    ParameterScale,
 }
 
 impl EffectKind {
@@ -48,7 +54,7 @@ impl EffectKind {
     ];
 
     /// Every kind.
-    pub const ALL: [EffectKind; 9] = [
+    pub const ALL: [EffectKind; 10] = [
         EffectKind::ViscousDamping,
         EffectKind::CoulombFriction,
         EffectKind::Backlash,
@@ -58,6 +64,7 @@ impl EffectKind {
         EffectKind::Eccentricity,
         EffectKind::ToothDefect,
         EffectKind::ExtraMode,
+        EffectKind::ParameterScale,
     ];
 
     /// The name used in model files and reports.
@@ -72,6 +79,7 @@ impl EffectKind {
             EffectKind::Eccentricity => "eccentricity",
             EffectKind::ToothDefect => "tooth_defect",
             EffectKind::ExtraMode => "extra_mode",
+            EffectKind::ParameterScale => "parameter_scale",
         }
     }
 
@@ -97,7 +105,9 @@ impl EffectKind {
             EffectKind::ViscousDamping => &["c_nm_s_per_rad"],
             EffectKind::CoulombFriction => &["torque_nm"],
             EffectKind::Backlash => &["backlash_m"],
-            EffectKind::MeshStiffness | EffectKind::ShaftStiffness => &["scale"],
+            EffectKind::MeshStiffness | EffectKind::ShaftStiffness | EffectKind::ParameterScale => {
+                &["scale"]
+            }
             EffectKind::TorqueRipple => &["sin_amplitude_nm", "cos_amplitude_nm", "frequency_hz"],
             EffectKind::Eccentricity => &["sin_amplitude_m", "cos_amplitude_m"],
             EffectKind::ToothDefect => &["stiffness_loss", "entry_angle_rad"],

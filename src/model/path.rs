@@ -13,18 +13,25 @@
 
 use crate::error::{Error, Result};
 
-/// Set `path` to `value` in the parsed file `doc`; `file` names the file in errors.
-pub fn set(doc: toml::Table, path: &str, value: toml::Value, file: &str) -> Result<toml::Table> {
-    let err = |reason: String| Error::param(format!("{file}: {path}"), reason);
+/// Split `path` into its segments (none empty).
+fn segments<'p>(path: &'p str, err: &dyn Fn(String) -> Error) -> Result<Vec<&'p str>> {
     let parts: Vec<&str> = path.split('.').collect();
     if parts.iter().any(|p| p.is_empty()) {
         return Err(err(
             "a parameter path is keys joined by dots (`bearings.B1_1.radial_n_per_m`)".into(),
         ));
     }
-    let (last, walk) = parts.split_last().expect("split gives one part at least");
-    let mut root = toml::Value::Table(doc);
-    let mut cur = &mut root;
+    Ok(parts)
+}
+
+/// Walk `walk` from `root` (tables by key, lists by entry `name` or index) to the
+/// table that holds the last key; returns it and the path walked.
+fn parent<'a>(
+    root: &'a mut toml::Value,
+    walk: &[&str],
+    err: &dyn Fn(String) -> Error,
+) -> Result<(&'a mut toml::Table, String)> {
+    let mut cur = root;
     let mut here = String::new();
     for seg in walk {
         let next = match cur {
@@ -77,21 +84,44 @@ pub fn set(doc: toml::Table, path: &str, value: toml::Value, file: &str) -> Resu
         here.push_str(seg);
     }
     match cur {
-        toml::Value::Table(t) => {
-            t.insert(last.to_string(), value);
-        }
-        toml::Value::Array(_) => {
-            return Err(err(format!(
-                "`{}` is a list: name one of its entries before the key",
-                shown(&here)
-            )))
-        }
-        _ => return Err(err(format!("`{}` is a value, not a table", shown(&here)))),
+        toml::Value::Table(t) => Ok((t, here)),
+        toml::Value::Array(_) => Err(err(format!(
+            "`{}` is a list: name one of its entries before the key",
+            shown(&here)
+        ))),
+        _ => Err(err(format!("`{}` is a value, not a table", shown(&here)))),
     }
+}
+
+/// Set `path` to `value` in the parsed file `doc`; `file` names the file in errors.
+pub fn set(doc: toml::Table, path: &str, value: toml::Value, file: &str) -> Result<toml::Table> {
+    let err = |reason: String| Error::param(format!("{file}: {path}"), reason);
+    let parts = segments(path, &err)?;
+    let (last, walk) = parts.split_last().expect("split gives one part at least");
+    let mut root = toml::Value::Table(doc);
+    let (t, _) = parent(&mut root, walk, &err)?;
+    t.insert(last.to_string(), value);
     match root {
         toml::Value::Table(t) => Ok(t),
         _ => unreachable!("the root stays a table"),
     }
+}
+
+/// The value at `path` in the parsed file `doc` (a key the file leaves to its default
+/// is an error naming the keys that are there); `file` names the file in errors.
+pub fn get(doc: &toml::Table, path: &str, file: &str) -> Result<toml::Value> {
+    let err = |reason: String| Error::param(format!("{file}: {path}"), reason);
+    let parts = segments(path, &err)?;
+    let (last, walk) = parts.split_last().expect("split gives one part at least");
+    let mut root = toml::Value::Table(doc.clone());
+    let (t, here) = parent(&mut root, walk, &err)?;
+    t.get(*last).cloned().ok_or_else(|| {
+        err(format!(
+            "`{}` does not give `{last}` (it gives {}); write the value into the file first",
+            shown(&here),
+            keys(t)
+        ))
+    })
 }
 
 /// Parse `path=value` (the value as TOML: a number, `true`, `"text"`, `[1, 2]`; a bare

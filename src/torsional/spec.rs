@@ -385,6 +385,10 @@ pub struct TorsionalSpec {
     /// Directory that relative file names (measured loads) are taken from.
     #[serde(skip)]
     pub base_dir: Option<std::path::PathBuf>,
+    /// The file text it was read from and the file's name (for changes by path,
+    /// [`Self::with_changes`]).
+    #[serde(skip)]
+    pub(crate) source: Option<std::sync::Arc<(String, String)>>,
     /// The assembled structure, built on first use (structure once, values many: the
     /// clutch states and the simulation reuse it). Clones share it; change
     /// `structure` only on a fresh spec.
@@ -396,15 +400,58 @@ pub struct TorsionalSpec {
 impl TorsionalSpec {
     /// Parse TOML; `file` names the source in errors.
     pub fn parse(text: &str, file: &str) -> Result<Self> {
-        crate::io::parse_toml(text, file)
+        let mut s: Self = crate::io::parse_toml(text, file)?;
+        s.source = Some(std::sync::Arc::new((text.to_string(), file.to_string())));
+        Ok(s)
     }
 
     /// Read and parse a model file; relative file names in it are taken from its
     /// directory.
     pub fn load(path: &std::path::Path) -> Result<Self> {
-        let mut s: Self = crate::io::load_toml(path)?;
+        let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
+            path: path.display().to_string(),
+            source: e,
+        })?;
+        let mut s = Self::parse(&text, &path.display().to_string())?;
         s.base_dir = path.parent().map(|p| p.to_path_buf());
         Ok(s)
+    }
+
+    /// The model read again from its file text with parameters changed by path
+    /// ([`crate::model::path`]); the directory for relative file names is kept. Needs
+    /// a spec read by [`Self::parse`] or [`Self::load`] (its text is kept), and
+    /// forgets changes made to the typed spec since.
+    pub fn with_changes(&self, sets: &[(String, toml::Value)]) -> Result<Self> {
+        let Some(src) = &self.source else {
+            return Err(Error::param(
+                "parameter path",
+                "this model was not read from a file text; changes by path need one",
+            ));
+        };
+        let (text, file) = (&src.0, &src.1);
+        let changed = crate::model::path::apply(text, sets, file)?;
+        let mut s = Self::parse(&changed, &format!("{file} (with changed parameters)"))?;
+        s.base_dir = self.base_dir.clone();
+        Ok(s)
+    }
+
+    /// The value at a parameter path of the model's file text (see
+    /// [`crate::model::path::get`]).
+    pub fn value_at(&self, path: &str) -> Result<toml::Value> {
+        let Some(src) = &self.source else {
+            return Err(Error::param(
+                path,
+                "this model was not read from a file text; paths need one",
+            ));
+        };
+        let doc: toml::Table = src
+            .0
+            .parse()
+            .map_err(|e: toml::de::Error| Error::ModelFile {
+                file: src.1.clone(),
+                reason: e.to_string(),
+            })?;
+        crate::model::path::get(&doc, path, &src.1)
     }
 
     /// [`Self::load`] with parameters changed by path first
