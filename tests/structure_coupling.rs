@@ -509,7 +509,8 @@ fn the_structured_jacobian_gives_the_differenced_jacobians_run() {
 /// the truth's within 2 %, and the squared error drops below a quarter. The input's
 /// ripple stays below its mean, so the mesh stays on its drive flank (a rattle through
 /// the backlash is chaotic: no step-independent data to match), and the step resolves
-/// the input's lines (at 4e-5 s the fit came out 1.3 % off with torque NRMSE 2.3).
+/// the input's lines (with an 8 N m ripple the mesh rattled, and at 4e-5 s the fit came
+/// out 1.3 % off with a torque NRMSE of 2.3 after it).
 #[test]
 fn identify_calibrates_a_structure_parameter_by_path() {
     use gearflex::identify::effects::{Effect, EffectKind};
