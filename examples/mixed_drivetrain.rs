@@ -71,7 +71,10 @@ fn main() -> gearflex::error::Result<()> {
     let wall = std::time::Instant::now();
     let r = simulate(&spec, &settings)?;
     let wall = wall.elapsed().as_secs_f64();
-    println!("\n{duration} s simulated in {wall:.1} s wall");
+    println!(
+        "\n{duration} s simulated in {wall:.1} s wall: {} steps ({} rejected), {} Newton iterations, {} Jacobians",
+        r.stats.accepted, r.stats.rejected, r.stats.newton_iterations, r.stats.jacobians
+    );
     for (t, e) in &r.events {
         println!("  {t:.4} s  {e}");
     }

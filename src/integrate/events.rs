@@ -31,6 +31,12 @@ pub trait EventSystem {
     fn jacobian(&mut self, _t: f64, _y: &[f64], _jac: &mut crate::linalg::Matrix) -> bool {
         false
     }
+    /// `Some(m)` when the first `m` states are positions whose derivatives are exactly
+    /// the next `m` states (`q' = v`): implicit methods then solve their Newton systems
+    /// on the other states only. Default: None.
+    fn second_order(&self) -> Option<usize> {
+        None
+    }
 }
 
 /// How an [`EventStepper::advance`] ended.

@@ -75,7 +75,7 @@ pub struct TrapezoidKernel {
     /// The iteration matrix's factors for the steps they are for (a few: steps that
     /// land on control samples and output times alternate with the full step), all
     /// for the current Jacobian.
-    lu: Vec<(f64, SmallLu)>,
+    lu: Vec<(f64, IterationLu)>,
     /// The step to try next [s] (`h_s` unless Newton failed recently).
     h_next: f64,
     /// Newton iterations in all.
@@ -185,17 +185,70 @@ fn fd_jacobian<S: EventSystem>(
     jac
 }
 
-/// `(I - h/2 J)` factorised (on one thread: it is small).
-fn iteration_matrix(jac: &Matrix, h: f64) -> SmallLu {
+/// The factorised iteration matrix `I - h/2 J` of one step length.
+enum IterationLu {
+    /// All states.
+    Full(SmallLu),
+    /// A second-order system (`q' = v` for the first `m` states, see
+    /// [`EventSystem::second_order`]): the Schur complement on the other states,
+    /// `Z = I - h/2 J_ww - h^2/4 J_wq S` (`S` picks `v` out of `w`), half the size, an
+    /// eighth of the work. With `A [dq; dw] = [r_q; r_w]`: `Z dw = r_w + h/2 J_wq r_q`,
+    /// then `dq = r_q + h/2 dv`.
+    Schur(SmallLu, usize),
+}
+
+/// `I - h/2 J` factorised (on one thread: it is small), by its Schur complement when
+/// the system is second order in its first `m` states.
+fn iteration_matrix(jac: &Matrix, h: f64, second_order: Option<usize>) -> IterationLu {
     let n = jac.nrows();
-    SmallLu::new(Matrix::from_fn(n, n, |i, j| {
-        let v = -0.5 * h * jac[(i, j)];
-        if i == j {
-            1.0 + v
-        } else {
-            v
+    match second_order {
+        Some(m) if m > 0 && 2 * m <= n => {
+            let r = n - m;
+            IterationLu::Schur(
+                SmallLu::new(Matrix::from_fn(r, r, |i, j| {
+                    let mut v = -0.5 * h * jac[(m + i, m + j)];
+                    if j < m {
+                        v -= 0.25 * h * h * jac[(m + i, j)];
+                    }
+                    if i == j {
+                        1.0 + v
+                    } else {
+                        v
+                    }
+                })),
+                m,
+            )
         }
-    }))
+        _ => IterationLu::Full(SmallLu::new(Matrix::from_fn(n, n, |i, j| {
+            let v = -0.5 * h * jac[(i, j)];
+            if i == j {
+                1.0 + v
+            } else {
+                v
+            }
+        }))),
+    }
+}
+
+impl IterationLu {
+    /// Solve `(I - h/2 J) d = b` in place; `jac` is the Jacobian it was made from.
+    fn solve_in_place(&self, jac: &Matrix, h: f64, b: &mut [f64]) {
+        match self {
+            IterationLu::Full(lu) => lu.solve_in_place(b),
+            IterationLu::Schur(lu, m) => {
+                let (m, n) = (*m, b.len());
+                let (rq, rw) = b.split_at_mut(m);
+                for i in 0..n - m {
+                    let s: f64 = (0..m).map(|j| jac[(m + i, j)] * rq[j]).sum();
+                    rw[i] += 0.5 * h * s;
+                }
+                lu.solve_in_place(rw);
+                for j in 0..m {
+                    rq[j] += 0.5 * h * rw[j];
+                }
+            }
+        }
+    }
 }
 
 impl StepKernel for TrapezoidKernel {
@@ -276,8 +329,9 @@ impl TrapezoidKernel {
             if self.lu.len() >= 3 {
                 self.lu.remove(0);
             }
+            let so = sys.second_order();
             self.lu
-                .push((h, iteration_matrix(self.jac.as_ref().unwrap(), h)));
+                .push((h, iteration_matrix(self.jac.as_ref().unwrap(), h, so)));
             at = Some(self.lu.len() - 1);
         }
         let mut at = at.unwrap();
@@ -294,7 +348,8 @@ impl TrapezoidKernel {
                 let fr = f1.to_vec();
                 let jac = self.jacobian(sys, t + h, out, &fr, yp, f1);
                 self.lu.clear();
-                self.lu.push((h, iteration_matrix(&jac, h)));
+                self.lu
+                    .push((h, iteration_matrix(&jac, h, sys.second_order())));
                 at = 0;
                 self.jac = Some(jac);
             }
@@ -305,7 +360,7 @@ impl TrapezoidKernel {
                 .map(|i| -(out[i] - y[i] - 0.5 * h * (f0[i] + f1[i])))
                 .collect();
             let r0: f64 = dy[..nc].iter().map(|r| r.abs()).fold(0.0, f64::max);
-            lu.solve_in_place(&mut dy);
+            lu.solve_in_place(self.jac.as_ref().expect("formed above"), h, &mut dy);
             let mut norm: f64 = 0.0;
             for i in 0..nc {
                 let sc = self.settings.atol + self.settings.rtol * out[i].abs();
@@ -362,5 +417,50 @@ impl TrapezoidKernel {
                 self.settings.max_newton
             ),
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_schur_complement_solves_the_full_iteration_system() {
+        // a second-order Jacobian: q' = v exactly, the rest dense
+        let (m, n) = (5, 13);
+        let jac = Matrix::from_fn(n, n, |i, j| {
+            if i < m {
+                if j == m + i {
+                    1.0
+                } else {
+                    0.0
+                }
+            } else {
+                ((i * 31 + j * 17) % 23) as f64 - 11.0
+            }
+        });
+        let h = 0.05;
+        let b: Vec<f64> = (0..n).map(|i| (i as f64 * 0.7).cos()).collect();
+        let (mut full, mut schur) = (b.clone(), b.clone());
+        iteration_matrix(&jac, h, None).solve_in_place(&jac, h, &mut full);
+        let lu = iteration_matrix(&jac, h, Some(m));
+        assert!(matches!(lu, IterationLu::Schur(..)));
+        lu.solve_in_place(&jac, h, &mut schur);
+        let worst = full
+            .iter()
+            .zip(&schur)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(worst < 1e-12, "{worst}");
+        // and the full one solves (I - h/2 J) d = b
+        let res = (0..n)
+            .map(|i| {
+                let ad: f64 = (0..n)
+                    .map(|j| (if i == j { 1.0 } else { 0.0 } - 0.5 * h * jac[(i, j)]) * full[j])
+                    .sum();
+                (ad - b[i]).abs()
+            })
+            .fold(0.0, f64::max);
+        assert!(res < 1e-12, "{res}");
     }
 }

@@ -701,6 +701,10 @@ impl EventSystem for Hybrid<'_> {
     fn controlled(&self) -> usize {
         2 * self.m() + self.nx
     }
+    /// `dy[j] = y[m + j]` for the `m` reduced coordinates (see `rhs`).
+    fn second_order(&self) -> Option<usize> {
+        Some(self.m())
+    }
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
         let m = self.m();
         self.full(y);
