@@ -776,3 +776,106 @@ fn train_and_pair_files_need_no_flag() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Inputs that used to abort on allocation, hang, or fail with a misleading message
+/// now stop at once with an error naming the parameter, and write nothing.
+#[test]
+fn oversized_and_misunited_inputs_are_refused_by_name() {
+    let seed = std::fs::read_to_string("models/seed004.toml").unwrap();
+    let pair = std::fs::read_to_string("models/seed004_pair.toml").unwrap();
+    let cases: Vec<(&str, String, Vec<&str>, Vec<&str>)> = vec![
+        (
+            "beta",
+            seed.replace("rayleigh_beta_s = 1.5e-8", "rayleigh_beta_s = -1e-6"),
+            vec!["run"],
+            vec!["damping.rayleigh_beta_s", ">= 0"],
+        ),
+        (
+            "mpa",
+            seed.replace("youngs_modulus_pa = 200e9", "youngs_modulus_pa = 200e3"),
+            vec!["modes"],
+            vec!["materials.steel.youngs_modulus_pa", "MPa"],
+        ),
+        (
+            "huge_e",
+            seed.replace("youngs_modulus_pa = 200e9", "youngs_modulus_pa = 1e300"),
+            vec!["modes"],
+            vec!["youngs_modulus_pa", "1e300"],
+        ),
+        (
+            "long",
+            seed.replace("duration_s = 5.0", "duration_s = 1e6"),
+            vec!["run"],
+            vec!["run.duration_s", "GB"],
+        ),
+        (
+            "fine",
+            seed.replace("max_element_length_m = 0.02", "max_element_length_m = 1e-7"),
+            vec!["modes"],
+            vec!["max_element_length_m", "elements"],
+        ),
+        (
+            "positions",
+            pair.replace("positions = 100", "positions = 100000000"),
+            vec!["ste"],
+            vec!["positions", "10000"],
+        ),
+    ];
+    for (tag, text, cmd, want) in cases {
+        assert!(!text.is_empty());
+        let (dir, f) = temp_model(&format!("bad_{tag}"), "m.toml", &text);
+        let out_dir = dir.join("out");
+        let mut args = cmd.clone();
+        args.push(f.to_str().unwrap());
+        if cmd[0] != "modes" {
+            args.extend(["--out", out_dir.to_str().unwrap()]);
+        }
+        let out = gf(&args);
+        let e = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{tag}: {e}");
+        for w in want {
+            assert!(e.contains(w), "{tag}: no `{w}` in {e}");
+        }
+        assert!(
+            !out_dir.join("summary.json").exists(),
+            "{tag} wrote outputs"
+        );
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+    let dir = std::env::temp_dir().join(format!("gearflex_cli_bad_misc_{}", std::process::id()));
+    for (args, want) in [
+        (
+            vec!["mesh", "block", "--divisions", "1000,1000,1000", "--out"],
+            vec!["block", "GB"],
+        ),
+        (
+            vec![
+                "run",
+                "models/seed000_shearer.toml",
+                "--duration-s",
+                "10",
+                "--dt-s",
+                "1e-12",
+                "--out",
+            ],
+            vec!["output", "GB"],
+        ),
+        (
+            vec!["simplify", "--dt-s", "0.5", "--out"],
+            vec!["dt_s", "samples"],
+        ),
+    ] {
+        let target = dir.join("x.msh");
+        let mut a = args.clone();
+        let t = target.to_str().unwrap().to_string();
+        a.push(&t);
+        let out = gf(&a);
+        let e = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {e}");
+        for w in want {
+            assert!(e.contains(w), "{args:?}: no `{w}` in {e}");
+        }
+        assert!(!target.exists());
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

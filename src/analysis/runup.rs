@@ -360,6 +360,20 @@ pub(crate) fn solve_flanks(
     false
 }
 
+/// A run-up keeps every step: `steps + 1` samples of time, speed and four signals per
+/// mesh and one per probe; refuse a run whose outputs would not fit in memory.
+pub(crate) fn ensure_output_fits(steps: usize, meshes: usize, probes: usize) -> Result<()> {
+    let channels = 2 + 4 * meshes + probes;
+    crate::io::memory::ensure_fits(
+        "run",
+        8.0 * (steps as f64 + 1.0) * channels as f64,
+        &format!(
+            "the run keeps every one of its {steps} steps (run.duration_s / run.dt_s) for {channels} channels; \
+             shorten run.duration_s or lengthen run.dt_s"
+        ),
+    )
+}
+
 /// Progress callback: called with (steps done, total).
 pub type Progress<'a> = &'a mut dyn FnMut(usize, usize);
 
@@ -406,6 +420,7 @@ pub fn run_modal(
 ) -> Result<RunOutput> {
     cfg.validate()?;
     let steps = cfg.steps();
+    ensure_output_fits(steps, sys.meshes.len(), sys.probes.len())?;
     let n = sys.ndof();
     let basis = generalized_eigen(&sys.stiffness, &sys.mass)?;
     let cut = if cfg.modal_cutoff_hz > 0.0 {

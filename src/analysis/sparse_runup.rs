@@ -41,6 +41,7 @@ pub fn run_sparse(sys: &SparseGearSystem, cfg: &RunConfig) -> Result<(RunOutput,
     let n = sys.ndof();
     let steps = cfg.steps();
     let nmesh = sys.meshes.len();
+    super::runup::ensure_output_fits(steps, nmesh, sys.probes.len())?;
     // flanks: drive then coast of each mesh
     let gs: Vec<&[f64]> = sys
         .meshes

@@ -449,6 +449,15 @@ pub fn block(l: [f64; 3], n: [usize; 3], kind: ElementKind) -> Result<Mesh> {
         _ => 2,
     };
     let dims = [f * n[0] + 1, f * n[1] + 1, f * n[2] + 1];
+    // nodes (3 coordinates) and elements (up to 6 tets or one hex of 20 node indices
+    // per cell), refused before they are allocated
+    let cells = n.iter().map(|&v| v as f64).product::<f64>();
+    let nodes = dims.iter().map(|&v| v as f64).product::<f64>();
+    crate::io::memory::ensure_fits(
+        "block",
+        32.0 * nodes + 8.0 * 60.0 * cells,
+        &format!("{cells:e} cells; give fewer divisions"),
+    )?;
     let id = |i: usize, j: usize, k: usize| (k * dims[1] + j) * dims[0] + i;
     let mut mesh = Mesh::default();
     for k in 0..dims[2] {

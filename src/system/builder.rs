@@ -130,6 +130,20 @@ impl GearSystem {
     /// Assemble a model that may have rigid-body modes (a structure inside a
     /// torsional model, whose shafts turn).
     pub fn build_unrestrained(model: &ModelFile) -> Result<Self> {
+        for (v, key) in [
+            (
+                model.damping.rayleigh_alpha_per_s,
+                "damping.rayleigh_alpha_per_s",
+            ),
+            (model.damping.rayleigh_beta_s, "damping.rayleigh_beta_s"),
+        ] {
+            if !(v >= 0.0 && v.is_finite()) {
+                return Err(Error::param(
+                    key,
+                    format!("must be >= 0 and finite, got {v} (a negative Rayleigh coefficient adds energy: the run would diverge)"),
+                ));
+            }
+        }
         let mut mats = BTreeMap::new();
         for (name, m) in &model.materials {
             let mat = Material {

@@ -55,6 +55,10 @@ pub struct DiscreteShaft {
 
 const POS_TOL_M: f64 = 1e-9;
 
+/// Timoshenko elements a shaft may have: 6 DOFs per node, and the system matrices of
+/// the modal run-up are dense (2000 elements are 12 000 DOFs, 1.2 GB a matrix).
+pub const MAX_ELEMENTS_PER_SHAFT: usize = 2000;
+
 impl ShaftSpec {
     /// Validate dimensions and positions, then discretise.
     pub fn discretise(&self) -> Result<DiscreteShaft> {
@@ -69,6 +73,17 @@ impl ShaftSpec {
             return Err(Error::param(
                 format!("{p}.max_element_length_m"),
                 "must be positive",
+            ));
+        }
+        let length: f64 = self.segments.iter().map(|s| s.length_m.max(0.0)).sum();
+        let elements = length / self.max_element_length_m;
+        if elements > MAX_ELEMENTS_PER_SHAFT as f64 {
+            return Err(Error::param(
+                format!("{p}.max_element_length_m"),
+                format!(
+                    "{} m gives {elements:.3e} elements on the {length} m shaft; a shaft takes at most {MAX_ELEMENTS_PER_SHAFT} (its system matrices are dense): lengthen it",
+                    self.max_element_length_m
+                ),
             ));
         }
         for (i, s) in self.segments.iter().enumerate() {

@@ -20,7 +20,7 @@
 //! solid circle `kappa = 6(1+nu)/(7+6nu)`; hollow circle with `m = d_i/d_o`,
 //! `kappa = 6(1+nu)(1+m^2)^2 / ((7+6nu)(1+m^2)^2 + (20+12nu) m^2)`.
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 
 /// Isotropic linear-elastic material.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -46,27 +46,15 @@ impl Material {
         self.youngs_modulus_pa / (2.0 * (1.0 + self.poisson_ratio))
     }
 
-    /// Check ranges; `what` names the material in the error.
+    /// Check ranges; `what` names the material in the error
+    /// ([`crate::fe::material::check_solid`]).
     pub fn validate(&self, what: &str) -> Result<()> {
-        if !(self.youngs_modulus_pa > 0.0 && self.youngs_modulus_pa.is_finite()) {
-            return Err(Error::param(
-                format!("{what}.youngs_modulus_pa"),
-                "must be positive and finite",
-            ));
-        }
-        if !(self.poisson_ratio > -1.0 && self.poisson_ratio < 0.5) {
-            return Err(Error::param(
-                format!("{what}.poisson_ratio"),
-                "must lie in (-1, 0.5)",
-            ));
-        }
-        if !(self.density_kg_m3 > 0.0 && self.density_kg_m3.is_finite()) {
-            return Err(Error::param(
-                format!("{what}.density_kg_m3"),
-                "must be positive and finite",
-            ));
-        }
-        Ok(())
+        crate::fe::material::check_solid(
+            self.youngs_modulus_pa,
+            self.poisson_ratio,
+            self.density_kg_m3,
+            what,
+        )
     }
 }
 

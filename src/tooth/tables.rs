@@ -64,6 +64,11 @@ pub struct PairFile {
     pub gear: GearSpec,
 }
 
+/// Mesh positions per cycle a pair file may ask for (10 000 take minutes per torque).
+pub const MAX_POSITIONS: usize = 10_000;
+/// Slices across the face width a pair file may ask for.
+pub const MAX_SLICES: usize = 1000;
+
 impl PairFile {
     /// Parse TOML text; `file` names the source in errors (with line and column).
     pub fn parse(text: &str, file: &str) -> Result<Self> {
@@ -102,9 +107,21 @@ impl PairFile {
         let pair = Pair::new(&self.spec())?;
         let mut o = SteOptions::for_pair(&pair);
         if let Some(n) = self.positions {
+            if !(4..=MAX_POSITIONS).contains(&n) {
+                return Err(Error::param(
+                    "positions",
+                    format!("{n} mesh positions per cycle: give 4 to {MAX_POSITIONS} (each is a contact solve per torque)"),
+                ));
+            }
             o.positions = n;
         }
         if let Some(n) = self.slices {
+            if !(1..=MAX_SLICES).contains(&n) {
+                return Err(Error::param(
+                    "slices",
+                    format!("{n} slices across the face: give 1 to {MAX_SLICES}"),
+                ));
+            }
             o.slices = n;
         }
         if let Some(c) = self.body_compliance_m_per_n {

@@ -429,6 +429,15 @@ pub fn simulate(spec: &TorsionalSpec, settings: &SimSettings) -> Result<SimResul
     if let Some(b) = &block {
         names.extend(b.bearing_rows.iter().map(|(n, _)| n.clone()));
     }
+    crate::io::memory::ensure_fits(
+        "simulation outputs",
+        8.0 * (n_out as f64 + 1.0) * (names.len() + 1) as f64,
+        &format!(
+            "{} output samples (duration / output interval) of {} columns; lengthen the output interval (--dt-s) or shorten the run",
+            n_out + 1,
+            names.len() + 1
+        ),
+    )?;
     let mut columns: Vec<Vec<f64>> = vec![Vec::with_capacity(n_out as usize + 1); names.len()];
     let mut time_s = Vec::with_capacity(n_out as usize + 1);
 

@@ -61,6 +61,17 @@ impl Scenario {
         if !(self.settle_s >= 0.0 && self.settle_s < self.duration_s) {
             return Err(Error::param("settle_s", "must be in [0, duration_s)"));
         }
+        let after =
+            (self.duration_s - self.settle_s) / (self.dt_s * self.sample_every.max(1) as f64);
+        if after < 100.0 {
+            return Err(Error::param(
+                "dt_s",
+                format!(
+                    "{} s leaves {after:.0} output samples after the settling time ({} s of {} s): the errors need 100 at least; give a shorter step",
+                    self.dt_s, self.settle_s, self.duration_s
+                ),
+            ));
+        }
         if self.sample_every == 0 {
             return Err(Error::param("sample_every", "must be >= 1"));
         }
