@@ -374,7 +374,7 @@ fn run_contact_writes_named_columns() {
         let head = csv.lines().next().unwrap();
         assert_eq!(
             head,
-            "t_s,speed:motor,speed:gear1,speed:gear2,speed:gear3,speed:gear4,speed:load,force:pair1,force:pair2"
+            "time,speed:motor,speed:gear1,speed:gear2,speed:gear3,speed:gear4,speed:load,force:pair1,force:pair2"
         );
         assert!(csv.lines().count() > 100);
         assert!(d.join("speeds.png").is_file() && d.join("mesh_force.png").is_file());
@@ -734,7 +734,7 @@ fn train_and_pair_files_need_no_flag() {
     let csv = std::fs::read_to_string(d.join("train.csv")).unwrap();
     assert_eq!(
         csv.lines().next().unwrap(),
-        "t_s,speed:motor,torque:connecting,force:M1,force:M2,force:M3,force:M4,force:M5"
+        "time,speed:motor,torque:connecting,force:M1,force:M2,force:M3,force:M4,force:M5"
     );
     assert!(csv.lines().count() > 100);
     let d = dir.join("pair");

@@ -154,71 +154,53 @@ pub fn contact(
         path: out.display().to_string(),
         source: e,
     })?;
-    let mut csv = String::from("t_s");
-    for n in &chain.names {
-        csv.push_str(&format!(",speed:{n}"));
-    }
-    for n in chain.stage_names() {
-        csv.push_str(&format!(",force:{n}"));
-    }
-    csv.push('\n');
-    for k in 0..signals.t_s.len() {
-        csv.push_str(&format!("{:.9}", signals.t_s[k]));
-        for w in &signals.speeds_rad_s {
-            csv.push_str(&format!(",{:.9e}", w[k]));
-        }
-        for f in &signals.mesh_force_n {
-            csv.push_str(&format!(",{:.6e}", f[k]));
-        }
-        csv.push('\n');
-    }
+    // one CSV form for every run (`signal::bundle::csv_text`, time column `time`)
+    let mut names: Vec<String> = chain.names.iter().map(|n| format!("speed:{n}")).collect();
+    names.extend(chain.stage_names().iter().map(|n| format!("force:{n}")));
+    let columns: Vec<Vec<f64>> = signals
+        .speeds_rad_s
+        .iter()
+        .chain(&signals.mesh_force_n)
+        .cloned()
+        .collect();
+    let csv = gearflex::signal::bundle::csv_text(&signals.t_s, &names, &columns);
     let path = out.join("contact.csv");
     gearflex::io::write_atomic(&path, |w| w.write_all(csv.as_bytes()))?;
     println!("wrote {}", path.display());
-    use gearflex::signal::plot::{line_plot, Series};
-    speeds_plot(
+    lines_plot(
         &out.join("speeds.png"),
         &format!("{}: member speeds", spec.name),
+        "speed [rad/s]",
         &chain.names,
         &signals.t_s,
         &signals.speeds_rad_s,
     )?;
-    let labels = chain.stage_names();
-    let series: Vec<Series> = labels
-        .iter()
-        .zip(&signals.mesh_force_n)
-        .map(|(l, f)| Series {
-            label: l,
-            x: &signals.t_s,
-            y: f,
-        })
-        .collect();
-    let p = out.join("mesh_force.png");
-    gearflex::io::plot_atomic(&p, |tmp| {
-        line_plot(
-            tmp,
-            &format!("{}: tooth force per stage", spec.name),
-            "time [s]",
-            "force [N]",
-            &series,
-        )
-    })?;
-    println!("wrote {}", p.display());
+    lines_plot(
+        &out.join("mesh_force.png"),
+        &format!("{}: tooth force per stage", spec.name),
+        "force [N]",
+        &chain.stage_names(),
+        &signals.t_s,
+        &signals.mesh_force_n,
+    )?;
     Ok(())
 }
 
 /// One line per member: speed [rad/s] against time [s], drawn atomically.
-fn speeds_plot(
+/// One line per signal against time, written atomically: `y_label` names the quantity
+/// with its unit.
+fn lines_plot(
     path: &std::path::Path,
     title: &str,
+    y_label: &str,
     names: &[String],
     t_s: &[f64],
-    speeds: &[Vec<f64>],
+    ys: &[Vec<f64>],
 ) -> gearflex::error::Result<()> {
     use gearflex::signal::plot::{line_plot, Series};
     let series: Vec<Series> = names
         .iter()
-        .zip(speeds)
+        .zip(ys)
         .map(|(l, y)| Series {
             label: l,
             x: t_s,
@@ -226,7 +208,7 @@ fn speeds_plot(
         })
         .collect();
     gearflex::io::plot_atomic(path, |tmp| {
-        line_plot(tmp, title, "time [s]", "speed [rad/s]", &series)
+        line_plot(tmp, title, "time [s]", y_label, &series)
     })?;
     println!("wrote {}", path.display());
     Ok(())
@@ -301,9 +283,10 @@ pub fn torsional(
         .iter()
         .map(|n| r.column(&format!("speed:{n}")).map(|c| c.to_vec()))
         .collect::<gearflex::error::Result<_>>()?;
-    speeds_plot(
+    lines_plot(
         &out.join("speeds.png"),
         &format!("{}: speeds", spec.name),
+        "speed [rad/s]",
         &names,
         &r.time_s,
         &speeds,
@@ -314,7 +297,7 @@ pub fn torsional(
 /// `gearflex run TRAIN.toml`: seed 002's parallel train, its complete lumped model on
 /// the comparison scenario of `gearflex simplify` (rated torque with two load
 /// harmonics and a step) for `duration_s`, Newmark step `dt_s` (default 2e-5 s);
-/// writes `train.csv` (`t_s`, `speed:motor` [rad/s], `torque:connecting` [N m],
+/// writes `train.csv` (`time` [s], `speed:motor` [rad/s], `torque:connecting` [N m],
 /// `force:<mesh>` [N]) and a plot.
 pub fn train(
     path: &Path,
@@ -325,7 +308,6 @@ pub fn train(
     sets: &super::common::Sets,
 ) -> Result<()> {
     use gearflex::error::Error;
-    use gearflex::signal::plot::{line_plot, Series};
     use gearflex::train::{compare, Train, TrainSpec};
     let (text, file) = gearflex::model::kind::read_with(path, sets)?;
     let train = Train::new(&TrainSpec::parse(&text, &file)?)?;
@@ -356,44 +338,22 @@ pub fn train(
         path: out.display().to_string(),
         source: e,
     })?;
-    let mut csv = String::from("t_s,speed:motor,torque:connecting");
-    for m in &model.meshes {
-        csv.push_str(&format!(",force:{}", m.name));
-    }
-    csv.push('\n');
-    for k in 0..r.t_s.len() {
-        csv.push_str(&format!(
-            "{:.9},{:.9e},{:.9e}",
-            r.t_s[k], r.motor_speed_rad_s[k], r.connecting_torque_nm[k]
-        ));
-        for f in &r.mesh_force_n {
-            csv.push_str(&format!(",{:.6e}", f[k]));
-        }
-        csv.push('\n');
-    }
+    let mut names = vec!["speed:motor".to_string(), "torque:connecting".to_string()];
+    names.extend(model.meshes.iter().map(|m| format!("force:{}", m.name)));
+    let mut columns = vec![r.motor_speed_rad_s.clone(), r.connecting_torque_nm.clone()];
+    columns.extend(r.mesh_force_n.iter().cloned());
+    let csv = gearflex::signal::bundle::csv_text(&r.t_s, &names, &columns);
     let p = out.join("train.csv");
     gearflex::io::write_atomic(&p, |w| w.write_all(csv.as_bytes()))?;
     println!("wrote {}", p.display());
-    let series: Vec<Series> = model
-        .meshes
-        .iter()
-        .zip(&r.mesh_force_n)
-        .map(|(m, f)| Series {
-            label: &m.name,
-            x: &r.t_s,
-            y: f,
-        })
-        .collect();
-    let p = out.join("mesh_force.png");
-    gearflex::io::plot_atomic(&p, |tmp| {
-        line_plot(
-            tmp,
-            &format!("{}: mesh forces", train.spec.name),
-            "time [s]",
-            "mesh force [N]",
-            &series,
-        )
-    })?;
-    println!("wrote {}", p.display());
+    let labels: Vec<String> = model.meshes.iter().map(|m| m.name.clone()).collect();
+    lines_plot(
+        &out.join("mesh_force.png"),
+        &format!("{}: mesh forces", train.spec.name),
+        "mesh force [N]",
+        &labels,
+        &r.t_s,
+        &r.mesh_force_n,
+    )?;
     Ok(())
 }
