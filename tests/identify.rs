@@ -511,3 +511,23 @@ fn declared_equivalent_parameters_are_calibrated_first() {
         .to_string();
     assert!(e.contains("frequency"), "{e}");
 }
+
+/// Data too short to split into a training and a held-out window are refused by name
+/// (10 rows used to be accepted).
+#[test]
+fn short_data_are_refused() {
+    let data = gearflex::signal::bundle::Bundle {
+        source: "ten_rows.csv".into(),
+        time_s: (0..10).map(|k| k as f64 * DT).collect(),
+        names: vec!["torque:motor".into(), "speed:motor".into()],
+        columns: vec![vec![1.0; 10], (0..10).map(|k| k as f64).collect()],
+    };
+    let e = gearflex::identify::Problem::new(&nominal(), &data)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        e.contains("ten_rows.csv") && e.contains("10 samples") && e.contains("200"),
+        "{e}"
+    );
+}

@@ -410,3 +410,66 @@ fn fuzz_regressions_round_trip() {
         }
     }
 }
+
+/// `*INCLUDE` is followed from the deck's directory (an included file's errors name
+/// that file and its line); a deck parsed from text alone refuses the include instead
+/// of skipping it; an element id given twice is refused in `.inp` and `.msh`.
+#[test]
+fn inp_includes_are_followed_and_duplicate_element_ids_refused() {
+    let dir = std::env::temp_dir().join(format!("gearflex_inp_include_{}", std::process::id()));
+    std::fs::create_dir_all(dir.join("parts")).unwrap();
+    let nodes = "*NODE, NSET=ALL\n1, 0, 0, 0\n2, 1, 0, 0\n3, 0, 1, 0\n4, 0, 0, 1\n";
+    std::fs::write(dir.join("parts/nodes.inp"), nodes).unwrap();
+    let main = "** deck\n*INCLUDE, INPUT=parts/nodes.inp\n*ELEMENT, TYPE=C3D4, ELSET=SOLID\n10, 1, 2, 3, 4\n";
+    std::fs::write(dir.join("main.inp"), main).unwrap();
+    let m = Mesh::load(&dir.join("main.inp"), 1.0).unwrap();
+    assert_eq!((m.nodes.len(), m.elements.len()), (4, 1));
+    assert_eq!(m.node_sets["ALL"].len(), 4);
+    // an error inside the included file names it
+    std::fs::write(
+        dir.join("parts/nodes.inp"),
+        nodes.replace("0, 1, 0", "0, x, 0"),
+    )
+    .unwrap();
+    let e = msg(Mesh::load(&dir.join("main.inp"), 1.0).unwrap_err());
+    assert!(e.contains("nodes.inp:4"), "{e}");
+    // a missing include names the including line
+    std::fs::write(
+        dir.join("main.inp"),
+        main.replace("parts/nodes.inp", "parts/none.inp"),
+    )
+    .unwrap();
+    let e = msg(Mesh::load(&dir.join("main.inp"), 1.0).unwrap_err());
+    assert!(e.contains("main.inp:2") && e.contains("none.inp"), "{e}");
+    // from text alone: refused, not skipped
+    let e = msg(abaqus::parse(main, "t.inp").unwrap_err());
+    assert!(e.contains("t.inp:2") && e.contains("INCLUDE"), "{e}");
+    // a duplicate element id
+    let dup = format!("{nodes}*ELEMENT, TYPE=C3D4\n10, 1, 2, 3, 4\n10, 1, 2, 4, 3\n");
+    let e = msg(abaqus::parse(&dup, "d.inp").unwrap_err());
+    assert!(
+        e.contains("d.inp:8") && e.contains("element 10 defined twice"),
+        "{e}"
+    );
+    let good = gmsh::write(
+        &block(
+            [0.02, 0.01, 0.01],
+            [2, 1, 1],
+            gearflex::fe::element::ElementKind::Hex8,
+        )
+        .unwrap(),
+    );
+    let lines: Vec<&str> = good.lines().collect();
+    let at = lines.iter().position(|l| *l == "$Elements").unwrap() + 3; // first element line
+    let mut bad: Vec<String> = lines.iter().map(|s| s.to_string()).collect();
+    let first_tag = bad[at].split_whitespace().next().unwrap().to_string();
+    let rest: Vec<String> = bad[at + 1]
+        .split_whitespace()
+        .skip(1)
+        .map(String::from)
+        .collect();
+    bad[at + 1] = format!("{first_tag} {}", rest.join(" "));
+    let e = msg(gmsh::parse(&bad.join("\n"), "d.msh").unwrap_err());
+    assert!(e.contains("d.msh:") && e.contains("defined twice"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -52,6 +52,9 @@ pub struct Problem {
     pub(super) sims: AtomicUsize,
 }
 
+/// Samples a data bundle must have for identify.
+pub const MIN_SAMPLES: usize = 200;
+
 impl Problem {
     /// Set up from a model (with `[identify]`) and a data bundle.
     pub fn new(spec: &TorsionalSpec, data: &Bundle) -> Result<Self> {
@@ -97,6 +100,14 @@ impl Problem {
         // uniform sampling from t = 0
         let t = &data.time_s;
         let n = t.len();
+        if n < MIN_SAMPLES {
+            return Err(Error::param(
+                format!("data `{}`", data.source),
+                format!(
+                    "{n} samples: identify needs {MIN_SAMPLES} at least (a training window and a held-out one, each with room for the residual's spectrum)"
+                ),
+            ));
+        }
         let dt = (t[n - 1] - t[0]) / (n - 1) as f64;
         let uniform = (1..n).all(|i| ((t[i] - t[i - 1]) - dt).abs() < 1e-6 * dt);
         let mut data = if uniform {

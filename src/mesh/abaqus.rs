@@ -4,7 +4,9 @@
 //! variants, read as geometry), `*NSET` and `*ELSET` (with `GENERATE`). Surface
 //! and line elements that Gmsh adds for physical groups (CPS3/4/6/8, S3/4/6/8,
 //! T3D2/3) are not solid elements: their `ELSET` becomes a node set. Every other
-//! keyword is skipped. Errors name the file and line.
+//! keyword is skipped; `*INCLUDE, INPUT=file` is followed when the deck is read from
+//! its file ([`parse_file`]). A node or element id defined twice is an error. Errors
+//! name the file and line.
 
 use super::{Element, FacetKind, FacetSet, Mesh};
 use crate::error::{Error, Result};
@@ -67,8 +69,90 @@ fn params(line: &str) -> (String, HashMap<String, String>) {
     (key, map)
 }
 
-/// Parse `.inp` text. `file` is used in error messages.
+/// Files an `*INCLUDE` chain may nest.
+const MAX_INCLUDE_DEPTH: usize = 10;
+
+/// The lines of `text` (from `file`) with every `*INCLUDE, INPUT=name` replaced by the
+/// lines of that file (relative to `dir`, the including file's directory; `None`: an
+/// include is an error, the text has no place on disk), each with the file and line
+/// it came from.
+fn expand(
+    text: &str,
+    file: &str,
+    dir: Option<&std::path::Path>,
+    depth: usize,
+    out: &mut Vec<(std::rc::Rc<str>, usize, String)>,
+) -> Result<()> {
+    let label: std::rc::Rc<str> = file.into();
+    for (i, raw) in text.lines().enumerate() {
+        let line = raw.trim();
+        if line.starts_with('*') && !line.starts_with("**") {
+            let (key, p) = params(line);
+            if key == "INCLUDE" {
+                let at = format!("{file}:{}", i + 1);
+                let Some(name) = p.get("INPUT").map(|s| s.trim_matches('"').to_string()) else {
+                    return Err(Error::mesh(at, "*INCLUDE without INPUT=file"));
+                };
+                let Some(dir) = dir else {
+                    return Err(Error::mesh(
+                        at,
+                        format!("*INCLUDE of `{name}`: read the deck from its file (Mesh::load) so that the include can be found"),
+                    ));
+                };
+                if depth >= MAX_INCLUDE_DEPTH {
+                    return Err(Error::mesh(
+                        at,
+                        format!("*INCLUDE nested deeper than {MAX_INCLUDE_DEPTH} files (a cycle?)"),
+                    ));
+                }
+                let path = dir.join(&name);
+                let inner = std::fs::read_to_string(&path).map_err(|e| {
+                    Error::mesh(at.clone(), format!("*INCLUDE of `{}`: {e}", path.display()))
+                })?;
+                let inner_dir = path.parent().map(|d| d.to_path_buf());
+                expand(
+                    &inner,
+                    &path.display().to_string(),
+                    inner_dir.as_deref(),
+                    depth + 1,
+                    out,
+                )?;
+                continue;
+            }
+        }
+        out.push((label.clone(), i + 1, raw.to_string()));
+    }
+    Ok(())
+}
+
+/// Parse `.inp` text. `file` is used in error messages; an `*INCLUDE` in it is an
+/// error (use [`parse_file`]).
 pub fn parse(text: &str, file: &str) -> Result<Mesh> {
+    let mut lines = Vec::new();
+    expand(text, file, None, 0, &mut lines)?;
+    parse_lines(&lines, text.len())
+}
+
+/// Parse an `.inp` deck read from `path` (`text` its contents), following its
+/// `*INCLUDE, INPUT=...` files relative to its directory; errors name the file and
+/// line they come from.
+pub fn parse_file(text: &str, path: &std::path::Path) -> Result<Mesh> {
+    let mut lines = Vec::new();
+    let dir = path.parent().map(|d| d.to_path_buf());
+    expand(
+        text,
+        &path.display().to_string(),
+        Some(dir.as_deref().unwrap_or(std::path::Path::new("."))),
+        0,
+        &mut lines,
+    )?;
+    let total: usize = lines.iter().map(|l| l.2.len() + 1).sum();
+    parse_lines(&lines, total)
+}
+
+/// Parse the expanded lines (`(file, line number, text)`); `text_len` bounds the ids a
+/// `GENERATE` may ask for.
+fn parse_lines(lines: &[(std::rc::Rc<str>, usize, String)], text_len: usize) -> Result<Mesh> {
     let mut mesh = Mesh::default();
     let mut node_of: HashMap<u64, usize> = HashMap::new();
     let mut elem_of: HashMap<u64, (bool, usize)> = HashMap::new(); // (solid?, index)
@@ -79,9 +163,10 @@ pub fn parse(text: &str, file: &str) -> Result<Mesh> {
     let mut block = Block::None;
     let mut pending: Vec<u64> = vec![]; // element data across continuation lines
     let mut pending_line = 0;
-    let err = |line: usize, r: String| Error::mesh(format!("{file}:{line}"), r);
-    for (i, raw) in text.lines().enumerate() {
-        let ln = i + 1;
+    // `ln` below is the index into `lines`; errors name its file and line
+    let err = |at: usize, r: String| Error::mesh(format!("{}:{}", lines[at].0, lines[at].1), r);
+    for (i, (_, _, raw)) in lines.iter().enumerate() {
+        let ln = i;
         let line = raw.trim();
         if line.is_empty() || line.starts_with("**") {
             continue;
@@ -202,7 +287,9 @@ pub fn parse(text: &str, file: &str) -> Result<Mesh> {
                 pending.clear();
                 match kind {
                     Kind::Solid(k) => {
-                        elem_of.insert(id, (true, mesh.elements.len()));
+                        if elem_of.insert(id, (true, mesh.elements.len())).is_some() {
+                            return Err(err(ln, format!("element {id} defined twice")));
+                        }
                         if let Some(s) = elset {
                             mesh.element_sets
                                 .entry(s.clone())
@@ -216,7 +303,9 @@ pub fn parse(text: &str, file: &str) -> Result<Mesh> {
                         });
                     }
                     Kind::Facet(k) => {
-                        elem_of.insert(id, (false, facets.len()));
+                        if elem_of.insert(id, (false, facets.len())).is_some() {
+                            return Err(err(ln, format!("element {id} defined twice")));
+                        }
                         if let Some(s) = elset {
                             facet_sets.entry(s.clone()).or_default().push(facets.len());
                         }
@@ -242,7 +331,7 @@ pub fn parse(text: &str, file: &str) -> Result<Mesh> {
                     }
                     let step = *ids.get(2).unwrap_or(&1);
                     // a file of this length cannot define more ids than it has bytes
-                    if ids[1] >= ids[0] && (ids[1] - ids[0]) / step > text.len() as u64 {
+                    if ids[1] >= ids[0] && (ids[1] - ids[0]) / step > text_len as u64 {
                         return Err(err(ln, format!("set `{name}` GENERATE range {}..{} is larger than any mesh this file can define", ids[0], ids[1])));
                     }
                     (ids[0]..=ids[1]).step_by(step as usize).collect()

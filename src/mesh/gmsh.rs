@@ -117,6 +117,7 @@ pub fn parse(text: &str, file: &str) -> Result<Mesh> {
     let mut entity_phys: HashMap<(i32, i32), Vec<i32>> = HashMap::new();
     let mut mesh = Mesh::default();
     let mut tag_to_index: HashMap<u64, usize> = HashMap::new();
+    let mut element_tags: std::collections::HashSet<u64> = std::collections::HashSet::new();
     let mut seen_format = false;
     let mut raw_facets: BTreeMap<String, FacetSet> = BTreeMap::new();
     let mut point_sets: BTreeMap<String, Vec<usize>> = BTreeMap::new();
@@ -261,6 +262,9 @@ pub fn parse(text: &str, file: &str) -> Result<Mesh> {
                                 v[0],
                                 v.len() - 1
                             )));
+                        }
+                        if !element_tags.insert(v[0]) {
+                            return Err(l.err(format!("element tag {} defined twice", v[0])));
                         }
                         let mut idx = Vec::with_capacity(nn);
                         for &t in &v[1..] {

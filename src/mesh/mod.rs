@@ -262,7 +262,7 @@ impl Mesh {
         let name = path.display().to_string();
         let mut mesh = match path.extension().and_then(|e| e.to_str()) {
             Some("msh") => gmsh::parse(&text, &name)?,
-            Some("inp") => abaqus::parse(&text, &name)?,
+            Some("inp") => abaqus::parse_file(&text, path)?,
             _ => {
                 return Err(Error::mesh(
                     name,
