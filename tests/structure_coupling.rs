@@ -506,7 +506,7 @@ fn the_structured_jacobian_gives_the_differenced_jacobians_run() {
 /// Young's modulus at 0.8 of the file's (simulated at half identify's step, 5e-6 s
 /// against 1e-5 s, 0.3 % noise), and `parameter_scale` on
 /// `structure.materials.steel.youngs_modulus_pa` in `calibrate`: the fitted scale is
-/// the truth's within 2 %, and the squared error drops below a quarter. The input's
+/// the truth's within 0.5 % (measured 2e-4), and the squared error drops below a quarter. The input's
 /// ripple stays below its mean, so the mesh stays on its drive flank (a rattle through
 /// the backlash is chaotic: no step-independent data to match), and the step resolves
 /// the input's lines (with an 8 N m ripple the mesh rattled, and at 4e-5 s the fit came
@@ -598,7 +598,7 @@ fn identify_calibrates_a_structure_parameter_by_path() {
     );
     assert_eq!(r.calibrated.len(), 1);
     let s = r.calibrated[0].parameters["scale"];
-    assert!((s / 0.8 - 1.0).abs() < 0.02, "scale {s} against 0.8");
+    assert!((s / 0.8 - 1.0).abs() < 5e-3, "scale {s} against 0.8");
     let total =
         |m: &std::collections::BTreeMap<String, f64>| m.values().map(|v| v * v).sum::<f64>();
     assert!(total(&r.nrmse_after) < 0.25 * total(&r.nrmse_before));

@@ -71,6 +71,8 @@ pub struct TrapezoidKernel {
     f0: Vec<f64>,
     f1: Vec<f64>,
     yp: Vec<f64>,
+    /// Newton's residual and correction.
+    dy: Vec<f64>,
     jac: Option<Matrix>,
     /// The iteration matrix's factors for the steps they are for (a few: steps that
     /// land on control samples and output times alternate with the full step), all
@@ -111,6 +113,7 @@ impl Trapezoid {
                 f0: vec![0.0; dim],
                 f1: vec![0.0; dim],
                 yp: vec![0.0; dim],
+                dy: vec![0.0; dim],
                 jac: None,
                 lu: Vec::new(),
                 h_next: settings.h_s,
@@ -161,6 +164,13 @@ impl TrapezoidKernel {
     }
 }
 
+/// The forward-difference step for a state of value `v`: `1e-7 max(|v|, 1e-6)` (the
+/// rule of the differenced Jacobian, shared by systems that difference parts of
+/// theirs).
+pub fn difference_step(v: f64) -> f64 {
+    1e-7 * v.abs().max(1e-6)
+}
+
 /// `J = df/dy` at `(t, y)` by forward differences, `fy = f(t, y)` given.
 fn fd_jacobian<S: EventSystem>(
     sys: &mut S,
@@ -174,7 +184,7 @@ fn fd_jacobian<S: EventSystem>(
     let mut jac = Matrix::zeros(n, n);
     yp.copy_from_slice(y);
     for j in 0..n {
-        let d = 1e-7 * y[j].abs().max(1e-6);
+        let d = difference_step(y[j]);
         yp[j] = y[j] + d;
         sys.rhs(t, yp, fp);
         for i in 0..n {
@@ -269,17 +279,20 @@ impl StepKernel for TrapezoidKernel {
             self.f0.resize(n, 0.0);
             self.f1.resize(n, 0.0);
             self.yp.resize(n, 0.0);
+            self.dy.resize(n, 0.0);
         }
         if self.jac.as_ref().is_some_and(|j| j.nrows() != n) {
             self.jac = None;
         }
-        let (mut f0, mut f1, mut yp) = (
+        let (mut f0, mut f1, mut yp, mut dy) = (
             std::mem::take(&mut self.f0),
             std::mem::take(&mut self.f1),
             std::mem::take(&mut self.yp),
+            std::mem::take(&mut self.dy),
         );
-        let r = self.step_with(sys, t, y, h, out, &mut f0[..n], &mut f1[..n], &mut yp[..n]);
-        (self.f0, self.f1, self.yp) = (f0, f1, yp);
+        let work = [&mut f0[..n], &mut f1[..n], &mut yp[..n], &mut dy[..n]];
+        let r = self.step_with(sys, t, y, h, out, work);
+        (self.f0, self.f1, self.yp, self.dy) = (f0, f1, yp, dy);
         r
     }
 
@@ -296,7 +309,8 @@ impl StepKernel for TrapezoidKernel {
     /// the system). The Jacobian is kept: a system of another dimension is detected in
     /// `step`, and a stale one shows as slow Newton convergence, which takes a fresh
     /// one (dropping it at every stop made a Jacobian per step for a model with a
-    /// controller sampled at the step, and a Jacobian is `dim` right-hand sides).
+    /// controller sampled at the step, and a differenced Jacobian is `dim` right-hand
+    /// sides).
     fn restart(&mut self) {}
 
     fn event_tolerance_s(&self) -> f64 {
@@ -305,8 +319,8 @@ impl StepKernel for TrapezoidKernel {
 }
 
 impl TrapezoidKernel {
-    /// [`StepKernel::step`] with its work arrays lent out.
-    #[allow(clippy::too_many_arguments)]
+    /// [`StepKernel::step`] with its work arrays lent out: `f(t, y)`, `f(t + h, out)`,
+    /// a scratch state and Newton's residual.
     fn step_with<S: EventSystem>(
         &mut self,
         sys: &mut S,
@@ -314,10 +328,9 @@ impl TrapezoidKernel {
         y: &[f64],
         h: f64,
         out: &mut [f64],
-        f0: &mut [f64],
-        f1: &mut [f64],
-        yp: &mut [f64],
+        work: [&mut [f64]; 4],
     ) -> Result<f64> {
+        let [f0, f1, yp, dy] = work;
         let n = y.len();
         sys.rhs(t, y, f0);
         if self.jac.is_none() {
@@ -356,11 +369,11 @@ impl TrapezoidKernel {
             self.newton_iterations += 1;
             let lu = &self.lu[at].1;
             sys.rhs(t + h, out, f1);
-            let mut dy: Vec<f64> = (0..n)
-                .map(|i| -(out[i] - y[i] - 0.5 * h * (f0[i] + f1[i])))
-                .collect();
+            for i in 0..n {
+                dy[i] = -(out[i] - y[i] - 0.5 * h * (f0[i] + f1[i]));
+            }
             let r0: f64 = dy[..nc].iter().map(|r| r.abs()).fold(0.0, f64::max);
-            lu.solve_in_place(self.jac.as_ref().expect("formed above"), h, &mut dy);
+            lu.solve_in_place(self.jac.as_ref().expect("formed above"), h, dy);
             let mut norm: f64 = 0.0;
             for i in 0..nc {
                 let sc = self.settings.atol + self.settings.rtol * out[i].abs();

@@ -253,6 +253,18 @@ enum Cmd {
 
 /// `gearflex identify`.
 
+/// The file's kind, or a drivetrain model when `--torsional` says so.
+fn kind_or_drivetrain(
+    model: &Option<PathBuf>,
+    torsional: bool,
+) -> gearflex::error::Result<Option<ModelKind>> {
+    if torsional {
+        Ok(Some(ModelKind::Drivetrain))
+    } else {
+        kind(model)
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let r = match cli.cmd {
@@ -277,8 +289,7 @@ fn main() -> ExitCode {
             implicit_step_s,
             set,
             ..
-        } => sets(&set).and_then(|s| match kind(&model)? {
-            _ if torsional => run::torsional(&model, &out, quiet, duration_s, dt_s.unwrap_or(1e-4), implicit_step_s, &s),
+        } => sets(&set).and_then(|s| match kind_or_drivetrain(&model, torsional)? {
             Some(ModelKind::Drivetrain) => run::torsional(&model, &out, quiet, duration_s, dt_s.unwrap_or(1e-4), implicit_step_s, &s),
             Some(ModelKind::Train) => run::train(model.as_deref().unwrap(), &out, quiet, duration_s, dt_s, &s),
             Some(ModelKind::Pair) => {
@@ -326,8 +337,7 @@ fn main() -> ExitCode {
             torsional,
             set,
             ..
-        } => sets(&set).and_then(|s| match kind(&model)? {
-            _ if torsional => modes::torsional(&model, json, count, &s),
+        } => sets(&set).and_then(|s| match kind_or_drivetrain(&model, torsional)? {
             Some(ModelKind::Drivetrain) => modes::torsional(&model, json, count, &s),
             Some(ModelKind::Train) => modes::train(model.as_deref().unwrap(), json, count, &s),
             Some(ModelKind::Pair) => Err(gearflex::error::Error::param(

@@ -502,10 +502,8 @@ pub(super) fn mesh_load(
     p_diss
 }
 
-/// Forward-difference step for a coordinate of value `v` (the integrator's rule).
-fn fd_step(v: f64) -> f64 {
-    1e-7 * v.abs().max(1e-6)
-}
+// the forward-difference step of a coordinate: the integrator's rule
+use crate::integrate::implicit::difference_step as fd_step;
 
 /// Nonzeros `(row, column, value)` of a Jacobian block.
 type Entries = Vec<(usize, usize, f64)>;
