@@ -106,14 +106,56 @@ pub fn run_job(model: &ModelFile, out_dir: &Path, progress: &Reporter) -> Result
     Ok(run_job_full(model, out_dir, progress)?.summary)
 }
 
-/// [`run_job`], also returning the system and the time histories.
-pub fn run_job_full(model: &ModelFile, out_dir: &Path, progress: &Reporter) -> Result<JobResult> {
+/// A run-up computed in memory: the assembled system, its run settings, the time
+/// histories and each mesh's dynamic factor per mesh cycle. Nothing is written.
+pub struct Computed {
+    /// The assembled system.
+    pub system: GearSystem,
+    /// The run settings.
+    pub config: RunConfig,
+    /// Every `csv_every`-th step is written and returned to callers.
+    pub csv_every: usize,
+    /// Time histories (every step).
+    pub output: RunOutput,
+    /// Per mesh: the dynamic factor of each mesh cycle (net force over the static
+    /// force at t = 0).
+    pub dynamic_factor: Vec<Vec<CycleDf>>,
+    /// Wall time of the integration [s].
+    pub wall_s: f64,
+}
+
+impl Computed {
+    /// Net mesh force (drive minus coast flank) of mesh `j` [N], every step.
+    pub fn net_force_n(&self, j: usize) -> Vec<f64> {
+        self.output.drive_force_n[j]
+            .iter()
+            .zip(&self.output.coast_force_n[j])
+            .map(|(d, c)| d - c)
+            .collect()
+    }
+
+    /// The largest dynamic factor of the first mesh and its speed [rpm] ((0, 0)
+    /// without meshes).
+    pub fn df_max(&self) -> (f64, f64) {
+        self.dynamic_factor
+            .first()
+            .map(|df| {
+                df.iter().fold((0.0f64, 0.0), |(m, r), c| {
+                    if c.dynamic_factor > m {
+                        (c.dynamic_factor, c.speed_rpm)
+                    } else {
+                        (m, r)
+                    }
+                })
+            })
+            .unwrap_or((0.0, 0.0))
+    }
+}
+
+/// Assemble `model` and integrate its run-up, reporting the steps to `progress`.
+pub fn compute(model: &ModelFile, progress: &Reporter) -> Result<Computed> {
     let sys = GearSystem::build(model)?;
     let (cfg, csv_every) = run_config(model)?;
-    std::fs::create_dir_all(out_dir).map_err(|e| Error::Io {
-        path: out_dir.display().to_string(),
-        source: e,
-    })?;
     let steps = cfg.steps();
     progress.stage(&model.name, steps as u64, "steps");
     let t0 = std::time::Instant::now();
@@ -121,6 +163,42 @@ pub fn run_job_full(model: &ModelFile, out_dir: &Path, progress: &Reporter) -> R
     let out = run_modal(&sys, &cfg, Some(&mut cb))?;
     let wall = t0.elapsed().as_secs_f64();
     progress.finish();
+    let dynamic_factor = (0..sys.meshes.len())
+        .map(|j| {
+            let net: Vec<f64> = out.drive_force_n[j]
+                .iter()
+                .zip(&out.coast_force_n[j])
+                .map(|(d, c)| d - c)
+                .collect();
+            per_cycle(
+                &out.mesh_position[j],
+                &out.speed_rpm,
+                &net,
+                out.static_force_n[j],
+            )
+        })
+        .collect();
+    Ok(Computed {
+        system: sys,
+        config: cfg,
+        csv_every,
+        output: out,
+        dynamic_factor,
+        wall_s: wall,
+    })
+}
+
+/// [`run_job`], also returning the system and the time histories.
+pub fn run_job_full(model: &ModelFile, out_dir: &Path, progress: &Reporter) -> Result<JobResult> {
+    // the output directory first: a run is not started that cannot be written
+    run_config(model)?;
+    std::fs::create_dir_all(out_dir).map_err(|e| Error::Io {
+        path: out_dir.display().to_string(),
+        source: e,
+    })?;
+    let c = compute(model, progress)?;
+    let (sys, cfg, csv_every, out, wall) = (&c.system, &c.config, c.csv_every, &c.output, c.wall_s);
+    let steps = cfg.steps();
     let mut files = Vec::new();
     let tvms_labels: Vec<String> = sys.meshes.iter().map(|m| m.tvms.label.clone()).collect();
     let header_note: String = tvms_labels
@@ -168,25 +246,14 @@ pub fn run_job_full(model: &ModelFile, out_dir: &Path, progress: &Reporter) -> R
     files.push(th);
 
     // dynamic factor of each mesh
-    let mut df_first: Vec<CycleDf> = Vec::new();
     for (j, m) in sys.meshes.iter().enumerate() {
-        let net: Vec<f64> = out.drive_force_n[j]
-            .iter()
-            .zip(&out.coast_force_n[j])
-            .map(|(d, c)| d - c)
-            .collect();
-        let df = per_cycle(
-            &out.mesh_position[j],
-            &out.speed_rpm,
-            &net,
-            out.static_force_n[j],
-        );
+        let df = &c.dynamic_factor[j];
         let p = out_dir.join(format!("dynamic_factor_{}.csv", m.name));
         write_atomic(&p, |w| {
             write!(w, "{header_note}")?;
             writeln!(w, "# static mesh force {:.6e} N", out.static_force_n[j])?;
             writeln!(w, "speed_rpm,dynamic_factor,min_force_ratio")?;
-            for c in &df {
+            for c in df {
                 writeln!(
                     w,
                     "{:.3},{:.6},{:.6}",
@@ -218,9 +285,6 @@ pub fn run_job_full(model: &ModelFile, out_dir: &Path, progress: &Reporter) -> R
             )
         })?;
         files.push(pp);
-        if j == 0 {
-            df_first = df;
-        }
     }
     // time-history plots against speed
     for j in 0..sys.meshes.len() {
@@ -282,13 +346,9 @@ pub fn run_job_full(model: &ModelFile, out_dir: &Path, progress: &Reporter) -> R
         spectrogram_file(&pp, model, &sys, &cfg, &out, pi)?;
         files.push(pp);
     }
-    let (df_max, df_max_rpm) = df_first.iter().fold((0.0f64, 0.0), |(m, r), c| {
-        if c.dynamic_factor > m {
-            (c.dynamic_factor, c.speed_rpm)
-        } else {
-            (m, r)
-        }
-    });
+    let (df_max, df_max_rpm) = c.df_max();
+    let no_df = Vec::new();
+    let df_first = c.dynamic_factor.first().unwrap_or(&no_df);
     let summary = JobSummary {
         case: model.name.clone(),
         steps,
@@ -304,11 +364,17 @@ pub fn run_job_full(model: &ModelFile, out_dir: &Path, progress: &Reporter) -> R
         tvms_labels,
         files,
     };
+    let Computed {
+        system,
+        config,
+        output,
+        ..
+    } = c;
     Ok(JobResult {
         summary,
-        system: sys,
-        config: cfg,
-        output: out,
+        system,
+        config,
+        output,
     })
 }
 

@@ -1,6 +1,7 @@
 //! gearflex: dynamics of gear transmissions.
 #![warn(missing_docs)]
 pub mod analysis;
+pub mod api;
 pub mod calibrate;
 pub mod contact;
 pub mod error;
@@ -17,6 +18,7 @@ pub mod parts;
 pub mod reduction;
 pub mod signal;
 pub mod study;
+pub mod sweep;
 pub mod system;
 pub mod tooth;
 pub mod torsional;

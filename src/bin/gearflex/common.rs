@@ -22,10 +22,8 @@ pub struct SolidArgs {
 }
 
 impl SolidArgs {
-    pub fn load(
-        &self,
-        path: &std::path::Path,
-    ) -> gearflex::error::Result<(gearflex::mesh::Mesh, gearflex::fe::material::Isotropic)> {
+    /// The mesh unit's scale to m and the material.
+    pub fn material(&self) -> gearflex::error::Result<(f64, gearflex::fe::material::Isotropic)> {
         let scale = match self.mesh_unit.as_str() {
             "m" => 1.0,
             "mm" => 1e-3,
@@ -41,6 +39,14 @@ impl SolidArgs {
             self.poisson_ratio,
             self.density_kg_m3,
         )?;
+        Ok((scale, mat))
+    }
+
+    pub fn load(
+        &self,
+        path: &std::path::Path,
+    ) -> gearflex::error::Result<(gearflex::mesh::Mesh, gearflex::fe::material::Isotropic)> {
+        let (scale, mat) = self.material()?;
         Ok((gearflex::mesh::Mesh::load(path, scale)?, mat))
     }
 }

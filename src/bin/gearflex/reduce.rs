@@ -7,20 +7,25 @@ use std::path::Path;
 
 /// Reduce `mesh` to `masters` by `method` and write the matrices into `out`.
 pub fn run(mesh: &Path, masters: &str, method: &str, out: &Path, solid: &SolidArgs) -> Result<()> {
-    use gearflex::reduction::{coupling::parse_masters, export::write_reduced, reduce, Method};
-    let method = Method::from_name(method)?;
-    let (m, mat) = solid.load(mesh)?;
-    let masters = parse_masters(&m, masters)?;
+    use gearflex::reduction::export::write_reduced;
+    let (_, mat) = solid.material()?;
     let bar = spinner("reducing", false);
-    let asm = gearflex::fe::assembly::SolidAssembly::new(&m, &mat)?;
-    let body = reduce(&asm, &m, &masters, method);
+    let r = gearflex::api::reduce_mesh(
+        mesh,
+        &solid.mesh_unit,
+        &mat,
+        masters,
+        method,
+        &gearflex::io::Reporter::silent(),
+    );
     bar.finish_and_clear();
-    let body = body?;
+    let r = r?;
+    let body = r.body;
     write_reduced(&body, out)?;
     println!(
         "reduced {} ({} DOF) to {} DOF: {}",
         mesh.display(),
-        m.ndof(),
+        r.mesh_dofs,
         body.ndof(),
         body.dof_labels().join(" ")
     );
