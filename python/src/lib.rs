@@ -18,7 +18,7 @@ use std::path::PathBuf;
 use std::sync::Mutex;
 
 create_exception!(
-    _core,
+    gearflex,
     GearflexError,
     PyException,
     "A gearflex error: the text names the file, line, element or parameter."
