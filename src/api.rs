@@ -462,19 +462,12 @@ impl Model {
             }
             ModelKind::Pair => self.run_pair(opts)?,
         };
-        if let Some(c) = columns
-            .iter()
-            .find(|c| c.values.iter().any(|v| !v.is_finite()))
-        {
-            return Err(Error::param(
-                &self.file,
-                format!(
-                    "the run produced a non-finite value in `{}`: the model diverged or a \
-                     load is out of range",
-                    c.name
-                ),
-            ));
-        }
+        crate::io::ensure_finite(
+            &self.file,
+            columns
+                .iter()
+                .map(|c| (c.name.as_str(), c.values.as_slice())),
+        )?;
         if let Some(f) = summary.iter().find(|f| !f.value.is_finite()) {
             return Err(Error::param(
                 &self.file,

@@ -197,19 +197,52 @@ pub fn run_job_full(model: &ModelFile, out_dir: &Path, progress: &Reporter) -> R
         source: e,
     })?;
     let c = compute(model, progress)?;
+    {
+        let o = &c.output;
+        let mut cols: Vec<(&str, &[f64])> =
+            vec![("time_s", &o.time_s[..]), ("speed_rpm", &o.speed_rpm[..])];
+        for (j, m) in c.system.meshes.iter().enumerate() {
+            cols.push((&m.name, &o.drive_force_n[j][..]));
+            cols.push((&m.name, &o.coast_force_n[j][..]));
+            cols.push((&m.name, &o.stiffness_n_per_m[j][..]));
+        }
+        for (p, v) in c.system.probes.iter().zip(&o.probes) {
+            cols.push((&p.name, &v[..]));
+        }
+        crate::io::ensure_finite(&model.name, cols)?;
+    }
     let (sys, cfg, csv_every, out, wall) = (&c.system, &c.config, c.csv_every, &c.output, c.wall_s);
     let steps = cfg.steps();
     let mut files = Vec::new();
     let tvms_labels: Vec<String> = sys.meshes.iter().map(|m| m.tvms.label.clone()).collect();
-    let header_note: String = tvms_labels
+    // what the CSVs cannot say in their header row goes beside them, so that the CSVs
+    // have no comment lines (numpy, pandas and the csv module read them as they are)
+    let info = out_dir.join("run_info.json");
+    let meshes: Vec<serde_json::Value> = sys
+        .meshes
         .iter()
-        .map(|l| format!("# mesh stiffness: {l}\n"))
+        .zip(&out.static_force_n)
+        .map(|(m, f)| {
+            serde_json::json!({
+                "name": m.name,
+                "mesh_stiffness": m.tvms.label,
+                "static_mesh_force_n": f,
+            })
+        })
         .collect();
+    let info_text = serde_json::to_string_pretty(&serde_json::json!({
+        "case": model.name,
+        "steps": steps,
+        "csv_every": csv_every,
+        "meshes": meshes,
+    }))
+    .map_err(|e| Error::param("run_info.json", e.to_string()))?;
+    write_atomic(&info, |w| w.write_all(info_text.as_bytes()))?;
+    files.push(info);
 
     // time histories
     let th = out_dir.join("time_history.csv");
     write_atomic(&th, |w| {
-        write!(w, "{header_note}")?;
         write!(w, "time_s,speed_rpm")?;
         for m in &sys.meshes {
             write!(
@@ -250,8 +283,6 @@ pub fn run_job_full(model: &ModelFile, out_dir: &Path, progress: &Reporter) -> R
         let df = &c.dynamic_factor[j];
         let p = out_dir.join(format!("dynamic_factor_{}.csv", m.name));
         write_atomic(&p, |w| {
-            write!(w, "{header_note}")?;
-            writeln!(w, "# static mesh force {:.6e} N", out.static_force_n[j])?;
             writeln!(w, "speed_rpm,dynamic_factor,min_force_ratio")?;
             for c in df {
                 writeln!(

@@ -57,11 +57,19 @@ fn short_run_writes_outputs_and_a_summary() {
         assert!(dir.join("o").join(f).exists(), "{f} missing");
     }
     let csv = std::fs::read_to_string(dir.join("o/time_history.csv")).unwrap();
+    // the mesh-stiffness label, once a comment line of the CSV, is in run_info.json
+    // beside it; the CSV starts with its header row
+    let info: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("o/run_info.json")).unwrap())
+            .unwrap();
+    let label = info["meshes"][0]["mesh_stiffness"].as_str().unwrap();
+    assert!(label.starts_with("potential-energy"), "{label}");
     assert!(
-        csv.starts_with("# mesh stiffness: potential-energy"),
+        csv.starts_with("time_s,speed_rpm,mesh1_mesh_force_N"),
         "{}",
         &csv[..200.min(csv.len())]
     );
+    assert!(!csv.contains('#'));
     assert!(!csv.contains("NaN"));
     let bad = Command::new(env!("CARGO_BIN_EXE_gearflex"))
         .args(["run", dir.join("missing.toml").to_str().unwrap()])
@@ -876,6 +884,104 @@ fn oversized_and_misunited_inputs_are_refused_by_name() {
             assert!(e.contains(w), "{args:?}: no `{w}` in {e}");
         }
         assert!(!target.exists());
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A mesh in mm read as m is refused by its size, a run that overflows writes nothing,
+/// a flag a model kind does not take is refused, and `modes --json` has one schema.
+#[test]
+fn unit_traps_overflows_and_flags_are_refused_by_name() {
+    let dir = std::env::temp_dir().join(format!("gearflex_cli_traps_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // a 200 x 20 x 30 block meant in mm
+    let mesh = dir.join("mm.msh");
+    let mesh_s = mesh.to_str().unwrap();
+    let made = gf(&[
+        "mesh",
+        "block",
+        "--lengths-m",
+        "200,20,30",
+        "--divisions",
+        "4,1,1",
+        "--out",
+        mesh_s,
+    ]);
+    assert!(
+        made.status.success(),
+        "{}",
+        String::from_utf8_lossy(&made.stderr)
+    );
+    let out = gf(&["modes", mesh_s, "--free"]);
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{e}");
+    assert!(
+        e.contains("mm.msh") && e.contains("spans 2.0000e2 m") && e.contains("--mesh-unit mm"),
+        "{e}"
+    );
+    let ok = gf(&["modes", mesh_s, "--free", "--mesh-unit", "mm", "--json"]);
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&ok.stdout).unwrap();
+    // one schema: frequencies_hz and states, also for a mesh and a model without clutches
+    assert_eq!(v["states"][0]["frequencies_hz"], v["frequencies_hz"]);
+    let sys = gf(&["modes", "--json", "--count", "3"]);
+    let v: serde_json::Value = serde_json::from_slice(&sys.stdout).unwrap();
+    assert_eq!(v["states"].as_array().unwrap().len(), 1);
+    assert_eq!(v["frequencies_hz"].as_array().unwrap().len(), 3);
+
+    // a load of 1e300 N m overflows: an error, and no CSV that looks complete
+    let seed = std::fs::read_to_string("models/seed001_space_drive.toml").unwrap();
+    let huge = dir.join("huge.toml");
+    std::fs::write(
+        &huge,
+        seed.replace("torque_nm = 8.74e-5", "torque_nm = 1e300"),
+    )
+    .unwrap();
+    let run_dir = dir.join("huge_out");
+    let out = gf(&[
+        "run",
+        huge.to_str().unwrap(),
+        "--duration-s",
+        "0.01",
+        "--out",
+        run_dir.to_str().unwrap(),
+    ]);
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{e}");
+    assert!(e.contains("huge.toml"), "{e}");
+    assert!(!run_dir.join("torsional.csv").exists());
+
+    // flags a kind does not take
+    for (args, want) in [
+        (
+            vec!["run", "models/seed004.toml", "--duration-s", "1"],
+            "run.duration_s",
+        ),
+        (
+            vec!["run", "models/seed001_space_drive.toml", "--step-s", "1e-5"],
+            "--implicit-step-s",
+        ),
+        (
+            vec![
+                "run",
+                "models/parallel_train.toml",
+                "--output-step-s",
+                "1e-3",
+            ],
+            "every step",
+        ),
+    ] {
+        let mut a = args.clone();
+        let o = dir.join("flags");
+        a.extend(["--out", o.to_str().unwrap()]);
+        let out = gf(&a);
+        let e = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {e}");
+        assert!(e.contains(want), "{args:?}: no `{want}` in {e}");
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

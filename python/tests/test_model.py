@@ -127,3 +127,30 @@ def test_reduce_returns_sparse_matrices_that_keep_the_rigid_body(tmp_path, cli):
     assert abs(x @ mm @ x / (7800.0 * 0.2 * 0.02 * 0.03) - 1) < 1e-9
     with pytest.raises(GearflexError, match="nope"):
         gearflex.reduce(mesh, "A:rbe2:nope")
+
+
+def test_long_calls_release_the_gil():
+    # a Python thread keeps counting while a run computes in Rust
+    import threading
+    import time
+
+    ticks = []
+    stop = threading.Event()
+
+    def count():
+        while not stop.is_set():
+            ticks.append(time.perf_counter())
+            time.sleep(0.001)
+
+    m = Model.builtin("seed001_space_drive")
+    th = threading.Thread(target=count)
+    th.start()
+    time.sleep(0.01)
+    t0 = time.perf_counter()
+    m.run(duration_s=1.0)
+    t1 = time.perf_counter()
+    stop.set()
+    th.join()
+    during = [t for t in ticks if t0 < t < t1]
+    # with the GIL held the thread would not run at all between t0 and t1
+    assert t1 - t0 > 0.02 and len(during) >= 5, (t1 - t0, len(during))

@@ -8,7 +8,7 @@
 //! tolerance, and `(t, y)` is left just past it, so no step straddles it. The event
 //! values at the end of an accepted step serve as the start values of the next.
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 
 /// A first-order system `y' = f(t, y)` with event functions: the sign changes of
 /// `events(t, y)` over a step are the events the integrators locate.
@@ -142,12 +142,29 @@ impl<K: StepKernel> EventStepper<K> {
         self.kernel.restart();
         self.e0.clear();
         sys.events(*t, y, &mut self.e0);
+        let tiny = 1e-15 * t_end_s.abs().max(1.0);
         while *t < t_end_s {
-            let h = self.kernel.proposed_h().min(t_end_s - *t);
-            let last = h >= t_end_s - *t;
-            if h < 1e-15 * t_end_s.abs().max(1.0) {
+            if t_end_s - *t < tiny {
+                // rounding left a sliver of the stint: it ends here
                 *t = t_end_s;
                 break;
+            }
+            let h = self.kernel.proposed_h().min(t_end_s - *t);
+            let last = h >= t_end_s - *t;
+            if h < tiny {
+                // the error control shrank the step to nothing with time left: the
+                // state runs away (an overflowing load, a diverging model). Stopping
+                // here, not skipping to the end, keeps a truncated run from looking
+                // complete.
+                return Err(Error::Diverged {
+                    time_s: *t,
+                    step: stats.accepted,
+                    reason: format!(
+                        "the step size fell to {h:.3e} s with {:.3e} s left ({} steps rejected)",
+                        t_end_s - *t,
+                        stats.rejected
+                    ),
+                });
             }
             let err = self.kernel.step(sys, *t, y, h, &mut self.y1[..n])?;
             if err > 1.0 {

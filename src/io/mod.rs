@@ -13,3 +13,26 @@ pub mod toml_file;
 pub use atomic::{plot_atomic, write_atomic, write_text_atomic};
 pub use progress::{Progress, Reporter};
 pub use toml_file::{load_toml, parse_toml};
+
+/// Refuse output that holds inf or NaN before it is written: `what` names the run, the
+/// error names the first column with a non-finite value and its row. A diverged run or
+/// an out-of-range load then exits with an error instead of writing a CSV of infs.
+pub fn ensure_finite<'a>(
+    what: &str,
+    columns: impl IntoIterator<Item = (&'a str, &'a [f64])>,
+) -> crate::error::Result<()> {
+    for (name, values) in columns {
+        if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+            return Err(crate::error::Error::param(
+                what,
+                format!(
+                    "the run produced {} in `{name}` at row {i} of {}: it diverged or a load \
+                     or parameter is out of range; nothing was written",
+                    values[i],
+                    values.len()
+                ),
+            ));
+        }
+    }
+    Ok(())
+}

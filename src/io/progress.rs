@@ -156,7 +156,8 @@ impl Reporter {
 }
 
 /// The terminal reporter: an indicatif bar when stderr is a terminal, else a line
-/// `progress: <stage> <done>/<total> <unit> (<pct> %, <elapsed> s)` at most every 5 s.
+/// `progress: <stage> <done>/<total> <unit> (<pct> %, <elapsed> s, ETA <s> s)` at most
+/// every 5 s.
 #[derive(Default)]
 struct Terminal {
     inner: Mutex<TerminalState>,
@@ -217,8 +218,10 @@ impl Progress for Terminal {
                 .map(|t| now.duration_since(t).as_secs_f64())
                 .unwrap_or(0.0);
             let pct = 100.0 * e.done as f64 / e.total.max(1) as f64;
+            // remaining time at the mean rate so far
+            let eta = elapsed * e.total.saturating_sub(e.done) as f64 / e.done as f64;
             eprintln!(
-                "progress: {} {}/{} {} ({pct:.0} %, {elapsed:.1} s)",
+                "progress: {} {}/{} {} ({pct:.0} %, {elapsed:.1} s, ETA {eta:.0} s)",
                 e.stage, e.done, e.total, e.unit
             );
         }

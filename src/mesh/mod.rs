@@ -106,6 +106,10 @@ pub struct FacetSet {
     pub facets: Vec<Vec<usize>>,
 }
 
+/// The sizes a mesh may span [m] (largest bounding-box side), see
+/// [`Mesh::check_extent`]: 10 um to 20 m.
+pub const MESH_EXTENT_M: (f64, f64) = (1e-5, 20.0);
+
 /// A solid mesh. Coordinates are in metres.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Mesh {
@@ -225,6 +229,46 @@ impl Mesh {
         }
     }
 
+    /// Refuse a mesh whose largest bounding-box side, in metres after the unit's
+    /// `scale`, lies outside [`MESH_EXTENT_M`]: a gear body or housing meshed in mm and
+    /// read as m spans hundreds of metres (and the other way round, micrometres), which
+    /// would run and give a wrong answer.
+    pub fn check_extent(&self, name: &str, scale: f64) -> Result<()> {
+        if self.nodes.is_empty() {
+            return Ok(());
+        }
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for p in &self.nodes {
+            for k in 0..3 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        let span = (0..3).map(|k| hi[k] - lo[k]).fold(0.0f64, f64::max);
+        let unit = if scale == 1.0 { "m" } else { "mm" };
+        if span > MESH_EXTENT_M.1 {
+            return Err(Error::mesh(
+                name,
+                format!(
+                    "the mesh spans {span:.4e} m read in {unit}; no gearbox part is that large: \
+                     if its coordinates are in mm, give the mesh unit mm (`--mesh-unit mm`, \
+                     `mesh_unit = \"mm\"`)"
+                ),
+            ));
+        }
+        if span < MESH_EXTENT_M.0 {
+            return Err(Error::mesh(
+                name,
+                format!(
+                    "the mesh spans only {span:.4e} m read in {unit}; if its coordinates are \
+                     in m, give the mesh unit m"
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     /// Total volume [m^3].
     pub fn volume_m3(&self) -> Result<f64> {
         let mut v = 0.0;
@@ -273,6 +317,7 @@ impl Mesh {
         if scale != 1.0 {
             mesh.scale(scale);
         }
+        mesh.check_extent(&name, scale)?;
         mesh.validate(&name)?;
         Ok(mesh)
     }

@@ -70,7 +70,11 @@ pub fn kind(p: &Option<PathBuf>) -> gearflex::error::Result<Option<ModelKind>> {
 
 pub fn print_freqs(f: &[f64], json: bool) {
     if json {
-        println!("{}", serde_json::json!({ "frequencies_hz": f }));
+        // the schema of every `modes --json`: `frequencies_hz` and `states`
+        println!(
+            "{}",
+            serde_json::json!({ "frequencies_hz": f, "states": [{ "closed": [], "frequencies_hz": f }] })
+        );
     } else {
         for (i, x) in f.iter().enumerate() {
             println!("{:4} {:14.4} Hz", i + 1, x);

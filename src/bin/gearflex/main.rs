@@ -47,12 +47,20 @@ enum Cmd {
         /// chain's spring model (TVMS + backlash), for the cross-check.
         #[arg(long)]
         contact: Option<String>,
-        /// Contact runs: simulated time [s].
-        #[arg(long, default_value_t = 0.2)]
-        duration_s: f64,
-        /// Contact runs: time step [s] (default 2e-6 for rapier, 1e-5 for spring);
-        /// torsional runs: output interval [s] (default 1e-4).
+        /// Drivetrain, train and contact runs: simulated time [s] (default 0.2). A
+        /// run-up model's duration is its `run.duration_s` (`--set run.duration_s=...`).
         #[arg(long)]
+        duration_s: Option<f64>,
+        /// Contact runs: time step [s] (default 2e-6 for rapier, 1e-5 for spring);
+        /// train runs: Newmark step [s] (default 2e-5).
+        #[arg(long)]
+        step_s: Option<f64>,
+        /// Drivetrain runs: output interval [s] (default 1e-4).
+        #[arg(long)]
+        output_step_s: Option<f64>,
+        /// Old name: the step of contact and train runs, the output interval of
+        /// drivetrain runs. Use --step-s or --output-step-s.
+        #[arg(long, hide = true, conflicts_with_all = ["step_s", "output_step_s"])]
         dt_s: Option<f64>,
         /// MODEL is a torsional model: simulate it from its initial speeds with its
         /// loads, drives, clutch schedules and friction (adaptive Dormand-Prince with
@@ -229,8 +237,8 @@ enum Cmd {
         /// With --synthesize, the file to write instead.
         #[arg(long)]
         data: PathBuf,
-        /// Report directory.
-        #[arg(long, default_value = "out/identify")]
+        /// Report directory (`--report` is the old name).
+        #[arg(long = "out", alias = "report", default_value = "out/identify")]
         report: PathBuf,
         /// Instead: write synthetic data of MODEL to DATA (the high-fidelity path,
         /// sensor filter and noise; the demo inputs of models/identify_demo.toml) with
@@ -282,8 +290,15 @@ enum Cmd {
         #[arg(long)]
         quiet: bool,
     },
-    /// Print the built-in seed-004 model file.
-    Example,
+    /// Print a built-in model file (default: the seed-004 run-up model), to start a
+    /// model of your own from: `gearflex example seed001_space_drive > my.toml`.
+    Example {
+        /// Built-in model name; --list prints them.
+        name: Option<String>,
+        /// Print the names of the built-in models with their kind.
+        #[arg(long)]
+        list: bool,
+    },
 }
 
 /// `gearflex identify`.
@@ -309,31 +324,59 @@ fn main() -> ExitCode {
             quiet,
             contact: Some(path_kind),
             duration_s,
+            step_s,
             dt_s,
             set,
             ..
-        } => sets(&set)
-            .and_then(|s| run::contact(&model, &out, quiet, &path_kind, duration_s, dt_s, &s)),
+        } => sets(&set).and_then(|s| {
+            run::contact(&model, &out, quiet, &path_kind, duration_s.unwrap_or(0.2), step_s.or(dt_s), &s)
+        }),
         Cmd::Run {
             model,
             out,
             quiet,
             duration_s,
+            step_s,
+            output_step_s,
             dt_s,
             torsional,
             implicit_step_s,
             set,
             ..
-        } => sets(&set).and_then(|s| match kind_or_drivetrain(&model, torsional)? {
-            Some(ModelKind::Drivetrain) => run::torsional(&model, &out, quiet, duration_s, dt_s.unwrap_or(1e-4), implicit_step_s, &s),
-            Some(ModelKind::Train) => run::train(model.as_deref().unwrap(), &out, quiet, duration_s, dt_s, &s),
-            Some(ModelKind::Pair) => {
-                if !s.is_empty() {
-                    return Err(gearflex::error::Error::param("--set", "not available for pair files (`gearflex ste`)"));
+        } => sets(&set).and_then(|s| {
+            let kind = kind_or_drivetrain(&model, torsional)?;
+            let not_for = |flag: &str, given: bool, what: &str| -> gearflex::error::Result<()> {
+                if given {
+                    Err(gearflex::error::Error::param(
+                        flag,
+                        format!("not an option for {}: {what}", kind.unwrap_or(ModelKind::Runup).describe()),
+                    ))
+                } else {
+                    Ok(())
                 }
-                ste::run(model.as_deref().unwrap(), &[50.0, 100.0, 250.0], &out, false, &None)
+            };
+            match kind {
+                Some(ModelKind::Drivetrain) => {
+                    not_for("--step-s", step_s.is_some(), "its integrator chooses its steps (see --implicit-step-s)")?;
+                    run::torsional(&model, &out, quiet, duration_s.unwrap_or(0.2), output_step_s.or(dt_s).unwrap_or(1e-4), implicit_step_s, &s)
+                }
+                Some(ModelKind::Train) => {
+                    not_for("--output-step-s", output_step_s.is_some(), "every step is written")?;
+                    run::train(model.as_deref().unwrap(), &out, quiet, duration_s.unwrap_or(0.2), step_s.or(dt_s), &s)
+                }
+                Some(ModelKind::Pair) => {
+                    if !s.is_empty() {
+                        return Err(gearflex::error::Error::param("--set", "not available for pair files (`gearflex ste`)"));
+                    }
+                    not_for("--duration-s", duration_s.is_some(), "a pair is not run in time")?;
+                    ste::run(model.as_deref().unwrap(), &[50.0, 100.0, 250.0], &out, false, &None)
+                }
+                Some(ModelKind::Runup) | None => {
+                    not_for("--duration-s", duration_s.is_some(), "set its `run.duration_s` (`--set run.duration_s=0.5`)")?;
+                    not_for("--step-s", step_s.or(dt_s).or(output_step_s).is_some(), "set its `run.dt_s` and `run.csv_every`")?;
+                    run::runup(&model, &out, quiet, &s)
+                }
             }
-            Some(ModelKind::Runup) | None => run::runup(&model, &out, quiet, &s),
         }),
         Cmd::Modes {
             model,
@@ -466,9 +509,28 @@ fn main() -> ExitCode {
             signals,
             quiet,
         }),
-        Cmd::Example => {
-            print!("{}", gearflex::system::model::SEED004_TOML);
-            Ok(())
+        Cmd::Example { name, list } => {
+            if list {
+                for n in gearflex::api::builtin_names() {
+                    match gearflex::api::Model::builtin(n) {
+                        Ok(m) => println!("{n:<24} {}", m.kind().describe()),
+                        Err(e) => println!("{n:<24} ({e})"),
+                    }
+                }
+                Ok(())
+            } else {
+                let n = name.as_deref().unwrap_or("seed004");
+                gearflex::api::BUILTIN
+                    .iter()
+                    .find(|(b, _)| *b == n)
+                    .map(|(_, text)| print!("{text}"))
+                    .ok_or_else(|| {
+                        gearflex::error::Error::param(
+                            "example",
+                            format!("`{n}`: the built-in models are {}", gearflex::api::builtin_names().join(", ")),
+                        )
+                    })
+            }
         }
     };
     match r {

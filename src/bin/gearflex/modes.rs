@@ -118,14 +118,12 @@ pub fn torsional(
         out.push(serde_json::json!({ "closed": closed, "frequencies_hz": f }));
     }
     if json {
-        if out.len() == 1 {
-            println!(
-                "{}",
-                serde_json::json!({ "frequencies_hz": out[0]["frequencies_hz"] })
-            );
-        } else {
-            println!("{}", serde_json::json!({ "states": out }));
-        }
+        // one schema for every model: `frequencies_hz` (the first state: every clutch
+        // open) and `states`, one entry per clutch state
+        println!(
+            "{}",
+            serde_json::json!({ "frequencies_hz": out[0]["frequencies_hz"], "states": out })
+        );
     }
     Ok(())
 }
@@ -143,13 +141,7 @@ pub fn system(
     if let Some(c) = count {
         f.truncate(c);
     }
-    if json {
-        println!("{}", serde_json::json!({ "frequencies_hz": f }));
-    } else {
-        for (i, x) in f.iter().enumerate() {
-            println!("{:4} {:14.4} Hz", i + 1, x);
-        }
-    }
+    print_freqs(&f, json);
     Ok(())
 }
 

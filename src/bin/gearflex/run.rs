@@ -163,6 +163,13 @@ pub fn contact(
         .chain(&signals.mesh_force_n)
         .cloned()
         .collect();
+    gearflex::io::ensure_finite(
+        &spec.name,
+        names
+            .iter()
+            .map(String::as_str)
+            .zip(columns.iter().map(|c| &c[..])),
+    )?;
     let csv = gearflex::signal::bundle::csv_text(&signals.t_s, &names, &columns);
     let path = out.join("contact.csv");
     gearflex::io::write_atomic(&path, |w| w.write_all(csv.as_bytes()))?;
@@ -243,8 +250,23 @@ pub fn torsional(
         println!("integrator: implicit trapezoidal rule, step {:e} s", ts.h_s);
     }
     let wall = std::time::Instant::now();
-    let r = simulate(&spec, &settings)?;
+    let r = simulate(&spec, &settings).map_err(|e| match e {
+        Error::Diverged { .. } => Error::ModelFile {
+            file: path.display().to_string(),
+            reason: e.to_string(),
+        },
+        other => other,
+    })?;
     let wall = wall.elapsed().as_secs_f64();
+    gearflex::io::ensure_finite(
+        &path.display().to_string(),
+        std::iter::once(("time", &r.time_s[..])).chain(
+            r.names
+                .iter()
+                .map(String::as_str)
+                .zip(r.columns.iter().map(|c| &c[..])),
+        ),
+    )?;
     std::fs::create_dir_all(out).map_err(|e| Error::Io {
         path: out.display().to_string(),
         source: e,
@@ -342,6 +364,13 @@ pub fn train(
     names.extend(model.meshes.iter().map(|m| format!("force:{}", m.name)));
     let mut columns = vec![r.motor_speed_rad_s.clone(), r.connecting_torque_nm.clone()];
     columns.extend(r.mesh_force_n.iter().cloned());
+    gearflex::io::ensure_finite(
+        &file,
+        names
+            .iter()
+            .map(String::as_str)
+            .zip(columns.iter().map(|c| &c[..])),
+    )?;
     let csv = gearflex::signal::bundle::csv_text(&r.t_s, &names, &columns);
     let p = out.join("train.csv");
     gearflex::io::write_atomic(&p, |w| w.write_all(csv.as_bytes()))?;
