@@ -316,6 +316,13 @@ fn kind_or_drivetrain(
 }
 
 fn main() -> ExitCode {
+    // a closed pipe (`gearflex example | head`) ends the process quietly, as it does
+    // any Unix tool, instead of panicking in println!
+    #[cfg(unix)]
+    // SAFETY: called first in main, before any thread exists; SIG_DFL is a valid action.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = Cli::parse();
     let r = match cli.cmd {
         Cmd::Run {
