@@ -7,6 +7,7 @@
 //! - [`lanczos`]: the lowest eigenpairs of large sparse pencils (shift-invert Lanczos).
 
 pub mod lanczos;
+pub mod ordering;
 pub mod sparse;
 
 use crate::error::{Error, Result};

@@ -116,18 +116,43 @@ pub struct SparseCholesky {
 
 impl SparseCholesky {
     /// Factorise a symmetric positive definite sparse matrix (lower triangle
-    /// read), with faer's approximate-minimum-degree ordering.
+    /// read), ordered by [`Ordering::Auto`](crate::linalg::ordering::Ordering): METIS
+    /// nested dissection for large matrices, faer's approximate minimum degree for
+    /// small ones.
     pub fn new(a: &SparseSym, what: &str) -> Result<Self> {
-        Self::with_ordering(a, what, None)
+        Self::ordered(a, what, crate::linalg::ordering::Ordering::Auto)
+    }
+
+    /// [`Self::new`] with the ordering given.
+    pub fn ordered(
+        a: &SparseSym,
+        what: &str,
+        ordering: crate::linalg::ordering::Ordering,
+    ) -> Result<Self> {
+        use crate::linalg::ordering::{nested_dissection, Ordering};
+        let t0 = std::time::Instant::now();
+        let perm = match ordering.resolve(a.n()) {
+            Ordering::NestedDissection => Some(nested_dissection((*a.pattern).as_ref())?),
+            _ => None,
+        };
+        let t_order = t0.elapsed().as_secs_f64();
+        Self::with_ordering(a, what, perm, t_order)
     }
 
     fn with_ordering(
         a: &SparseSym,
         what: &str,
         perm: Option<(Vec<usize>, Vec<usize>)>,
+        t_order: f64,
     ) -> Result<Self> {
         use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, SymmetricOrdering};
         let n = a.n();
+        let t0 = std::time::Instant::now();
+        let label = if perm.is_some() {
+            "METIS nested dissection"
+        } else {
+            "AMD"
+        };
         let ord = match &perm {
             Some((f, i)) => SymmetricOrdering::Custom(faer::perm::PermRef::new_checked(f, i, n)),
             None => SymmetricOrdering::Amd,
@@ -147,6 +172,8 @@ impl SparseCholesky {
             ))
         })?;
         values.resize(symbolic.len_val(), 0.0);
+        let t_symbolic = t0.elapsed().as_secs_f64();
+        let t1 = std::time::Instant::now();
         let par = faer::get_global_parallelism();
         let scratch = symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default());
         let mut mem = dyn_stack::MemBuffer::try_new(scratch).map_err(|_| {
@@ -159,6 +186,15 @@ impl SparseCholesky {
                     "{what}: matrix is not positive definite: the body is not restrained (a rigid-body motion is left free)"
                 ))
             })?;
+        if crate::linalg::ordering::timing_enabled() {
+            eprintln!(
+                "timing: Cholesky of {what}: n {n}, nnz(A lower) {}, nnz(L) {} ({label}); ordering {t_order:.3} s, symbolic {:.3} s (AMD inside it when chosen), numeric {:.3} s",
+                a.pattern.compute_nnz(),
+                values.len(),
+                t_symbolic,
+                t1.elapsed().as_secs_f64()
+            );
+        }
         Ok(SparseCholesky {
             symbolic,
             values,
