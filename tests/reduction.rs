@@ -479,3 +479,59 @@ fn reduction_method_names_parse_and_bad_ones_are_refused() {
         assert!(e.contains(bad) && e.contains("cb-eim:N"), "{bad}: {e}");
     }
 }
+
+// ---- fill-reducing ordering of the FE Cholesky (linalg::ordering) ----
+use gearflex::linalg::ordering::{nested_dissection, Ordering};
+
+/// The stiffness of a hex8 block clamped at x = 0 (its first node layer dropped).
+fn clamped_block(n: [usize; 3]) -> gearflex::linalg::sparse::SparseSym {
+    let mesh = gearflex::mesh::generate::block(
+        [0.1, 0.1, 0.1],
+        n,
+        gearflex::fe::element::ElementKind::Hex8,
+    )
+    .unwrap();
+    let mat = gearflex::fe::material::Isotropic::new(200e9, 0.3, 7800.0).unwrap();
+    let asm = gearflex::fe::assembly::SolidAssembly::new(&mesh, &mat).unwrap();
+    let mut keep = vec![usize::MAX; mesh.ndof()];
+    let mut k = 0;
+    for (i, p) in mesh.nodes.iter().enumerate() {
+        if p[0] > 1e-12 {
+            for d in 0..3 {
+                keep[3 * i + d] = k;
+                k += 1;
+            }
+        }
+    }
+    asm.stiffness.principal_submatrix(&keep, k)
+}
+
+#[test]
+fn nested_dissection_solves_as_amd_and_fills_less_on_a_3d_block() {
+    let k = clamped_block([14, 14, 14]);
+    let n = k.n();
+    let (fwd, inv) = nested_dissection((*k.pattern).as_ref()).unwrap();
+    // a permutation, and the three DOFs of a node stay together (supervariables)
+    let mut seen = vec![false; n];
+    for (i, &o) in fwd.iter().enumerate() {
+        assert!(!seen[o] && inv[o] == i);
+        seen[o] = true;
+    }
+    assert!(fwd.chunks(3).all(|c| c[1] == c[0] + 1 && c[2] == c[0] + 2));
+    let amd = SparseCholesky::ordered(&k, "block", Ordering::Amd).unwrap();
+    let nd = SparseCholesky::ordered(&k, "block", Ordering::NestedDissection).unwrap();
+    // the same solution: K x = b with b = K 1 gives x = 1 either way
+    let ones = vec![1.0; n];
+    let mut b = vec![0.0; n];
+    k.mul_vec(&ones, &mut b);
+    for ch in [&amd, &nd] {
+        let mut x = b.clone();
+        ch.solve_vec(&mut x);
+        let err = x.iter().map(|v| (v - 1.0).abs()).fold(0.0f64, f64::max);
+        assert!(err < 1e-8, "{err}");
+    }
+    // on a 3D mesh nested dissection fills less than minimum degree (George's
+    // O(n^4/3) bound): measured 3.69 M against 5.62 M values (0.657) at 14^3 cells
+    let ratio = nd.factor_len() as f64 / amd.factor_len() as f64;
+    assert!(ratio < 0.9, "nnz(L) ND / AMD = {ratio:.3}");
+}
