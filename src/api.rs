@@ -83,6 +83,8 @@ pub struct Model {
 pub struct ModeSet {
     /// What the set is (`system`, `clutches closed: [c1]`).
     pub label: String,
+    /// The clutches closed in this state (empty without clutches).
+    pub closed: Vec<String>,
     /// Natural frequencies [Hz], lowest first.
     pub frequencies_hz: Vec<f64>,
 }
@@ -303,16 +305,24 @@ impl Model {
         Ok(())
     }
 
-    /// A copy with parameters changed by path (see [`Self::set`]).
+    /// A copy with parameters changed by path (see [`Self::set`]); errors name the
+    /// model `FILE (with changes)`.
     pub fn with_changes(&self, sets: &[(String, toml::Value)]) -> Result<Model> {
+        self.with_changes_from(sets, "changes")
+    }
+
+    /// [`Self::with_changes`], the changes named `source` in errors (`FILE (with
+    /// --set)` for the command line's `--set`).
+    pub fn with_changes_from(&self, sets: &[(String, toml::Value)], source: &str) -> Result<Model> {
         if sets.is_empty() {
             return Ok(self.clone());
         }
         let text = crate::model::path::apply(&self.text, sets, &self.file)?;
-        let file = if self.file.ends_with("(with changes)") {
+        let tag = format!("(with {source})");
+        let file = if self.file.ends_with(&tag) {
             self.file.clone()
         } else {
-            format!("{} (with changes)", self.file)
+            format!("{} {tag}", self.file)
         };
         let m = Model {
             text,
@@ -374,6 +384,7 @@ impl Model {
                 let sys = crate::system::builder::GearSystem::build(&self.runup_file()?)?;
                 Ok(vec![ModeSet {
                     label: "system".into(),
+                    closed: Vec::new(),
                     frequencies_hz: cut(sys.natural_frequencies_hz()?),
                 }])
             }
@@ -396,6 +407,7 @@ impl Model {
                             } else {
                                 format!("clutches closed: [{}]", closed.join(", "))
                             },
+                            closed: closed.iter().map(|c| c.to_string()).collect(),
                             frequencies_hz: cut(f),
                         }
                     })
@@ -408,6 +420,7 @@ impl Model {
                 let model = train.complete_model()?;
                 Ok(vec![ModeSet {
                     label: "complete lumped model".into(),
+                    closed: Vec::new(),
                     frequencies_hz: cut(model.system.natural_frequencies_hz()?),
                 }])
             }

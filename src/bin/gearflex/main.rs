@@ -423,14 +423,12 @@ fn main() -> ExitCode {
             set,
             ..
         } => sets(&set).and_then(|s| match kind_or_drivetrain(&model, torsional)? {
-            Some(ModelKind::Drivetrain) => modes::torsional(&model, json, count, &s),
-            Some(ModelKind::Train) => modes::train(model.as_deref().unwrap(), json, count, &s),
             Some(ModelKind::Pair) => Err(gearflex::error::Error::param(
                 model.as_ref().unwrap().display().to_string(),
                 "a gear-pair file holds teeth, not masses: it has no modes. `gearflex run FILE` (or `gearflex ste FILE`) \
                  writes its STE and mesh-stiffness tables; name the table in a drivetrain mesh (`tvms_table`) to get modes",
             )),
-            Some(ModelKind::Runup) | None => modes::system(&model, json, count, &s),
+            _ => modes::model(&model, json, count, &s, torsional.then_some(ModelKind::Drivetrain)),
         }),
         Cmd::Ste {
             pair,

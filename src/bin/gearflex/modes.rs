@@ -1,9 +1,8 @@
 //! `gearflex modes`: natural frequencies of a system model, a torsional model (per
 //! clutch state) or a solid mesh.
 
-use super::common::{load, print_freqs, spinner, SolidArgs};
+use super::common::{print_freqs, spinner, SolidArgs};
 use gearflex::error::Result;
-use gearflex::system::builder::GearSystem;
 use std::path::{Path, PathBuf};
 
 fn mesh_modes(
@@ -76,98 +75,64 @@ pub fn mesh(
     }
 }
 
-/// Modes of a torsional model, per clutch state.
-pub fn torsional(
+/// Modes of a model file of any kind (`gearflex::api::Model::modes`; default: the
+/// built-in seed-004 model): the assembled run-up system at mean mesh stiffness, a
+/// drivetrain in each clutch state, a train's complete lumped model.
+pub fn model(
     model: &Option<PathBuf>,
     json: bool,
     count: Option<usize>,
     sets: &super::common::Sets,
+    expect: Option<gearflex::model::kind::ModelKind>,
 ) -> Result<()> {
-    use gearflex::torsional::{TorsionalModel, TorsionalSpec};
-    let path = model.as_ref().ok_or_else(|| {
-        gearflex::error::Error::param("modes --torsional", "give the torsional model file")
-    })?;
-    let spec = TorsionalSpec::load_with(path, sets)?;
-    let states = TorsionalModel::modes_per_clutch_state(&spec)?;
-    let names: Vec<&str> = spec.clutches.iter().map(|c| c.name.as_str()).collect();
-    let mut out = Vec::new();
-    for (state, mut f) in states {
-        if let Some(c) = count {
-            f.truncate(c);
+    use gearflex::api::Model;
+    let m = match model {
+        Some(p) => Model::load(p)?,
+        None => Model::builtin("seed004")?,
+    };
+    if let Some(k) = expect {
+        if m.kind() != k {
+            return Err(gearflex::error::Error::param(
+                m.file().to_string(),
+                format!("is {}, not {}", m.kind().describe(), k.describe()),
+            ));
         }
-        let closed: Vec<&str> = names
+    }
+    let m = m.with_changes_from(sets, "--set")?;
+    // assembly can take seconds (FE bodies are meshed and reduced): say so
+    let bar = spinner("assembling the model and solving the eigenproblem", json);
+    let states = m.modes(count);
+    bar.finish_and_clear();
+    let states = states?;
+    if json {
+        // one schema for every model: `frequencies_hz` (the first state: every clutch
+        // open) and `states`, one entry per clutch state
+        let out: Vec<serde_json::Value> = states
             .iter()
-            .zip(&state)
-            .filter(|(_, s)| **s)
-            .map(|(n, _)| *n)
+            .map(|s| serde_json::json!({ "closed": s.closed, "frequencies_hz": s.frequencies_hz }))
             .collect();
-        if !json {
+        println!(
+            "{}",
+            serde_json::json!({ "frequencies_hz": states[0].frequencies_hz, "states": out })
+        );
+        return Ok(());
+    }
+    let many = states.len() > 1 || !states[0].closed.is_empty();
+    for s in &states {
+        if many {
             println!(
-                "clutches closed: [{}]{}",
-                closed.join(", "),
-                if f.is_empty() {
+                "{}{}",
+                s.label,
+                if s.frequencies_hz.is_empty() {
                     " (locks the train)"
                 } else {
                     ""
                 }
             );
-            for (i, x) in f.iter().enumerate() {
-                println!("{:4} {:14.4} Hz", i + 1, x);
-            }
         }
-        out.push(serde_json::json!({ "closed": closed, "frequencies_hz": f }));
+        for (i, x) in s.frequencies_hz.iter().enumerate() {
+            println!("{:4} {:14.4} Hz", i + 1, x);
+        }
     }
-    if json {
-        // one schema for every model: `frequencies_hz` (the first state: every clutch
-        // open) and `states`, one entry per clutch state
-        println!(
-            "{}",
-            serde_json::json!({ "frequencies_hz": out[0]["frequencies_hz"], "states": out })
-        );
-    }
-    Ok(())
-}
-
-/// Modes of a system model (default: the built-in seed-004 pair).
-pub fn system(
-    model: &Option<PathBuf>,
-    json: bool,
-    count: Option<usize>,
-    sets: &super::common::Sets,
-) -> Result<()> {
-    let m = load(model, sets)?;
-    let sys = GearSystem::build(&m)?;
-    let mut f = sys.natural_frequencies_hz()?;
-    if let Some(c) = count {
-        f.truncate(c);
-    }
-    print_freqs(&f, json);
-    Ok(())
-}
-
-/// Modes of seed 002's parallel train: its complete lumped model, meshes at their
-/// time-mean stiffness (the rigid-body mode first).
-pub fn train(
-    path: &Path,
-    json: bool,
-    count: Option<usize>,
-    sets: &super::common::Sets,
-) -> Result<()> {
-    use gearflex::train::{Train, TrainSpec};
-    let (text, file) = gearflex::model::kind::read_with(path, sets)?;
-    let train = Train::new(&TrainSpec::parse(&text, &file)?)?;
-    let model = train.complete_model()?;
-    let mut f = model.system.natural_frequencies_hz()?;
-    if let Some(c) = count {
-        f.truncate(c);
-    }
-    if !json {
-        println!(
-            "{}: complete lumped model, {} DOFs, meshes at their mean stiffness",
-            train.spec.name,
-            model.system.n_dofs()
-        );
-    }
-    print_freqs(&f, json);
     Ok(())
 }

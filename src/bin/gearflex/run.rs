@@ -318,9 +318,9 @@ pub fn torsional(
 
 /// `gearflex run TRAIN.toml`: seed 002's parallel train, its complete lumped model on
 /// the comparison scenario of `gearflex simplify` (rated torque with two load
-/// harmonics and a step) for `duration_s`, Newmark step `dt_s` (default 2e-5 s);
-/// writes `train.csv` (`time` [s], `speed:motor` [rad/s], `torque:connecting` [N m],
-/// `force:<mesh>` [N]) and a plot.
+/// harmonics and a step) for `duration_s`, Newmark step `dt_s` (default 2e-5 s), run
+/// through `gearflex::api::Model::run`; writes `train.csv` (`time` [s], `speed:motor`
+/// [rad/s], `torque:connecting` [N m], `force:<mesh>` [N]) and a plot.
 pub fn train(
     path: &Path,
     out: &Path,
@@ -330,59 +330,45 @@ pub fn train(
     sets: &super::common::Sets,
 ) -> Result<()> {
     use gearflex::error::Error;
-    use gearflex::train::{compare, Train, TrainSpec};
-    let (text, file) = gearflex::model::kind::read_with(path, sets)?;
-    let train = Train::new(&TrainSpec::parse(&text, &file)?)?;
-    let model = train.complete_model()?;
-    let default = compare::Scenario::default();
-    let sc = compare::Scenario {
-        duration_s,
-        dt_s: dt_s.unwrap_or(default.dt_s),
-        settle_s: default.settle_s.min(0.5 * duration_s),
-        load_step: default.load_step.filter(|(t, _)| *t < duration_s),
-        ..default
-    };
+    let m = gearflex::api::Model::load(path)?.with_changes_from(sets, "--set")?;
     println!(
-        "{}: complete lumped model, {} DOFs, {duration_s} s at dt {} s",
-        train.spec.name,
-        model.system.n_dofs(),
-        sc.dt_s
+        "{}: complete lumped model, {duration_s} s at dt {} s",
+        m.name(),
+        dt_s.unwrap_or(gearflex::train::compare::Scenario::default().dt_s)
     );
     let bar = super::common::spinner("running the complete lumped model", quiet);
-    let r = compare::run_model(&train, &model, &sc);
+    let r = m.run(&gearflex::api::RunOptions {
+        duration_s: Some(duration_s),
+        step_s: dt_s,
+        ..Default::default()
+    });
     bar.finish_and_clear();
     let r = r?;
-    println!(
-        "wall {:.2} s, {} Newton iterations",
-        r.wall_s, r.newton_iterations
-    );
+    println!("wall {:.2} s", r.wall_s);
     std::fs::create_dir_all(out).map_err(|e| Error::Io {
         path: out.display().to_string(),
         source: e,
     })?;
-    let mut names = vec!["speed:motor".to_string(), "torque:connecting".to_string()];
-    names.extend(model.meshes.iter().map(|m| format!("force:{}", m.name)));
-    let mut columns = vec![r.motor_speed_rad_s.clone(), r.connecting_torque_nm.clone()];
-    columns.extend(r.mesh_force_n.iter().cloned());
-    gearflex::io::ensure_finite(
-        &file,
-        names
-            .iter()
-            .map(String::as_str)
-            .zip(columns.iter().map(|c| &c[..])),
-    )?;
-    let csv = gearflex::signal::bundle::csv_text(&r.t_s, &names, &columns);
     let p = out.join("train.csv");
-    gearflex::io::write_atomic(&p, |w| w.write_all(csv.as_bytes()))?;
+    gearflex::io::write_atomic(&p, |w| w.write_all(r.to_csv().as_bytes()))?;
     println!("wrote {}", p.display());
-    let labels: Vec<String> = model.meshes.iter().map(|m| m.name.clone()).collect();
+    let forces: Vec<&gearflex::api::Column> = r
+        .columns
+        .iter()
+        .filter(|c| c.name.starts_with("force:"))
+        .collect();
+    let labels: Vec<String> = forces
+        .iter()
+        .map(|c| c.name.trim_start_matches("force:").to_string())
+        .collect();
+    let ys: Vec<Vec<f64>> = forces.iter().map(|c| c.values.clone()).collect();
     lines_plot(
         &out.join("mesh_force.png"),
-        &format!("{}: mesh forces", train.spec.name),
+        &format!("{}: mesh forces", r.model),
         "mesh force [N]",
         &labels,
-        &r.t_s,
-        &r.mesh_force_n,
+        &r.columns[0].values,
+        &ys,
     )?;
     Ok(())
 }
