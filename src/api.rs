@@ -540,8 +540,14 @@ impl Model {
                 values: pick(&c.output.stiffness_n_per_m[j]),
             });
         }
-        for (p, v) in model.probes.iter().zip(&c.output.probes) {
+        for (sp, v) in c.system.probes.iter().zip(&c.output.probes) {
             use crate::system::model::ProbeSpec;
+            // the assembled probes' order is the system's: match the file's by name
+            let p = model
+                .probes
+                .iter()
+                .find(|q| q.name() == sp.name)
+                .ok_or_else(|| Error::param(&sp.name, "a probe the model file does not declare"))?;
             let unit = match p {
                 ProbeSpec::Displacement { dof, .. } if dof.starts_with('r') => "rad",
                 ProbeSpec::Displacement { .. } | ProbeSpec::TangentialDisplacement { .. } => "m",

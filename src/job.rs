@@ -347,16 +347,37 @@ pub fn run_job_full(model: &ModelFile, out_dir: &Path, progress: &Reporter) -> R
     }
     for (pi, p) in sys.probes.iter().enumerate() {
         let pp = out_dir.join(format!("{}.png", p.name));
+        // a y label in words with its unit; displacements drawn in um, not m
+        let (ylabel, scale) = match model.probes.iter().find(|q| q.name() == p.name) {
+            Some(crate::system::model::ProbeSpec::Displacement { node, dof, .. }) => {
+                if dof.starts_with('r') {
+                    (format!("rotation {dof} of {node} [urad]"), 1e6)
+                } else {
+                    (format!("displacement {dof} of {node} [um]"), 1e6)
+                }
+            }
+            Some(crate::system::model::ProbeSpec::TangentialDisplacement { node, .. }) => {
+                (format!("tangential displacement of {node} [um]"), 1e6)
+            }
+            Some(crate::system::model::ProbeSpec::ShaftTorque { node, .. }) => {
+                (format!("shaft torque at {node} [N m]"), 1.0)
+            }
+            Some(crate::system::model::ProbeSpec::BearingRadialForce { node, .. }) => {
+                (format!("radial force on {node} [N]"), 1.0)
+            }
+            None => (p.name.clone(), 1.0),
+        };
+        let y: Vec<f64> = out.probes[pi].iter().map(|v| v * scale).collect();
         plot_atomic(&pp, |tmp| {
             line_plot(
                 tmp,
                 &format!("{}: {}", model.name, p.name),
                 "pinion speed [rpm]",
-                &p.name,
+                &ylabel,
                 &[Series {
                     label: &p.name,
                     x: &out.speed_rpm,
-                    y: &out.probes[pi],
+                    y: &y,
                 }],
             )
         })?;

@@ -13,6 +13,66 @@ fn perr(path: &Path, e: impl std::fmt::Display) -> Error {
     }
 }
 
+/// A tick label: as few digits as show the value (`2000`, `0.25`, `1.5e-4`), never
+/// `2000.0` or `0.00046`; very large or small magnitudes in exponent form.
+pub fn tick_label(v: &f64) -> String {
+    let v = *v;
+    if v == 0.0 || !v.is_finite() {
+        return if v == 0.0 { "0".into() } else { format!("{v}") };
+    }
+    let a = v.abs();
+    if !(1e-3..1e6).contains(&a) {
+        // mantissa to 3 significant digits, trailing zeros dropped
+        let s = format!("{v:.2e}");
+        let (m, e) = s.split_once('e').unwrap_or((&s, "0"));
+        let m = m.trim_end_matches('0').trim_end_matches('.');
+        return format!("{m}e{e}");
+    }
+    // up to 4 significant digits, trailing zeros (and a bare point) dropped
+    let decimals = (3 - a.log10().floor() as i32).clamp(0, 9) as usize;
+    let s = format!("{v:.decimals$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+/// The corner of the plot area that the data cover least, for the legend:
+/// `points` in data coordinates, the area `x0..x1` by `y0..y1`.
+fn emptiest_corner(points: &[(f64, f64)], x: (f64, f64), y: (f64, f64)) -> SeriesLabelPosition {
+    let (wx, wy) = (0.35 * (x.1 - x.0), 0.35 * (y.1 - y.0));
+    let corners = [
+        (
+            SeriesLabelPosition::UpperRight,
+            x.1 - wx,
+            x.1,
+            y.1 - wy,
+            y.1,
+        ),
+        (SeriesLabelPosition::UpperLeft, x.0, x.0 + wx, y.1 - wy, y.1),
+        (
+            SeriesLabelPosition::LowerRight,
+            x.1 - wx,
+            x.1,
+            y.0,
+            y.0 + wy,
+        ),
+        (SeriesLabelPosition::LowerLeft, x.0, x.0 + wx, y.0, y.0 + wy),
+    ];
+    let mut best = (usize::MAX, SeriesLabelPosition::UpperRight);
+    for (pos, xa, xb, ya, yb) in corners {
+        let n = points
+            .iter()
+            .filter(|p| p.0 >= xa && p.0 <= xb && p.1 >= ya && p.1 <= yb)
+            .count();
+        if n < best.0 {
+            best = (n, pos);
+        }
+    }
+    best.1
+}
+
 /// Reduce a long series to at most `2 * bins` points keeping each bin's min and max.
 pub fn envelope(x: &[f64], y: &[f64], bins: usize) -> Vec<(f64, f64)> {
     if x.len() <= 2 * bins {
@@ -90,8 +150,15 @@ pub fn line_plot(
         .configure_mesh()
         .x_desc(xlabel)
         .y_desc(ylabel)
+        .x_label_formatter(&tick_label)
+        .y_label_formatter(&tick_label)
         .draw()
         .map_err(|e| perr(path, e))?;
+    let corner = emptiest_corner(
+        &pts.iter().flatten().copied().collect::<Vec<_>>(),
+        (x0, x1),
+        (y0 - pad, y1 + pad),
+    );
     let colors = [BLUE, RED, GREEN, MAGENTA, BLACK, CYAN];
     for (i, (s, p)) in series.iter().zip(pts).enumerate() {
         let c = colors[i % colors.len()];
@@ -104,6 +171,7 @@ pub fn line_plot(
     if series.len() > 1 {
         chart
             .configure_series_labels()
+            .position(corner)
             .background_style(WHITE.mix(0.8))
             .border_style(BLACK)
             .draw()
@@ -164,6 +232,8 @@ pub fn spectrogram_plot(
         .configure_mesh()
         .x_desc(xlabel)
         .y_desc("frequency [Hz]")
+        .x_label_formatter(&tick_label)
+        .y_label_formatter(&tick_label)
         .disable_mesh()
         .draw()
         .map_err(|e| perr(path, e))?;
@@ -254,6 +324,8 @@ pub fn campbell_plot(
         .configure_mesh()
         .x_desc("pinion speed [rpm]")
         .y_desc("frequency [Hz]")
+        .x_label_formatter(&tick_label)
+        .y_label_formatter(&tick_label)
         .draw()
         .map_err(|e| perr(path, e))?;
     let cols = [BLUE, RED, GREEN];
@@ -407,4 +479,24 @@ pub fn log_points_plot(
         .map_err(|e| perr(path, e))?;
     root.present().map_err(|e| perr(path, e))?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn tick_labels_show_the_digits_that_matter() {
+        for (v, want) in [
+            (2000.0, "2000"),
+            (10000.0, "10000"),
+            (0.25, "0.25"),
+            (0.00046, "4.6e-4"),
+            (1.5, "1.5"),
+            (-3.0, "-3"),
+            (0.0, "0"),
+            (2.5e7, "2.5e7"),
+            (123456.0, "123456"),
+        ] {
+            assert_eq!(super::tick_label(&v), want, "{v}");
+        }
+    }
 }
