@@ -535,3 +535,55 @@ fn nested_dissection_solves_as_amd_and_fills_less_on_a_3d_block() {
     let ratio = nd.factor_len() as f64 / amd.factor_len() as f64;
     assert!(ratio < 0.9, "nnz(L) ND / AMD = {ratio:.3}");
 }
+
+/// body.dmig carries the GRID* cards of the masters (positions [m]) and the SPOINTs of
+/// the modal coordinates, and still reads back as the matrices it holds.
+#[test]
+fn dmig_defines_its_grids_and_spoints() {
+    let dir = std::env::temp_dir().join(format!("gearflex_dmig_grids_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mesh = gearflex::mesh::generate::block(
+        [0.2, 0.02, 0.03],
+        [6, 2, 2],
+        gearflex::fe::element::ElementKind::Hex20,
+    )
+    .unwrap();
+    let path = dir.join("b.msh");
+    std::fs::write(&path, gearflex::mesh::gmsh::write(&mesh)).unwrap();
+    let mat = gearflex::fe::material::Isotropic::new(200e9, 0.3, 7800.0).unwrap();
+    let r = gearflex::api::reduce_mesh(
+        &path,
+        "m",
+        &mat,
+        "A:rbe2:x0,B:rbe2:x1",
+        "cb:3",
+        &gearflex::io::Reporter::silent(),
+    )
+    .unwrap();
+    let text = to_dmig(&r.body);
+    let lines: Vec<&str> = text.lines().collect();
+    let grids: Vec<usize> = (0..lines.len())
+        .filter(|&i| lines[i].starts_with("GRID*"))
+        .collect();
+    assert_eq!(grids.len(), 2);
+    for (k, &i) in grids.iter().enumerate() {
+        let f = |l: &str, a: usize| l[a..a + 16].trim().parse::<f64>().unwrap();
+        assert_eq!(lines[i][8..24].trim(), (k + 1).to_string());
+        let p = [f(lines[i], 40), f(lines[i], 56), f(lines[i + 1], 8)];
+        for d in 0..3 {
+            assert!(
+                (p[d] - r.body.masters[k].position_m[d]).abs() < 1e-12,
+                "{p:?}"
+            );
+        }
+    }
+    // master A at x = 0 and B at x = 0.2 m, both at the centroid of their end face
+    assert!((lines[grids[1]][40..56].trim().parse::<f64>().unwrap() - 0.2).abs() < 1e-12);
+    assert!(lines
+        .iter()
+        .any(|l| l.split_whitespace().collect::<Vec<_>>() == ["SPOINT", "1001", "THRU", "1003"]));
+    let mats = parse_dmig(&text, "b.dmig").unwrap();
+    assert_eq!(mats[0].0, "KAAX");
+    assert_eq!(mats[0].2.nrows(), r.body.ndof());
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -7,7 +7,8 @@
 //!   `KAAX` and `MAAX`, symmetric (IFO = 6), real double (TIN = 2), upper
 //!   triangle. Master `k` is GRID `k + 1` with components 1-6; modal
 //!   coordinate `q_j` is SPOINT `1000 + j`, component 0. Values carry 9
-//!   significant digits (a 16-character field).
+//!   significant digits (a 16-character field). The GRID* cards of the masters
+//!   (basic system, [m]) and the SPOINT card of the modal coordinates come first.
 //!
 //! Units are SI (N, m, kg, s): set Nastran/Adams/Simpack units accordingly.
 
@@ -208,20 +209,41 @@ fn fmt_d(v: f64) -> String {
     format!("{s:>16}")
 }
 
-/// DMIG punch text for `KAAX` and `MAAX`.
+/// A coordinate in a 16-character Nastran real field (`-1.23456789E-02`).
+fn fmt_e(v: f64) -> String {
+    format!("{:>16}", fmt_d(v).trim().replace('D', "E"))
+}
+
+/// DMIG punch text for `KAAX` and `MAAX`, with the GRID* and SPOINT cards of the
+/// points they connect.
 pub fn to_dmig(body: &ReducedBody) -> String {
     let nm = body.masters.len();
     let mut s = String::new();
     let _ = writeln!(s, "$ gearflex reduced body, SI units (N, m, kg, s). GRID k = master k, SPOINT 1000+j = modal q_j");
+    // the points the matrices connect, as bulk-data cards, so that the file can be
+    // included as it is: one large-field GRID* per master (basic system, [m]) and the
+    // SPOINTs of the modal coordinates
     for (k, m) in body.masters.iter().enumerate() {
+        let _ = writeln!(s, "$ GRID {} = master {}", k + 1, m.name);
         let _ = writeln!(
             s,
-            "$ GRID {} = {} at ({:.6e}, {:.6e}, {:.6e}) m",
+            "{:<8}{:>16}{:>16}{}{}",
+            "GRID*",
             k + 1,
-            m.name,
-            m.position_m[0],
-            m.position_m[1],
-            m.position_m[2]
+            "",
+            fmt_e(m.position_m[0]),
+            fmt_e(m.position_m[1])
+        );
+        let _ = writeln!(s, "{:<8}{}{:>16}", "*", fmt_e(m.position_m[2]), "");
+    }
+    if body.n_modes > 0 {
+        let _ = writeln!(
+            s,
+            "{:<8}{:>8}{:>8}{:>8}",
+            "SPOINT",
+            1001,
+            "THRU",
+            1000 + body.n_modes
         );
     }
     for (name, a) in [("KAAX", &body.stiffness), ("MAAX", &body.mass)] {
@@ -257,11 +279,23 @@ pub fn parse_dmig(text: &str, file: &str) -> Result<Vec<(String, Vec<(u64, u32)>
     };
     let mut mats: Vec<(String, Vec<(u64, u32, u64, u32, f64)>)> = vec![];
     let mut col: Option<(u64, u32)> = None;
+    // inside a GRID* card: its `*` continuation belongs to it, not to a DMIG column
+    let mut in_grid = false;
     for (i, line) in text.lines().enumerate() {
         let ln = i + 1;
         if line.starts_with('$') || line.trim().is_empty() {
             continue;
         }
+        if line.starts_with("GRID") || line.starts_with("SPOINT") {
+            in_grid = line.starts_with("GRID*");
+            col = None;
+            continue;
+        }
+        if in_grid && line.starts_with('*') {
+            in_grid = false;
+            continue;
+        }
+        in_grid = false;
         if line.starts_with("DMIG*") {
             let name = field(line, 8, 24);
             let gj = field(line, 24, 40)
