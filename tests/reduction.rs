@@ -587,3 +587,31 @@ fn dmig_defines_its_grids_and_spoints() {
     assert_eq!(mats[0].2.nrows(), r.body.ndof());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Structure once, values many: a factorisation of a pattern already analysed (here
+/// the same block with twice the modulus, in a matrix of its own) takes the kept
+/// symbolic analysis and solves its own system.
+#[test]
+fn a_second_factorisation_of_the_same_pattern_reuses_the_symbolic_analysis() {
+    let k = clamped_block([20, 20, 20]);
+    assert!(k.n() >= gearflex::linalg::ordering::ND_MIN_DOFS);
+    let first = SparseCholesky::ordered(&k, "block", Ordering::NestedDissection).unwrap();
+    let mut k2 = k.clone();
+    k2.pattern = std::sync::Arc::new((*k.pattern).clone());
+    for v in k2.values.iter_mut() {
+        *v *= 2.0;
+    }
+    let second = SparseCholesky::ordered(&k2, "block x2", Ordering::NestedDissection).unwrap();
+    assert!(second.reused_symbolic());
+    assert_eq!(first.factor_len(), second.factor_len());
+    // K2 x = K 1 gives x = 1/2 everywhere
+    let n = k.n();
+    let mut b = vec![0.0; n];
+    k.mul_vec(&vec![1.0; n], &mut b);
+    second.solve_vec(&mut b);
+    let err = b.iter().map(|v| (v - 0.5).abs()).fold(0.0f64, f64::max);
+    assert!(err < 1e-8, "{err}");
+    // another ordering of the same pattern is analysed afresh
+    let amd = SparseCholesky::ordered(&k2, "block AMD", Ordering::Amd).unwrap();
+    assert!(!amd.reused_symbolic());
+}

@@ -5,6 +5,7 @@ use super::Matrix;
 use crate::error::{Error, Result};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
 use faer::Side;
+use std::sync::{Arc, Mutex};
 
 /// Symmetric sparse matrix in CSC with a shared pattern.
 #[derive(Debug, Clone)]
@@ -109,9 +110,38 @@ impl SparseSym {
 /// A sparse Cholesky factor `A = L L^T` (faer's supernodal/simplicial
 /// factorisation; the symbolic analysis is kept).
 pub struct SparseCholesky {
-    symbolic: faer::sparse::linalg::cholesky::SymbolicCholesky<usize>,
+    symbolic: Arc<faer::sparse::linalg::cholesky::SymbolicCholesky<usize>>,
     values: Vec<f64>,
     n: usize,
+    reused: bool,
+}
+
+type Symbolic = faer::sparse::linalg::cholesky::SymbolicCholesky<usize>;
+type Pattern = faer::sparse::SymbolicSparseColMat<usize>;
+
+/// Structure once, values many: the symbolic analyses (ordering and elimination
+/// structure) of the last [`SYMBOLIC_KEPT`] large patterns, reused when a matrix of
+/// the same pattern is factorised again with other values (a material or a stiffness
+/// changed, the next shift of an eigensolver, the next variant of a sweep on the same
+/// mesh). Only patterns of [`crate::linalg::ordering::ND_MIN_DOFS`] unknowns or more are
+/// kept: below, the analysis costs little.
+static SYMBOLIC_CACHE: Mutex<
+    Vec<(
+        Arc<Pattern>,
+        crate::linalg::ordering::Ordering,
+        Arc<Symbolic>,
+    )>,
+> = Mutex::new(Vec::new());
+
+/// How many symbolic analyses are kept.
+pub const SYMBOLIC_KEPT: usize = 2;
+
+fn same_pattern(a: &Pattern, b: &Pattern) -> bool {
+    a.nrows() == b.nrows()
+        && a.ncols() == b.ncols()
+        && a.col_ptr() == b.col_ptr()
+        && a.col_nnz() == b.col_nnz()
+        && a.row_idx() == b.row_idx()
 }
 
 impl SparseCholesky {
@@ -129,41 +159,58 @@ impl SparseCholesky {
         what: &str,
         ordering: crate::linalg::ordering::Ordering,
     ) -> Result<Self> {
-        use crate::linalg::ordering::{nested_dissection, Ordering};
-        let t0 = std::time::Instant::now();
-        let perm = match ordering.resolve(a.n()) {
-            Ordering::NestedDissection => Some(nested_dissection((*a.pattern).as_ref())?),
-            _ => None,
-        };
-        let t_order = t0.elapsed().as_secs_f64();
-        Self::with_ordering(a, what, perm, t_order)
-    }
-
-    fn with_ordering(
-        a: &SparseSym,
-        what: &str,
-        perm: Option<(Vec<usize>, Vec<usize>)>,
-        t_order: f64,
-    ) -> Result<Self> {
+        use crate::linalg::ordering::{nested_dissection, Ordering, ND_MIN_DOFS};
         use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, SymmetricOrdering};
         let n = a.n();
-        let t0 = std::time::Instant::now();
-        let label = if perm.is_some() {
+        let resolved = ordering.resolve(n);
+        let label = if resolved == Ordering::NestedDissection {
             "METIS nested dissection"
         } else {
             "AMD"
         };
-        let ord = match &perm {
-            Some((f, i)) => SymmetricOrdering::Custom(faer::perm::PermRef::new_checked(f, i, n)),
-            None => SymmetricOrdering::Amd,
+        let t0 = std::time::Instant::now();
+        let kept = SYMBOLIC_CACHE
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .iter()
+            .find(|(p, o, _)| {
+                *o == resolved && (Arc::ptr_eq(p, &a.pattern) || same_pattern(p, &a.pattern))
+            })
+            .map(|(_, _, s)| s.clone());
+        let reused = kept.is_some();
+        let (symbolic, t_order) = match kept {
+            Some(s) => (s, 0.0),
+            None => {
+                let perm = match resolved {
+                    Ordering::NestedDissection => Some(nested_dissection((*a.pattern).as_ref())?),
+                    _ => None,
+                };
+                let t_order = t0.elapsed().as_secs_f64();
+                let ord = match &perm {
+                    Some((f, i)) => {
+                        SymmetricOrdering::Custom(faer::perm::PermRef::new_checked(f, i, n))
+                    }
+                    None => SymmetricOrdering::Amd,
+                };
+                let s = Arc::new(
+                    factorize_symbolic_cholesky(
+                        (*a.pattern).as_ref(),
+                        Side::Lower,
+                        ord,
+                        Default::default(),
+                    )
+                    .map_err(|e| {
+                        Error::Numerical(format!("{what}: symbolic Cholesky failed: {e:?}"))
+                    })?,
+                );
+                if n >= ND_MIN_DOFS {
+                    let mut c = SYMBOLIC_CACHE.lock().unwrap_or_else(|p| p.into_inner());
+                    c.insert(0, (a.pattern.clone(), resolved, s.clone()));
+                    c.truncate(SYMBOLIC_KEPT);
+                }
+                (s, t_order)
+            }
         };
-        let symbolic = factorize_symbolic_cholesky(
-            (*a.pattern).as_ref(),
-            Side::Lower,
-            ord,
-            Default::default(),
-        )
-        .map_err(|e| Error::Numerical(format!("{what}: symbolic Cholesky failed: {e:?}")))?;
         let mut values = Vec::new();
         values.try_reserve_exact(symbolic.len_val()).map_err(|_| {
             Error::Numerical(format!(
@@ -172,7 +219,7 @@ impl SparseCholesky {
             ))
         })?;
         values.resize(symbolic.len_val(), 0.0);
-        let t_symbolic = t0.elapsed().as_secs_f64();
+        let t_symbolic = t0.elapsed().as_secs_f64() - t_order;
         let t1 = std::time::Instant::now();
         let par = faer::get_global_parallelism();
         let scratch = symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default());
@@ -188,9 +235,10 @@ impl SparseCholesky {
             })?;
         if crate::linalg::ordering::timing_enabled() {
             eprintln!(
-                "timing: Cholesky of {what}: n {n}, nnz(A lower) {}, nnz(L) {} ({label}); ordering {t_order:.3} s, symbolic {:.3} s (AMD inside it when chosen), numeric {:.3} s",
+                "timing: Cholesky of {what}: n {n}, nnz(A lower) {}, nnz(L) {} ({label}{}); ordering {t_order:.3} s, symbolic {:.3} s (AMD inside it when chosen), numeric {:.3} s",
                 a.pattern.compute_nnz(),
                 values.len(),
+                if reused { ", symbolic analysis reused" } else { "" },
                 t_symbolic,
                 t1.elapsed().as_secs_f64()
             );
@@ -199,7 +247,14 @@ impl SparseCholesky {
             symbolic,
             values,
             n,
+            reused,
         })
+    }
+
+    /// True when the symbolic analysis was taken from an earlier factorisation of
+    /// the same pattern.
+    pub fn reused_symbolic(&self) -> bool {
+        self.reused
     }
 
     /// Number of values in the factor `L`.
@@ -212,7 +267,7 @@ impl SparseCholesky {
         let par = faer::get_global_parallelism();
         let mut mem =
             dyn_stack::MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(b.ncols(), par));
-        faer::sparse::linalg::cholesky::LltRef::new(&self.symbolic, &self.values)
+        faer::sparse::linalg::cholesky::LltRef::new(&*self.symbolic, &self.values)
             .solve_in_place_with_conj(
                 faer::Conj::No,
                 b.as_mut(),

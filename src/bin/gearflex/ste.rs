@@ -29,7 +29,13 @@ pub fn run(
         }
         pf.body_compliance_m_per_n = Some(pf.body_compliance_m_per_n.unwrap_or(0.0) + c);
     }
-    let (p, t) = pf.compute(torques).map_err(|e| match e {
+    let bar = spinner(
+        "computing the loaded tooth contact at each torque and position",
+        json,
+    );
+    let computed = pf.compute(torques);
+    bar.finish_and_clear();
+    let (p, t) = computed.map_err(|e| match e {
         gearflex::error::Error::Parameter { name, reason } => gearflex::error::Error::Parameter {
             name: format!("{}: {name}", pair.display()),
             reason,
