@@ -719,11 +719,7 @@ pub fn reduce_mesh(
 ) -> Result<Reduction> {
     use crate::reduction::{coupling::parse_masters, reduce, Method};
     let method = Method::from_name(method)?;
-    let scale = match mesh_unit {
-        "m" => 1.0,
-        "mm" => 1e-3,
-        u => return Err(Error::param("mesh_unit", format!("`{u}`: use m or mm"))),
-    };
+    let scale = crate::mesh::unit_scale(mesh_unit, "mesh_unit")?;
     let mesh = crate::mesh::Mesh::load(path, scale)?;
     let masters = parse_masters(&mesh, masters)?;
     progress.stage("assembling and reducing", 1, "stage");

@@ -106,6 +106,16 @@ pub struct FacetSet {
     pub facets: Vec<Vec<usize>>,
 }
 
+/// The factor from a mesh's coordinate unit to metres: `m` 1, `mm` 1e-3; `what`
+/// names the parameter in the error (`--mesh-unit`, `fe_bodies[0].mesh_unit`).
+pub fn unit_scale(unit: &str, what: &str) -> Result<f64> {
+    match unit {
+        "m" => Ok(1.0),
+        "mm" => Ok(1e-3),
+        u => Err(Error::param(what, format!("`{u}`: use m or mm"))),
+    }
+}
+
 /// The sizes a mesh may span [m] (largest bounding-box side), see
 /// [`Mesh::check_extent`]: 10 um to 20 m.
 pub const MESH_EXTENT_M: (f64, f64) = (1e-5, 20.0);

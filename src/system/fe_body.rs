@@ -81,16 +81,7 @@ pub fn body_mesh(spec: &FeBodySpec, base_dir: Option<&Path>, what: &str) -> Resu
             "only for built-in meshes",
         ));
     }
-    let scale = match spec.mesh_unit.as_str() {
-        "m" => 1.0,
-        "mm" => 1e-3,
-        u => {
-            return Err(Error::param(
-                format!("{what}.mesh_unit"),
-                format!("`{u}`: use m or mm"),
-            ))
-        }
-    };
+    let scale = crate::mesh::unit_scale(&spec.mesh_unit, &format!("{what}.mesh_unit"))?;
     let p = Path::new(&spec.mesh);
     let path = match base_dir {
         Some(d) if p.is_relative() => d.join(p),

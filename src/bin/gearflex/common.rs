@@ -24,16 +24,7 @@ pub struct SolidArgs {
 impl SolidArgs {
     /// The mesh unit's scale to m and the material.
     pub fn material(&self) -> gearflex::error::Result<(f64, gearflex::fe::material::Isotropic)> {
-        let scale = match self.mesh_unit.as_str() {
-            "m" => 1.0,
-            "mm" => 1e-3,
-            u => {
-                return Err(gearflex::error::Error::param(
-                    "--mesh-unit",
-                    format!("`{u}`: use m or mm"),
-                ))
-            }
-        };
+        let scale = gearflex::mesh::unit_scale(&self.mesh_unit, "--mesh-unit")?;
         let mat = gearflex::fe::material::Isotropic::new(
             self.youngs_modulus_pa,
             self.poisson_ratio,
