@@ -221,7 +221,38 @@ pub fn spectrogram_plot(
         .max(1e-300);
     let x0 = time_to_x(spec.times_s[0]);
     let x1 = time_to_x(*spec.times_s.last().unwrap()).max(x0 + 1e-9);
-    let mut chart = ChartBuilder::on(&root)
+    let db_floor = -80.0;
+    // the colour scale on the right: dB re the largest amplitude shown
+    let (area, scale) = root.split_horizontally(1090);
+    {
+        let mut bar = ChartBuilder::on(&scale)
+            .margin_top(46)
+            .margin_bottom(57)
+            .margin_right(8)
+            .y_label_area_size(62)
+            .build_cartesian_2d(0.0..1.0, db_floor..0.0)
+            .map_err(|e| perr(path, e))?;
+        bar.configure_mesh()
+            .disable_x_mesh()
+            .disable_x_axis()
+            .disable_y_mesh()
+            .y_desc("dB re max")
+            .y_labels(9)
+            .y_label_style(("sans-serif", 14))
+            .axis_desc_style(("sans-serif", 15))
+            .y_label_formatter(&tick_label)
+            .draw()
+            .map_err(|e| perr(path, e))?;
+        let steps = 160;
+        bar.draw_series((0..steps).map(|i| {
+            let a = db_floor * (1.0 - i as f64 / steps as f64);
+            let b = db_floor * (1.0 - (i + 1) as f64 / steps as f64);
+            let c = ViridisRGB::get_color(1.0 - 0.5 * (a + b) / db_floor);
+            Rectangle::new([(0.0, a), (1.0, b)], c.filled())
+        }))
+        .map_err(|e| perr(path, e))?;
+    }
+    let mut chart = ChartBuilder::on(&area)
         .caption(title, ("sans-serif", 22))
         .margin(12)
         .x_label_area_size(45)
@@ -239,7 +270,6 @@ pub fn spectrogram_plot(
         .map_err(|e| perr(path, e))?;
     let nf = spec.times_s.len();
     let df = spec.freqs_hz[1] - spec.freqs_hz[0];
-    let db_floor = -80.0;
     let mut rects = Vec::with_capacity(nf * nb);
     for (fi, t) in spec.times_s.iter().enumerate() {
         let xa = time_to_x(*t);
@@ -274,11 +304,15 @@ pub fn spectrogram_plot(
         if pts.len() < 2 {
             continue;
         }
-        chart
+        let drawn = chart
             .draw_series(LineSeries::new(pts, c.stroke_width(1)))
-            .map_err(|e| perr(path, e))?
-            .label(o.label.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
+            .map_err(|e| perr(path, e))?;
+        // an unlabelled overlay draws its line but takes no legend row
+        if !o.label.is_empty() {
+            drawn
+                .label(o.label.clone())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
+        }
     }
     chart
         .configure_series_labels()
