@@ -531,9 +531,10 @@ fn nested_dissection_solves_as_amd_and_fills_less_on_a_3d_block() {
         assert!(err < 1e-8, "{err}");
     }
     // on a 3D mesh nested dissection fills less than minimum degree (George's
-    // O(n^4/3) bound): measured 3.69 M against 5.62 M values (0.657) at 14^3 cells
+    // O(n^4/3) bound): measured 3.71 M against 5.62 M values (0.661) at 14^3 cells,
+    // pinned there (linalg::ordering fixes METIS's seed, so it is repeatable)
     let ratio = nd.factor_len() as f64 / amd.factor_len() as f64;
-    assert!(ratio < 0.9, "nnz(L) ND / AMD = {ratio:.3}");
+    assert!(ratio < 0.67, "nnz(L) ND / AMD = {ratio:.3}");
 }
 
 /// body.dmig carries the GRID* cards of the masters (positions [m]) and the SPOINTs of

@@ -32,11 +32,7 @@ def main(argv=None):
     p.add_argument("--dask", type=int, metavar="N", help="run on a LocalCluster of N workers")
     p.add_argument("--scheduler", help="run on the Dask scheduler at this address")
     a = p.parse_args(argv)
-    client = None
-    if a.dask or a.scheduler:
-        from dask.distributed import Client, LocalCluster
-
-        client = Client(a.scheduler) if a.scheduler else Client(LocalCluster(n_workers=a.dask, threads_per_worker=1))
+    client = gearflex.sweep_client_for(a.dask, a.scheduler)
     t0 = time.time()
     s = study(client=client, quick=a.quick)
     print(s.table[["fe_bodies.gear_body.mesh", *FIGURES]].to_string(index=False))

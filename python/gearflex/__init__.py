@@ -43,6 +43,7 @@ __all__ = [
     "identify",
     "sweep",
     "variants",
+    "sweep_client_for",
 ]
 __version__ = _core.__version__
 
@@ -249,3 +250,4 @@ def variants(grid: Dict[str, Sequence[Any]]) -> List[List[Tuple[str, Any]]]:
 
 
 from .sweep import Sweep, sweep  # noqa: E402
+from .sweep import client_for as sweep_client_for  # noqa: E402

@@ -28,6 +28,19 @@ def _task(model, sets, options) -> Tuple[Figures, Optional[str]]:
     return _core.run_variant(core, [tuple(s) for s in sets], options)
 
 
+def client_for(workers: Optional[int] = None, scheduler: Optional[str] = None):
+    """A Dask client for a study script's flags: ``scheduler`` (an address) connects to
+    an existing cluster, ``workers`` starts a LocalCluster of that many single-threaded
+    workers; neither gives None (run here)."""
+    if not (workers or scheduler):
+        return None
+    from dask.distributed import Client, LocalCluster
+
+    if scheduler:
+        return Client(scheduler)
+    return Client(LocalCluster(n_workers=workers, threads_per_worker=1))
+
+
 class Sweep:
     """A finished sweep: ``table`` (pandas DataFrame, one row per variant: ``variant``,
     one column per grid path, one per summary figure headed ``name [unit]``,

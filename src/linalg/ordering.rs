@@ -168,9 +168,16 @@ pub fn nested_dissection(
     // SAFETY: every pointer is to a live buffer of the length METIS expects (nvtxs + 1
     // for xadj, xadj[nvtxs] for adjncy, nvtxs for perm and iperm, METIS_NOPTIONS for
     // options); METIS only reads the graph and writes perm and iperm.
+    // METIS draws from one process-wide random generator: two calls at once (variants
+    // of a sweep on rayon threads) interleave its draws and give orderings that differ
+    // from run to run, so results differ in their last digits. One call at a time, each
+    // from the same seed, makes every ordering repeatable.
+    static METIS: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    let _one_at_a_time = METIS.lock().unwrap_or_else(|p| p.into_inner());
     let rc = unsafe {
         metis_sys::METIS_SetDefaultOptions(options.as_mut_ptr());
         options[metis_sys::moptions_et_METIS_OPTION_NUMBERING as usize] = 0;
+        options[metis_sys::moptions_et_METIS_OPTION_SEED as usize] = 1;
         metis_sys::METIS_NodeND(
             &mut nv,
             x32.as_mut_ptr(),

@@ -59,20 +59,6 @@ pub fn kind(p: &Option<PathBuf>) -> gearflex::error::Result<Option<ModelKind>> {
     }
 }
 
-pub fn print_freqs(f: &[f64], json: bool) {
-    if json {
-        // the schema of every `modes --json`: `frequencies_hz` and `states`
-        println!(
-            "{}",
-            serde_json::json!({ "frequencies_hz": f, "states": [{ "closed": [], "frequencies_hz": f }] })
-        );
-    } else {
-        for (i, x) in f.iter().enumerate() {
-            println!("{:4} {:14.4} Hz", i + 1, x);
-        }
-    }
-}
-
 pub fn load(model: &Option<PathBuf>, sets: &Sets) -> gearflex::error::Result<ModelFile> {
     match model {
         Some(p) => ModelFile::load_with(p, sets),

@@ -260,36 +260,7 @@ enum Cmd {
     /// DIR/sweep.csv: `variant`, one column per grid path, the run's summary figures
     /// (`name [unit]`), `error`. Variants run in parallel on this machine; the Python
     /// package runs the same variants on a Dask cluster.
-    Sweep {
-        /// Model file (TOML) or `builtin:NAME` (`builtin:seed004_housing`, ...).
-        model: String,
-        /// `PATH=V1,V2,...`: a parameter path and its values (TOML values, a bare word
-        /// taken as a string; commas inside [..] or quotes belong to the value).
-        /// Repeatable: the variants are the product, the first grid varying slowest.
-        #[arg(long = "grid", value_name = "PATH=V1,V2,...", required = true)]
-        grid: Vec<String>,
-        /// Output directory.
-        #[arg(long, default_value = "out/sweep")]
-        out: PathBuf,
-        /// Drivetrain and train models: simulated time [s] (default 0.2).
-        #[arg(long)]
-        duration_s: Option<f64>,
-        /// Drivetrain models: output interval [s] (default 1e-4).
-        #[arg(long)]
-        output_step_s: Option<f64>,
-        /// Drivetrain models: implicit trapezoidal step [s]; train models: Newmark step [s].
-        #[arg(long)]
-        step_s: Option<f64>,
-        /// Variants run at once (0: one per core).
-        #[arg(long, default_value_t = 0)]
-        jobs: usize,
-        /// Also write each variant's signals to DIR/variant_<n>.csv.
-        #[arg(long)]
-        signals: bool,
-        /// No progress bar.
-        #[arg(long)]
-        quiet: bool,
-    },
+    Sweep(sweep::Args),
     /// Print a built-in model file (default: the seed-004 run-up model), to start a
     /// model of your own from: `gearflex example seed001_space_drive > my.toml`.
     Example {
@@ -493,27 +464,7 @@ fn main() -> ExitCode {
                 &out,
             )
         }
-        Cmd::Sweep {
-            model,
-            grid,
-            out,
-            duration_s,
-            output_step_s,
-            step_s,
-            jobs,
-            signals,
-            quiet,
-        } => sweep::run(&sweep::Args {
-            model: &model,
-            grid: &grid,
-            out: &out,
-            duration_s,
-            output_step_s,
-            step_s,
-            jobs,
-            signals,
-            quiet,
-        }),
+        Cmd::Sweep(a) => sweep::run(&a),
         Cmd::Example { name, list } => {
             if list {
                 for n in gearflex::api::builtin_names() {

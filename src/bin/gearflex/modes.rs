@@ -1,7 +1,7 @@
 //! `gearflex modes`: natural frequencies of a system model, a torsional model (per
 //! clutch state) or a solid mesh.
 
-use super::common::{print_freqs, spinner, SolidArgs};
+use super::common::{spinner, SolidArgs};
 use gearflex::error::Result;
 use std::path::{Path, PathBuf};
 
@@ -71,7 +71,16 @@ pub fn mesh(
             count.unwrap_or(12),
         );
         bar.finish_and_clear();
-        r.map(|f| print_freqs(&f, json))
+        r.map(|f| {
+            print_sets(
+                &[gearflex::api::ModeSet {
+                    label: "mesh".into(),
+                    closed: Vec::new(),
+                    frequencies_hz: f,
+                }],
+                json,
+            )
+        })
     }
 }
 
@@ -104,9 +113,15 @@ pub fn model(
     let states = m.modes(count);
     bar.finish_and_clear();
     let states = states?;
+    print_sets(&states, json);
+    Ok(())
+}
+
+/// Print mode sets, as text or in the one JSON schema of every `modes --json`:
+/// `frequencies_hz` (the first set: every clutch open) and `states`, one entry per
+/// clutch state (`closed`, `frequencies_hz`).
+fn print_sets(states: &[gearflex::api::ModeSet], json: bool) {
     if json {
-        // one schema for every model: `frequencies_hz` (the first state: every clutch
-        // open) and `states`, one entry per clutch state
         let out: Vec<serde_json::Value> = states
             .iter()
             .map(|s| serde_json::json!({ "closed": s.closed, "frequencies_hz": s.frequencies_hz }))
@@ -115,10 +130,10 @@ pub fn model(
             "{}",
             serde_json::json!({ "frequencies_hz": states[0].frequencies_hz, "states": out })
         );
-        return Ok(());
+        return;
     }
     let many = states.len() > 1 || !states[0].closed.is_empty();
-    for s in &states {
+    for s in states {
         if many {
             println!(
                 "{}{}",
@@ -134,5 +149,4 @@ pub fn model(
             println!("{:4} {:14.4} Hz", i + 1, x);
         }
     }
-    Ok(())
 }

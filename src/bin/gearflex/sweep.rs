@@ -4,31 +4,54 @@
 use gearflex::api::{Model, RunOptions};
 use gearflex::error::{Error, Result};
 use gearflex::sweep::{run_local, table_csv, Grid};
-use std::path::Path;
+use std::path::PathBuf;
 
-/// Options of one sweep (see `gearflex sweep --help`).
-pub struct Args<'a> {
-    pub model: &'a str,
-    pub grid: &'a [String],
-    pub out: &'a Path,
-    pub duration_s: Option<f64>,
-    pub output_step_s: Option<f64>,
-    pub step_s: Option<f64>,
-    pub jobs: usize,
-    pub signals: bool,
-    pub quiet: bool,
+/// `gearflex sweep`: run a model for every point of a parameter grid and write one
+/// tidy table, DIR/sweep.csv: `variant`, one column per grid path, the run's summary
+/// figures (`name [unit]`), `error`. Variants run in parallel on this machine; the
+/// Python package runs the same variants on a Dask cluster.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Model file (TOML) or `builtin:NAME` (`builtin:seed004_housing`, ...).
+    model: String,
+    /// `PATH=V1,V2,...`: a parameter path and its values (TOML values, a bare word
+    /// taken as a string; commas inside [..] or quotes belong to the value).
+    /// Repeatable: the variants are the product, the first grid varying slowest.
+    #[arg(long = "grid", value_name = "PATH=V1,V2,...", required = true)]
+    grid: Vec<String>,
+    /// Output directory.
+    #[arg(long, default_value = "out/sweep")]
+    out: PathBuf,
+    /// Drivetrain and train models: simulated time [s] (default 0.2).
+    #[arg(long)]
+    duration_s: Option<f64>,
+    /// Drivetrain models: output interval [s] (default 1e-4).
+    #[arg(long)]
+    output_step_s: Option<f64>,
+    /// Drivetrain models: implicit trapezoidal step [s]; train models: Newmark step [s].
+    #[arg(long)]
+    step_s: Option<f64>,
+    /// Variants run at once (0: one per core).
+    #[arg(long, default_value_t = 0)]
+    jobs: usize,
+    /// Also write each variant's signals to DIR/variant_<n>.csv.
+    #[arg(long)]
+    signals: bool,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
 }
 
 pub fn run(a: &Args) -> Result<()> {
-    let model = Model::open(a.model)?;
-    let grid = Grid::parse(a.grid)?;
+    let model = Model::open(&a.model)?;
+    let grid = Grid::parse(&a.grid)?;
     let opts = RunOptions {
         duration_s: a.duration_s,
         output_step_s: a.output_step_s,
         step_s: a.step_s,
         ..Default::default()
     };
-    std::fs::create_dir_all(a.out).map_err(|e| Error::Io {
+    std::fs::create_dir_all(&a.out).map_err(|e| Error::Io {
         path: a.out.display().to_string(),
         source: e,
     })?;
