@@ -50,12 +50,15 @@ fn run_on(nominal: TorsionalSpec, effect: Option<Effect>) -> Report {
     for (i, round) in r.rounds.iter().enumerate() {
         for s in round.iter().take(4) {
             eprintln!(
-                "round {i}: {} at {} {:?}: dBIC {:.1}, hold-out {:?}",
+                "round {i}: {} at {} {:?}: dBIC {:.1} (effective {:?} with {:?} samples), hold-out {:?}, over rescaled {:?}",
                 s.effect.kind.name(),
                 s.effect.location,
                 s.effect.parameters,
                 s.delta_bic,
-                s.holdout_improvement
+                s.delta_bic_effective,
+                s.effective_samples,
+                s.holdout_improvement,
+                s.holdout_over_rescaled
             );
         }
     }
@@ -530,4 +533,47 @@ fn short_data_are_refused() {
         e.contains("ten_rows.csv") && e.contains("10 samples") && e.contains("200"),
         "{e}"
     );
+}
+
+/// The step-halving check and the sensor model against the high-fidelity path
+/// (Dormand-Prince at 1e-9, 4x finer output, a 1 kHz first-order sensor filter, 1 %
+/// noise): at the data step without a sensor model the check fails and the nominal
+/// model's residual stays above the noise; at the verified step with the sensors'
+/// filter declared the check passes and the residual is the noise (1 % of each
+/// channel's sd, the noise floor the check estimates from the data).
+#[test]
+fn the_verified_step_and_the_sensor_filter_match_the_high_fidelity_path() {
+    use gearflex::identify::Problem;
+    use gearflex::model::identify::StepPolicy;
+    let spec = nominal();
+    let data = data_of(&spec);
+    let rms = |pb: &Problem| {
+        let sim = pb.simulate(&[]).unwrap();
+        let r = pb.residuals(&sim, &pb.train);
+        (r.iter().map(|v| v * v).sum::<f64>() / r.len() as f64).sqrt()
+    };
+    let plain = Problem::new(&spec, &data).unwrap();
+    let check = plain.step.clone().unwrap();
+    eprintln!("data step: {}", check.summary());
+    assert!(!check.passed(), "{check:?}");
+    let r_plain = rms(&plain);
+    let mut modelled = spec.clone();
+    let id = modelled.identify.as_mut().unwrap();
+    id.step = StepPolicy::Verified;
+    id.sensor_filter_hz = Some(1000.0);
+    let pb = Problem::new(&modelled, &data).unwrap();
+    let check = pb.step.clone().unwrap();
+    eprintln!("verified: {}", check.summary());
+    assert!(check.passed(), "{check:?}");
+    for (c, s) in &check.noise_floor {
+        assert!((s / 0.01 - 1.0).abs() < 0.25, "noise floor of {c}: {s}");
+    }
+    let r = rms(&pb);
+    eprintln!("residual rms / sd: {r_plain:.4} at the data step without a sensor model, {r:.4} verified with it");
+    // the misfit beyond the noise, sqrt(rms^2 - 0.01^2): measured 0.0095 at the data
+    // step without a sensor model and 0.0041 verified with it (the filter then runs at
+    // the integration step, the data's at a quarter of the data step)
+    let beyond = |x: f64| (x * x - 1e-4).max(0.0).sqrt();
+    assert!(r < 0.011, "{r}");
+    assert!(beyond(r_plain) > 2.0 * beyond(r), "{r_plain} vs {r}");
 }

@@ -5,8 +5,9 @@
 //! the channels to match (`outputs`: `speed:<inertia>`, `torque:<shaft>`, ...; the
 //! simulation's own column names). [`identify`] then
 //! 1. simulates the nominal model driven by the measured inputs (the implicit
-//!    trapezoidal rule at the data's sampling step, so that the residual is a smooth
-//!    function of the parameters) and calibrates the declared equivalent parameters
+//!    trapezoidal rule, so that the residual is a smooth function of the parameters,
+//!    at a step chosen from the model and verified by step halving, [`step`]) and
+//!    calibrates the declared equivalent parameters
 //!    (`calibrate`, effects of the catalogue at fixed locations);
 //! 2. analyses the residual ([`residual`]: NRMSE per channel, spectral lines against
 //!    the kinematics, time-domain signatures);
@@ -21,7 +22,15 @@
 //! 4. accepts the best only if `dBIC > 10` ("very strong" evidence on the Kass-Raftery
 //!    scale) and it lowers the squared error on the held-out window (the last
 //!    `hold_out_fraction` of the record, never fitted) by at least
-//!    `min_holdout_improvement` (default 10 %). The first guards against a spurious
+//!    `min_holdout_improvement` (default 10 %), both against the model without it and
+//!    against that model's outputs rescaled per channel (a gain and an offset fitted
+//!    on the training window). The rescaled control refuses a change that only shrinks
+//!    the model's fluctuations: after a backlash is found, model and data both rattle
+//!    chaotically, with the same statistics but not in step, so any damping or
+//!    friction that makes the model rattle less lowers the squared error (for two
+//!    uncorrelated signals it is the sum of their variances) without explaining
+//!    anything; a rescale gains as much (measured: a friction fitted to the rattle
+//!    gained 18 % on the held-out window at the verified step). The first guards against a spurious
 //!    effect fitted to noise on the training window (that gains about `k` in
 //!    `N ln(...)` and loses `k ln N`), the second against one that fits the training
 //!    window and fails to predict. Measured on the synthetic cases of
@@ -41,6 +50,7 @@ mod problem;
 pub mod report;
 pub mod residual;
 mod search;
+pub mod step;
 pub mod synthetic;
 
 pub use crate::model::identify::{IdentifySpec, InputSpec, ParameterSpec};
@@ -62,6 +72,14 @@ pub struct CandidateScore {
     pub delta_bic: f64,
     /// Relative reduction of the held-out squared error (None if not fitted fully).
     pub holdout_improvement: Option<f64>,
+    /// The same against the model without it whose outputs are rescaled per channel
+    /// (gain and offset fitted on the training window; [`Problem::rescaled_holdout_ssr`]).
+    pub holdout_over_rescaled: Option<f64>,
+    /// The effective number of independent training residuals after its fit
+    /// ([`Problem::effective_samples`]; None if not fitted fully).
+    pub effective_samples: Option<f64>,
+    /// The BIC gain with that count in place of the raw one (the acceptance test).
+    pub delta_bic_effective: Option<f64>,
     /// The bounds it was screened and fitted in.
     #[serde(skip)]
     bounds: Bounds,
@@ -130,6 +148,8 @@ pub struct Report {
     /// where the data allow one (see [`Problem::energy_damping_estimate`]): the start
     /// of that inertia's viscous-damping candidate.
     pub damping_estimates: std::collections::BTreeMap<String, f64>,
+    /// The integration step and its step-halving check ([`step`]).
+    pub step: Option<step::StepCheck>,
     /// Simulations run.
     pub simulations: usize,
     /// Wall time [s].

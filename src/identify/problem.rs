@@ -36,6 +36,10 @@ pub struct Problem {
     pub hold: Vec<usize>,
     /// Sampling step [s].
     pub dt_s: f64,
+    /// Integration step of every simulation [s] ([`super::step`]).
+    pub step_s: f64,
+    /// How `step_s` was chosen and verified.
+    pub step: Option<super::step::StepCheck>,
     /// Frequencies of the inputs' own spectral lines [Hz] (a residual line there may
     /// be an error of the input path, not an excitation the model lacks).
     pub input_lines_hz: Vec<f64>,
@@ -72,6 +76,14 @@ impl Problem {
                 "identify.hold_out_fraction",
                 "must lie in (0, 0.9)",
             ));
+        }
+        if let Some(f) = config.sensor_filter_hz {
+            if !(f > 0.0 && f.is_finite()) {
+                return Err(Error::param(
+                    "identify.sensor_filter_hz",
+                    format!("must be > 0 Hz, got {f}"),
+                ));
+            }
         }
         if config.outputs.is_empty() {
             return Err(Error::param("identify.outputs", "names no channel"));
@@ -119,7 +131,13 @@ impl Problem {
         for v in data.time_s.iter_mut() {
             *v -= t0;
         }
-        let nominal = with_inputs(spec.clone(), spec, &config, &data, dt)?;
+        let nominal = with_inputs(
+            spec.clone(),
+            spec,
+            &config,
+            &data,
+            config.step_s.unwrap_or(dt),
+        )?;
         let measured: Vec<Vec<f64>> = config
             .outputs
             .iter()
@@ -202,8 +220,20 @@ impl Problem {
             train,
             hold,
             dt_s: dt,
+            step_s: config_step(&spec.identify, dt),
+            step: None,
             sims: AtomicUsize::new(0),
         };
+        // the step: from the model's own natural frequencies (its file, without the
+        // inputs' servos), verified by halving
+        let modes_hz = crate::torsional::TorsionalModel::new(spec)
+            .and_then(|m| m.modes())
+            .map(|(f, _)| f)
+            .unwrap_or_default();
+        let check = super::step::choose(&pb, &modes_hz)?;
+        pb.step_s = check.step_s;
+        pb.spec = with_inputs(spec.clone(), spec, &pb.config, &pb.data, pb.step_s)?;
+        pb.step = Some(check);
         pb.damping_estimates = pb
             .spec
             .inertias
@@ -221,7 +251,7 @@ impl Problem {
                 &self.file_spec,
                 &self.config,
                 &self.data,
-                self.dt_s,
+                self.step_s,
             )
         })
     }
@@ -234,20 +264,64 @@ impl Problem {
     /// The same for the first `n` samples only (the fits need the training window).
     pub(super) fn simulate_samples(&self, effects: &[Effect], n: usize) -> Result<Vec<Vec<f64>>> {
         let s = self.model_with(effects)?;
+        self.run(&s, n, self.step_s)
+    }
+
+    /// The nominal model's outputs over the whole record at the step `h_s` [s], its
+    /// speed inputs' servos tuned for the step `servo_h_s` [s] (the step-halving check
+    /// compares two steps on the same model).
+    pub(super) fn simulate_nominal_at(&self, h_s: f64, servo_h_s: f64) -> Result<Vec<Vec<f64>>> {
+        let s = with_inputs(
+            self.file_spec.clone(),
+            &self.file_spec,
+            &self.config,
+            &self.data,
+            servo_h_s,
+        )?;
+        self.run(&s, self.data.time_s.len(), h_s)
+    }
+
+    /// The outputs of the model `s` at the first `n` data times, integrated at `h_s`
+    /// (and passed through the sensors' low-pass, `identify.sensor_filter_hz`, run at
+    /// the integration step `dt / m` on the outputs held over each step: the exact
+    /// discretisation `y_k = y_(k-1) + (1 - exp(-h / tau)) (x_k - y_(k-1))`).
+    fn run(&self, s: &TorsionalSpec, n: usize, h_s: f64) -> Result<Vec<Vec<f64>>> {
         let duration = self.data.time_s[n - 1];
-        let mut set = SimSettings::dopri(duration, self.dt_s, 1e-8);
+        let m = match self.config.sensor_filter_hz {
+            Some(_) => ((self.dt_s / h_s).round() as usize).max(1),
+            None => 1,
+        };
+        let mut set = SimSettings::dopri(duration, self.dt_s / m as f64, 1e-8);
         set.integrator = Integrator::Trapezoid(TrapezoidSettings {
-            h_s: self.config.step_s.unwrap_or(self.dt_s),
+            h_s,
             ..TrapezoidSettings::default()
         });
         self.sims.fetch_add(1, Ordering::Relaxed);
-        let r = simulate(&s, &set)?;
+        let r = simulate(s, &set)?;
+        let alpha = self.config.sensor_filter_hz.map(|f| {
+            let tau = 1.0 / (std::f64::consts::TAU * f);
+            1.0 - (-(self.dt_s / m as f64) / tau).exp()
+        });
         self.config
             .outputs
             .iter()
             .map(|c| {
                 let col = r.column(c)?;
-                Ok((0..n).map(|i| col[i.min(col.len() - 1)]).collect())
+                let at = |k: usize| col[k.min(col.len() - 1)];
+                Ok(match alpha {
+                    None => (0..n).map(at).collect(),
+                    Some(a) => {
+                        let mut y = at(0);
+                        let mut out = Vec::with_capacity(n);
+                        for k in 0..n * m - (m - 1) {
+                            y += a * (at(k) - y);
+                            if k % m == 0 {
+                                out.push(y);
+                            }
+                        }
+                        out
+                    }
+                })
             })
             .collect()
     }
@@ -261,6 +335,62 @@ impl Problem {
             }
         }
         out
+    }
+
+    /// The held-out squared error (scaled, as [`Problem::residuals`]) of the outputs
+    /// `sim` rescaled per channel, `a_c y_c + b_c`, with `a_c`, `b_c` the least-squares
+    /// fit of the measured channel on the training window: the control an added effect
+    /// must beat (see the module doc of [`crate::identify`], step 4).
+    pub fn rescaled_holdout_ssr(&self, sim: &[Vec<f64>]) -> f64 {
+        let mut total = 0.0;
+        for (c, y) in sim.iter().enumerate() {
+            let d = &self.measured[c];
+            let n = self.train.len() as f64;
+            let (my, md) = self
+                .train
+                .iter()
+                .fold((0.0, 0.0), |(a, b), &i| (a + y[i] / n, b + d[i] / n));
+            let (syy, syd) = self.train.iter().fold((0.0, 0.0), |(a, b), &i| {
+                (a + (y[i] - my).powi(2), b + (y[i] - my) * (d[i] - md))
+            });
+            let a = if syy > 0.0 { syd / syy } else { 0.0 };
+            let b = md - a * my;
+            total += self
+                .hold
+                .iter()
+                .map(|&i| ((a * y[i] + b - d[i]) / self.scale[c]).powi(2))
+                .sum::<f64>();
+        }
+        total
+    }
+
+    /// The effective number of independent residuals of `sim` on the training window:
+    /// `sum_c n (1 - rho_c) / (1 + rho_c)`, with `rho_c` the lag-1 autocorrelation of
+    /// channel `c`'s residual at the training indices (clamped to [0, 0.999]) and `n`
+    /// their count (the variance-inflation factor of an AR(1) residual's mean). White
+    /// residuals count fully; a residual that is still a smooth, structured signal
+    /// counts as few samples, so an information criterion on it does not take a
+    /// structured misfit for thousands of independent observations.
+    pub fn effective_samples(&self, sim: &[Vec<f64>]) -> f64 {
+        let n = self.train.len();
+        (0..sim.len())
+            .map(|c| {
+                let r: Vec<f64> = self
+                    .train
+                    .iter()
+                    .map(|&i| sim[c][i] - self.measured[c][i])
+                    .collect();
+                let m = r.iter().sum::<f64>() / n as f64;
+                let var: f64 = r.iter().map(|v| (v - m).powi(2)).sum();
+                let cov: f64 = r.windows(2).map(|w| (w[0] - m) * (w[1] - m)).sum();
+                let rho = if var > 0.0 {
+                    (cov / var).clamp(0.0, 0.999)
+                } else {
+                    0.0
+                };
+                n as f64 * (1.0 - rho) / (1.0 + rho)
+            })
+            .sum()
     }
 
     /// Simulations run so far.
@@ -630,15 +760,21 @@ pub(super) fn ssr(r: &[f64]) -> f64 {
     r.iter().map(|v| v * v).sum()
 }
 
-/// `model` with the measured inputs of `config` from `data` (sampling step `dt` [s]):
-/// torque channels as table loads, speed channels as servo drives (their stiffness from
-/// the nominal model `spec`, so that a changed parameter does not change the servo).
+/// The step a file gives, else the data step `dt` [s] (before [`super::step`] chooses).
+fn config_step(identify: &Option<IdentifySpec>, dt: f64) -> f64 {
+    identify.as_ref().and_then(|c| c.step_s).unwrap_or(dt)
+}
+
+/// `model` with the measured inputs of `config` from `data`: torque channels as table
+/// loads, speed channels as servo drives (their stiffness from the nominal model
+/// `spec`, so that a changed parameter does not change the servo, and the integration
+/// step `h_s` [s], which sets their default servo frequency).
 fn with_inputs(
     mut model: TorsionalSpec,
     spec: &TorsionalSpec,
     config: &IdentifySpec,
     data: &Bundle,
-    dt: f64,
+    h_s: f64,
 ) -> Result<TorsionalSpec> {
     model.identify = None;
     let nominal = &mut model;
@@ -652,8 +788,7 @@ fn with_inputs(
         }
         let values: Vec<f64> = col.iter().map(|v| v * inp.scale).collect();
         if inp.channel.starts_with("speed:") {
-            let h = config.step_s.unwrap_or(dt);
-            let f = inp.servo_hz.unwrap_or(1.0 / (std::f64::consts::PI * h));
+            let f = inp.servo_hz.unwrap_or(1.0 / (std::f64::consts::PI * h_s));
             if !(f > 0.0 && f.is_finite()) {
                 return Err(Error::param(
                     format!("identify.inputs `{}`.servo_hz", inp.channel),

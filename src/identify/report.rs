@@ -124,6 +124,9 @@ fn markdown(r: &Report, plots: &[(String, String)]) -> String {
         "{} simulations, {:.1} s wall.\n\n## Error before and after (NRMSE, % of the measured range)\n",
         r.simulations, r.wall_s
     );
+    if let Some(st) = &r.step {
+        let _ = writeln!(s, "Integration: {}.\n", st.summary());
+    }
     let _ = writeln!(
         s,
         "| channel | nominal | identified | held out: nominal | held out: identified |\n|---|---|---|---|---|"

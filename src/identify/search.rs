@@ -157,6 +157,7 @@ pub fn identify(
         let r_train = pb.residuals(&current, &pb.train);
         let r_hold = pb.residuals(&current, &pb.hold);
         let (ssr0, hold0) = (ssr(&r_train), ssr(&r_hold));
+        let hold0_rescaled = pb.rescaled_holdout_ssr(&current);
         let (lines, _) = analyse(&current, &base)?;
         // candidates
         let mut cands: Vec<(Effect, Bounds)> = Vec::new();
@@ -319,11 +320,18 @@ pub fn identify(
                 let h1 = ssr(&pb.residuals(&sim, &pb.hold));
                 let k = fe[0].parameters.len() as f64;
                 let dbic = n_res * (ssr0 / (2.0 * fit.cost).max(1e-300)).ln() - k * n_res.ln();
+                // the same with the residuals' effective count after the fit
+                let sim_train: Vec<Vec<f64>> = sim.clone();
+                let n_eff = pb.effective_samples(&sim_train).max(1.0);
+                let dbic_eff = n_eff * (ssr0 / (2.0 * fit.cost).max(1e-300)).ln() - k * n_eff.ln();
                 Some(CandidateScore {
                     effect: fe[0].clone(),
                     cost: fit.cost,
                     delta_bic: dbic,
                     holdout_improvement: Some(1.0 - h1 / hold0.max(1e-300)),
+                    holdout_over_rescaled: Some(1.0 - h1 / hold0_rescaled.max(1e-300)),
+                    effective_samples: Some(n_eff),
+                    delta_bic_effective: Some(dbic_eff),
                     bounds: b.clone(),
                     sd: fit.sd.clone(),
                 })
@@ -337,6 +345,9 @@ pub fn identify(
                 delta_bic: n_res * (ssr0 / (2.0 * cost).max(1e-300)).ln()
                     - e.parameters.len() as f64 * n_res.ln(),
                 holdout_improvement: None,
+                holdout_over_rescaled: None,
+                effective_samples: None,
+                delta_bic_effective: None,
                 bounds: b.clone(),
                 sd: vec![],
             });
@@ -345,7 +356,9 @@ pub fn identify(
             .iter()
             .find(|s| {
                 s.delta_bic > 10.0
+                    && s.delta_bic_effective.unwrap_or(0.0) > 10.0
                     && s.holdout_improvement.unwrap_or(0.0) >= pb.config.min_holdout_improvement
+                    && s.holdout_over_rescaled.unwrap_or(0.0) >= pb.config.min_holdout_improvement
             })
             .cloned();
         rounds.push(scores);
@@ -449,6 +462,7 @@ pub fn identify(
         signatures_before,
         signatures_after,
         damping_estimates: pb.damping_estimates.clone(),
+        step: pb.step.clone(),
         simulations: pb.simulations(),
         wall_s: wall.elapsed().as_secs_f64(),
         series: ReportSeries {

@@ -3,8 +3,8 @@
 //!
 //! The true model (the nominal one with an effect switched on) is driven by the given
 //! input samples and integrated by adaptive Dormand-Prince at a tight tolerance
-//! (identify itself uses the trapezoidal rule at the data step, so integrator and
-//! step differ), sampled `oversample` times finer than the data. Each output passes a
+//! (identify itself uses the trapezoidal rule at its own verified step, so the
+//! integrators differ), sampled `oversample` times finer than the data. Each output passes a
 //! first-order low-pass sensor filter (`tau = 1 / (2 pi filter_hz)`, discretised
 //! exactly for piecewise-constant input), is decimated to the data step, and gets
 //! Gaussian noise of `noise_fraction` times the channel's standard deviation

@@ -130,9 +130,23 @@ pub struct IdentifySpec {
     /// The last fraction of the record held out (default 0.3).
     #[serde(default = "default_hold_out")]
     pub hold_out_fraction: f64,
-    /// Integration step [s] (default: the data's sampling step).
+    /// Integration step [s]; a given step is checked by step halving and refused when
+    /// it fails ([`crate::identify::step`]). Without it, `step` decides.
     #[serde(default)]
     pub step_s: Option<f64>,
+    /// How the step is chosen when `step_s` is not given (default `data`).
+    #[serde(default)]
+    pub step: StepPolicy,
+    /// Bandwidth of the sensors [Hz]: every simulated output passes the first-order
+    /// low-pass `tau y' + y = x`, `tau = 1 / (2 pi f)`, before it is compared with the
+    /// data (the measurement chain is part of the model: encoders and torque
+    /// transducers filter what they report). Default: none.
+    #[serde(default)]
+    pub sensor_filter_hz: Option<f64>,
+    /// The step-halving check's tolerance, as a fraction of each channel's noise floor
+    /// estimated from the data (default 0.3; [`crate::identify::step`]).
+    #[serde(default = "default_halving_tolerance")]
+    pub halving_tolerance: f64,
     /// Effects added at most (default 3).
     #[serde(default = "default_max_effects")]
     pub max_effects: usize,
@@ -153,6 +167,9 @@ pub struct IdentifySpec {
 fn default_hold_out() -> f64 {
     0.3
 }
+fn default_halving_tolerance() -> f64 {
+    0.3
+}
 fn default_max_effects() -> usize {
     3
 }
@@ -164,6 +181,21 @@ fn default_samples() -> usize {
 }
 fn one() -> f64 {
     1.0
+}
+
+/// How identify chooses its integration step without `step_s`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StepPolicy {
+    /// The data's sampling step, checked by step halving: the check's result is
+    /// reported (and printed when it fails) but the step is kept. The default for now:
+    /// with `verified`, a backlash case of `tests/identify.rs` gains a spurious torque
+    /// ripple at an intermodulation line (see docs/identify.md).
+    #[default]
+    Data,
+    /// Proposed from the model's natural frequencies and searched by step halving
+    /// ([`crate::identify::step`]).
+    Verified,
 }
 
 /// A measured input: channel `channel` times `scale` applied on `inertia`. A

@@ -91,6 +91,16 @@ pub fn run(
             ch, r.nrmse_before[ch], r.nrmse_after[ch]
         );
     }
+    if let Some(st) = &r.step {
+        println!("{}", st.summary());
+        if !st.passed() {
+            println!(
+                "warning: the step fails the step-halving check: the integration error is not small \
+                 against the data's noise, and a fitted effect may be making up for it; \
+                 `step = \"verified\"` in [identify] chooses a step that passes (docs/identify.md)"
+            );
+        }
+    }
     if r.effects.is_empty() {
         println!("effects added: none");
     }
