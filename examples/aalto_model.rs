@@ -61,7 +61,10 @@ fn main() -> gearflex::error::Result<()> {
         .map(|a| a.iter().filter_map(|x| x.as_f64()).collect())
         .unwrap_or_default();
     println!("wrote {}", file.display());
-    println!("{:>4} {:>14} {:>14} {:>10}", "mode", "gearflex [Hz]", "OpenTorsion", "rel. diff");
+    println!(
+        "{:>4} {:>14} {:>14} {:>10}",
+        "mode", "gearflex [Hz]", "OpenTorsion", "rel. diff"
+    );
     for (i, (a, b)) in f.iter().zip(&ot).enumerate() {
         let d = if i == 0 { f64::NAN } else { a / b - 1.0 };
         println!("{i:>4} {a:>14.6} {b:>14.6} {d:>10.1e}");
