@@ -172,6 +172,32 @@ fn adds_nothing_to_noise_alone() {
     assert!(r.effects.is_empty(), "{:?}", r.effects);
 }
 
+/// Noise alone sampled at 1 kHz (4 s; a 1 kHz noise-only set once produced a
+/// 5.23 N m ripple at 320 Hz on another model): the verified step is an eighth of the
+/// data step and nothing is added.
+#[test]
+fn adds_nothing_to_noise_alone_at_1_khz() {
+    let spec = nominal();
+    let (n, dt) = (4001, 1e-3);
+    let data = synthesize(
+        &spec,
+        &demo_inputs(&spec, n, dt).unwrap(),
+        &SyntheticSettings {
+            dt_s: dt,
+            ..SyntheticSettings::default()
+        },
+    )
+    .unwrap();
+    let r = identify(&spec, &data, &IdentifySettings::default()).unwrap();
+    let step = r.step.as_ref().unwrap();
+    eprintln!("{}\n{}", step.summary(), r.stop_reason);
+    // the demo's 482.8 Hz mode at dt = 1 ms: omega dt = 3.03, six substeps for
+    // omega h <= 0.5, rounded up to eight
+    assert!((step.step_s - dt / 8.0).abs() < 1e-12, "{step:?}");
+    assert!(step.passed(), "{step:?}");
+    assert!(r.effects.is_empty(), "{:?}", r.effects);
+}
+
 #[test]
 #[ignore]
 fn adds_nothing_to_noise_alone_with_every_kind() {
@@ -552,14 +578,16 @@ fn the_verified_step_and_the_sensor_filter_match_the_high_fidelity_path() {
         let r = pb.residuals(&sim, &pb.train);
         (r.iter().map(|v| v * v).sum::<f64>() / r.len() as f64).sqrt()
     };
-    let plain = Problem::new(&spec, &data).unwrap();
+    let mut at_data_step = spec.clone();
+    at_data_step.identify.as_mut().unwrap().step = StepPolicy::Data;
+    let plain = Problem::new(&at_data_step, &data).unwrap();
     let check = plain.step.clone().unwrap();
     eprintln!("data step: {}", check.summary());
     assert!(!check.passed(), "{check:?}");
     let r_plain = rms(&plain);
     let mut modelled = spec.clone();
     let id = modelled.identify.as_mut().unwrap();
-    id.step = StepPolicy::Verified;
+    assert_eq!(id.step, StepPolicy::Verified, "the default");
     id.sensor_filter_hz = Some(1000.0);
     let pb = Problem::new(&modelled, &data).unwrap();
     let check = pb.step.clone().unwrap();

@@ -38,7 +38,10 @@
 //!    on the held-out window, a small friction fitted to the chaotic rattle left
 //!    after a backlash was found gains 8.7 %, and the true effects gain 84-99 %; 10 %
 //!    of the squared error (5 % of the rms) separates them;
-//! 5. repeats until nothing is accepted or `max_effects` are in, then refits
+//! 5. repeats until nothing is accepted or `max_effects` are in, or until the
+//!    residual is within twice the model's own unpredictability (the change of its
+//!    outputs when the step is halved: chaos or integration error, which no effect
+//!    can explain), then refits
 //!    everything together and reports the error before and after.
 //!
 //! Residuals are scaled per channel by the channel's standard deviation on the
@@ -148,6 +151,12 @@ pub struct Report {
     /// where the data allow one (see [`Problem::energy_damping_estimate`]): the start
     /// of that inertia's viscous-damping candidate.
     pub damping_estimates: std::collections::BTreeMap<String, f64>,
+    /// Per round (as tried): the training residual's rms and the model's own
+    /// unpredictability, the rms change of its outputs when the step is halved, both
+    /// over the channels' sd [-].
+    pub predictability: Vec<[f64; 2]>,
+    /// Why the search stopped.
+    pub stop_reason: String,
     /// The integration step and its step-halving check ([`step`]).
     pub step: Option<step::StepCheck>,
     /// Simulations run.

@@ -267,6 +267,14 @@ impl Problem {
         self.run(&s, n, self.step_s)
     }
 
+    /// The outputs of the model with `effects` over the whole record at the step `h_s`
+    /// [s] instead of the chosen one (its speed inputs' servos unchanged): the
+    /// model's own predictability, compared with the chosen step's run.
+    pub fn simulate_at_step(&self, effects: &[Effect], h_s: f64) -> Result<Vec<Vec<f64>>> {
+        let s = self.model_with(effects)?;
+        self.run(&s, self.data.time_s.len(), h_s)
+    }
+
     /// The nominal model's outputs over the whole record at the step `h_s` [s], its
     /// speed inputs' servos tuned for the step `servo_h_s` [s] (the step-halving check
     /// compares two steps on the same model).

@@ -127,6 +127,7 @@ fn markdown(r: &Report, plots: &[(String, String)]) -> String {
     if let Some(st) = &r.step {
         let _ = writeln!(s, "Integration: {}.\n", st.summary());
     }
+    let _ = writeln!(s, "Search stopped: {}.\n", r.stop_reason);
     let _ = writeln!(
         s,
         "| channel | nominal | identified | held out: nominal | held out: identified |\n|---|---|---|---|---|"

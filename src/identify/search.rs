@@ -148,6 +148,8 @@ pub fn identify(
     let mut rounds = Vec::new();
     let mut found_effects: Vec<FoundEffect> = Vec::new();
     let n_res = (pb.train.len() * pb.config.outputs.len()) as f64;
+    let mut predictability: Vec<[f64; 2]> = Vec::new();
+    let mut stop_reason = format!("max_effects ({}) reached", pb.config.max_effects);
     for _round in 0..pb.config.max_effects {
         let base: Vec<Effect> = calibrated_effects
             .iter()
@@ -157,6 +159,28 @@ pub fn identify(
         let r_train = pb.residuals(&current, &pb.train);
         let r_hold = pb.residuals(&current, &pb.hold);
         let (ssr0, hold0) = (ssr(&r_train), ssr(&r_hold));
+        // the model's own predictability: the same model at half the step
+        let half = pb.simulate_at_step(&base, 0.5 * pb.step_s)?;
+        let floor = ssr(&r_train
+            .iter()
+            .zip(pb.residuals(&half, &pb.train))
+            .map(|(a, b)| a - b)
+            .collect::<Vec<_>>());
+        let (rms_res, rms_floor) = (
+            (ssr0 / r_train.len() as f64).sqrt(),
+            (floor / r_train.len() as f64).sqrt(),
+        );
+        predictability.push([rms_res, rms_floor]);
+        if rms_res < PREDICTABILITY_FACTOR * rms_floor {
+            stop_reason = format!(
+                "the residual (rms {rms_res:.3e} of the channels' sd) is within \
+                 {PREDICTABILITY_FACTOR} x the model's own unpredictability (rms {rms_floor:.3e}: the \
+                 change of its outputs when the step is halved): what is left cannot be \
+                 matched sample by sample (a chaotic response such as a rattling backlash, or \
+                 integration error), so no further effect is tried"
+            );
+            break;
+        }
         let hold0_rescaled = pb.rescaled_holdout_ssr(&current);
         let (lines, _) = analyse(&current, &base)?;
         // candidates
@@ -362,7 +386,10 @@ pub fn identify(
             })
             .cloned();
         rounds.push(scores);
-        let Some(best) = best else { break };
+        let Some(best) = best else {
+            stop_reason = "no candidate passed the acceptance tests".into();
+            break;
+        };
         let best_box = best.bounds.clone();
         // refit everything found so far with the new effect (the calibrated
         // parameters too), each in its own box, then keep the refit values
@@ -463,6 +490,8 @@ pub fn identify(
         signatures_after,
         damping_estimates: pb.damping_estimates.clone(),
         step: pb.step.clone(),
+        predictability,
+        stop_reason,
         simulations: pb.simulations(),
         wall_s: wall.elapsed().as_secs_f64(),
         series: ReportSeries {
@@ -473,6 +502,15 @@ pub fn identify(
         },
     })
 }
+
+/// A round's search stops when the residual's rms is below this many times the
+/// model's own unpredictability (its outputs' change when the step is halved): for a
+/// chaotic response, two runs of the same model at two steps differ as much as the
+/// model and the data do, each a realisation of the same statistics (measured on
+/// the backlash case of `tests/identify.rs` with the verified step: residual
+/// 0.05-0.10 of the sd, halving change 0.05-0.07), so an effect fitted there takes up
+/// chaos; the factor 2 leaves room for the scatter of both estimates.
+const PREDICTABILITY_FACTOR: f64 = 2.0;
 
 /// Candidates fitted fully in a round (after the screening).
 const FULL_FITS: usize = 3;

@@ -24,7 +24,7 @@
 //!    `sigma = sqrt(mean((y_(i+1) - 2 y_i + y_(i-1))^2) / 6) / sd_c` (white noise of
 //!    variance `s^2` gives second differences of variance `6 s^2`; signal curvature
 //!    at the sampling rate only raises it).
-//! 3. **Search** (`step = "verified"`; the default `step = "data"` keeps the data
+//! 3. **Search** (`step = "verified"`, the default; `step = "data"` keeps the data
 //!    step and only reports its check). From `h_0`: while the check fails, halve (down to `dt / 512`); once
 //!    it passes, try twice the step while that stays at or below `dt` and passes too
 //!    (the halving check, not the proposal, decides whether the stiff modes are
@@ -55,7 +55,7 @@ pub struct StepCheck {
     /// The data's sampling step [s].
     pub data_step_s: f64,
     /// `model` (proposed from the natural frequencies, then searched: `step =
-    /// "verified"`), `data` (the data step, checked only: the default) or `user`
+    /// "verified"`, the default), `data` (the data step, checked only) or `user`
     /// (`identify.step_s`, checked, refused when it fails).
     pub source: String,
     /// The nominal model's highest natural frequency at or below the data's Nyquist

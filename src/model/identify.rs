@@ -134,7 +134,7 @@ pub struct IdentifySpec {
     /// it fails ([`crate::identify::step`]). Without it, `step` decides.
     #[serde(default)]
     pub step_s: Option<f64>,
-    /// How the step is chosen when `step_s` is not given (default `data`).
+    /// How the step is chosen when `step_s` is not given (default `verified`).
     #[serde(default)]
     pub step: StepPolicy,
     /// Bandwidth of the sensors [Hz]: every simulated output passes the first-order
@@ -188,13 +188,12 @@ fn one() -> f64 {
 #[serde(rename_all = "snake_case")]
 pub enum StepPolicy {
     /// The data's sampling step, checked by step halving: the check's result is
-    /// reported (and printed when it fails) but the step is kept. The default for now:
-    /// with `verified`, a backlash case of `tests/identify.rs` gains a spurious torque
-    /// ripple at an intermodulation line (see docs/identify.md).
-    #[default]
+    /// reported (and printed when it fails) but the step is kept (the behaviour before
+    /// the check existed).
     Data,
     /// Proposed from the model's natural frequencies and searched by step halving
     /// ([`crate::identify::step`]).
+    #[default]
     Verified,
 }
 

@@ -101,6 +101,7 @@ pub fn run(
             );
         }
     }
+    println!("search stopped: {}", r.stop_reason);
     if r.effects.is_empty() {
         println!("effects added: none");
     }
