@@ -579,17 +579,19 @@ fn the_verified_step_and_the_sensor_filter_match_the_high_fidelity_path() {
         (r.iter().map(|v| v * v).sum::<f64>() / r.len() as f64).sqrt()
     };
     let mut at_data_step = spec.clone();
-    at_data_step.identify.as_mut().unwrap().step = StepPolicy::Data;
+    let id = at_data_step.identify.as_mut().unwrap();
+    id.step = StepPolicy::Data;
+    id.sensor_filter_hz = None;
     let plain = Problem::new(&at_data_step, &data).unwrap();
     let check = plain.step.clone().unwrap();
     eprintln!("data step: {}", check.summary());
     assert!(!check.passed(), "{check:?}");
     let r_plain = rms(&plain);
-    let mut modelled = spec.clone();
-    let id = modelled.identify.as_mut().unwrap();
+    // the demo model as committed: the default step policy and its declared sensors
+    let id = spec.identify.as_ref().unwrap();
     assert_eq!(id.step, StepPolicy::Verified, "the default");
-    id.sensor_filter_hz = Some(1000.0);
-    let pb = Problem::new(&modelled, &data).unwrap();
+    assert_eq!(id.sensor_filter_hz, Some(1000.0));
+    let pb = Problem::new(&spec, &data).unwrap();
     let check = pb.step.clone().unwrap();
     eprintln!("verified: {}", check.summary());
     assert!(check.passed(), "{check:?}");
@@ -604,4 +606,29 @@ fn the_verified_step_and_the_sensor_filter_match_the_high_fidelity_path() {
     let beyond = |x: f64| (x * x - 1e-4).max(0.0).sqrt();
     assert!(r < 0.011, "{r}");
     assert!(beyond(r_plain) > 2.0 * beyond(r), "{r_plain} vs {r}");
+}
+
+/// A measured input is mapped to an inertia by `inputs`, so its channel need not name a
+/// model element (a dynamometer's `torque:dyno` on the load inertia; a dummy element
+/// used to be needed); a data column that is neither an input nor a model element is
+/// still refused by name.
+#[test]
+fn an_input_channel_need_not_name_a_model_element() {
+    use gearflex::identify::Problem;
+    let mut spec = nominal();
+    spec.identify.as_mut().unwrap().inputs[1].channel = "torque:dyno".into();
+    let mut data = data_of(&spec);
+    assert!(
+        data.names.iter().any(|n| n == "torque:dyno"),
+        "{:?}",
+        data.names
+    );
+    Problem::new(&spec, &data).unwrap();
+    data.names.push("torque:nothing".into());
+    data.columns.push(data.columns[0].clone());
+    let e = Problem::new(&spec, &data).err().unwrap().to_string();
+    assert!(
+        e.contains("torque:nothing") && e.contains("no element"),
+        "{e}"
+    );
 }

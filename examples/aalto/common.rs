@@ -1,3 +1,4 @@
+#![allow(dead_code)] // each example that includes this file uses part of it
 //! The Aalto test bench's published model and its logs, shared by the
 //! `aalto_baseline` and `aalto_identify` examples (the data stay outside the
 //! repository).

@@ -83,6 +83,9 @@ pub struct CandidateScore {
     pub effective_samples: Option<f64>,
     /// The BIC gain with that count in place of the raw one (the acceptance test).
     pub delta_bic_effective: Option<f64>,
+    /// Parameters that ended on a bound of their box in the full fit (such a
+    /// candidate is not accepted).
+    pub at_bound: Vec<String>,
     /// The bounds it was screened and fitted in.
     #[serde(skip)]
     bounds: Bounds,
@@ -109,6 +112,9 @@ pub struct FoundEffect {
     pub holdout_improvement: f64,
     /// Residual lines it explains (their labels before).
     pub explained_lines: Vec<residual::ResidualLine>,
+    /// Parameters on a bound of their box (a declared parameter is kept and flagged;
+    /// a searched effect there is not accepted).
+    pub at_bound: Vec<String>,
     /// Other candidates of its round that explain the data nearly as well (a BIC
     /// gain within 1 % of its own, fitted fully): where the data cannot tell the
     /// locations or kinds apart, for example two shafts in series with a light

@@ -56,6 +56,9 @@ pub struct Problem {
     pub(super) sims: AtomicUsize,
 }
 
+/// Periods of a torque ripple the training window must hold at least.
+pub(super) const MIN_RIPPLE_PERIODS: f64 = 2.0;
+
 /// Samples a data bundle must have for identify.
 pub const MIN_SAMPLES: usize = 200;
 
@@ -108,7 +111,15 @@ impl Problem {
             }
             _ => true,
         };
-        data.check_channels(known)?;
+        // an input channel is the data's (a dynamometer's `torque:dyno`): `inputs`
+        // maps it to an inertia, so it need not name a model element
+        let is_input = |q: &str, e: &str| {
+            config
+                .inputs
+                .iter()
+                .any(|i| i.channel == format!("{q}:{e}"))
+        };
+        data.check_channels(|q, e| is_input(q, e) || known(q, e))?;
         // uniform sampling from t = 0
         let t = &data.time_s;
         let n = t.len();
@@ -401,6 +412,11 @@ impl Problem {
             .sum()
     }
 
+    /// Samples of the training simulations (to the last training index).
+    pub(super) fn train_len(&self) -> usize {
+        self.train_len
+    }
+
     /// Simulations run so far.
     pub fn simulations(&self) -> usize {
         self.sims.load(Ordering::Relaxed)
@@ -609,10 +625,14 @@ impl Problem {
                 b
             }
             EffectKind::TorqueRipple => {
+                // within 1.5 bins of its line, and at least two periods in the training
+                // window (slower is a trend, which the spectrum does not resolve as a
+                // line: a 0.18 Hz "ripple" fitted to a 0.7 s window was a false alarm)
                 let df = 1.0 / (self.data.time_s[self.train_len - 1]).max(1e-9);
+                let f_lo = (freq_hz - 1.5 * df).max(MIN_RIPPLE_PERIODS * df);
                 Bounds::new(
-                    vec![0.0, 0.0, freq_hz],
-                    vec![-inputs_max, -inputs_max, (freq_hz - 1.5 * df).max(0.0)],
+                    vec![0.0, 0.0, freq_hz.max(f_lo)],
+                    vec![-inputs_max, -inputs_max, f_lo],
                     vec![inputs_max, inputs_max, freq_hz + 1.5 * df],
                     vec![0.01 * inputs_max, 0.01 * inputs_max, freq_hz.max(1.0)],
                 )
@@ -750,6 +770,23 @@ impl Bounds {
         }
     }
 
+    /// Names (from `names`) of the parameters of `values` that sit on a bound of the
+    /// box: within `1e-6` of its width from `lo` or `hi`. A fit that ends there has
+    /// not found an interior optimum: the data ask for a value the box excludes (a
+    /// stiffness scale at 0.1 x), or for no effect at all (a friction at 0).
+    pub(super) fn at_bound(&self, values: &[f64], names: &[&str]) -> Vec<String> {
+        values
+            .iter()
+            .zip(self.lo.iter().zip(&self.hi))
+            .zip(names)
+            .filter(|((v, (lo, hi)), _)| {
+                let tol = 1e-6 * (*hi - *lo).abs();
+                *hi > *lo && ((*v - *lo).abs() <= tol || (*hi - *v).abs() <= tol)
+            })
+            .map(|(_, n)| n.to_string())
+            .collect()
+    }
+
     /// With `points` log-spaced screening values from `a` to `b`.
     pub(super) fn with_grid(mut self, a: f64, b: f64, points: usize) -> Self {
         self.grid = (0..points)
@@ -860,4 +897,29 @@ fn with_inputs(
         }
     }
     Ok(model)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parameters_on_their_box_bounds_are_named() {
+        let b = Bounds::new(
+            vec![1.0, 0.0],
+            vec![0.1, 0.0],
+            vec![10.0, 5.0],
+            vec![1.0, 1.0],
+        );
+        assert!(b.at_bound(&[1.0, 2.0], &["scale", "c"]).is_empty());
+        assert_eq!(b.at_bound(&[0.1, 2.0], &["scale", "c"]), vec!["scale"]);
+        assert_eq!(
+            b.at_bound(&[0.1 + 5e-6, 5.0], &["scale", "c"]),
+            vec!["scale", "c"]
+        );
+        // 1e-4 of the width inside is not on it
+        assert!(b
+            .at_bound(&[10.0 - 1e-3, 0.001], &["scale", "c"])
+            .is_empty());
+    }
 }

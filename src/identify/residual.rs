@@ -70,13 +70,7 @@ impl Kinematics {
             .and_then(|m| m.modes())
             .map(|(f, _)| f.into_iter().filter(|f| *f > 0.5).collect())
             .unwrap_or_default();
-        let rotation_hz: Vec<(String, f64)> = spec
-            .inertias
-            .iter()
-            .filter_map(|j| {
-                mean_speed(&j.name).map(|w| (j.name.clone(), w.abs() / std::f64::consts::TAU))
-            })
-            .collect();
+        let rotation_hz = rotation_frequencies(spec, mean_speed);
         let meshes = spec
             .meshes
             .iter()
@@ -120,6 +114,66 @@ impl Kinematics {
         }
         "fixed line".into()
     }
+}
+
+/// Mean rotation frequency of every inertia the model's kinematics reach from the
+/// measured ones, `(inertia, |mean omega| / 2 pi [Hz])` in the model's order: a
+/// measured mean speed where there is one, else propagated along geared shafts
+/// (`omega_b = ratio omega_a`), rigid gear pairs (`omega_driven = ratio omega_driver`)
+/// and meshes (`omega_driven = omega_driver r_driver / r_driven`, the base radii),
+/// breadth first from the measured inertias (the first speed to reach an inertia
+/// wins; clutches and frictions do not carry speed). Without this, the orders of an
+/// unmeasured shaft were never labelled, and a run-out line of an intermediate shaft
+/// was taken for a fixed line.
+pub fn rotation_frequencies(
+    spec: &TorsionalSpec,
+    mean_speed: &dyn Fn(&str) -> Option<f64>,
+) -> Vec<(String, f64)> {
+    let n = spec.inertias.len();
+    let index = |name: &str| spec.inertias.iter().position(|j| j.name == name);
+    // (a, b, omega_b / omega_a)
+    let mut links: Vec<(usize, usize, f64)> = Vec::new();
+    for sh in &spec.shafts {
+        if let (Some(a), Some(b)) = (index(&sh.between[0]), index(&sh.between[1])) {
+            links.push((a, b, sh.ratio));
+        }
+    }
+    for g in &spec.gears {
+        if let (Some(a), Some(b)) = (index(&g.driver), index(&g.driven)) {
+            links.push((a, b, g.ratio));
+        }
+    }
+    for m in &spec.meshes {
+        if let (Some(a), Some(b)) = (index(&m.driver), index(&m.driven)) {
+            if m.driven_base_radius_m > 0.0 {
+                links.push((a, b, m.driver_base_radius_m / m.driven_base_radius_m));
+            }
+        }
+    }
+    let mut speed: Vec<Option<f64>> = spec.inertias.iter().map(|j| mean_speed(&j.name)).collect();
+    let mut queue: std::collections::VecDeque<usize> =
+        (0..n).filter(|&i| speed[i].is_some()).collect();
+    while let Some(i) = queue.pop_front() {
+        let w = speed[i].expect("queued with a speed");
+        for &(a, b, r) in &links {
+            let (other, w_other) = if a == i {
+                (b, w * r)
+            } else if b == i && r != 0.0 {
+                (a, w / r)
+            } else {
+                continue;
+            };
+            if speed[other].is_none() {
+                speed[other] = Some(w_other);
+                queue.push_back(other);
+            }
+        }
+    }
+    spec.inertias
+        .iter()
+        .zip(speed)
+        .filter_map(|(j, w)| w.map(|w| (j.name.clone(), w.abs() / std::f64::consts::TAU)))
+        .collect()
 }
 
 /// The `count` largest peaks of the residual spectrum of each channel above
@@ -206,5 +260,60 @@ pub fn signature(channel: &str, time_s: &[f64], model: &[f64], measured: &[f64])
         amplitude_dependence,
         reversal_delay_s,
         autocorrelation,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unmeasured_speeds_follow_from_the_kinematics() {
+        // motor -> input shaft -> pinion (r 20 mm) = mesh = wheel (r 50 mm) -> output
+        // shaft -> hub, a geared shaft of ratio 0.5 to a flywheel; only the motor's
+        // speed measured (100 rad/s): pinion 100, wheel 100 * 0.02 / 0.05 = 40, hub
+        // 40, flywheel 20 rad/s; an inertia joined by nothing gets none
+        let spec = TorsionalSpec::parse(
+            r#"
+name = "k"
+inertias = [
+  { name = "motor", inertia_kg_m2 = 0.05 }, { name = "pinion", inertia_kg_m2 = 0.002 },
+  { name = "wheel", inertia_kg_m2 = 0.012 }, { name = "hub", inertia_kg_m2 = 0.02 },
+  { name = "flywheel", inertia_kg_m2 = 0.3 }, { name = "loose", inertia_kg_m2 = 0.1 },
+]
+shafts = [
+  { name = "input", between = ["motor", "pinion"], stiffness_nm_per_rad = 3.0e3 },
+  { name = "output", between = ["wheel", "hub"], stiffness_nm_per_rad = 6.0e3 },
+  { name = "geared", between = ["hub", "flywheel"], stiffness_nm_per_rad = 8.0e3, ratio = 0.5 },
+]
+meshes = [
+  { name = "gears", driver = "pinion", driven = "wheel", driver_base_radius_m = 0.02,
+    driven_base_radius_m = 0.05, stiffness_n_per_m = 2.0e7 },
+]
+"#,
+            "k.toml",
+        )
+        .unwrap();
+        let f = rotation_frequencies(&spec, &|n| (n == "motor").then_some(100.0));
+        let at = |n: &str| {
+            f.iter()
+                .find(|(m, _)| m == n)
+                .map(|x| x.1 * std::f64::consts::TAU)
+        };
+        for (n, w) in [
+            ("motor", 100.0),
+            ("pinion", 100.0),
+            ("wheel", 40.0),
+            ("hub", 40.0),
+            ("flywheel", 20.0),
+        ] {
+            assert!((at(n).unwrap() - w).abs() < 1e-9, "{n}: {:?}", at(n));
+        }
+        assert_eq!(at("loose"), None);
+        // a measured speed downstream takes the reverse direction: the flywheel at
+        // 20 rad/s gives the motor 100
+        let f = rotation_frequencies(&spec, &|n| (n == "flywheel").then_some(-20.0));
+        let w = f.iter().find(|(m, _)| m == "motor").unwrap().1 * std::f64::consts::TAU;
+        assert!((w - 100.0).abs() < 1e-9, "{w}");
     }
 }

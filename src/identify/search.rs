@@ -136,9 +136,11 @@ pub fn identify(
         }
         let (fitted, fit) = pb.fit(&[], &free, &boxes, 20)?;
         let mut k = 0;
-        for e in &fitted {
+        for (e, b) in fitted.iter().zip(&boxes) {
             let n = e.parameters.len();
-            calibrated.push(found(e, &fit.sd[k..k + n], 0.0, 0.0, vec![]));
+            let mut f = found(e, &fit.sd[k..k + n], 0.0, 0.0, vec![]);
+            f.at_bound = b.at_bound(&e.parameters, e.kind.parameter_names());
+            calibrated.push(f);
             k += n;
         }
         calibrated_effects = fitted;
@@ -190,7 +192,12 @@ pub fn identify(
         by_prominence.sort_by(|a, b| b.prominence.total_cmp(&a.prominence));
         // torque ripples at the strongest lines that neither the kinematics nor the
         // inputs explain
-        for l in by_prominence.iter().filter(|l| l.label == "fixed line") {
+        let df_train = 1.0 / pb.data.time_s[pb.train_len() - 1].max(1e-9);
+        for l in by_prominence
+            .iter()
+            .filter(|l| l.label == "fixed line")
+            .filter(|l| l.frequency_hz >= super::problem::MIN_RIPPLE_PERIODS * df_train)
+        {
             if ripple_f.iter().all(|f| (f - l.frequency_hz).abs() > 0.5) && ripple_f.len() < 2 {
                 ripple_f.push(l.frequency_hz);
             }
@@ -356,6 +363,7 @@ pub fn identify(
                     holdout_over_rescaled: Some(1.0 - h1 / hold0_rescaled.max(1e-300)),
                     effective_samples: Some(n_eff),
                     delta_bic_effective: Some(dbic_eff),
+                    at_bound: b.at_bound(&fe[0].parameters, fe[0].kind.parameter_names()),
                     bounds: b.clone(),
                     sd: fit.sd.clone(),
                 })
@@ -372,6 +380,7 @@ pub fn identify(
                 holdout_over_rescaled: None,
                 effective_samples: None,
                 delta_bic_effective: None,
+                at_bound: vec![],
                 bounds: b.clone(),
                 sd: vec![],
             });
@@ -380,6 +389,7 @@ pub fn identify(
             .iter()
             .find(|s| {
                 s.delta_bic > 10.0
+                    && s.at_bound.is_empty()
                     && s.delta_bic_effective.unwrap_or(0.0) > 10.0
                     && s.holdout_improvement.unwrap_or(0.0) >= pb.config.min_holdout_improvement
                     && s.holdout_over_rescaled.unwrap_or(0.0) >= pb.config.min_holdout_improvement
@@ -537,6 +547,7 @@ fn found(
         delta_bic,
         holdout_improvement: hold,
         explained_lines: lines,
+        at_bound: vec![],
         alternatives: vec![],
     }
 }
