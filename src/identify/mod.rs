@@ -149,6 +149,9 @@ pub struct Report {
     pub lines_before: Vec<residual::ResidualLine>,
     /// And of the final model.
     pub lines_after: Vec<residual::ResidualLine>,
+    /// What stays unexplained: the final residual's lines with the nearest natural
+    /// frequency and rotation order.
+    pub unexplained: Vec<residual::Unexplained>,
     /// Time-domain signatures, nominal.
     pub signatures_before: Vec<residual::Signature>,
     /// And final.

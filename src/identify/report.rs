@@ -161,6 +161,13 @@ fn markdown(r: &Report, plots: &[(String, String)]) -> String {
                 e.delta_bic,
                 -100.0 * e.holdout_improvement
             );
+            if !e.at_bound.is_empty() {
+                let _ = writeln!(
+                    s,
+                    "  - **on the bound of its box:** {} (the data ask for a value the box excludes)",
+                    e.at_bound.join(", ")
+                );
+            }
             for l in &e.explained_lines {
                 let _ = writeln!(
                     s,
@@ -192,6 +199,27 @@ fn markdown(r: &Report, plots: &[(String, String)]) -> String {
         );
     }
     effect_table(&mut s, &r.effects);
+    let _ = writeln!(s, "\n## What stays unexplained\n");
+    let _ = writeln!(
+        s,
+        "The identified model's strongest residual lines:\n\n| channel | line [Hz] | amplitude | above the floor | label | nearest natural frequency [Hz] | nearest order |\n|---|---|---|---|---|---|---|"
+    );
+    for u in &r.unexplained {
+        let _ = writeln!(
+            s,
+            "| {} | {:.2} | {:.3e} | {:.0} x | {} | {} | {} |",
+            u.line.channel,
+            u.line.frequency_hz,
+            u.line.amplitude,
+            u.line.prominence,
+            u.line.label,
+            u.nearest_natural_hz
+                .map_or("-".into(), |f| format!("{f:.2}")),
+            u.nearest_order
+                .as_ref()
+                .map_or("-".into(), |(n, k)| format!("{k:.2} of {n}"))
+        );
+    }
     let _ = writeln!(s, "\n## Candidate rankings\n");
     for (i, round) in r.rounds.iter().enumerate() {
         let _ = writeln!(s, "Round {}:\n", i + 1);

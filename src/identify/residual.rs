@@ -35,6 +35,50 @@ pub struct ResidualLine {
     pub label: String,
 }
 
+/// A line of the final model's residual: what stays unexplained, with what is near it.
+#[derive(Debug, Clone, Serialize)]
+pub struct Unexplained {
+    /// The line with its label.
+    pub line: ResidualLine,
+    /// The model's natural frequency nearest to it [Hz] (None: the model has none).
+    pub nearest_natural_hz: Option<f64>,
+    /// The inertia whose rotation it is nearest to an integer order of, with the order
+    /// `f / f_rot` [-] (None without rotation frequencies).
+    pub nearest_order: Option<(String, f64)>,
+}
+
+/// Each line of `lines` with the nearest natural frequency and the rotation order
+/// nearest an integer (orders 0.5 to 50 of the rotation frequencies `kin` knows).
+pub fn unexplained(lines: &[ResidualLine], kin: &Kinematics) -> Vec<Unexplained> {
+    lines
+        .iter()
+        .map(|l| {
+            let f = l.frequency_hz;
+            let nearest_natural_hz = kin
+                .natural_hz
+                .iter()
+                .copied()
+                .min_by(|a, b| (a - f).abs().total_cmp(&(b - f).abs()));
+            let nearest_order = kin
+                .rotation_hz
+                .iter()
+                .filter(|(_, fr)| *fr > 0.0)
+                .map(|(n, fr)| (n.clone(), f / fr))
+                .filter(|(_, k)| (0.5..=50.0).contains(k))
+                .min_by(|a, b| {
+                    (a.1 - a.1.round())
+                        .abs()
+                        .total_cmp(&(b.1 - b.1.round()).abs())
+                });
+            Unexplained {
+                line: l.clone(),
+                nearest_natural_hz,
+                nearest_order,
+            }
+        })
+        .collect()
+}
+
 /// Time-domain signatures of one channel's residual.
 #[derive(Debug, Clone, Serialize)]
 pub struct Signature {
@@ -294,6 +338,27 @@ meshes = [
             "k.toml",
         )
         .unwrap();
+        // what stays unexplained: a line at 31 Hz next to natural frequencies 18, 28
+        // and 118 Hz is nearest 28 Hz; with the pinion at 10 Hz and the wheel at 4 Hz
+        // it is order 3.1 of the pinion (7.75 of the wheel is further from an integer)
+        let kin = Kinematics {
+            natural_hz: vec![18.0, 28.0, 118.0],
+            rotation_hz: vec![("pinion".into(), 10.0), ("wheel".into(), 4.0)],
+            meshes: vec![],
+        };
+        let line = ResidualLine {
+            channel: "torque:input".into(),
+            frequency_hz: 31.0,
+            amplitude: 1.0,
+            prominence: 10.0,
+            label: kin.label(31.0, 0.5),
+        };
+        let u = &unexplained(&[line], &kin)[0];
+        assert_eq!(u.line.label, "fixed line");
+        assert_eq!(u.nearest_natural_hz, Some(28.0));
+        let (n, k) = u.nearest_order.clone().unwrap();
+        assert!(n == "pinion" && (k - 3.1).abs() < 1e-12, "{n} {k}");
+
         let f = rotation_frequencies(&spec, &|n| (n == "motor").then_some(100.0));
         let at = |n: &str| {
             f.iter()

@@ -37,7 +37,11 @@ pub fn identify(
     let nrmse_holdout_before = pb.nrmse(&sim0, split, n_all);
     let analyse = |sim: &[Vec<f64>],
                    effects: &[Effect]|
-     -> Result<(Vec<residual::ResidualLine>, Vec<residual::Signature>)> {
+     -> Result<(
+        Vec<residual::ResidualLine>,
+        Vec<residual::Signature>,
+        Vec<residual::Unexplained>,
+    )> {
         let model = pb.model_with(effects)?;
         let mean_speed = |name: &str| -> Option<f64> {
             let c = pb
@@ -73,9 +77,10 @@ pub fn identify(
                 )
             })
             .collect();
-        Ok((lines, sigs))
+        let unexplained = residual::unexplained(&lines, &kin);
+        Ok((lines, sigs, unexplained))
     };
-    let (lines_before, signatures_before) = analyse(&sim0, &[])?;
+    let (lines_before, signatures_before, _) = analyse(&sim0, &[])?;
 
     // declared equivalent parameters
     // effects in the model with the bounds they were fitted in (kept, so that a
@@ -184,7 +189,7 @@ pub fn identify(
             break;
         }
         let hold0_rescaled = pb.rescaled_holdout_ssr(&current);
-        let (lines, _) = analyse(&current, &base)?;
+        let (lines, _, _) = analyse(&current, &base)?;
         // candidates
         let mut cands: Vec<(Effect, Bounds)> = Vec::new();
         let mut ripple_f: Vec<f64> = Vec::new();
@@ -482,7 +487,7 @@ pub fn identify(
         .chain(&accepted)
         .cloned()
         .collect();
-    let (lines_after, signatures_after) = analyse(&current, &all)?;
+    let (lines_after, signatures_after, unexplained) = analyse(&current, &all)?;
     Ok(Report {
         model: spec.name.clone(),
         data: data.source.clone(),
@@ -500,6 +505,7 @@ pub fn identify(
         signatures_after,
         damping_estimates: pb.damping_estimates.clone(),
         step: pb.step.clone(),
+        unexplained,
         predictability,
         stop_reason,
         simulations: pb.simulations(),

@@ -102,6 +102,14 @@ pub fn run(
         }
     }
     println!("search stopped: {}", r.stop_reason);
+    for c in r.calibrated.iter().filter(|c| !c.at_bound.is_empty()) {
+        println!(
+            "warning: calibrated {} at {} is on the bound of its box ({}): the data ask for a value the box excludes",
+            c.kind.name(),
+            c.location,
+            c.at_bound.join(", ")
+        );
+    }
     if r.effects.is_empty() {
         println!("effects added: none");
     }
