@@ -118,3 +118,31 @@ fn the_lower_layers_do_not_reach_up() {
         }
     }
 }
+
+/// Files split along their stages: none in `src/` over 700 lines (the one-model
+/// issue's rule, so that a stage reads in one sitting).
+#[test]
+fn no_source_file_is_over_700_lines() {
+    let mut stack = vec![std::path::PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/src"
+    ))];
+    let mut long = Vec::new();
+    let mut files = 0;
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().and_then(|x| x.to_str()) == Some("rs") {
+                files += 1;
+                let n = std::fs::read_to_string(&p).unwrap().lines().count();
+                if n > 700 {
+                    long.push(format!("{} ({n} lines)", p.display()));
+                }
+            }
+        }
+    }
+    assert!(files > 100, "{files} files");
+    assert!(long.is_empty(), "over 700 lines: {long:?}");
+}

@@ -49,6 +49,7 @@
 
 pub mod effects;
 pub mod equation_error;
+mod fitting;
 mod problem;
 pub mod report;
 pub mod residual;
@@ -60,7 +61,7 @@ pub use crate::model::identify::{IdentifySpec, InputSpec, ParameterSpec};
 use effects::{Effect, EffectKind};
 use serde::Serialize;
 
-use problem::Bounds;
+use fitting::Bounds;
 pub use problem::Problem;
 pub use search::{identify, IdentifySettings};
 

@@ -2,7 +2,8 @@
 //! acceptance and the joint refit (see the module doc of [`crate::identify`]).
 
 use super::effects::{Effect, EffectKind};
-use super::problem::{gear_teeth, ssr, Bounds, Problem};
+use super::fitting::Bounds;
+use super::problem::{gear_teeth, ssr, Problem};
 use super::{residual, CandidateScore, FoundEffect, Report, ReportSeries};
 use crate::error::{Error, Result};
 use crate::signal::bundle::Bundle;

@@ -3,6 +3,7 @@
 pub mod bearing;
 pub mod body_compliance;
 pub mod builder;
+pub mod checks;
 pub mod fe_body;
 pub mod full_body;
 pub mod mesh_spring;

@@ -43,6 +43,7 @@ use std::collections::HashMap;
 use std::rc::Rc;
 
 mod hybrid;
+mod jacobian;
 use hybrid::{mesh_force, Element, Ev, Hybrid, Lock, ModeData};
 
 /// Which integrator.
