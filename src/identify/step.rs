@@ -21,9 +21,10 @@
 //!    error of `y_h` itself is about `4/3 e_c`). The step passes when
 //!    `e_c <= tol_c = max(halving_tolerance * sigma_c, 1e-4)` for every channel, where
 //!    `sigma_c` is the channel's noise floor estimated from the data:
-//!    `sigma = sqrt(mean((y_(i+1) - 2 y_i + y_(i-1))^2) / 6) / sd_c` (white noise of
-//!    variance `s^2` gives second differences of variance `6 s^2`; signal curvature
-//!    at the sampling rate only raises it).
+//!    `sigma = median(|y_(i+1) - 2 y_i + y_(i-1)|) / (0.6745 sqrt 6) / sd_c` (white
+//!    noise of variance `s^2` gives second differences of variance `6 s^2`; the median
+//!    ignores sparse impacts, and smooth signal curvature at the sampling rate only
+//!    raises it).
 //! 3. **Search** (`step = "verified"`, the default; `step = "data"` keeps the data
 //!    step and only reports its check). From `h_0`: while the check fails, halve (down to `dt / 512`); once
 //!    it passes, try twice the step while that stays at or below `dt` and passes too
@@ -73,17 +74,23 @@ pub struct StepCheck {
     pub tried: Vec<(f64, f64)>,
 }
 
-/// The noise floor of a uniformly sampled signal `x`: `sqrt(mean(d2^2) / 6)` with
-/// `d2` its second differences (see the module doc) [units of x].
+/// The noise floor of a uniformly sampled signal `x` [units of x]: the robust scale of
+/// its second differences `d2`, `median(|d2|) / (0.6745 sqrt 6)` (for white noise of sd
+/// `s`, `d2` is Gaussian of sd `sqrt(6) s`, whose median absolute value is `0.6745`
+/// of its sd). The median, not the rms, so that sparse impacts (a rattling backlash)
+/// and steep edges do not count as noise: with the rms they raised the floor, and
+/// with it the step check's tolerance, on rattling data.
 pub fn noise_floor(x: &[f64]) -> f64 {
     if x.len() < 3 {
         return 0.0;
     }
-    let s: f64 = x
+    let mut d: Vec<f64> = x
         .windows(3)
-        .map(|w| (w[2] - 2.0 * w[1] + w[0]).powi(2))
-        .sum();
-    (s / (x.len() - 2) as f64 / 6.0).sqrt()
+        .map(|w| (w[2] - 2.0 * w[1] + w[0]).abs())
+        .collect();
+    let mid = d.len() / 2;
+    let (_, m, _) = d.select_nth_unstable_by(mid, f64::total_cmp);
+    *m / (0.674_489_750_196_082 * 6f64.sqrt())
 }
 
 /// The step's proposal `dt / m` from the model's natural frequencies `modes_hz`, and
@@ -285,10 +292,9 @@ mod tests {
     #[test]
     fn the_noise_floor_of_a_smooth_signal_is_its_white_noise() {
         // a 7 Hz sine sampled at 5 kHz plus white noise of sd 0.01: the sine's second
-        // differences have the amplitude (2 pi 7 / 5000)^2 = 7.7e-5, an estimate of
-        // 7.7e-5 / sqrt(2 * 6) = 2.2e-5 on their own, so with the noise the estimate
-        // is the noise's sd (to its sampling error, 1/sqrt(n) ~ 1 %, and the second
-        // differences' correlation, a few per cent more)
+        // differences have the amplitude (2 pi 7 / 5000)^2 = 7.7e-5, so with the noise
+        // the estimate is the noise's sd (to the median's sampling error, about
+        // 1.25 / sqrt(n) ~ 1 %, and the second differences' correlation)
         let mut rng = rand::rngs::StdRng::seed_from_u64(3);
         let noise = Normal::new(0.0, 0.01).unwrap();
         let x: Vec<f64> = (0..20_000)
@@ -298,12 +304,23 @@ mod tests {
             .collect();
         let s = noise_floor(&x);
         assert!((s / 0.01 - 1.0).abs() < 0.03, "{s}");
+        // sparse impacts (every 200th sample, 100 x the noise) leave it: the rms of
+        // the second differences would grow to sqrt(1 + 6 * 1e4 / (200 * 6)) ~ 7 x
+        let spiky: Vec<f64> = x
+            .iter()
+            .enumerate()
+            .map(|(k, v)| if k % 200 == 100 { v + 1.0 } else { *v })
+            .collect();
+        let s2 = noise_floor(&spiky);
+        assert!((s2 / 0.01 - 1.0).abs() < 0.05, "{s2}");
         // without noise it is the curvature only
         let clean: Vec<f64> = (0..20_000)
             .map(|k| (std::f64::consts::TAU * 7.0 * k as f64 / 5000.0).sin())
             .collect();
+        // (the median of |A sin| over a period is A sin(pi/4) = 0.7071 A, so the
+        // estimate is 0.7071 x 7.74e-5 / (0.6745 sqrt 6) = 3.31e-5)
         let c = noise_floor(&clean);
-        assert!((c / 2.235e-5 - 1.0).abs() < 0.01, "{c}");
+        assert!((c / 3.313e-5 - 1.0).abs() < 0.01, "{c}");
     }
 
     #[test]
