@@ -358,8 +358,7 @@ pub fn identify(
                 let k = fe[0].parameters.len() as f64;
                 let dbic = n_res * (ssr0 / (2.0 * fit.cost).max(1e-300)).ln() - k * n_res.ln();
                 // the same with the residuals' effective count after the fit
-                let sim_train: Vec<Vec<f64>> = sim.clone();
-                let n_eff = pb.effective_samples(&sim_train).max(1.0);
+                let n_eff = pb.effective_samples(&sim).max(1.0);
                 let dbic_eff = n_eff * (ssr0 / (2.0 * fit.cost).max(1e-300)).ln() - k * n_eff.ln();
                 Some(CandidateScore {
                     effect: fe[0].clone(),
