@@ -632,3 +632,49 @@ fn an_input_channel_need_not_name_a_model_element() {
         "{e}"
     );
 }
+
+/// Settings of the step check refused by name: a step given in the file that fails
+/// the step-halving check (the data step 2e-4 s on the demo data, measured at 1.76 x
+/// the tolerance) with the measured error, a step above the data step, a tolerance or
+/// a sensor bandwidth that is not positive. A step that passes (1e-4 s) is kept.
+#[test]
+fn identify_step_settings_are_checked_by_name() {
+    use gearflex::identify::Problem;
+    let spec = nominal();
+    let data = data_of(&spec);
+    let with = |f: &dyn Fn(&mut gearflex::identify::IdentifySpec)| {
+        let mut s = spec.clone();
+        f(s.identify.as_mut().unwrap());
+        Problem::new(&s, &data)
+    };
+    let e = with(&|c| c.step_s = Some(DT)).err().unwrap().to_string();
+    assert!(
+        e.contains("identify.step_s") && e.contains("fails the step-halving check"),
+        "{e}"
+    );
+    let e = with(&|c| c.step_s = Some(2.0 * DT))
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        e.contains("identify.step_s") && e.contains("at most the data"),
+        "{e}"
+    );
+    let e = with(&|c| c.halving_tolerance = -1.0)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("identify.halving_tolerance"), "{e}");
+    let e = with(&|c| c.sensor_filter_hz = Some(0.0))
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("identify.sensor_filter_hz"), "{e}");
+    let pb = with(&|c| c.step_s = Some(0.5 * DT)).unwrap();
+    let step = pb.step.unwrap();
+    assert_eq!(step.source, gearflex::identify::step::StepSource::User);
+    assert!(
+        step.passed() && (step.step_s - 0.5 * DT).abs() < 1e-15,
+        "{step:?}"
+    );
+}

@@ -86,6 +86,15 @@ impl Problem {
                 ));
             }
         }
+        if !(config.halving_tolerance > 0.0 && config.halving_tolerance.is_finite()) {
+            return Err(Error::param(
+                "identify.halving_tolerance",
+                format!(
+                    "must be > 0 (a fraction of the noise floor), got {}",
+                    config.halving_tolerance
+                ),
+            ));
+        }
         if config.outputs.is_empty() {
             return Err(Error::param("identify.outputs", "names no channel"));
         }
@@ -214,6 +223,7 @@ impl Problem {
                 Some(((0.5 * lo).min(0.5 * f_top), (2.0 * hi).min(f_top)))
             })
             .unwrap_or((1.0, f_top));
+        let first_step_s = config.step_s.unwrap_or(dt);
         let mut pb = Problem {
             mode_band_hz,
             damping_estimates: Default::default(),
@@ -229,7 +239,7 @@ impl Problem {
             train,
             hold,
             dt_s: dt,
-            step_s: config_step(&spec.identify, dt),
+            step_s: first_step_s,
             step: None,
             sims: AtomicUsize::new(0),
         };
@@ -509,11 +519,6 @@ pub(super) fn gear_teeth(spec: &TorsionalSpec, name: &str) -> Option<f64> {
 
 pub(super) fn ssr(r: &[f64]) -> f64 {
     r.iter().map(|v| v * v).sum()
-}
-
-/// The step a file gives, else the data step `dt` [s] (before [`super::step`] chooses).
-fn config_step(identify: &Option<IdentifySpec>, dt: f64) -> f64 {
-    identify.as_ref().and_then(|c| c.step_s).unwrap_or(dt)
 }
 
 /// `model` with the measured inputs of `config` from `data`: torque channels as table

@@ -193,10 +193,7 @@ fn markdown(r: &Report, plots: &[(String, String)]) -> String {
     }
     let _ = writeln!(s, "\n## Effects added\n");
     if r.effects.is_empty() {
-        let _ = writeln!(
-            s,
-            "None: no candidate passed both tests (BIC gain > 10 and the held-out error down by the margin)."
-        );
+        let _ = writeln!(s, "None: {}.", r.stop_reason);
     }
     effect_table(&mut s, &r.effects);
     let _ = writeln!(s, "\n## What stays unexplained\n");

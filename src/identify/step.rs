@@ -55,10 +55,8 @@ pub struct StepCheck {
     pub step_s: f64,
     /// The data's sampling step [s].
     pub data_step_s: f64,
-    /// `model` (proposed from the natural frequencies, then searched: `step =
-    /// "verified"`, the default), `data` (the data step, checked only) or `user`
-    /// (`identify.step_s`, checked, refused when it fails).
-    pub source: String,
+    /// Where the step came from.
+    pub source: StepSource,
     /// The nominal model's highest natural frequency at or below the data's Nyquist
     /// frequency [Hz] (None when it has none there).
     pub highest_visible_mode_hz: Option<f64>,
@@ -72,6 +70,19 @@ pub struct StepCheck {
     pub noise_floor: BTreeMap<String, f64>,
     /// Every step tried [s] with its worst `halving_error / tolerance` [-].
     pub tried: Vec<(f64, f64)>,
+}
+
+/// Where an identify step came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StepSource {
+    /// Proposed from the natural frequencies, then searched (`step = "verified"`, the
+    /// default).
+    Model,
+    /// The data step, checked only (`step = "data"`).
+    Data,
+    /// `identify.step_s`, checked, refused when it fails.
+    User,
 }
 
 /// The noise floor of a uniformly sampled signal `x` [units of x]: the robust scale of
@@ -159,10 +170,10 @@ pub(super) fn choose(pb: &Problem, modes_hz: &[f64]) -> Result<StepCheck> {
         Ok(r)
     };
     let mut tried = Vec::new();
-    let report = |h: f64, e: Vec<f64>, tried: Vec<(f64, f64)>, source: &str| StepCheck {
+    let report = |h: f64, e: Vec<f64>, tried: Vec<(f64, f64)>, source: StepSource| StepCheck {
         step_s: h,
         data_step_s: dt,
-        source: source.into(),
+        source,
         highest_visible_mode_hz: f_c,
         proposed_step_s: dt / m0 as f64,
         halving_error: channels.iter().cloned().zip(e).collect(),
@@ -201,21 +212,22 @@ pub(super) fn choose(pb: &Problem, modes_hz: &[f64]) -> Result<StepCheck> {
                 ),
             ));
         }
-        return Ok(report(h, e, tried, "user"));
+        return Ok(report(h, e, tried, StepSource::User));
     }
     if pb.config.step == crate::model::identify::StepPolicy::Data {
         // the data step, checked and reported, kept
         let (worst, e) = compare(&run(dt, dt)?, &run(0.5 * dt, dt)?);
         tried.push((dt, worst));
-        return Ok(report(dt, e, tried, "data"));
+        return Ok(report(dt, e, tried, StepSource::Data));
     }
     let mut m = m0;
     let mut coarse = run(dt / m as f64, dt / m as f64)?;
     // refine until the pair (h, h/2) agrees
-    let (mut worst, mut e);
+    let mut e;
     loop {
         let h = dt / m as f64;
         let fine = run(0.5 * h, h)?;
+        let worst;
         (worst, e) = compare(&coarse, &fine);
         tried.push((h, worst));
         if worst <= 1.0 {
@@ -237,8 +249,10 @@ pub(super) fn choose(pb: &Problem, modes_hz: &[f64]) -> Result<StepCheck> {
         // the finer run was made with the coarser step's servos: run it again with its own
         coarse = run(dt / m as f64, dt / m as f64)?;
     }
-    // coarsen while twice the step (at most dt) passes against the one that passed
-    while m % 2 == 0 && tried.len() < 16 {
+    // coarsen while twice the step (at most dt) passes against the one that passed;
+    // not after a refinement, whose twice the step has just failed
+    let refined = m > m0;
+    while !refined && m % 2 == 0 {
         let h2 = 2.0 * dt / m as f64;
         let at_h2 = run(h2, h2)?;
         let at_h = run(0.5 * h2, h2)?;
@@ -248,10 +262,9 @@ pub(super) fn choose(pb: &Problem, modes_hz: &[f64]) -> Result<StepCheck> {
             break;
         }
         m /= 2;
-        (worst, e) = (w2, e2);
+        e = e2;
     }
-    let _ = worst;
-    Ok(report(dt / m as f64, e, tried, "model"))
+    Ok(report(dt / m as f64, e, tried, StepSource::Model))
 }
 
 impl StepCheck {
@@ -272,10 +285,10 @@ impl StepCheck {
              changes `{ch}` by {:.2e} of its sd, {worst:.2} x the tolerance",
             self.step_s,
             self.data_step_s / self.step_s,
-            match self.source.as_str() {
-                "user" => "identify.step_s, checked",
-                "data" => "the data step, checked",
-                _ => "chosen and verified",
+            match self.source {
+                StepSource::User => "identify.step_s, checked",
+                StepSource::Data => "the data step, checked",
+                StepSource::Model => "chosen and verified",
             },
             self.proposed_step_s,
             self.halving_error.get(ch).copied().unwrap_or(0.0),
