@@ -27,8 +27,11 @@
 //!
 //! Error measure: NRMSE = rms(model - measured) / (max - min of measured), per channel.
 //!
-//! Run: `cargo run --release --example aalto_baseline`
+//! Run: `cargo run --release --example aalto_baseline`; `-- --quick` runs the
+//! first 3 s of the `impulse` set only.
 
+#[path = "common/args.rs"]
+mod args;
 #[path = "aalto/common.rs"]
 mod common;
 
@@ -38,12 +41,16 @@ use gearflex::torsional::sim::{simulate, SimSettings};
 use gearflex::torsional::TorsionalSpec;
 use std::path::PathBuf;
 
+/// The span of a quick run [s].
+const QUICK_SPAN_S: f64 = 3.0;
+
 fn main() -> gearflex::error::Result<()> {
+    let args = args::ExampleArgs::parse();
     let Some((dir, published)) = common::open()? else {
         return Ok(());
     };
     let ce = published.external.clone();
-    let out = PathBuf::from("out/aalto_baseline");
+    let out: PathBuf = args.out_dir("aalto_baseline");
     std::fs::create_dir_all(&out).map_err(|e| gearflex::error::Error::Io {
         path: out.display().to_string(),
         source: e,
@@ -52,7 +59,12 @@ fn main() -> gearflex::error::Result<()> {
         "{:<10} {:>10} {:>10} {:>10} {:>10}   mean balance: 1 - (T1 + c0 w)/M",
         "set", "speed 1", "speed 2", "torque 1", "torque 2"
     );
-    for set in ["impulse", "sin", "step", "ice_2000"] {
+    let sets: &[&str] = if args.quick {
+        &["impulse"]
+    } else {
+        &["impulse", "sin", "step", "ice_2000"]
+    };
+    for &set in sets {
         let (sensor, motor) = common::logs(&dir, set)?;
         let rows = sensor.time_s.len();
         // the model, starting in rigid rotation at the first measured speed
@@ -66,8 +78,11 @@ fn main() -> gearflex::error::Result<()> {
             &sensor.time_s,
             sensor.column("c5")?,
         );
-        let t_end =
+        let mut t_end =
             (motor.time_s[motor.time_s.len() - 1]).min(sensor.time_s[rows - 1] - lag) - 1e-3;
+        if args.quick {
+            t_end = t_end.min(QUICK_SPAN_S);
+        }
         let mfile = dir.join(format!("{set}_motor.csv"));
         toml.push_str(&format!(
             "[[loads]]\nkind = \"csv\"\ninertia = \"J0\"\nfile = \"{f}\"\ncolumn = \"c3\"\nheaderless = true\n[[loads]]\nkind = \"csv\"\ninertia = \"J21\"\nfile = \"{f}\"\ncolumn = \"c5\"\nheaderless = true\nscale = -1.0\n",

@@ -10,13 +10,16 @@
 //! Run: `cargo run --release --example aalto_identify [set] [drive]` (set: impulse,
 //! sin, step, ice_2000; default step; drive: `speed` (default), the measured speed 1
 //! imposed on J6 by a servo and the motor torque on J0, or `torque`, the motor torque
-//! alone driving the model open loop).
+//! alone driving the model open loop). `--quick` identifies the first 3 s, with
+//! viscous damping as the only kind.
 //!
 //! Why the speed drive: the driving motor's torque is the output of the bench's own
 //! speed controller. Fed open loop, every small bias of the model (a loss it lacks, a
 //! torque scale) integrates into a speed drift that swamps the rest; with the measured
 //! speed imposed the model need only explain the dynamics between J6 and the load.
 
+#[path = "common/args.rs"]
+mod args;
 #[path = "aalto/common.rs"]
 mod common;
 
@@ -29,8 +32,9 @@ use std::path::PathBuf;
 const DT: f64 = 2e-3;
 
 fn main() -> gearflex::error::Result<()> {
-    let set = std::env::args().nth(1).unwrap_or_else(|| "step".into());
-    let drive = std::env::args().nth(2).unwrap_or_else(|| "speed".into());
+    let args = args::ExampleArgs::parse();
+    let set = args.nth(0).unwrap_or_else(|| "step".into());
+    let drive = args.nth(1).unwrap_or_else(|| "speed".into());
     let (inputs, outputs) = match drive.as_str() {
         "speed" => (
             r#"  { channel = "torque:J0", inertia = "J0" },
@@ -58,9 +62,17 @@ fn main() -> gearflex::error::Result<()> {
         &sensor.time_s,
         sensor.column("c5")?,
     );
-    let t_end = (motor.time_s[motor.time_s.len() - 1])
+    let mut t_end = (motor.time_s[motor.time_s.len() - 1])
         .min(sensor.time_s[sensor.time_s.len() - 1] - lag)
         - 1e-3;
+    if args.quick {
+        t_end = t_end.min(3.0);
+    }
+    let kinds = if args.quick {
+        r#"["viscous_damping"]"#
+    } else {
+        r#"["viscous_damping", "coulomb_friction", "shaft_stiffness", "torque_ripple"]"#
+    };
     // one bundle on the motor log's clock: inputs from the motor log, outputs from
     // the sensor log shifted by the lag
     let n = (t_end / DT) as usize + 1;
@@ -107,7 +119,7 @@ inputs = [
   {{ channel = "torque:J21", inertia = "J21", scale = -1.0 }},
 ]
 outputs = {outputs}
-kinds = ["viscous_damping", "coulomb_friction", "shaft_stiffness", "torque_ripple"]
+kinds = {kinds}
 samples_per_channel = 800
 "#
     ));
@@ -119,7 +131,7 @@ samples_per_channel = 800
             progress: gearflex::io::Reporter::terminal(),
         },
     )?;
-    let out = PathBuf::from(format!("out/aalto_identify/{set}_{drive}"));
+    let out: PathBuf = args.out_dir("aalto_identify").join(format!("{set}_{drive}"));
     write_report(&r, &out)?;
     println!(
         "Aalto bench, set {set}, {drive} drive: {} s at {} ms, sensor lag {lag:.3} s",

@@ -11,6 +11,8 @@
 //! Run: `cargo run --release --example aalto_model`, then for instance
 //! `gearflex modes out/aalto_testbench/aalto_testbench.toml --json`.
 
+#[path = "common/args.rs"]
+mod args;
 #[path = "aalto/common.rs"]
 mod common;
 
@@ -31,10 +33,12 @@ const HEADER: &str = "\
 ";
 
 fn main() -> gearflex::error::Result<()> {
+    // `--quick` is the whole job (it takes milliseconds); it writes under out/quick/
+    let args = args::ExampleArgs::parse();
     let Some((_, published)) = common::open()? else {
         return Ok(());
     };
-    let out = PathBuf::from("out/aalto_testbench");
+    let out: PathBuf = args.out_dir("aalto_testbench");
     let file = out.join("aalto_testbench.toml");
     let text = format!("{HEADER}{}", published.model_toml("aalto_testbench", 0.0));
     std::fs::create_dir_all(&out).map_err(|e| gearflex::error::Error::Io {
@@ -66,8 +70,13 @@ fn main() -> gearflex::error::Result<()> {
         "mode", "gearflex [Hz]", "OpenTorsion", "rel. diff"
     );
     for (i, (a, b)) in f.iter().zip(&ot).enumerate() {
-        let d = if i == 0 { f64::NAN } else { a / b - 1.0 };
-        println!("{i:>4} {a:>14.6} {b:>14.6} {d:>10.1e}");
+        // the rigid mode (0 Hz in both) has no relative difference
+        let d = if i == 0 {
+            "-".to_string()
+        } else {
+            format!("{:.1e}", a / b - 1.0)
+        };
+        println!("{i:>4} {a:>14.6} {b:>14.6} {d:>10}");
     }
     Ok(())
 }

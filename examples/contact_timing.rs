@@ -3,7 +3,11 @@
 //! two-stage seed-001 chain. One process, one run each; the machine is shared, so read
 //! the ratios more than the absolute numbers.
 //!
-//! Run: `cargo run --release --example contact_timing`
+//! Run: `cargo run --release --example contact_timing`; `-- --quick` simulates
+//! 0.01 s instead of 0.2 s per case.
+
+#[path = "common/args.rs"]
+mod args;
 
 use gearflex::contact::{run, Chain, ChainSpec, DriveSpec, RunSettings};
 
@@ -31,6 +35,9 @@ fn report(label: &str, chain: &Chain, duration_s: f64) -> gearflex::error::Resul
 }
 
 fn main() -> gearflex::error::Result<()> {
+    let args = args::ExampleArgs::parse();
+    // simulated per case [s]
+    let span_s = if args.quick { 0.01 } else { 0.2 };
     let mut one = ChainSpec::seed001();
     one.stages.truncate(1);
     one.shafts.truncate(2);
@@ -46,7 +53,7 @@ fn main() -> gearflex::error::Result<()> {
     report(
         "one pair (seed-001 stage 1), 30 rad/s",
         &Chain::new(&one)?,
-        0.2,
+        span_s,
     )?;
     let mut two = ChainSpec::seed001();
     two.drive = DriveSpec::Speed {
@@ -58,7 +65,7 @@ fn main() -> gearflex::error::Result<()> {
     report(
         "seed-001 two-stage chain, 30 rad/s",
         &Chain::new(&two)?,
-        0.2,
+        span_s,
     )?;
     Ok(())
 }

@@ -3,37 +3,56 @@
 //! four bore masters, the pair on ball bearings inside, a 0.5 s run-up window
 //! 4000 -> 9000 rpm per variant, the variants in parallel.
 //!
-//! `cargo run --release --example housing_wall_sweep [-- OUT_DIR]`
+//! `cargo run --release --example housing_wall_sweep [-- OUT_DIR]`; `--quick` runs
+//! the 10 and 50 mm walls over a 0.02 s window without the housing modes (into
+//! out/quick/housing by default; first_housing_mode_hz is then empty).
 //!
 //! Prints per wall: housing DOFs, times, bore stiffness is implicit; maximum
 //! dynamic mesh force, maximum bearing forces, housing modes in the band.
 //! Writes OUT_DIR/wall_sweep.csv and OUT_DIR/wall_sweep.png (default out/housing).
 
-use gearflex::housing::{wall_sweep, Window};
+#[path = "common/args.rs"]
+mod args;
+
+use gearflex::housing::{wall_sweep, Window, HOUSING_MODES};
 use gearflex::signal::plot::{line_plot, Series};
 
 fn main() -> gearflex::error::Result<()> {
-    let out = std::path::PathBuf::from(
-        std::env::args()
-            .nth(1)
-            .unwrap_or_else(|| "out/housing".into()),
-    );
+    let args = args::ExampleArgs::parse();
+    let out = args
+        .nth(0)
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| args.out_dir("housing"));
     std::fs::create_dir_all(&out).map_err(|e| gearflex::error::Error::Io {
         path: out.display().to_string(),
         source: e,
     })?;
-    let walls = [0.010, 0.020, 0.030, 0.040, 0.050];
-    let w = Window::default();
+    let walls: &[f64] = if args.quick {
+        &[0.010, 0.050]
+    } else {
+        &[0.010, 0.020, 0.030, 0.040, 0.050]
+    };
+    let mut w = Window {
+        housing_modes: HOUSING_MODES,
+        ..Window::default()
+    };
+    if args.quick {
+        // the housing modes (an eigenproblem on each unreduced housing) are 2/3 of
+        // a variant's time; the quick run leaves them out
+        w.duration_s = 0.02;
+        w.housing_modes = 0;
+    }
     let bar = indicatif::ProgressBar::new_spinner();
     bar.set_message(format!(
-        "{} housings in parallel on {} threads: reduce, modes, {} s run-up each",
+        "{} housings in parallel on {} threads: reduce,{} {} s run-up each",
         walls.len(),
         rayon::current_num_threads(),
+        if w.housing_modes > 0 { " modes," } else { "" },
         w.duration_s
     ));
     bar.enable_steady_tick(std::time::Duration::from_millis(200));
     let t0 = std::time::Instant::now();
-    let res = wall_sweep(&walls, &w)?;
+    let res = wall_sweep(walls, &w)?;
     let total = t0.elapsed().as_secs_f64();
     bar.finish_and_clear();
     println!(
@@ -68,7 +87,7 @@ fn main() -> gearflex::error::Result<()> {
             r.housing_modes_in_band_hz.iter().map(|f| (f * 10.0).round() / 10.0).collect::<Vec<_>>()
         );
         csv += &format!(
-            "{},{},{:.2},{:.2},{:.2},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},\"{}\"\n",
+            "{},{},{:.2},{:.2},{:.2},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{},\"{}\"\n",
             r.wall_m,
             r.housing_dofs,
             r.wall_s[0],
@@ -80,7 +99,10 @@ fn main() -> gearflex::error::Result<()> {
             b("B1_2"),
             b("B2_1"),
             b("B2_2"),
-            r.housing_modes_hz[0],
+            r.housing_modes_hz
+                .first()
+                .map(|f| format!("{f:.3}"))
+                .unwrap_or_default(),
             r.housing_modes_in_band_hz
                 .iter()
                 .map(|f| format!("{f:.1}"))

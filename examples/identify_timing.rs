@@ -9,7 +9,10 @@
 //! simulations, wall and CPU time, and the load average; then the wall-time ratio.
 //!
 //! Run: `cargo run --release --example identify_timing` (about 4 minutes on 2 cores);
-//! `-- --quick` runs 1 s at 5 kHz only.
+//! `-- --quick` runs 1 s at 5 kHz of the no-effect and the ripple cases only.
+
+#[path = "common/args.rs"]
+mod args;
 
 use gearflex::identify::effects::{Effect, EffectKind};
 use gearflex::identify::synthetic::{demo_inputs, synthesize, SyntheticSettings};
@@ -33,7 +36,7 @@ fn load() -> String {
 }
 
 fn main() -> gearflex::error::Result<()> {
-    let quick = std::env::args().any(|a| a == "--quick");
+    let quick = args::ExampleArgs::parse().quick;
     let nominal = TorsionalSpec::load(
         &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/identify_demo.toml"),
     )?;
@@ -42,7 +45,7 @@ fn main() -> gearflex::error::Result<()> {
         location: location.into(),
         parameters,
     };
-    let cases: Vec<(&str, Option<Effect>)> = vec![
+    let mut cases: Vec<(&str, Option<Effect>)> = vec![
         ("none", None),
         (
             "ripple motor 0.30 N m 37 Hz",
@@ -61,6 +64,9 @@ fn main() -> gearflex::error::Result<()> {
             Some(effect(EffectKind::ViscousDamping, "hub", vec![0.05])),
         ),
     ];
+    if quick {
+        cases.truncate(2);
+    }
     let rates: &[(f64, f64)] = if quick {
         &[(5000.0, 1.0)]
     } else {

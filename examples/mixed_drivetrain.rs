@@ -8,7 +8,11 @@
 //! `out/mixed_drivetrain/` (CSV and plots).
 //!
 //! Run: `cargo run --release --example mixed_drivetrain [model.toml] [duration_s]`
-//! (default `models/mixed_dtc_fe_housing.toml`, 0.35 s).
+//! (default `models/mixed_dtc_fe_housing.toml`, 0.35 s); `--quick` simulates 0.07 s
+//! (the clutch closes and slips) into `out/quick/mixed_drivetrain/`.
+
+#[path = "common/args.rs"]
+mod args;
 
 use gearflex::signal::plot::{line_plot, Series};
 use gearflex::torsional::sim::{simulate, SimResult, SimSettings};
@@ -33,13 +37,18 @@ fn mean_std(r: &SimResult, name: &str, a: f64, b: f64) -> (f64, f64) {
 }
 
 fn main() -> gearflex::error::Result<()> {
-    let args: Vec<String> = std::env::args().collect();
+    let args = args::ExampleArgs::parse();
     let path = PathBuf::from(
-        args.get(1)
-            .cloned()
+        args.nth(0)
             .unwrap_or_else(|| "models/mixed_dtc_fe_housing.toml".into()),
     );
-    let duration: f64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(0.35);
+    let duration: f64 = match args.nth(1) {
+        Some(s) => s.parse().map_err(|_| {
+            gearflex::error::Error::param("duration_s (second argument)", format!("`{s}` is not a number"))
+        })?,
+        None if args.quick => 0.07,
+        None => 0.35,
+    };
     let wall = std::time::Instant::now();
     let spec = TorsionalSpec::load(&path)?;
     let block = spec
@@ -97,7 +106,7 @@ fn main() -> gearflex::error::Result<()> {
         let (m, sd) = mean_std(&r, &format!("force:{b}"), t0, t1);
         println!("  bearing {b}: radial force {m:.0} N mean, {sd:.0} N standard deviation");
     }
-    let out = PathBuf::from("out/mixed_drivetrain");
+    let out = args.out_dir("mixed_drivetrain");
     std::fs::create_dir_all(&out).map_err(|e| gearflex::error::Error::Io {
         path: out.display().to_string(),
         source: e,

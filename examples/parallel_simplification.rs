@@ -3,14 +3,19 @@
 //! model (one reserved pair, 8 DOFs) on a common load scenario, with cost and error
 //! side by side. Writes `out/parallel_simplification/` (CSV and plots).
 //!
-//! Run: `cargo run --release --example parallel_simplification [train.toml]`
+//! Run: `cargo run --release --example parallel_simplification [train.toml]`;
+//! `--quick` simulates 0.2 s (the load step at 0.15 s) instead of 1 s.
+
+#[path = "common/args.rs"]
+mod args;
 
 use gearflex::train::compare::{compare, Scenario};
 use gearflex::train::simplify::SimplifyOptions;
 use gearflex::train::{Train, TrainSpec};
 
 fn main() -> gearflex::error::Result<()> {
-    let spec = match std::env::args().nth(1) {
+    let args = args::ExampleArgs::parse();
+    let spec = match args.nth(0) {
         Some(p) => TrainSpec::load(std::path::Path::new(&p))?,
         None => TrainSpec::builtin(),
     };
@@ -23,7 +28,12 @@ fn main() -> gearflex::error::Result<()> {
         train.overall_ratio(),
         train.rated_output_torque_nm()
     );
-    let scenario = Scenario::default();
+    let mut scenario = Scenario::default();
+    if args.quick {
+        scenario.duration_s = 0.2;
+        scenario.settle_s = 0.05;
+        scenario.load_step = Some((0.15, 0.4));
+    }
     let seed002 = SimplifyOptions::default();
     let with_supports = SimplifyOptions {
         support_energy: true,
@@ -59,8 +69,8 @@ fn main() -> gearflex::error::Result<()> {
                     - 1.0)
         );
     }
-    let dir = std::path::Path::new("out/parallel_simplification");
-    for f in cmp.write(dir)? {
+    let dir = args.out_dir("parallel_simplification");
+    for f in cmp.write(&dir)? {
         println!("wrote {}", f.display());
     }
     Ok(())

@@ -8,9 +8,15 @@
 //!
 //!     cargo run --release --example reduced_vs_full
 //!
+//! `-- --quick`: the sweep window only, 1 ms long, Guyan, `cb:10` and `cb-eim:10`
+//! (into `out/quick/reduced_vs_full/`).
+//!
 //! The full model takes ~45 ms per step here (24 000 DOF), so the five
 //! 2000-step windows take about 12 minutes; the reduced models take milliseconds
 //! per window (their set-up, mostly the fixed-interface eigenproblem, seconds).
+#[path = "common/args.rs"]
+mod args;
+
 use gearflex::analysis::runup::{run_modal, RunOutput};
 use gearflex::analysis::sparse_runup::run_sparse;
 use gearflex::system::builder::GearSystem;
@@ -124,12 +130,13 @@ fn df_max(o: &RunOutput) -> f64 {
 }
 
 fn main() -> Result<(), gearflex::error::Error> {
-    let out_dir = std::path::Path::new("out/reduced_vs_full");
+    let args = args::ExampleArgs::parse();
+    let out_dir = &args.out_dir("reduced_vs_full");
     std::fs::create_dir_all(out_dir).map_err(|e| gearflex::error::Error::Io {
         path: out_dir.display().to_string(),
         source: e,
     })?;
-    let windows = [
+    let mut windows = vec![
         ("steady 1000 rpm (mesh 317 Hz)", 1000.0, 1000.0),
         (
             "steady 2000 rpm (mesh 633 Hz, on the 636/651 Hz system modes)",
@@ -144,7 +151,19 @@ fn main() -> Result<(), gearflex::error::Error> {
             8100.0,
         ),
     ];
-    let methods = [
+    // the window's length [s]
+    let duration = if args.quick { "0.001" } else { "0.02" };
+    if args.quick {
+        windows.retain(|w| w.1 != w.2);
+    }
+    // the two Craig-Bampton variants of the sweep plot and the time-step check
+    let (cb, cb_eim) = if args.quick {
+        ("cb:10", "cb-eim:10")
+    } else {
+        ("cb:20", "cb-eim:20")
+    };
+    let quick_methods = ["guyan", cb, cb_eim];
+    let all_methods = [
         "guyan",
         "cb:5",
         "cb:10",
@@ -154,11 +173,16 @@ fn main() -> Result<(), gearflex::error::Error> {
         "cb-eim:20",
         "cb-eim:40",
     ];
+    let methods: &[&str] = if args.quick {
+        &quick_methods
+    } else {
+        &all_methods
+    };
     let mut err_series: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
     let mut csv = String::from("window,model,dofs,setup_s,time_per_step_s,peak_rss_mib,mesh_force_rms_err_vs_static,mesh_force_rms_err,mesh_force_peak_err,bearing_force_rms_err,bearing_force_peak_err,df_max,df_max_full,f1_hz,freq_err_max,freq_missed\n");
     for (wname, n0, n1) in windows {
         let text = SEED004_FE_THIN_TOML
-            .replace("duration_s = 5.0", "duration_s = 0.02")
+            .replace("duration_s = 5.0", &format!("duration_s = {duration}"))
             .replace(
                 "speed_start_rpm = 1000.0",
                 &format!("speed_start_rpm = {n0:.1}"),
@@ -169,7 +193,7 @@ fn main() -> Result<(), gearflex::error::Error> {
             );
         let mut rows: Vec<Row> = Vec::new();
         let mut dt_sensitivity = f64::NAN;
-        for m in methods {
+        for &m in methods {
             let model = ModelFile::parse(
                 &text.replace("method = \"guyan\"", &format!("method = \"{m}\"")),
                 m,
@@ -182,7 +206,7 @@ fn main() -> Result<(), gearflex::error::Error> {
             let out = run_modal(&sys, &cfg, None)?;
             let run = t.elapsed().as_secs_f64();
             let freqs = sys.natural_frequencies_hz()?;
-            if m == "cb-eim:20" {
+            if m == cb_eim {
                 // the time-step error of the shared scheme, for scale: the same
                 // reduced model at dt/2, compared on the dt grid
                 let mut half = cfg.clone();
@@ -293,7 +317,7 @@ fn main() -> Result<(), gearflex::error::Error> {
         err_series.push((format!("{short}, EIM-selected"), eim));
         for r in rows
             .iter()
-            .filter(|r| r.name == "guyan" || r.name == "cb-eim:20")
+            .filter(|r| r.name == "guyan" || r.name == cb_eim)
         {
             let e: Vec<f64> = net(&r.out)
                 .iter()
@@ -306,17 +330,26 @@ fn main() -> Result<(), gearflex::error::Error> {
                 r.name, bands[0], bands[1], bands[2], bands[3], bands[4]
             );
         }
-        println!("time-step error for scale: cb-eim:20 at dt vs dt/2, RMS / static force = {dt_sensitivity:.4}");
+        println!("time-step error for scale: {cb_eim} at dt vs dt/2, RMS / static force = {dt_sensitivity:.4}");
         println!("per-step ratio full / guyan: {:.0}x; full model vs seed 004's ~7 s per time instant: {:.0}x faster", full_row.per_step_s / rows[0].per_step_s, 7.0 / full_row.per_step_s);
         if n0 != n1 {
             let t: Vec<f64> = full_row.out.time_s.clone();
-            let g = net(&rows[0].out);
-            let c20 = net(&rows[3].out);
-            let e20 = net(&rows[6].out);
+            let by_name = |name: &str| {
+                rows.iter()
+                    .find(|r| r.name == name)
+                    .map(|r| net(&r.out))
+                    .expect("the method is in the list")
+            };
+            let g = by_name("guyan");
+            let c20 = by_name(cb);
+            let e20 = by_name(cb_eim);
+            let n_modes = cb.trim_start_matches("cb:");
+            let (label_lowest, label_eim) =
+                (format!("CB {n_modes} lowest"), format!("CB {n_modes} EIM"));
             let p = out_dir.join("sweep_mesh_force.png");
             gearflex::signal::plot::line_plot(
                 &p,
-                "Mesh force in the sweep window: full body vs Guyan vs CB 20 (lowest, EIM) [STAND-IN TVMS]",
+                &format!("Mesh force in the sweep window: full body vs Guyan vs CB {n_modes} (lowest, EIM) [STAND-IN TVMS]"),
                 "time [s]",
                 "mesh force [N]",
                 &[
@@ -331,12 +364,12 @@ fn main() -> Result<(), gearflex::error::Error> {
                         y: &g,
                     },
                     gearflex::signal::plot::Series {
-                        label: "CB 20 lowest",
+                        label: &label_lowest,
                         x: &t,
                         y: &c20,
                     },
                     gearflex::signal::plot::Series {
-                        label: "CB 20 EIM",
+                        label: &label_eim,
                         x: &t,
                         y: &e20,
                     },

@@ -4,12 +4,16 @@
 //!
 //!     cargo run --release --example reduction_timing [REFINE] [N_THETA]
 //!
-//! Defaults: refine 2, 48 elements around (about 130 000 DOF, hex20).
+//! Defaults: refine 2, 48 elements around (about 130 000 DOF, hex20). `--quick`:
+//! refine 1, 24 elements around, and a 0.05 s run-up.
 use gearflex::fe::assembly::SolidAssembly;
 use gearflex::fe::material::Isotropic;
 use gearflex::mesh::generate::{seed004_gear_body, Resolution, Web};
 use gearflex::reduction::{craig_bampton, guyan, CouplingKind, Master};
 use std::time::Instant;
+
+#[path = "common/args.rs"]
+mod args;
 
 fn peak_rss_mib() -> f64 {
     std::fs::read_to_string("/proc/self/status")
@@ -28,14 +32,17 @@ fn peak_rss_mib() -> f64 {
 }
 
 fn main() -> Result<(), gearflex::error::Error> {
-    let refine: usize = std::env::args()
-        .nth(1)
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(2);
-    let n_theta: usize = std::env::args()
-        .nth(2)
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(48);
+    let args = args::ExampleArgs::parse();
+    let number = |i: usize, name: &str, default: usize| -> Result<usize, gearflex::error::Error> {
+        match args.nth(i) {
+            Some(s) => s.parse().map_err(|_| {
+                gearflex::error::Error::param(name, format!("`{s}` is not a whole number"))
+            }),
+            None => Ok(default),
+        }
+    };
+    let refine = number(0, "REFINE (first argument)", if args.quick { 1 } else { 2 })?;
+    let n_theta = number(1, "N_THETA (second argument)", if args.quick { 24 } else { 48 })?;
     let t = Instant::now();
     let mesh = seed004_gear_body(
         Web::Thin,
@@ -70,10 +77,12 @@ fn main() -> Result<(), gearflex::error::Error> {
     println!("craig-bampton 20 modes: -> {} DOF in {t_cb:.2} s (peak RSS so far {:.0} MiB); fixed-interface modes {:.0} .. {:.0} Hz",
         cb.ndof(), peak_rss_mib(), cb.fixed_interface_hz[0], cb.fixed_interface_hz[19]);
     // thin-web run-up with the default body, as the web_flexibility example runs it
-    let model = gearflex::system::model::ModelFile::parse(
-        gearflex::system::model::SEED004_FE_THIN_TOML,
-        "thin",
-    )?;
+    let text = if args.quick {
+        gearflex::system::model::SEED004_FE_THIN_TOML.replace("duration_s = 5.0", "duration_s = 0.05")
+    } else {
+        gearflex::system::model::SEED004_FE_THIN_TOML.to_string()
+    };
+    let model = gearflex::system::model::ModelFile::parse(&text, "thin")?;
     let t = Instant::now();
     let sys = gearflex::system::builder::GearSystem::build(&model)?;
     let t_build = t.elapsed().as_secs_f64();

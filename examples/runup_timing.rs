@@ -3,7 +3,11 @@
 //! effective matrix every step over a 2000-step window; prints the per-step ratio and
 //! the accuracy of truncated modal bases against the full one.
 //!
-//! `cargo run --release --example runup_timing`
+//! `cargo run --release --example runup_timing`; `-- --quick`: a 0.05 s run-up
+//! (5000 steps), a 200-step naive window and 0.02 s of truncation check.
+#[path = "common/args.rs"]
+mod args;
+
 use gearflex::analysis::runup::{run_modal, RunConfig};
 use gearflex::analysis::runup_reference::run_reference;
 use gearflex::job::run_config;
@@ -12,9 +16,13 @@ use gearflex::system::model::{ModelFile, SEED004_TOML};
 use std::time::Instant;
 
 fn main() -> gearflex::error::Result<()> {
+    let quick = args::ExampleArgs::parse().quick;
     let model = ModelFile::parse(SEED004_TOML, "seed004")?;
     let sys = GearSystem::build(&model)?;
-    let (cfg, _) = run_config(&model)?;
+    let (mut cfg, _) = run_config(&model)?;
+    if quick {
+        cfg.duration_s = 0.05;
+    }
     let t = Instant::now();
     let out = run_modal(&sys, &cfg, None)?;
     let full = t.elapsed().as_secs_f64();
@@ -27,7 +35,7 @@ fn main() -> gearflex::error::Result<()> {
     );
 
     // naive: refactorise every step, over a window; also the modal solver on the same window
-    let nwin = 2000;
+    let nwin = if quick { 200 } else { 2000 };
     let win = RunConfig {
         duration_s: nwin as f64 * cfg.dt_s,
         speed_start_rpm: 5000.0,
@@ -51,7 +59,7 @@ fn main() -> gearflex::error::Result<()> {
 
     // truncation: accuracy of the mesh force against the full basis, 0.2 s at 5000 rpm
     let acc = RunConfig {
-        duration_s: 0.2,
+        duration_s: if quick { 0.02 } else { 0.2 },
         ..win.clone()
     };
     let reff = run_modal(&sys, &acc, None)?;

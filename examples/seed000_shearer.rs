@@ -6,7 +6,11 @@
 //! torque ripple, the natural frequencies. Writes `out/seed000/`.
 //!
 //! Run: `cargo run --release --example seed000_shearer [model.toml]`
-//! (default `models/seed000_shearer.toml`; its header lists every assumption).
+//! (default `models/seed000_shearer.toml`; its header lists every assumption);
+//! `--quick` runs the shock case to 2.0 s only, into `out/quick/seed000/`.
+
+#[path = "common/args.rs"]
+mod args;
 
 use gearflex::signal::plot::{line_plot, Series};
 use gearflex::signal::spectrum::{amplitude_near, amplitude_spectrum, peaks};
@@ -46,14 +50,15 @@ fn moving_average(x: &[f64], n: usize) -> Vec<f64> {
 }
 
 fn main() -> gearflex::error::Result<()> {
-    let path = std::env::args()
-        .nth(1)
+    let args = args::ExampleArgs::parse();
+    let path = args
+        .nth(0)
         .map(PathBuf::from)
         .unwrap_or_else(|| {
             PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/seed000_shearer.toml")
         });
     let shock = TorsionalSpec::load(&path)?;
-    let out = PathBuf::from("out/seed000");
+    let out = args.out_dir("seed000");
     std::fs::create_dir_all(&out).map_err(|e| gearflex::error::Error::Io {
         path: out.display().to_string(),
         source: e,
@@ -81,10 +86,16 @@ fn main() -> gearflex::error::Result<()> {
             .join(", ")
     );
 
-    for (spec, duration, win, stable, what) in [
-        (&shock, 3.5, (0.9, 3.4), (2.4, 3.4), "shock"),
-        (&step, 6.0, (0.5, 6.0), (3.0, 6.0), "step"),
-    ] {
+    let cases = if args.quick {
+        // through the shock's peak (1.75 s) and 0.25 s after it
+        vec![(&shock, 2.0, (0.9, 2.0), (1.8, 2.0), "shock")]
+    } else {
+        vec![
+            (&shock, 3.5, (0.9, 3.4), (2.4, 3.4), "shock"),
+            (&step, 6.0, (0.5, 6.0), (3.0, 6.0), "step"),
+        ]
+    };
+    for (spec, duration, win, stable, what) in cases {
         let mut settings = SimSettings::dopri(duration, DT, 1e-8);
         settings.progress = gearflex::io::Reporter::terminal();
         let wall = std::time::Instant::now();

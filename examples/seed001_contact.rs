@@ -7,7 +7,11 @@
 //! Run: `cargo run --release --example seed001_contact [startup|steady|braking|materials|all]`
 //! (about 6 minutes for `all` on this machine; the paper's 50 s steady run and 35 s
 //! braking are shortened to 4 s and braking at 1 s, with the model file's output shaft
-//! stiffened so that they settle; see the printed settings).
+//! stiffened so that they settle; see the printed settings). `--quick` runs the
+//! start-up to 0.25 s only.
+
+#[path = "common/args.rs"]
+mod args;
 
 use gearflex::contact::cross_check::{
     backlash_crossing_time, contact_signals, reverse_peak, speed_ratio, spring_signals,
@@ -73,8 +77,15 @@ fn plot(
 }
 
 fn main() -> gearflex::error::Result<()> {
-    let what = std::env::args().nth(1).unwrap_or_else(|| "all".into());
-    let dir = std::path::Path::new("out/seed001_contact");
+    let args = args::ExampleArgs::parse();
+    let what = args.nth(0).unwrap_or_else(|| {
+        if args.quick {
+            "startup".into()
+        } else {
+            "all".into()
+        }
+    });
+    let dir = &args.out_dir("seed001_contact");
     std::fs::create_dir_all(dir).map_err(|e| gearflex::error::Error::Io {
         path: dir.display().to_string(),
         source: e,
@@ -105,20 +116,22 @@ fn main() -> gearflex::error::Result<()> {
         "seed 001 chain: {} (contact dt {DT} s, spring dt 1e-5 s)",
         base.name
     );
+    // the start-up run [s]; the quick one ends after the negative peak (0.1948 s)
+    let startup_s = if args.quick { 0.25 } else { 0.4 };
     if all || what == "startup" {
         let chain = Chain::new(&base)?;
         let c = contact_signals(
             &chain,
             &RunSettings {
                 sample_every: 5,
-                ..contact_settings(0.4)
+                ..contact_settings(startup_s)
             },
         )?;
         let (s, _) = spring_signals(
             &chain,
             &RunSettings {
                 sample_every: 1,
-                ..spring_settings(0.4)
+                ..spring_settings(startup_s)
             },
         )?;
         println!("\nstart-up, torque drive {:?}:", base.drive);
@@ -157,9 +170,20 @@ fn main() -> gearflex::error::Result<()> {
             "{:<46} {:>12} {:>12.4} {:>12.4}",
             "gear 1 negative peak (2 ms average) [rad/s]", "-0.0878", nc, ns
         );
+        // no reverse motion at all: no time to print
+        let when = |t: f64| {
+            if t.is_finite() {
+                format!("{t:.4}")
+            } else {
+                "none".into()
+            }
+        };
         println!(
-            "{:<46} {:>12} {:>12.4} {:>12.4}",
-            "  at [s]", "0.1948", tnc, tns
+            "{:<46} {:>12} {:>12} {:>12}",
+            "  at [s]",
+            "0.1948",
+            when(tnc),
+            when(tns)
         );
         println!(
             "{:<46} {:>12} {:>12.2} {:>12.2}",

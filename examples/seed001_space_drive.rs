@@ -8,7 +8,11 @@
 //! (default `models/seed001_space_drive.toml`, whose header lists every assumption;
 //! about 40 s: four runs on two threads; Dormand-Prince steps at the tooth contacts'
 //! time scale, ~0.3 us, because it is the integrator that keeps the rattle through the
-//! backlash right; see the README's torsional section).
+//! backlash right; see the README's torsional section). `--quick`: start-up 0.25 s,
+//! steady 0.5 s, 0.5 s after braking, into `out/quick/seed001_space_drive/`.
+
+#[path = "common/args.rs"]
+mod args;
 
 use gearflex::signal::plot::{line_plot, Series};
 use gearflex::torsional::drive::DriveSpec;
@@ -21,10 +25,12 @@ const W0: f64 = 0.10472;
 /// The braking time [s] (the paper brakes at 35 s after a start-up; we start in steady
 /// running, so the 35 s of it are left out).
 const BRAKE_S: f64 = 0.5;
-/// Simulated after braking [s].
+/// Simulated after braking [s] (`--quick`: 0.5 s).
 const AFTER_S: f64 = 6.5;
-/// The steady run [s].
+/// The steady run [s] (`--quick`: 0.5 s, statistics after 0.25 s instead of 1 s).
 const STEADY_S: f64 = 4.0;
+/// The start-up run [s] (`--quick`: 0.25 s, past the negative peak at 0.1948 s).
+const STARTUP_S: f64 = 1.0;
 
 /// A model in steady running at the paper's motor speed: every inertia at its
 /// kinematic speed (ratio 5 x 20), the meshes on their drive flanks, the motor on the
@@ -122,14 +128,21 @@ fn min_in(t: &[f64], x: &[f64], t0: f64, t1: f64) -> (f64, f64) {
 }
 
 fn main() -> gearflex::error::Result<()> {
-    let path = std::env::args()
-        .nth(1)
+    let args = args::ExampleArgs::parse();
+    // the steady run's statistics start at settle_s [s]
+    let (startup_s, steady_s, settle_s, after_s) = if args.quick {
+        (0.25, 0.5, 0.25, 0.5)
+    } else {
+        (STARTUP_S, STEADY_S, 1.0, AFTER_S)
+    };
+    let path = args
+        .nth(0)
         .map(PathBuf::from)
         .unwrap_or_else(|| {
             PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/seed001_space_drive.toml")
         });
     let spec = TorsionalSpec::load(&path)?;
-    let out = PathBuf::from("out/seed001_space_drive");
+    let out = args.out_dir("seed001_space_drive");
     std::fs::create_dir_all(&out).map_err(|e| gearflex::error::Error::Io {
         path: out.display().to_string(),
         source: e,
@@ -151,12 +164,12 @@ fn main() -> gearflex::error::Result<()> {
     let with_spec = steady_state(&spec, true, 0.0, Some(BRAKE_S))?;
     let without_spec = steady_state(&spec, false, 0.0, Some(BRAKE_S))?;
     let runs = std::thread::scope(|sc| {
-        let a = sc.spawn(|| timed(&|| simulate(&spec, &SimSettings::dopri(1.0, 1e-5, 1e-7))));
+        let a = sc.spawn(|| timed(&|| simulate(&spec, &SimSettings::dopri(startup_s, 1e-5, 1e-7))));
         let b = sc.spawn(|| {
             timed(&|| {
                 simulate(
                     &with_spec,
-                    &SimSettings::dopri(BRAKE_S + AFTER_S, 1e-3, 1e-6),
+                    &SimSettings::dopri(BRAKE_S + after_s, 1e-3, 1e-6),
                 )
             })
         });
@@ -164,11 +177,11 @@ fn main() -> gearflex::error::Result<()> {
             timed(&|| {
                 simulate(
                     &without_spec,
-                    &SimSettings::dopri(BRAKE_S + AFTER_S, 1e-3, 1e-6),
+                    &SimSettings::dopri(BRAKE_S + after_s, 1e-3, 1e-6),
                 )
             })
         });
-        let d = timed(&|| simulate(&steady_spec, &SimSettings::dopri(STEADY_S, 1e-3, 1e-6)));
+        let d = timed(&|| simulate(&steady_spec, &SimSettings::dopri(steady_s, 1e-3, 1e-6)));
         [a.join().unwrap(), b.join().unwrap(), c.join().unwrap(), d]
     });
     let [up, with, without, steady] = runs;
@@ -179,9 +192,9 @@ fn main() -> gearflex::error::Result<()> {
         path.display()
     );
     println!(
-        "wall time {:.1} s, four runs on two threads (start-up 1 s: {w_up:.1} s; steady {STEADY_S} s: {w_steady:.1} s; braking {} s: {w_with:.1} / {w_without:.1} s)",
+        "wall time {:.1} s, four runs on two threads (start-up {startup_s} s: {w_up:.1} s; steady {steady_s} s: {w_steady:.1} s; braking {} s: {w_with:.1} / {w_without:.1} s)",
         wall.elapsed().as_secs_f64(),
-        BRAKE_S + AFTER_S
+        BRAKE_S + after_s
     );
 
     // start-up
@@ -198,8 +211,8 @@ fn main() -> gearflex::error::Result<()> {
     let k_hit = t.iter().position(|&x| x >= t_hit).unwrap_or(0);
     let g2_start = first_above(t, g2, 1e-4);
     let g1s = smoothed(t, g1, 2e-3);
-    let (neg, t_neg) = min_in(t, &g1s, t_hit, 1.0);
-    println!("\nstart-up: {torque:e} N m on the motor, both meshes on their coast flanks, 1 s");
+    let (neg, t_neg) = min_in(t, &g1s, t_hit, startup_s);
+    println!("\nstart-up: {torque:e} N m on the motor, both meshes on their coast flanks, {startup_s} s");
     println!("{:<56} {:>12} {:>12}", "", "paper", "gearflex");
     println!(
         "{:<56} {:>12} {:>12.5}",
@@ -248,7 +261,7 @@ fn main() -> gearflex::error::Result<()> {
     let stats = |x: &[f64]| {
         let (mut sum, mut sq, mut cnt, mut hi, mut lo) = (0.0, 0.0, 0.0, f64::MIN, f64::MAX);
         for (tt, w) in ts.iter().zip(x) {
-            if *tt >= 1.0 {
+            if *tt >= settle_s {
                 sum += w;
                 sq += w * w;
                 cnt += 1.0;
@@ -268,7 +281,7 @@ fn main() -> gearflex::error::Result<()> {
         spec.meshes[1].driven_base_radius_m,
     );
     println!(
-        "\nsteady running: motor at {W0} rad/s, 1 N m on the load, mesh stiffness waves, {STEADY_S} s (statistics after 1 s)"
+        "\nsteady running: motor at {W0} rad/s, 1 N m on the load, mesh stiffness waves, {steady_s} s (statistics after {settle_s} s)"
     );
     println!("{:<56} {:>12} {:>12}", "", "paper", "gearflex");
     println!(
@@ -310,7 +323,7 @@ fn main() -> gearflex::error::Result<()> {
         ("without backlash", &without, "3.83"),
     ] {
         let w = r.column("speed:load")?;
-        let (v, at) = min_in(&r.time_s, w, BRAKE_S, BRAKE_S + AFTER_S);
+        let (v, at) = min_in(&r.time_s, w, BRAKE_S, BRAKE_S + after_s);
         peaks.push(at);
         println!(
             "{:<56} {:>12} {:>12.3}",

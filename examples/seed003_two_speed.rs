@@ -5,21 +5,37 @@
 //!
 //! Run: `cargo run --release --example seed003_two_speed [model.toml]`
 //! (default `models/seed003_two_speed.toml`; its header lists every assumption).
+//! `--quick` shifts at 1.5 s and stops at 3 s (into `out/quick/seed003/`).
 
 use gearflex::signal::plot::{line_plot, Series};
 use gearflex::torsional::sim::{simulate, SimSettings};
 use gearflex::torsional::{TorsionalModel, TorsionalSpec};
 use std::path::PathBuf;
 
+#[path = "common/args.rs"]
+mod args;
+
 fn main() -> gearflex::error::Result<()> {
-    let path = std::env::args()
-        .nth(1)
+    let args = args::ExampleArgs::parse();
+    let path = args
+        .nth(0)
         .map(PathBuf::from)
         .unwrap_or_else(|| {
             PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/seed003_two_speed.toml")
         });
-    let spec = TorsionalSpec::load(&path)?;
-    let out = PathBuf::from("out/seed003");
+    let mut spec = TorsionalSpec::load(&path)?;
+    // the shift time and the run's length [s]
+    let (shift_s, end_s) = if args.quick { (1.5, 3.0) } else { (12.5, 25.0) };
+    if args.quick {
+        for c in &mut spec.clutches {
+            for cmd in &mut c.schedule {
+                if cmd.at_s == 12.5 {
+                    cmd.at_s = shift_s;
+                }
+            }
+        }
+    }
+    let out = args.out_dir("seed003");
     std::fs::create_dir_all(&out).map_err(|e| gearflex::error::Error::Io {
         path: out.display().to_string(),
         source: e,
@@ -29,7 +45,7 @@ fn main() -> gearflex::error::Result<()> {
     let first = TorsionalModel::in_state(&spec, &[true, false])?.modes()?.0;
     let flexible: Vec<f64> = first.iter().copied().filter(|f| *f > 1.0).collect();
 
-    let mut settings = SimSettings::dopri(25.0, 1e-3, 1e-8);
+    let mut settings = SimSettings::dopri(end_s, 1e-3, 1e-8);
     settings.progress = gearflex::io::Reporter::terminal();
     let wall = std::time::Instant::now();
     let r = simulate(&spec, &settings)?;
@@ -50,8 +66,8 @@ fn main() -> gearflex::error::Result<()> {
         }
         (si / so, pi * rpm, po * rpm)
     };
-    let (ratio1, in1, out1) = phase(1.0, 12.4);
-    let (ratio2, in2, out2) = phase(13.5, 25.0);
+    let (ratio1, in1, out1) = phase(if args.quick { 0.2 } else { 1.0 }, shift_s - 0.1);
+    let (ratio2, in2, out2) = phase(shift_s + if args.quick { 0.5 } else { 1.0 }, end_s);
     // standstill at the reversals: the input friction stuck
     let mut stuck = Vec::new();
     let mut since = None;
@@ -125,7 +141,7 @@ fn main() -> gearflex::error::Result<()> {
          mesh-stiffness exponents lost in our copy: a shape to compare, not a number)"
     );
     println!(
-        "run: {:.2} s wall for 25 s; {} steps, {} rejected, {} located events, {} hybrid transitions",
+        "run: {:.2} s wall for {end_s} s; {} steps, {} rejected, {} located events, {} hybrid transitions",
         wall,
         r.stats.accepted,
         r.stats.rejected,
@@ -153,7 +169,7 @@ fn main() -> gearflex::error::Result<()> {
     gearflex::io::plot_atomic(&p, |tmp| {
         line_plot(
             tmp,
-            "seed 003 shift test: ring clutch 1 until 12.5 s, then ring clutch 2",
+            &format!("seed 003 shift test: ring clutch 1 until {shift_s} s, then ring clutch 2"),
             "time [s]",
             "speed [rpm]",
             &[
@@ -176,7 +192,7 @@ fn main() -> gearflex::error::Result<()> {
         )
     })?;
     println!(
-        "wrote {} and {}",
+        "wrote {}, {}",
         out.join("torsional.csv").display(),
         p.display()
     );

@@ -9,7 +9,11 @@
 //!   far apart the two runs are.
 //!
 //! Run: `cargo run --release --example torsional_timing` (about a minute).
+//! `-- --quick` simulates 0.5 s of each (the targets are then not checked).
 //! `cargo bench --bench torsional` repeats the seed-000 case ten times.
+
+#[path = "common/args.rs"]
+mod args;
 
 use gearflex::torsional::sim::{simulate, SimSettings};
 use gearflex::torsional::TorsionalSpec;
@@ -62,14 +66,17 @@ support_ratio = 0.02
 }
 
 fn main() -> gearflex::error::Result<()> {
+    let quick = args::ExampleArgs::parse().quick;
+    // simulated [s]: seed 000, the chain
+    let (span_000, span_chain) = if quick { (0.5, 0.5) } else { (6.0, 10.0) };
     let spec = TorsionalSpec::load(
         &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/seed000_shearer.toml"),
     )?;
     let t = Instant::now();
-    let r = simulate(&spec, &SimSettings::dopri(6.0, 1e-4, 1e-8))?;
+    let r = simulate(&spec, &SimSettings::dopri(span_000, 1e-4, 1e-8))?;
     let w000 = t.elapsed().as_secs_f64();
     println!(
-        "seed 000, 6 s with DTC: {w000:.2} s wall (target < 10 s): {} steps, {} rejected, {} voltage-vector changes",
+        "seed 000, {span_000} s with DTC: {w000:.2} s wall (target < 10 s for 6 s): {} steps, {} rejected, {} voltage-vector changes",
         r.stats.accepted,
         r.stats.rejected,
         r.switchings.first().map_or(0, |s| s.1)
@@ -79,7 +86,7 @@ fn main() -> gearflex::error::Result<()> {
     let model = train.complete_model()?;
     let n = model.system.n_dofs();
     let sc = Scenario {
-        duration_s: 10.0,
+        duration_s: span_chain,
         sample_every: 50,
         ..Scenario::default()
     };
@@ -105,7 +112,7 @@ fn main() -> gearflex::error::Result<()> {
     };
     let (dw, dw_rel) = diff(&fine.motor_speed_rad_s, &coarse.motor_speed_rad_s);
     let (dt, dt_rel) = diff(&fine.connecting_torque_nm, &coarse.connecting_torque_nm);
-    println!("torsional-lateral chain, {n} DOF, 10 s simulated (target < 30 s), implicit Newmark-Newton:");
+    println!("torsional-lateral chain, {n} DOF, {span_chain} s simulated (target < 30 s for 10 s), implicit Newmark-Newton:");
     println!(
         "  dt {:e} s: {w_fine:.2} s wall, {} Newton iterations",
         sc.dt_s, fine.newton_iterations

@@ -5,12 +5,22 @@
 //! `natural_frequencies.csv` and `report.txt`, which is also printed.
 //!
 //!     cargo run --release --example web_flexibility [OUT_DIR]
+//!
+//! `--quick`: a 0.1 s run-up over the same speed range, into
+//! `out/quick/web_flexibility/` by default.
+
+#[path = "common/args.rs"]
+mod args;
+
 fn main() {
-    let out = std::env::args()
-        .nth(1)
-        .unwrap_or_else(|| "out/web_flexibility".into());
+    let args = args::ExampleArgs::parse();
+    let out = args
+        .nth(0)
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| args.out_dir("web_flexibility"));
     match gearflex::study::web_flexibility(
-        std::path::Path::new(&out),
+        &out,
+        args.quick.then_some(0.1),
         &gearflex::io::Reporter::terminal(),
     ) {
         Ok(r) => {

@@ -3,11 +3,15 @@
 //! bearing forces.
 //!
 //! ```no_run
-//! use gearflex::housing::{HousedPair, Window};
+//! use gearflex::housing::{HousedPair, Window, HOUSING_MODES};
 //! # fn main() -> gearflex::error::Result<()> {
 //! // the seed-004 pair in a housing with 10 mm walls, Guyan-reduced to its bores
 //! let housed = HousedPair::seed004(0.010)?;
-//! let result = housed.run(&Window::default())?;
+//! let window = Window {
+//!     housing_modes: HOUSING_MODES,
+//!     ..Window::default()
+//! };
+//! let result = housed.run(&window)?;
 //! println!(
 //!     "max dynamic mesh force {:.0} N, B1_1 {:.0} N, housing modes in band {:?} Hz",
 //!     result.max_mesh_force_n,
@@ -48,17 +52,23 @@ pub struct Window {
     pub duration_s: f64,
     /// Time step [s].
     pub dt_s: f64,
+    /// Natural frequencies of the housing alone to compute per variant (0: none).
+    /// They are a separate eigenproblem on the unreduced housing, the costliest
+    /// stage of a variant (about 20 s of the 30 s for a 100 000-DOF housing), so
+    /// only when asked; [`HOUSING_MODES`] is what the wall-sweep example asks for.
+    pub housing_modes: usize,
 }
 
 impl Default for Window {
     /// 0.5 s from 4000 to 9000 rpm at dt = 1e-5 s: the seed-004 pair's main mesh
-    /// resonance lies inside for every wall of 10-50 mm.
+    /// resonance lies inside for every wall of 10-50 mm. No housing modes.
     fn default() -> Self {
         Window {
             speed_start_rpm: 4000.0,
             speed_end_rpm: 9000.0,
             duration_s: 0.5,
             dt_s: 1e-5,
+            housing_modes: 0,
         }
     }
 }
@@ -90,19 +100,20 @@ pub struct HousedResult {
     /// Largest radial force of every bearing in the window [N].
     pub max_bearing_force_n: BTreeMap<String, f64>,
     /// Natural frequencies of the housing alone, feet clamped, bores free [Hz]
-    /// (the lowest [`HOUSING_MODES`]).
+    /// (the lowest [`Window::housing_modes`]; empty when none were asked for).
     pub housing_modes_hz: Vec<f64>,
     /// Those inside the window's mesh-frequency band `z1 n / 60` [Hz].
     pub housing_modes_in_band_hz: Vec<f64>,
     /// Mesh-frequency band of the window [Hz].
     pub mesh_band_hz: [f64; 2],
-    /// Wall times: housing modes, system build (incl. reduction), run-up [s].
+    /// Wall times: housing modes (0 when none were asked for), system build (incl.
+    /// reduction), run-up [s].
     pub wall_s: [f64; 3],
     /// Housing mesh DOFs.
     pub housing_dofs: usize,
 }
 
-/// Housing modes computed per variant.
+/// Housing modes the wall-sweep example computes per variant.
 pub const HOUSING_MODES: usize = 12;
 
 impl HousedPair {
@@ -178,7 +189,11 @@ impl HousedPair {
     /// Build (reduce the housing, assemble) and run one window.
     pub fn run(&self, w: &Window) -> Result<HousedResult> {
         let t0 = std::time::Instant::now();
-        let housing_modes_hz = self.housing_modes_hz(HOUSING_MODES)?;
+        let housing_modes_hz = if w.housing_modes > 0 {
+            self.housing_modes_hz(w.housing_modes)?
+        } else {
+            Vec::new()
+        };
         let t1 = std::time::Instant::now();
         let sys = GearSystem::build(&self.model)?;
         let t2 = std::time::Instant::now();

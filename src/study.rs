@@ -62,8 +62,21 @@ fn probe_index(r: &JobResult, name: &str) -> Result<usize> {
 }
 
 /// Run thick and thin webs, write each case's outputs to `out/<case>/` and the
-/// side-by-side comparison to `out/`.
-pub fn web_flexibility(out: &Path, progress: &crate::io::Reporter) -> Result<WebFlexibility> {
+/// side-by-side comparison to `out/`. `duration_s` shortens the run-up (the same
+/// speed ramp over a shorter time, [s]); `None` runs the built-in models' 5 s.
+pub fn web_flexibility(
+    out: &Path,
+    duration_s: Option<f64>,
+    progress: &crate::io::Reporter,
+) -> Result<WebFlexibility> {
+    if let Some(d) = duration_s {
+        if !(d.is_finite() && d > 0.0) {
+            return Err(Error::param(
+                "duration_s",
+                format!("the run-up's length must be positive and finite, got {d}"),
+            ));
+        }
+    }
     std::fs::create_dir_all(out).map_err(|e| Error::Io {
         path: out.display().to_string(),
         source: e,
@@ -73,7 +86,10 @@ pub fn web_flexibility(out: &Path, progress: &crate::io::Reporter) -> Result<Web
         ("thick", SEED004_FE_THICK_TOML),
         ("thin", SEED004_FE_THIN_TOML),
     ] {
-        let model = ModelFile::parse(text, &format!("<built-in seed004_fe_{web}.toml>"))?;
+        let mut model = ModelFile::parse(text, &format!("<built-in seed004_fe_{web}.toml>"))?;
+        if let (Some(d), Some(run)) = (duration_s, model.run.as_mut()) {
+            run.duration_s = d;
+        }
         let r = run_job_full(&model, &out.join(&model.name), progress)?;
         results.push((web.to_string(), r));
     }

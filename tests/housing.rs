@@ -349,6 +349,7 @@ fn the_library_api_runs_a_housed_pair_and_thinner_walls_soften_the_supports() {
         speed_end_rpm: 3100.0,
         duration_s: 0.02,
         dt_s: 1e-5,
+        housing_modes: gearflex::housing::HOUSING_MODES,
     };
     let thin = coarse(0.012).run(&w).unwrap();
     let thick = coarse(0.04).run(&w).unwrap();
