@@ -159,6 +159,29 @@ fn solid_mesh_commands() {
     }
     let back = gearflex::reduction::export::read_reduced(&red).unwrap();
     assert_eq!(back.ndof(), 22);
+    // without a terminal (here stderr is a pipe) the stages are logged, by name
+    let log = String::from_utf8_lossy(&o.stderr);
+    for stage in [
+        "progress: reading ",
+        "progress: assembling K and M (",
+        "progress: reducing to 3 masters (Craig-Bampton",
+        "progress: writing K.mtx",
+    ] {
+        assert!(log.contains(stage), "no `{stage}` in the log:\n{log}");
+    }
+    // --quiet is accepted by every command, before or after it, and silences the log
+    let o = gf(&[
+        "--quiet",
+        "reduce",
+        msh.to_str().unwrap(),
+        "--masters",
+        "B2_1:rbe2:seat_1,B2_2:rbe2:seat_2,O2:rbe3:base_circle",
+        "--out",
+        red.to_str().unwrap(),
+    ]);
+    assert!(o.status.success() && o.stderr.is_empty(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = gf(&["modes", msh.to_str().unwrap(), "--free", "--quiet"]);
+    assert!(o.status.success() && o.stderr.is_empty(), "{}", String::from_utf8_lossy(&o.stderr));
     // errors: no --free/--bearings, unknown set, missing file, unrestrained masters
     let e = gf(&["modes", msh.to_str().unwrap()]);
     assert!(

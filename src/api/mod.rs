@@ -525,10 +525,29 @@ pub fn reduce_mesh(
     use crate::reduction::{coupling::parse_masters, reduce, Method};
     let method = Method::from_name(method)?;
     let scale = crate::mesh::unit_scale(mesh_unit, "mesh_unit")?;
+    progress.stage(&format!("reading {}", path.display()), 1, "file");
     let mesh = crate::mesh::Mesh::load(path, scale)?;
     let masters = parse_masters(&mesh, masters)?;
-    progress.stage("assembling and reducing", 1, "stage");
+    progress.stage(
+        &format!(
+            "assembling K and M ({} elements, {} DOF)",
+            mesh.elements.len(),
+            mesh.ndof()
+        ),
+        1,
+        "stage",
+    );
     let asm = crate::fe::assembly::SolidAssembly::new(&mesh, material)?;
+    let what = match method {
+        Method::Guyan => "Guyan: ordering, Cholesky of K_ii, static modes".to_string(),
+        Method::CraigBampton(n) => {
+            format!("Craig-Bampton: Cholesky of K_ii, static modes, {n} fixed-interface modes")
+        }
+        Method::CraigBamptonEim(n) => format!(
+            "Craig-Bampton: Cholesky of K_ii, static modes, {n} fixed-interface modes by effective interface mass"
+        ),
+    };
+    progress.stage(&format!("reducing to {} masters ({what})", masters.len()), 1, "stage");
     let body = reduce(&asm, &mesh, &masters, method)?;
     progress.finish();
     Ok(Reduction {

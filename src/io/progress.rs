@@ -155,9 +155,10 @@ impl Reporter {
     }
 }
 
-/// The terminal reporter: an indicatif bar when stderr is a terminal, else a line
-/// `progress: <stage> <done>/<total> <unit> (<pct> %, <elapsed> s, ETA <s> s)` at most
-/// every 5 s.
+/// The terminal reporter: an indicatif bar when stderr is a terminal (a spinner with
+/// the elapsed time for a stage of one unit), else a line `progress: <stage> ...` as
+/// each stage starts and `progress: <stage> <done>/<total> <unit> (<pct> %, <elapsed>
+/// s, ETA <s> s)` at most every 5 s.
 #[derive(Default)]
 struct Terminal {
     inner: Mutex<TerminalState>,
@@ -183,22 +184,44 @@ impl Progress for Terminal {
             st.started = Some(Instant::now());
             st.last_line = None;
             if std::io::stderr().is_terminal() {
-                let b = indicatif::ProgressBar::new(e.total);
-                let template = format!(
-                    "{{msg}} [{{bar:40}}] {{pos}}/{{len}} {}, ETA {{eta}}",
-                    e.unit
-                );
+                // a stage of one unit is work of unknown length: a spinner with its time
+                let (b, template) = if e.total <= 1 {
+                    let b = indicatif::ProgressBar::new_spinner();
+                    b.enable_steady_tick(Duration::from_millis(120));
+                    (b, "{spinner} {msg} ({elapsed})".to_string())
+                } else {
+                    (
+                        indicatif::ProgressBar::new(e.total),
+                        format!(
+                            "{{msg}} [{{bar:40}}] {{human_pos}}/{{human_len}} {}, {{elapsed}}, ETA {{eta}}",
+                            e.unit
+                        ),
+                    )
+                };
                 b.set_style(
                     indicatif::ProgressStyle::with_template(&template)
                         .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
                 );
                 b.set_message(e.stage.to_string());
                 st.bar = Some(b);
+            } else if !e.finished {
+                // a log gets one line as each stage starts, then periodic ones
+                if e.total <= 1 {
+                    eprintln!("progress: {} ...", e.stage);
+                } else {
+                    eprintln!("progress: {} ({} {}) ...", e.stage, e.total, e.unit);
+                }
             }
         }
         if e.finished {
             if let Some(b) = st.bar.take() {
                 b.finish_and_clear();
+            } else if let Some(t0) = st.started {
+                eprintln!(
+                    "progress: {} done, {:.1} s",
+                    e.stage,
+                    t0.elapsed().as_secs_f64()
+                );
             }
             st.started = None;
             return;

@@ -25,6 +25,10 @@ use common::{is_mesh, kind, sets, ModelKind, SolidArgs};
 struct Cli {
     #[command(subcommand)]
     cmd: Cmd,
+    /// No progress output (no bar on a terminal, no `progress:` lines in a log), for
+    /// every command.
+    #[arg(long, global = true)]
+    quiet: bool,
 }
 
 #[derive(Subcommand)]
@@ -40,9 +44,6 @@ enum Cmd {
         /// Output directory.
         #[arg(long, default_value = "out")]
         out: PathBuf,
-        /// No progress bar.
-        #[arg(long)]
-        quiet: bool,
         /// `rapier`: the contact path (3D involute teeth, IMPACT law); `spring`: the
         /// chain's spring model (TVMS + backlash), for the cross-check.
         #[arg(long)]
@@ -252,9 +253,6 @@ enum Cmd {
         /// See --duration-s.
         #[arg(long, default_value_t = 5000.0)]
         rate_hz: f64,
-        /// No progress bar.
-        #[arg(long)]
-        quiet: bool,
     },
     /// Run a model for every point of a parameter grid and write one tidy table,
     /// DIR/sweep.csv: `variant`, one column per grid path, the run's summary figures
@@ -295,11 +293,11 @@ fn main() -> ExitCode {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
     let cli = Cli::parse();
+    let quiet = cli.quiet;
     let r = match cli.cmd {
         Cmd::Run {
             model,
             out,
-            quiet,
             contact: Some(path_kind),
             duration_s,
             step_s,
@@ -312,7 +310,6 @@ fn main() -> ExitCode {
         Cmd::Run {
             model,
             out,
-            quiet,
             duration_s,
             step_s,
             output_step_s,
@@ -347,7 +344,7 @@ fn main() -> ExitCode {
                         return Err(gearflex::error::Error::param("--set", "not available for pair files (`gearflex ste`)"));
                     }
                     not_for("--duration-s", duration_s.is_some(), "a pair is not run in time")?;
-                    ste::run(model.as_deref().unwrap(), &[50.0, 100.0, 250.0], &out, false, &None)
+                    ste::run(model.as_deref().unwrap(), &[50.0, 100.0, 250.0], &out, false, &None, quiet)
                 }
                 Some(ModelKind::Runup) | None => {
                     not_for("--duration-s", duration_s.is_some(), "set its `run.duration_s` (`--set run.duration_s=0.5`)")?;
@@ -367,7 +364,7 @@ fn main() -> ExitCode {
             solid,
             ..
         } if is_mesh(&model) => modes::mesh(
-            &model, json, count, free, bearings, &seats, &clamped, &solid,
+            &model, json, count, free, bearings, &seats, &clamped, &solid, quiet,
         ),
         Cmd::Identify {
             model,
@@ -376,7 +373,6 @@ fn main() -> ExitCode {
             synthesize,
             duration_s,
             rate_hz,
-            quiet,
         } => identify::run(
             &model,
             &data,
@@ -399,7 +395,7 @@ fn main() -> ExitCode {
                 "a gear-pair file holds teeth, not masses: it has no modes. `gearflex run FILE` (or `gearflex ste FILE`) \
                  writes its STE and mesh-stiffness tables; name the table in a drivetrain mesh (`tvms_table`) to get modes",
             )),
-            _ => modes::model(&model, json, count, &s, torsional.then_some(ModelKind::Drivetrain)),
+            _ => modes::model(&model, json, count, &s, torsional.then_some(ModelKind::Drivetrain), quiet),
         }),
         Cmd::Ste {
             pair,
@@ -407,14 +403,14 @@ fn main() -> ExitCode {
             out,
             json,
             body_model,
-        } => ste::run(&pair, &torques, &out, json, &body_model),
+        } => ste::run(&pair, &torques, &out, json, &body_model, quiet),
         Cmd::Reduce {
             mesh,
             masters,
             method,
             out,
             solid,
-        } => reduce::run(&mesh, &masters, &method, &out, &solid),
+        } => reduce::run(&mesh, &masters, &method, &out, &solid, quiet),
         Cmd::Mesh {
             body,
             out,
@@ -441,6 +437,7 @@ fn main() -> ExitCode {
             element_size_m,
             layers,
             &housing_spec,
+            quiet,
         ),
         Cmd::Simplify {
             train,
@@ -462,9 +459,10 @@ fn main() -> ExitCode {
                 duration_s,
                 dt_s,
                 &out,
+                quiet,
             )
         }
-        Cmd::Sweep(a) => sweep::run(&a),
+        Cmd::Sweep(a) => sweep::run(&a, quiet),
         Cmd::Example { name, list } => {
             if list {
                 for n in gearflex::api::builtin_names() {

@@ -18,6 +18,7 @@ pub fn run(
     element_size_m: f64,
     layers: usize,
     housing_spec: &Option<PathBuf>,
+    quiet: bool,
 ) -> Result<()> {
     use gearflex::fe::element::ElementKind;
     use gearflex::mesh::generate::{block, seed004_gear_body, Resolution, Web};
@@ -33,6 +34,7 @@ pub fn run(
             ))
         }
     };
+    let bar = super::common::busy(&format!("generating the {body} mesh"), quiet);
     let m = match web {
         Some(None) => {
             let spec = match &housing_spec {
@@ -80,6 +82,7 @@ pub fn run(
             )?
         }
     };
+    bar.stage(&format!("writing {}", out.display()));
     let text = match out.extension().and_then(|e| e.to_str()) {
         Some("msh") => gearflex::mesh::gmsh::write(&m),
         Some("inp") => gearflex::mesh::abaqus::write(&m),
@@ -91,6 +94,7 @@ pub fn run(
         }
     };
     gearflex::io::write_text_atomic(out, &text)?;
+    bar.finish();
     println!(
         "wrote {} ({} nodes, {} elements, {} DOF, metres)",
         out.display(),

@@ -1,7 +1,7 @@
 //! `gearflex modes`: natural frequencies of a system model, a torsional model (per
 //! clutch state) or a solid mesh.
 
-use super::common::{spinner, SolidArgs};
+use super::common::{busy, SolidArgs};
 use gearflex::error::Result;
 use std::path::{Path, PathBuf};
 
@@ -54,6 +54,7 @@ pub fn mesh(
     seats: &[String],
     clamped: &[String],
     solid: &SolidArgs,
+    quiet: bool,
 ) -> Result<()> {
     if !free && !bearings && clamped.is_empty() {
         Err(gearflex::error::Error::param(
@@ -61,7 +62,7 @@ pub fn mesh(
             "for a mesh, say --free, --bearings or --clamped SETS",
         ))
     } else {
-        let bar = spinner("assembling and solving the eigenproblem", json);
+        let bar = busy("assembling and solving the eigenproblem", quiet || json);
         let r = mesh_modes(
             model.as_ref().unwrap(),
             solid,
@@ -70,7 +71,7 @@ pub fn mesh(
             clamped,
             count.unwrap_or(12),
         );
-        bar.finish_and_clear();
+        bar.finish();
         r.map(|f| {
             print_sets(
                 &[gearflex::api::ModeSet {
@@ -93,6 +94,7 @@ pub fn model(
     count: Option<usize>,
     sets: &super::common::Sets,
     expect: Option<gearflex::model::kind::ModelKind>,
+    quiet: bool,
 ) -> Result<()> {
     use gearflex::api::Model;
     let m = match model {
@@ -109,9 +111,9 @@ pub fn model(
     }
     let m = m.with_changes_from(sets, "--set")?;
     // assembly can take seconds (FE bodies are meshed and reduced): say so
-    let bar = spinner("assembling the model and solving the eigenproblem", json);
+    let bar = busy("assembling the model and solving the eigenproblem", quiet || json);
     let states = m.modes(count);
-    bar.finish_and_clear();
+    bar.finish();
     let states = states?;
     print_sets(&states, json);
     Ok(())

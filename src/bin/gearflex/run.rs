@@ -122,14 +122,13 @@ pub fn contact(
         spec.name
     );
     let signals = if kind == "rapier" {
-        let bar = if quiet {
-            indicatif::ProgressBar::hidden()
-        } else {
-            indicatif::ProgressBar::new(1000)
-        };
-        let r =
-            gearflex::contact::run(&chain, &settings, |f| bar.set_position((f * 1000.0) as u64))?;
-        bar.finish_and_clear();
+        // the library's reporter: a bar with ETA on a terminal, `progress:` lines in a log
+        let progress = gearflex::io::Reporter::terminal_if(!quiet);
+        progress.stage("contact path", steps as u64, "steps");
+        let r = gearflex::contact::run(&chain, &settings, |f| {
+            progress.set((f * steps as f64) as u64)
+        })?;
+        progress.finish();
         println!(
             "wall {:.2} s: {:.2} us per step, {:.2} us per tooth-pair query, {:.2} queries per step, {} shaft(s) as rapier joint motors",
             r.wall_s,
@@ -336,13 +335,13 @@ pub fn train(
         m.name(),
         dt_s.unwrap_or(gearflex::train::compare::Scenario::default().dt_s)
     );
-    let bar = super::common::spinner("running the complete lumped model", quiet);
+    let bar = super::common::busy("running the complete lumped model", quiet);
     let r = m.run(&gearflex::api::RunOptions {
         duration_s: Some(duration_s),
         step_s: dt_s,
         ..Default::default()
     });
-    bar.finish_and_clear();
+    bar.finish();
     let r = r?;
     println!("wall {:.2} s", r.wall_s);
     std::fs::create_dir_all(out).map_err(|e| Error::Io {

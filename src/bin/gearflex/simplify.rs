@@ -1,7 +1,7 @@
 //! `gearflex simplify`: seed 002's simplified model of a parallel train against the
 //! complete one.
 
-use super::common::spinner;
+use super::common::busy;
 use gearflex::error::Result;
 use gearflex::train::{compare, simplify::SimplifyOptions, Train, TrainSpec};
 use std::path::{Path, PathBuf};
@@ -14,6 +14,7 @@ pub fn run(
     duration_s: f64,
     dt_s: f64,
     out: &Path,
+    quiet: bool,
 ) -> Result<()> {
     let spec = match &train {
         Some(p) => TrainSpec::load(p)?,
@@ -45,9 +46,9 @@ pub fn run(
         dt_s,
         ..compare::Scenario::default()
     };
-    let bar = spinner("running the complete and the simplified models", false);
+    let bar = busy("running the complete and the simplified models", quiet);
     let cmp = compare::compare(&t, &variants, &sc);
-    bar.finish_and_clear();
+    bar.finish();
     let cmp = cmp?;
     print!("{}", cmp.table());
     for f in cmp.write(out)? {

@@ -1,6 +1,6 @@
 //! `gearflex ste`: static transmission error and mesh-stiffness tables of a pair file.
 
-use super::common::spinner;
+use super::common::busy;
 use gearflex::error::Result;
 use gearflex::system::model::ModelFile;
 use std::path::{Path, PathBuf};
@@ -13,13 +13,14 @@ pub fn run(
     out: &Path,
     json: bool,
     body_model: &Option<PathBuf>,
+    quiet: bool,
 ) -> Result<()> {
     let mut pf = gearflex::tooth::tables::PairFile::load(pair)?;
     if let Some(bm) = &body_model {
         let m = ModelFile::load(bm)?;
-        let bar = spinner("reducing the FE gear body", json);
+        let bar = busy("reducing the FE gear body", quiet || json);
         let c = gearflex::system::body_compliance::pair_body_compliance(&m, 0);
-        bar.finish_and_clear();
+        bar.finish();
         let c = c?;
         if !json {
             println!(
@@ -29,12 +30,16 @@ pub fn run(
         }
         pf.body_compliance_m_per_n = Some(pf.body_compliance_m_per_n.unwrap_or(0.0) + c);
     }
-    let bar = spinner(
-        "computing the loaded tooth contact at each torque and position",
-        json,
+    let bar = busy(
+        &format!(
+            "computing the loaded tooth contact at {} torques x {} positions",
+            torques.len(),
+            pf.positions.unwrap_or(100)
+        ),
+        quiet || json,
     );
     let computed = pf.compute(torques);
-    bar.finish_and_clear();
+    bar.finish();
     let (p, t) = computed.map_err(|e| match e {
         gearflex::error::Error::Parameter { name, reason } => gearflex::error::Error::Parameter {
             name: format!("{}: {name}", pair.display()),

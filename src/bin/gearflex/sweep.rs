@@ -37,12 +37,9 @@ pub struct Args {
     /// Also write each variant's signals to DIR/variant_<n>.csv.
     #[arg(long)]
     signals: bool,
-    /// No progress bar.
-    #[arg(long)]
-    quiet: bool,
 }
 
-pub fn run(a: &Args) -> Result<()> {
+pub fn run(a: &Args, quiet: bool) -> Result<()> {
     let model = Model::open(&a.model)?;
     let grid = Grid::parse(&a.grid)?;
     let opts = RunOptions {
@@ -73,7 +70,7 @@ pub fn run(a: &Args) -> Result<()> {
         &grid,
         &opts,
         a.jobs,
-        &gearflex::io::Reporter::terminal_if(!a.quiet),
+        &gearflex::io::Reporter::terminal_if(!quiet),
         &move |i, r| {
             if signals {
                 let p = out.join(format!("variant_{i}.csv"));
