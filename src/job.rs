@@ -456,25 +456,49 @@ pub fn spectrogram_file(
     let m0 = &sys.meshes[0];
     let z1 = m0.geometry.z1 as f64 * m0.speed_ratio;
     let fmesh_max = z1 * cfg.speed_end_rpm.max(cfg.speed_start_rpm) / 60.0;
-    let fmax = (4.5 * fmesh_max).min(0.5 / dt);
+    let nyquist = 0.5 / dt;
+    let fmax = (4.5 * fmesh_max).min(nyquist);
     let times: Vec<f64> = (0..=100)
         .map(|i| cfg.duration_s * i as f64 / 100.0)
         .collect();
+    let harmonic = |h: usize, t: f64| h as f64 * z1 * cfg.speed_rad_s(t) / (2.0 * std::f64::consts::PI);
     let mut overlays: Vec<Overlay> = (1..=4)
         .map(|h| Overlay {
             label: format!("{h} x mesh"),
-            points: times
-                .iter()
-                .map(|&t| {
-                    (
-                        t,
-                        h as f64 * z1 * cfg.speed_rad_s(t) / (2.0 * std::f64::consts::PI),
-                    )
-                })
-                .collect(),
-            color: 0,
+            points: times.iter().map(|&t| (t, harmonic(h, t))).collect(),
+            color: h - 1,
+            dashed: false,
         })
         .collect();
+    // a harmonic above the Nyquist frequency shows folded back into the band, at
+    // |f - k / dt|: drawn dashed where it lands, so that no one reads it as a mode
+    for h in 1..=4 {
+        let folded: Vec<(f64, f64)> = times
+            .iter()
+            .map(|&t| (t, harmonic(h, t)))
+            .filter(|&(_, f)| f > nyquist)
+            .map(|(t, f)| {
+                let r = f.rem_euclid(2.0 * nyquist);
+                (t, if r > nyquist { 2.0 * nyquist - r } else { r })
+            })
+            .collect();
+        if folded.len() >= 2 {
+            overlays.push(Overlay {
+                label: format!("{h} x mesh, aliased (above Nyquist)"),
+                points: folded,
+                color: h - 1,
+                dashed: true,
+            });
+        }
+    }
+    if fmax >= nyquist {
+        overlays.push(Overlay {
+            label: format!("Nyquist {} Hz", crate::signal::plot::tick_label(&nyquist)),
+            points: vec![(0.0, 0.999 * nyquist), (cfg.duration_s, 0.999 * nyquist)],
+            color: 5,
+            dashed: true,
+        });
+    }
     let nat = sys.natural_frequencies_hz()?;
     for (i, f) in nat.iter().filter(|&&f| f > 1.0 && f < fmax).enumerate() {
         overlays.push(Overlay {
@@ -484,7 +508,8 @@ pub fn spectrogram_file(
                 String::new()
             },
             points: vec![(0.0, *f), (cfg.duration_s, *f)],
-            color: 1,
+            color: 4,
+            dashed: false,
         });
     }
     let to_rpm = |t: f64| cfg.speed_rad_s(t) * 30.0 / std::f64::consts::PI;

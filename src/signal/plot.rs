@@ -142,6 +142,7 @@ pub fn line_plot(
     let mut chart = ChartBuilder::on(&root)
         .caption(title, ("sans-serif", 22))
         .margin(12)
+        .margin_right(40)
         .x_label_area_size(45)
         .y_label_area_size(90)
         .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))
@@ -187,9 +188,33 @@ pub struct Overlay {
     pub label: String,
     /// Points (t [s], f [Hz]).
     pub points: Vec<(f64, f64)>,
-    /// Colour index (0 red, 1 white, 2 cyan).
+    /// Colour index into [`OVERLAY_COLOURS`] (0-3 the mesh harmonics, 4 white).
     pub color: usize,
+    /// Dashed (an aliased line, a limit such as the Nyquist frequency).
+    pub dashed: bool,
 }
+
+/// Overlay colours over the viridis spectrogram: red, orange, magenta, cyan (the
+/// 1st-4th mesh harmonics), white (natural frequencies), light grey (limits).
+pub const OVERLAY_COLOURS: [RGBColor; 6] = [
+    RGBColor(230, 30, 30),
+    RGBColor(255, 150, 0),
+    RGBColor(240, 60, 220),
+    RGBColor(0, 230, 255),
+    RGBColor(255, 255, 255),
+    RGBColor(200, 200, 200),
+];
+
+/// Line colours of the harmonics (orders) of a Campbell diagram, distinct from its
+/// blue/red/green mode sets: orange, purple, teal, brown, olive, grey.
+const ORDER_COLOURS: [RGBColor; 6] = [
+    RGBColor(230, 120, 0),
+    RGBColor(130, 50, 170),
+    RGBColor(0, 140, 140),
+    RGBColor(140, 90, 40),
+    RGBColor(120, 130, 0),
+    RGBColor(110, 110, 110),
+];
 
 /// Spectrogram in dB (re max) up to `fmax_hz`, with overlays. `time_to_x` maps frame
 /// times to the x axis (for example speed in rpm).
@@ -255,6 +280,7 @@ pub fn spectrogram_plot(
     let mut chart = ChartBuilder::on(&area)
         .caption(title, ("sans-serif", 22))
         .margin(12)
+        .margin_right(40)
         .x_label_area_size(45)
         .y_label_area_size(80)
         .build_cartesian_2d(x0..x1, 0.0..spec.freqs_hz[nb - 1])
@@ -292,9 +318,8 @@ pub fn spectrogram_plot(
         }
     }
     chart.draw_series(rects).map_err(|e| perr(path, e))?;
-    let cols = [RED, WHITE, CYAN];
     for o in overlays {
-        let c = cols[o.color % 3];
+        let c = OVERLAY_COLOURS[o.color % OVERLAY_COLOURS.len()];
         let pts: Vec<(f64, f64)> = o
             .points
             .iter()
@@ -304,9 +329,17 @@ pub fn spectrogram_plot(
         if pts.len() < 2 {
             continue;
         }
-        let drawn = chart
-            .draw_series(LineSeries::new(pts, c.stroke_width(1)))
-            .map_err(|e| perr(path, e))?;
+        // the harmonics (colours 0-3) bold, natural frequencies and limits thin
+        let width = if o.color % OVERLAY_COLOURS.len() < 4 { 2 } else { 1 };
+        let drawn = if o.dashed {
+            chart
+                .draw_series(DashedLineSeries::new(pts, 8, 6, c.stroke_width(width)))
+                .map_err(|e| perr(path, e))?
+        } else {
+            chart
+                .draw_series(LineSeries::new(pts, c.stroke_width(width)))
+                .map_err(|e| perr(path, e))?
+        };
         // an unlabelled overlay draws its line but takes no legend row
         if !o.label.is_empty() {
             drawn
@@ -335,8 +368,10 @@ pub struct NaturalSet<'a> {
 }
 
 /// Campbell-style diagram of a run-up: excitation orders `f = slope * rpm` (one
-/// line per harmonic, `(label, Hz per rpm)`) against natural frequencies
-/// (horizontal lines); every crossing inside the speed range is circled.
+/// line per harmonic, `(label, Hz per rpm)`, each its own colour) against natural
+/// frequencies (horizontal lines); every crossing inside the speed range is circled
+/// and, where the label overlaps no other, labelled `<harmonic>x <rpm>` in its
+/// harmonic's colour.
 pub fn campbell_plot(
     path: &Path,
     title: &str,
@@ -350,6 +385,7 @@ pub fn campbell_plot(
     let mut chart = ChartBuilder::on(&root)
         .caption(title, ("sans-serif", 22))
         .margin(12)
+        .margin_right(40)
         .x_label_area_size(45)
         .y_label_area_size(80)
         .build_cartesian_2d(rpm_range.0..rpm_range.1, 0.0..fmax_hz)
@@ -363,8 +399,11 @@ pub fn campbell_plot(
         .draw()
         .map_err(|e| perr(path, e))?;
     let cols = [BLUE, RED, GREEN];
+    // crossing labels placed so far (pixel boxes) and the plot's right edge
+    let mut placed: Vec<(i32, i32, i32, i32)> = Vec::new();
+    let plot_right = chart.backend_coord(&(rpm_range.1, 0.0)).0;
     for (k, (label, slope)) in harmonics.iter().enumerate() {
-        let c = BLACK.mix(0.4 + 0.15 * (k % 4) as f64);
+        let c = ORDER_COLOURS[k % ORDER_COLOURS.len()];
         chart
             .draw_series(LineSeries::new(
                 vec![
@@ -392,18 +431,41 @@ pub fn campbell_plot(
                     .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
                 first = false;
             }
-            let pts: Vec<(f64, f64)> = harmonics
+            // every crossing circled and labelled with its order and speed, in the
+            // order's colour
+            let pts: Vec<(usize, f64)> = harmonics
                 .iter()
-                .map(|(_, slope)| f / slope)
-                .filter(|&r| r >= rpm_range.0 && r <= rpm_range.1)
-                .map(|r| (r, f))
+                .enumerate()
+                .map(|(k, (_, slope))| (k, f / slope))
+                .filter(|&(_, r)| r >= rpm_range.0 && r <= rpm_range.1)
                 .collect();
-            chart
-                .draw_series(
-                    pts.into_iter()
-                        .map(|p| Circle::new(p, 5, c.stroke_width(2))),
-                )
-                .map_err(|e| perr(path, e))?;
+            for (k, r) in pts {
+                let order = ORDER_COLOURS[k % ORDER_COLOURS.len()];
+                let tag = format!("{}x {}", k + 1, tick_label(&r.round()));
+                // a label only where it overlaps no earlier one (pixel boxes; the
+                // circle alone marks the rest, and report.txt lists them all)
+                let (px, py) = chart.backend_coord(&(r, f));
+                let (w, h) = (8 * tag.len() as i32, 14);
+                let bx = (px + 6, py - 16, px + 6 + w, py - 16 + h);
+                let free = bx.2 < plot_right
+                    && !placed
+                        .iter()
+                        .any(|b: &(i32, i32, i32, i32)| bx.0 < b.2 && b.0 < bx.2 && bx.1 < b.3 && b.1 < bx.3);
+                let circle = EmptyElement::at((r, f)) + Circle::new((0, 0), 5, c.stroke_width(2));
+                if free {
+                    placed.push(bx);
+                    chart
+                        .draw_series(std::iter::once(
+                            circle
+                                + Text::new(tag, (6, -16), ("sans-serif", 12).into_font().color(&order)),
+                        ))
+                        .map_err(|e| perr(path, e))?;
+                } else {
+                    chart
+                        .draw_series(std::iter::once(circle))
+                        .map_err(|e| perr(path, e))?;
+                }
+            }
         }
     }
     chart
@@ -476,6 +538,7 @@ pub fn log_points_plot(
     let mut chart = ChartBuilder::on(&root)
         .caption(title, ("sans-serif", 22))
         .margin(12)
+        .margin_right(40)
         .x_label_area_size(45)
         .y_label_area_size(90)
         .build_cartesian_2d(x0..x1, ((y0 / 1.5)..(y1 * 1.5)).log_scale())
