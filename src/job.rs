@@ -39,6 +39,9 @@ pub struct JobSummary {
     pub tvms_labels: Vec<String>,
     /// Files written.
     pub files: Vec<PathBuf>,
+    /// What the job left out, and why (for example a spectrogram of a run shorter
+    /// than one STFT window); the CLI prints each as a `note:` line.
+    pub notes: Vec<String>,
 }
 
 impl JobSummary {
@@ -214,6 +217,7 @@ pub fn run_job_full(model: &ModelFile, out_dir: &Path, progress: &Reporter) -> R
     let (sys, cfg, csv_every, out, wall) = (&c.system, &c.config, c.csv_every, &c.output, c.wall_s);
     let steps = cfg.steps();
     let mut files = Vec::new();
+    let mut notes: Vec<String> = Vec::new();
     let tvms_labels: Vec<String> = sys.meshes.iter().map(|m| m.tvms.label.clone()).collect();
     // what the CSVs cannot say in their header row goes beside them, so that the CSVs
     // have no comment lines (numpy, pandas and the csv module read them as they are)
@@ -395,13 +399,23 @@ pub fn run_job_full(model: &ModelFile, out_dir: &Path, progress: &Reporter) -> R
                 by: "report.spectrogram_probe".into(),
             })?;
         let pp = out_dir.join(format!("spectrogram_{name}.png"));
-        spectrogram_file(&pp, model, &sys, &cfg, &out, pi)?;
-        files.push(pp);
+        let window = stft_window(cfg.dt_s);
+        if out.probes[pi].len() < window {
+            notes.push(format!(
+                "no spectrogram: the run has {} samples, one STFT window is {window} ({:.3} s); run longer for it",
+                out.probes[pi].len(),
+                window as f64 * cfg.dt_s
+            ));
+        } else {
+            spectrogram_file(&pp, model, &sys, &cfg, &out, pi)?;
+            files.push(pp);
+        }
     }
     let (df_max, df_max_rpm) = c.df_max();
     let no_df = Vec::new();
     let df_first = c.dynamic_factor.first().unwrap_or(&no_df);
     let summary = JobSummary {
+        notes,
         case: model.name.clone(),
         steps,
         wall_s: wall,
@@ -438,6 +452,12 @@ fn short_label(l: &str) -> &str {
     }
 }
 
+/// Samples per STFT window of a run-up's spectrogram at step `dt_s` [s]: about 40 ms,
+/// a power of two in 256..=65536.
+fn stft_window(dt_s: f64) -> usize {
+    ((0.04 / dt_s) as usize).next_power_of_two().clamp(256, 1 << 16)
+}
+
 /// Draw the spectrogram of probe `pi` with mesh-harmonic lines 1..4 and the natural
 /// frequencies (mean mesh stiffness) as horizontal lines.
 pub fn spectrogram_file(
@@ -449,9 +469,7 @@ pub fn spectrogram_file(
     pi: usize,
 ) -> Result<()> {
     let dt = cfg.dt_s;
-    let nwin = ((0.04 / dt) as usize)
-        .next_power_of_two()
-        .clamp(256, 1 << 16);
+    let nwin = stft_window(dt);
     let spec = stft(&out.probes[pi], dt, nwin, (nwin / 4).max(1));
     let m0 = &sys.meshes[0];
     let z1 = m0.geometry.z1 as f64 * m0.speed_ratio;

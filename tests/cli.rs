@@ -1024,3 +1024,77 @@ fn a_closed_pipe_ends_the_cli_without_a_panic() {
     let e = String::from_utf8_lossy(&out.stderr);
     assert!(!e.contains("panicked"), "{e}");
 }
+
+/// A reduction written by `gearflex reduce` is a model input (`reduced = DIR` in an FE
+/// body): the model built from it has the natural frequencies of the same model that
+/// reduces the same mesh itself, and it runs; keys a reduction already holds are
+/// refused by name.
+#[test]
+fn a_written_reduction_is_a_model_input() {
+    let dir = std::env::temp_dir().join(format!("gearflex_cli_reduced_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let msh = dir.join("thin.msh");
+    let o = gf(&["mesh", "seed004-gear-thin", "--out", msh.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = gf(&[
+        "reduce",
+        msh.to_str().unwrap(),
+        "--masters",
+        "B2_1:rbe2:seat_1,B2_2:rbe2:seat_2,O2:rbe3:base_circle@0,0,0",
+        "--method",
+        "cb:6",
+        "--out",
+        dir.join("red").to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let base = gearflex::system::model::SEED004_FE_THIN_TOML.replace("method = \"guyan\"", "method = \"cb:6\"");
+    // the body's block, from its name to the end of its masters
+    let start = base.find("[[fe_bodies]]").unwrap();
+    let end = start + base[start..].find("]\n\n").unwrap() + 2;
+    let from_mesh = dir.join("from_mesh.toml");
+    std::fs::write(&from_mesh, &base).unwrap();
+    let from_reduction = dir.join("from_reduction.toml");
+    let block = "[[fe_bodies]]\nname = \"gear_body\"\nreduced = \"red\"\norigin_m = [0.1561875, 0.0, 0.0]\n";
+    let text = format!("{}{block}{}", &base[..start], &base[end..]);
+    std::fs::write(&from_reduction, &text).unwrap();
+    let freqs = |p: &std::path::Path| -> Vec<f64> {
+        let o = gf(&["modes", p.to_str().unwrap(), "--json"]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        v["frequencies_hz"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    let (a, b) = (freqs(&from_mesh), freqs(&from_reduction));
+    assert_eq!(a.len(), b.len());
+    assert!(a.len() > 20);
+    for (x, y) in a.iter().zip(&b) {
+        // the written matrices carry 17 significant digits
+        assert!((x - y).abs() <= 1e-9 * x.abs().max(1.0), "{x} vs {y}");
+    }
+    // it runs
+    let o = gf(&[
+        "run",
+        from_reduction.to_str().unwrap(),
+        "--out",
+        dir.join("o").to_str().unwrap(),
+        "--set",
+        "run.duration_s=0.002",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // a key the reduction already holds is refused, by name
+    let bad = dir.join("bad.toml");
+    std::fs::write(&bad, text.replace("reduced = \"red\"", "reduced = \"red\"\nmaterial = \"steel\"")).unwrap();
+    let e = gf(&["modes", bad.to_str().unwrap()]);
+    let msg = String::from_utf8_lossy(&e.stderr);
+    assert!(!e.status.success() && msg.contains("fe_bodies[0] `gear_body`.material") && msg.contains("reduction already holds"), "{msg}");
+    // a missing folder is named
+    std::fs::write(&bad, text.replace("reduced = \"red\"", "reduced = \"nowhere\"")).unwrap();
+    let e = gf(&["modes", bad.to_str().unwrap()]);
+    assert!(!e.status.success() && String::from_utf8_lossy(&e.stderr).contains("nowhere"));
+    std::fs::remove_dir_all(&dir).ok();
+}

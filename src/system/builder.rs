@@ -210,14 +210,17 @@ impl GearSystem {
         let mut fe_bodies = Vec::new();
         for (bi, b) in model.fe_bodies.iter().enumerate() {
             let what = format!("fe_bodies[{bi}] `{}`", b.name);
-            let mat = material(&mats, &b.material, &what)?;
-            let iso = crate::fe::material::Isotropic::new(
-                mat.youngs_modulus_pa,
-                mat.poisson_ratio,
-                mat.density_kg_m3,
-            )?;
-            let (red, summary) =
-                super::fe_body::reduce_body(b, iso, model.base_dir.as_deref(), &what)?;
+            let (red, summary) = if b.reduced.is_some() {
+                super::fe_body::read_reduced_body(b, model.base_dir.as_deref(), &what)?
+            } else {
+                let mat = material(&mats, &b.material, &what)?;
+                let iso = crate::fe::material::Isotropic::new(
+                    mat.youngs_modulus_pa,
+                    mat.poisson_ratio,
+                    mat.density_kg_m3,
+                )?;
+                super::fe_body::reduce_body(b, iso, model.base_dir.as_deref(), &what)?
+            };
             let si = model.shafts.len() + bi;
             let mut dofs = Vec::new();
             for m in &red.masters {

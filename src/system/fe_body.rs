@@ -17,7 +17,8 @@ pub struct FeBodySummary {
     pub name: String,
     /// Mesh description (path or built-in name).
     pub mesh: String,
-    /// DOFs of the solid mesh.
+    /// DOFs of the solid mesh (0 for a body read from a reduction: its mesh is not
+    /// part of the model).
     pub mesh_dofs: usize,
     /// DOFs after reduction.
     pub reduced_dofs: usize,
@@ -37,6 +38,18 @@ pub struct FeBodySummary {
 
 /// Load or generate the mesh of `spec`.
 pub fn body_mesh(spec: &FeBodySpec, base_dir: Option<&Path>, what: &str) -> Result<Mesh> {
+    if let Some(dir) = &spec.reduced {
+        return Err(Error::param(
+            format!("{what}.reduced"),
+            format!("the body is read from the reduction in `{dir}`: it has no mesh here (this analysis needs the solid mesh; give `mesh` instead)"),
+        ));
+    }
+    if spec.mesh.is_empty() {
+        return Err(Error::param(
+            format!("{what}.mesh"),
+            "missing: give a mesh file, a `builtin:` generator, or `reduced` (a folder written by `gearflex reduce`)",
+        ));
+    }
     if spec.mesh == "builtin:housing" {
         if spec.n_theta.is_some() || spec.refine.is_some() {
             return Err(Error::param(
@@ -142,6 +155,66 @@ pub fn reduce_body(
         c.push((key, std::sync::Arc::new(made.clone())));
     }
     Ok(made)
+}
+
+/// A body from a reduction written by `gearflex reduce` (`spec.reduced`: the folder
+/// with `K.mtx`, `M.mtx` and `dofs.json`, relative to the model's directory): the
+/// matrices as they were reduced, masters and modal coordinates from `dofs.json`.
+/// Keys that only a reduction from a mesh reads are refused by name.
+pub fn read_reduced_body(
+    spec: &FeBodySpec,
+    base_dir: Option<&Path>,
+    what: &str,
+) -> Result<(ReducedBody, FeBodySummary)> {
+    let dir = spec.reduced.as_deref().unwrap_or_default();
+    let not_with = |key: &str, given: bool| -> Result<()> {
+        if given {
+            Err(Error::param(
+                format!("{what}.{key}"),
+                format!("not with `reduced = \"{dir}\"`: the reduction already holds it"),
+            ))
+        } else {
+            Ok(())
+        }
+    };
+    not_with("mesh", !spec.mesh.is_empty())?;
+    not_with("material", !spec.material.is_empty())?;
+    not_with("masters", !spec.masters.is_empty())?;
+    not_with("method", spec.method != "guyan")?;
+    not_with("n_theta", spec.n_theta.is_some())?;
+    not_with("refine", spec.refine.is_some())?;
+    not_with("housing", spec.housing.is_some())?;
+    not_with("mesh_unit", spec.mesh_unit != "m")?;
+    let t0 = std::time::Instant::now();
+    let p = Path::new(dir);
+    let p = match base_dir {
+        Some(d) if p.is_relative() => d.join(p),
+        _ => p.to_path_buf(),
+    };
+    let red = crate::reduction::export::read_reduced(&p)?;
+    if red.masters.is_empty() {
+        return Err(Error::param(
+            format!("{what}.reduced"),
+            format!("{}: the reduction has no masters", p.display()),
+        ));
+    }
+    let summary = FeBodySummary {
+        name: spec.name.clone(),
+        mesh: format!("reduced:{dir}"),
+        mesh_dofs: 0,
+        reduced_dofs: red.ndof(),
+        method: if red.n_modes > 0 {
+            format!("cb:{} (read)", red.n_modes)
+        } else {
+            "guyan (read)".into()
+        },
+        masters: red.masters.clone(),
+        stiffness: red.stiffness.clone(),
+        origin_m: spec.origin_m,
+        fixed_interface_hz: red.fixed_interface_hz.clone(),
+        reduce_wall_s: t0.elapsed().as_secs_f64(),
+    };
+    Ok((red, summary))
 }
 
 fn reduce_body_once(

@@ -72,11 +72,20 @@ pub struct FeBodySpec {
     pub name: String,
     /// Mesh: a `.msh` / `.inp` path (relative to the model file), or
     /// `builtin:seed004-gear-thick` / `builtin:seed004-gear-thin` (the generator).
+    /// Leave it out when the body is `reduced`.
+    #[serde(default)]
     pub mesh: String,
+    /// Instead of `mesh`: a folder written by `gearflex reduce` (`K.mtx`, `M.mtx`,
+    /// `dofs.json`; relative to the model file), so that a reduction is done once and
+    /// reused. Its masters, positions (mesh coordinates [m]) and modal coordinates
+    /// come from `dofs.json`; `material`, `method`, `masters` and the generator keys
+    /// are then not given (the reduction already holds them).
+    pub reduced: Option<String>,
     /// Unit of the mesh coordinates: `m` (default) or `mm`.
     #[serde(default = "default_mesh_unit")]
     pub mesh_unit: String,
-    /// Material name (isotropic).
+    /// Material name (isotropic); not for a `reduced` body.
+    #[serde(default)]
     pub material: String,
     /// Where the mesh origin sits in the system [m] (mesh axes = system axes).
     #[serde(default)]
@@ -92,7 +101,9 @@ pub struct FeBodySpec {
     /// `mesh = "builtin:housing"`: the housing parameters (defaults: the seed-004
     /// housing with 20 mm walls, [`crate::mesh::housing::HousingSpec::seed004`]).
     pub housing: Option<crate::mesh::housing::HousingSpec>,
-    /// Masters: each becomes a system node with 6 DOFs.
+    /// Masters: each becomes a system node with 6 DOFs (a `reduced` body's come
+    /// from its `dofs.json`).
+    #[serde(default)]
     pub masters: Vec<FeMasterSpec>,
 }
 

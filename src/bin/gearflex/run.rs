@@ -39,6 +39,9 @@ pub fn runup(
                     for f in &s.files {
                         println!("wrote {}", f.display());
                     }
+                    for n in &s.notes {
+                        println!("note: case {}: {n}", s.case);
+                    }
                     if let Some(r) = s.df_over_10_from_rpm {
                         println!(
                             "warning: case {}: the dynamic factor exceeds 10 from {r:.0} rpm: the mesh-stiffness variation \
