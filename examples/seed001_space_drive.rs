@@ -8,7 +8,7 @@
 //! (default `models/seed001_space_drive.toml`, whose header lists every assumption;
 //! about 40 s: four runs on two threads; Dormand-Prince steps at the tooth contacts'
 //! time scale, ~0.3 us, because it is the integrator that keeps the rattle through the
-//! backlash right; see the README's torsional section). `--quick`: start-up 0.25 s,
+//! backlash right; see docs/drivetrains.md). `--quick`: start-up 0.25 s,
 //! steady 0.5 s, 0.5 s after braking, into `out/quick/seed001_space_drive/`.
 
 #[path = "common/args.rs"]

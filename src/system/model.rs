@@ -1,5 +1,5 @@
 //! Model files (TOML) and their schema. Unknown keys are rejected; every value is SI
-//! and its unit is in its name. See the README for the full schema and
+//! and its unit is in its name. See docs/model.md for the full schema and
 //! `models/seed004.toml` for a complete example.
 
 use crate::error::Result;

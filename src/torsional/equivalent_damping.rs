@@ -20,7 +20,7 @@ use crate::error::{Error, Result};
 /// the stored energy's change averages out and the power lost is the damper's
 /// `c_e w_21^2`. Seed 000's Eq. 7 takes rms values of the fluctuating products
 /// instead, which are not dissipated powers (an rms is positive whichever way the
-/// power flows); on our signals it gave values of either sign (see the README).
+/// power flows); on our signals it gave values of either sign (see docs/drivetrains.md).
 pub fn mean_power_damping(
     t1: &[f64],
     w1: &[f64],
