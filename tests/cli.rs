@@ -1098,3 +1098,57 @@ fn a_written_reduction_is_a_model_input() {
     assert!(!e.status.success() && String::from_utf8_lossy(&e.stderr).contains("nowhere"));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A run's folder says what it holds: `manifest.json` (every file of this run, with
+/// its size and the command) is written last, and each CSV has a sidecar naming its
+/// columns' units; the CSV itself stays one header row and numbers.
+#[test]
+fn a_run_writes_a_manifest_and_csv_sidecars() {
+    let dir = std::env::temp_dir().join(format!("gearflex_cli_manifest_{}", std::process::id()));
+    let o = gf(&[
+        "run",
+        concat!(env!("CARGO_MANIFEST_DIR"), "/models/seed001_space_drive.toml"),
+        "--duration-s",
+        "0.02",
+        "--out",
+        dir.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("manifest.json")).unwrap()).unwrap();
+    assert_eq!(m["complete"], true);
+    assert!(m["command"].as_str().unwrap().contains("--duration-s 0.02"));
+    let files: Vec<(String, u64)> = m["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| (f["path"].as_str().unwrap().to_string(), f["bytes"].as_u64().unwrap()))
+        .collect();
+    for (p, bytes) in &files {
+        // the sizes are the files' as they are
+        assert_eq!(std::fs::metadata(dir.join(p)).unwrap().len(), *bytes, "{p}");
+    }
+    assert!(files.iter().any(|(p, _)| p == "torsional.csv"));
+    let side: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("torsional.csv.json")).unwrap(),
+    )
+    .unwrap();
+    let header = std::fs::read_to_string(dir.join("torsional.csv")).unwrap();
+    let header = header.lines().next().unwrap();
+    let cols = side["columns"].as_array().unwrap();
+    assert_eq!(cols.len(), header.split(',').count());
+    for c in cols {
+        let (name, unit) = (c["name"].as_str().unwrap(), c["unit"].as_str());
+        let want = match name.split(':').next().unwrap() {
+            "time" => "s",
+            "speed" => "rad/s",
+            "angle" => "rad",
+            "torque" => "N m",
+            "force" => "N",
+            other => panic!("unexpected column kind {other}"),
+        };
+        assert_eq!(unit, Some(want), "{name}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -190,21 +190,10 @@ pub struct RunOptions {
     pub progress: Reporter,
 }
 
-/// The unit of a signal named `quantity:element`, from its quantity.
+/// The unit of a signal named `quantity:element`, from its quantity (`-` when the
+/// quantity is not one gearflex names; [`crate::io::manifest::quantity_unit`]).
 pub fn unit_of(name: &str) -> &'static str {
-    match name.split(':').next().unwrap_or("") {
-        "time" => "s",
-        "speed" => "rad/s",
-        "angle" => "rad",
-        "torque" => "N m",
-        "force" => "N",
-        "current" => "A",
-        "flux" => "Wb",
-        "stiffness" => "N/m",
-        "ste" => "m",
-        "displacement" => "m",
-        _ => "-",
-    }
+    crate::io::manifest::quantity_unit(name).unwrap_or("-")
 }
 
 fn err_io(path: &Path, e: std::io::Error) -> Error {

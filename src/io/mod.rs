@@ -6,6 +6,7 @@
 //! a TTY, one line every few seconds otherwise) lives here and only here.
 
 pub mod atomic;
+pub mod manifest;
 pub mod memory;
 pub mod progress;
 pub mod toml_file;

@@ -231,9 +231,13 @@ enum Cmd {
     /// the error before and after (DIR/report.json, report.md, plots). The model's
     /// [identify] section names the input and output channels.
     Identify {
-        /// Torsional model file with an [identify] section.
-        #[arg(long)]
-        model: PathBuf,
+        /// Drivetrain model file with an [identify] section (positional, like every
+        /// other command's model; `--model FILE` also works).
+        #[arg(required_unless_present = "model_flag", conflicts_with = "model_flag")]
+        model: Option<PathBuf>,
+        /// The model file, the old way (`--model FILE`).
+        #[arg(long = "model", id = "model_flag", value_name = "MODEL")]
+        model_flag: Option<PathBuf>,
         /// Measured-data bundle (CSV: time, then `<quantity>:<element>` columns).
         /// With --synthesize, the file to write instead.
         #[arg(long)]
@@ -260,9 +264,10 @@ enum Cmd {
     /// package runs the same variants on a Dask cluster.
     Sweep(sweep::Args),
     /// Print a built-in model file (default: the seed-004 run-up model), to start a
-    /// model of your own from: `gearflex example seed001_space_drive > my.toml`.
+    /// model of your own from: `gearflex example seed001_space_drive > my.toml`, or by
+    /// kind: `gearflex example runup|drivetrain|train|pair|identify`.
     Example {
-        /// Built-in model name; --list prints them.
+        /// Built-in model name or kind; --list prints them.
         name: Option<String>,
         /// Print the names of the built-in models with their kind.
         #[arg(long)]
@@ -284,6 +289,20 @@ fn kind_or_drivetrain(
     }
 }
 
+/// The command as typed (arguments with spaces quoted), for manifests.
+fn command_line() -> String {
+    std::env::args()
+        .map(|a| {
+            if a.contains(' ') || a.is_empty() {
+                format!("'{a}'")
+            } else {
+                a
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
 fn main() -> ExitCode {
     // a closed pipe (`gearflex example | head`) ends the process quietly, as it does
     // any Unix tool, instead of panicking in println!
@@ -294,6 +313,18 @@ fn main() -> ExitCode {
     }
     let cli = Cli::parse();
     let quiet = cli.quiet;
+    // the folder a command writes into gets manifest.json (and CSV sidecars) when it
+    // succeeds; a `mesh --out FILE` or a printing command has none
+    let out_dir: Option<PathBuf> = match &cli.cmd {
+        Cmd::Run { out, .. }
+        | Cmd::Ste { out, .. }
+        | Cmd::Reduce { out, .. }
+        | Cmd::Simplify { out, .. } => Some(out.clone()),
+        Cmd::Identify { report, synthesize: None, .. } => Some(report.clone()),
+        Cmd::Sweep(a) => Some(a.out.clone()),
+        _ => None,
+    };
+    let started = std::time::SystemTime::now();
     let r = match cli.cmd {
         Cmd::Run {
             model,
@@ -368,13 +399,14 @@ fn main() -> ExitCode {
         ),
         Cmd::Identify {
             model,
+            model_flag,
             data,
             report,
             synthesize,
             duration_s,
             rate_hz,
         } => identify::run(
-            &model,
+            model.or(model_flag).as_deref().expect("clap requires one of them"),
             &data,
             &report,
             synthesize.as_deref(),
@@ -465,6 +497,7 @@ fn main() -> ExitCode {
         Cmd::Sweep(a) => sweep::run(&a, quiet),
         Cmd::Example { name, list } => {
             if list {
+                println!("kinds: runup (seed004), drivetrain (seed001_space_drive), train (parallel_train), pair (seed004_pair), identify (identify_demo)");
                 for n in gearflex::api::builtin_names() {
                     match gearflex::api::Model::builtin(n) {
                         Ok(m) => println!("{n:<24} {}", m.kind().describe()),
@@ -473,7 +506,15 @@ fn main() -> ExitCode {
                 }
                 Ok(())
             } else {
-                let n = name.as_deref().unwrap_or("seed004");
+                // a kind names its starting file: one built-in model of that kind
+                let n = match name.as_deref().unwrap_or("seed004") {
+                    "runup" | "run-up" => "seed004",
+                    "drivetrain" => "seed001_space_drive",
+                    "train" => "parallel_train",
+                    "pair" => "seed004_pair",
+                    "identify" => "identify_demo",
+                    other => other,
+                };
                 gearflex::api::BUILTIN
                     .iter()
                     .find(|(b, _)| *b == n)
@@ -487,6 +528,10 @@ fn main() -> ExitCode {
             }
         }
     };
+    let r = r.and_then(|()| match &out_dir {
+        Some(dir) => gearflex::io::manifest::write_manifest(dir, started, &command_line()).map(|_| ()),
+        None => Ok(()),
+    });
     match r {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

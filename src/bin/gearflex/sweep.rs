@@ -21,7 +21,7 @@ pub struct Args {
     grid: Vec<String>,
     /// Output directory.
     #[arg(long, default_value = "out/sweep")]
-    out: PathBuf,
+    pub out: PathBuf,
     /// Drivetrain and train models: simulated time [s] (default 0.2).
     #[arg(long)]
     duration_s: Option<f64>,
