@@ -90,10 +90,26 @@ fn io_err(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
     }
 }
 
-/// Every file under `dir` (recursively) modified at or after `since`, but not a
-/// manifest, a sidecar or a partial file; sorted.
-fn written_since(dir: &Path, since: SystemTime) -> Result<Vec<PathBuf>> {
-    let mut out = Vec::new();
+/// The files under a folder with their modification times, taken before a command
+/// runs: the manifest lists what is new or changed after it. (A file's time stamp
+/// comes from the kernel's coarse clock, which can lag the wall clock by a few
+/// milliseconds, so "modified after the start" would miss files written at once.)
+#[derive(Debug, Default, Clone)]
+pub struct Snapshot(std::collections::HashMap<PathBuf, (SystemTime, u64)>);
+
+impl Snapshot {
+    /// The files under `dir` now (empty when `dir` does not exist yet).
+    pub fn of(dir: &Path) -> Snapshot {
+        let mut map = std::collections::HashMap::new();
+        let _ = walk(dir, &mut |p, m| {
+            map.insert(p.to_path_buf(), (m.modified().unwrap_or(SystemTime::UNIX_EPOCH), m.len()));
+        });
+        Snapshot(map)
+    }
+}
+
+/// Visit every file under `dir`, recursively.
+fn walk(dir: &Path, f: &mut dyn FnMut(&Path, &std::fs::Metadata)) -> Result<()> {
     let mut stack = vec![dir.to_path_buf()];
     while let Some(d) = stack.pop() {
         for e in std::fs::read_dir(&d).map_err(io_err(&d))? {
@@ -102,17 +118,28 @@ fn written_since(dir: &Path, since: SystemTime) -> Result<Vec<PathBuf>> {
             let meta = e.metadata().map_err(io_err(&p))?;
             if meta.is_dir() {
                 stack.push(p);
-                continue;
-            }
-            let name = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
-            if name == "manifest.json" || name.ends_with(".csv.json") || name.contains(".partial") {
-                continue;
-            }
-            if meta.modified().map(|m| m >= since).unwrap_or(false) {
-                out.push(p);
+            } else {
+                f(&p, &meta);
             }
         }
     }
+    Ok(())
+}
+
+/// Every file under `dir` that is new or changed since `before`, but not a manifest,
+/// a sidecar or a partial file; sorted.
+fn written_since(dir: &Path, before: &Snapshot) -> Result<Vec<PathBuf>> {
+    let mut out = Vec::new();
+    walk(dir, &mut |p, meta| {
+        let name = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
+        if name == "manifest.json" || name.ends_with(".csv.json") || name.contains(".partial") {
+            return;
+        }
+        let now = (meta.modified().unwrap_or(SystemTime::UNIX_EPOCH), meta.len());
+        if before.0.get(p) != Some(&now) {
+            out.push(p.to_path_buf());
+        }
+    })?;
     out.sort();
     Ok(out)
 }
@@ -146,14 +173,14 @@ pub fn write_csv_sidecar(csv: &Path, command: &str) -> Result<PathBuf> {
 }
 
 /// After a command that wrote into `dir` succeeded: a sidecar for every CSV it wrote
-/// and `dir/manifest.json` listing every file it wrote since `since` (paths relative
-/// to `dir`, bytes) with `command`. Returns the manifest's path; `None` when the
-/// command wrote nothing there.
-pub fn write_manifest(dir: &Path, since: SystemTime, command: &str) -> Result<Option<PathBuf>> {
+/// and `dir/manifest.json` listing every file it wrote (new or changed since
+/// `before`; paths relative to `dir`, bytes) with `command`. Returns the manifest's
+/// path; `None` when the command wrote nothing there.
+pub fn write_manifest(dir: &Path, before: &Snapshot, command: &str) -> Result<Option<PathBuf>> {
     if !dir.is_dir() {
         return Ok(None);
     }
-    let files = written_since(dir, since)?;
+    let files = written_since(dir, before)?;
     if files.is_empty() {
         return Ok(None);
     }
@@ -208,14 +235,12 @@ mod tests {
     fn the_manifest_lists_this_runs_files_and_each_csv_gets_its_columns() {
         let dir = std::env::temp_dir().join(format!("gearflex_manifest_{}", std::process::id()));
         std::fs::create_dir_all(dir.join("case")).unwrap();
-        // a file from an earlier run, before `since`
+        // a file from an earlier run, there before the command
         std::fs::write(dir.join("old.csv"), "time_s,x_m\n0,1\n").unwrap();
-        std::thread::sleep(std::time::Duration::from_millis(20));
-        let since = SystemTime::now();
-        std::thread::sleep(std::time::Duration::from_millis(20));
+        let before = Snapshot::of(&dir);
         std::fs::write(dir.join("case/signals.csv"), "time_s,speed:motor,x_m\n0,1,2\n").unwrap();
         std::fs::write(dir.join("case/plot.png"), [1u8, 2, 3]).unwrap();
-        let m = write_manifest(&dir, since, "gearflex run x.toml").unwrap().unwrap();
+        let m = write_manifest(&dir, &before, "gearflex run x.toml").unwrap().unwrap();
         let v: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(&m).unwrap()).unwrap();
         let paths: Vec<&str> = v["files"]

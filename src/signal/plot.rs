@@ -38,41 +38,6 @@ pub fn tick_label(v: &f64) -> String {
     }
 }
 
-/// The corner of the plot area that the data cover least, for the legend:
-/// `points` in data coordinates, the area `x0..x1` by `y0..y1`.
-fn emptiest_corner(points: &[(f64, f64)], x: (f64, f64), y: (f64, f64)) -> SeriesLabelPosition {
-    let (wx, wy) = (0.35 * (x.1 - x.0), 0.35 * (y.1 - y.0));
-    let corners = [
-        (
-            SeriesLabelPosition::UpperRight,
-            x.1 - wx,
-            x.1,
-            y.1 - wy,
-            y.1,
-        ),
-        (SeriesLabelPosition::UpperLeft, x.0, x.0 + wx, y.1 - wy, y.1),
-        (
-            SeriesLabelPosition::LowerRight,
-            x.1 - wx,
-            x.1,
-            y.0,
-            y.0 + wy,
-        ),
-        (SeriesLabelPosition::LowerLeft, x.0, x.0 + wx, y.0, y.0 + wy),
-    ];
-    let mut best = (usize::MAX, SeriesLabelPosition::UpperRight);
-    for (pos, xa, xb, ya, yb) in corners {
-        let n = points
-            .iter()
-            .filter(|p| p.0 >= xa && p.0 <= xb && p.1 >= ya && p.1 <= yb)
-            .count();
-        if n < best.0 {
-            best = (n, pos);
-        }
-    }
-    best.1
-}
-
 /// Reduce a long series to at most `2 * bins` points keeping each bin's min and max.
 pub fn envelope(x: &[f64], y: &[f64], bins: usize) -> Vec<(f64, f64)> {
     if x.len() <= 2 * bins {
@@ -102,6 +67,61 @@ pub fn envelope(x: &[f64], y: &[f64], bins: usize) -> Vec<(f64, f64)> {
     out
 }
 
+/// Split `body` into the chart's area and a legend strip for these labels that never
+/// covers the data: a column on the right for short labels, a band below the chart
+/// for long ones (so that the chart keeps its width). The strip's first row is at
+/// `first_row_px`.
+#[allow(clippy::type_complexity)]
+fn split_for_legend<DB: DrawingBackend>(
+    body: &DrawingArea<DB, plotters::coord::Shift>,
+    labels: &[&str],
+) -> (
+    DrawingArea<DB, plotters::coord::Shift>,
+    DrawingArea<DB, plotters::coord::Shift>,
+    i32,
+) {
+    let (w, h) = body.dim_in_pixel();
+    let longest = labels.iter().map(|l| l.chars().count()).max().unwrap_or(0) as u32;
+    let column = (8 * longest + 60).max(150);
+    if column <= 320 {
+        let (a, b) = body.split_horizontally(w - column);
+        (a, b, 60)
+    } else {
+        let band = 24 * labels.len() as u32 + 12;
+        let (a, b) = body.split_vertically(h.saturating_sub(band));
+        (a, b, 10)
+    }
+}
+
+/// A legend beside the chart, in its own strip `area` (so that it never covers the
+/// data): one row per entry, a line sample in the series' colour and width (with a
+/// dot for a marked series), then the label.
+fn legend_beside<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    first_row_px: i32,
+    entries: &[(&str, RGBColor, u32, bool)],
+    path: &Path,
+) -> Result<()> {
+    // below the chart the rows line up with the y axis (its label area is 90 px)
+    let x0 = if first_row_px < 60 { 100 } else { 6 };
+    for (i, (label, c, width, dot)) in entries.iter().enumerate() {
+        let y = first_row_px + 24 * i as i32;
+        area.draw(&PathElement::new(vec![(x0, y), (x0 + 30, y)], c.stroke_width(*width)))
+            .map_err(|e| perr(path, e))?;
+        if *dot {
+            area.draw(&Circle::new((x0 + 15, y), 4, c.filled()))
+                .map_err(|e| perr(path, e))?;
+        }
+        area.draw(&Text::new(
+            label.to_string(),
+            (x0 + 38, y - 8),
+            ("sans-serif", 15).into_font(),
+        ))
+        .map_err(|e| perr(path, e))?;
+    }
+    Ok(())
+}
+
 /// A named series.
 pub struct Series<'a> {
     /// Legend label.
@@ -122,6 +142,17 @@ pub fn line_plot(
 ) -> Result<()> {
     let root = BitMapBackend::new(path, (1200, 600)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| perr(path, e))?;
+    // several series: their legend in a strip right of the chart, beside the data
+    // the title over the whole width, then the chart and (several series) their
+    // legend in a strip right of it
+    let body = root.titled(title, ("sans-serif", 22)).map_err(|e| perr(path, e))?;
+    let labels: Vec<&str> = series.iter().map(|s| s.label).collect();
+    let (plot_area, legend_area) = if series.len() > 1 {
+        let (a, b, row) = split_for_legend(&body, &labels);
+        (a, Some((b, row)))
+    } else {
+        (body.clone(), None)
+    };
     let pts: Vec<Vec<(f64, f64)>> = series.iter().map(|s| envelope(s.x, s.y, 2000)).collect();
     let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
     for p in pts.iter().flatten() {
@@ -139,8 +170,7 @@ pub fn line_plot(
         y1 = y0 + 1.0;
     }
     let pad = 0.05 * (y1 - y0);
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 22))
+    let mut chart = ChartBuilder::on(&plot_area)
         .margin(12)
         .margin_right(40)
         .x_label_area_size(45)
@@ -155,28 +185,17 @@ pub fn line_plot(
         .y_label_formatter(&tick_label)
         .draw()
         .map_err(|e| perr(path, e))?;
-    let corner = emptiest_corner(
-        &pts.iter().flatten().copied().collect::<Vec<_>>(),
-        (x0, x1),
-        (y0 - pad, y1 + pad),
-    );
     let colors = [BLUE, RED, GREEN, MAGENTA, BLACK, CYAN];
+    let mut entries = Vec::new();
     for (i, (s, p)) in series.iter().zip(pts).enumerate() {
         let c = colors[i % colors.len()];
         chart
             .draw_series(LineSeries::new(p, c.stroke_width(1)))
-            .map_err(|e| perr(path, e))?
-            .label(s.label)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
-    }
-    if series.len() > 1 {
-        chart
-            .configure_series_labels()
-            .position(corner)
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
             .map_err(|e| perr(path, e))?;
+        entries.push((s.label, c, 2, false));
+    }
+    if let Some((area, row)) = &legend_area {
+        legend_beside(area, *row, &entries, path)?;
     }
     root.present().map_err(|e| perr(path, e))?;
     Ok(())
@@ -519,6 +538,9 @@ pub fn log_points_plot(
 ) -> Result<()> {
     let root = BitMapBackend::new(path, (1200, 650)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| perr(path, e))?;
+    let body = root.titled(title, ("sans-serif", 22)).map_err(|e| perr(path, e))?;
+    let labels: Vec<&str> = series.iter().map(|s| s.0).collect();
+    let (plot_area, legend_area, row) = split_for_legend(&body, &labels);
     let ok = |p: &&(f64, f64)| p.0.is_finite() && p.1.is_finite() && p.1 > 0.0;
     let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
     for p in series.iter().flat_map(|s| s.1.iter()).filter(ok) {
@@ -535,8 +557,7 @@ pub fn log_points_plot(
         y0 = 1e-3;
         y1 = 1.0;
     }
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 22))
+    let mut chart = ChartBuilder::on(&plot_area)
         .margin(12)
         .margin_right(40)
         .x_label_area_size(45)
@@ -547,33 +568,27 @@ pub fn log_points_plot(
         .configure_mesh()
         .x_desc(xlabel)
         .y_desc(ylabel)
+        .x_label_formatter(&tick_label)
+        .y_label_formatter(&tick_label)
         .draw()
         .map_err(|e| perr(path, e))?;
     let colors = [BLUE, RED, GREEN, MAGENTA, BLACK, CYAN];
+    let mut entries = Vec::new();
     for (i, s) in series.iter().enumerate() {
         let c = colors[(i / 2) % colors.len()];
         let pts: Vec<(f64, f64)> = s.1.iter().filter(ok).copied().collect();
         let width = if i % 2 == 0 { 1 } else { 2 };
         chart
             .draw_series(LineSeries::new(pts.clone(), c.stroke_width(width)))
-            .map_err(|e| perr(path, e))?
-            .label(s.0)
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(width))
-            });
+            .map_err(|e| perr(path, e))?;
+        entries.push((s.0, c, width, i % 2 == 1));
         if i % 2 == 1 {
             chart
                 .draw_series(pts.into_iter().map(|p| Circle::new(p, 4, c.filled())))
                 .map_err(|e| perr(path, e))?;
         }
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|e| perr(path, e))?;
+    legend_beside(&legend_area, row, &entries, path)?;
     root.present().map_err(|e| perr(path, e))?;
     Ok(())
 }

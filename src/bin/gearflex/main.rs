@@ -324,7 +324,10 @@ fn main() -> ExitCode {
         Cmd::Sweep(a) => Some(a.out.clone()),
         _ => None,
     };
-    let started = std::time::SystemTime::now();
+    let before = out_dir
+        .as_deref()
+        .map(gearflex::io::manifest::Snapshot::of)
+        .unwrap_or_default();
     let r = match cli.cmd {
         Cmd::Run {
             model,
@@ -529,7 +532,7 @@ fn main() -> ExitCode {
         }
     };
     let r = r.and_then(|()| match &out_dir {
-        Some(dir) => gearflex::io::manifest::write_manifest(dir, started, &command_line()).map(|_| ()),
+        Some(dir) => gearflex::io::manifest::write_manifest(dir, &before, &command_line()).map(|_| ()),
         None => Ok(()),
     });
     match r {
