@@ -246,8 +246,14 @@ pub fn spectrogram_plot(
     time_to_x: &dyn Fn(f64) -> f64,
     overlays: &[Overlay],
 ) -> Result<()> {
-    let root = BitMapBackend::new(path, (1200, 700)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| perr(path, e))?;
+    // the legend in a band below the spectrogram, four entries a row, so that it
+    // covers no data (the right-hand strip holds the dB colour bar)
+    let labelled: Vec<&Overlay> = overlays.iter().filter(|o| !o.label.is_empty()).collect();
+    let legend_rows = labelled.len().div_ceil(4) as u32;
+    let band = if legend_rows > 0 { 24 * legend_rows + 16 } else { 0 };
+    let full = BitMapBackend::new(path, (1200, 700 + band)).into_drawing_area();
+    full.fill(&WHITE).map_err(|e| perr(path, e))?;
+    let (root, legend) = full.split_vertically(700);
     if spec.times_s.is_empty() {
         return Err(perr(path, "signal shorter than one STFT window"));
     }
@@ -350,29 +356,43 @@ pub fn spectrogram_plot(
         }
         // the harmonics (colours 0-3) bold, natural frequencies and limits thin
         let width = if o.color % OVERLAY_COLOURS.len() < 4 { 2 } else { 1 };
-        let drawn = if o.dashed {
+        if o.dashed {
             chart
                 .draw_series(DashedLineSeries::new(pts, 8, 6, c.stroke_width(width)))
-                .map_err(|e| perr(path, e))?
+                .map_err(|e| perr(path, e))?;
         } else {
             chart
                 .draw_series(LineSeries::new(pts, c.stroke_width(width)))
-                .map_err(|e| perr(path, e))?
-        };
-        // an unlabelled overlay draws its line but takes no legend row
-        if !o.label.is_empty() {
-            drawn
-                .label(o.label.clone())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
+                .map_err(|e| perr(path, e))?;
         }
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|e| perr(path, e))?;
-    root.present().map_err(|e| perr(path, e))?;
+    // the legend band (on white: white and light-grey lines get a dark outline)
+    for (i, o) in labelled.iter().enumerate() {
+        let c = OVERLAY_COLOURS[o.color % OVERLAY_COLOURS.len()];
+        let (x, y) = (92 + 270 * (i % 4) as i32, 14 + 24 * (i / 4) as i32);
+        if o.color % OVERLAY_COLOURS.len() >= 4 {
+            legend
+                .draw(&PathElement::new(vec![(x, y), (x + 30, y)], BLACK.stroke_width(4)))
+                .map_err(|e| perr(path, e))?;
+        }
+        let line: Vec<(i32, i32)> = if o.dashed {
+            vec![(x, y), (x + 10, y)]
+        } else {
+            vec![(x, y), (x + 30, y)]
+        };
+        legend
+            .draw(&PathElement::new(line, c.stroke_width(2)))
+            .map_err(|e| perr(path, e))?;
+        if o.dashed {
+            legend
+                .draw(&PathElement::new(vec![(x + 18, y), (x + 30, y)], c.stroke_width(2)))
+                .map_err(|e| perr(path, e))?;
+        }
+        legend
+            .draw(&Text::new(o.label.clone(), (x + 38, y - 8), ("sans-serif", 14).into_font()))
+            .map_err(|e| perr(path, e))?;
+    }
+    full.present().map_err(|e| perr(path, e))?;
     Ok(())
 }
 
