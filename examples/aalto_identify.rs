@@ -131,7 +131,9 @@ samples_per_channel = 800
             progress: gearflex::io::Reporter::terminal(),
         },
     )?;
-    let out: PathBuf = args.out_dir("aalto_identify").join(format!("{set}_{drive}"));
+    let out: PathBuf = args
+        .out_dir("aalto_identify")
+        .join(format!("{set}_{drive}"));
     write_report(&r, &out)?;
     println!(
         "Aalto bench, set {set}, {drive} drive: {} s at {} ms, sensor lag {lag:.3} s",

@@ -44,7 +44,10 @@ fn main() -> gearflex::error::Result<()> {
     );
     let duration: f64 = match args.nth(1) {
         Some(s) => s.parse().map_err(|_| {
-            gearflex::error::Error::param("duration_s (second argument)", format!("`{s}` is not a number"))
+            gearflex::error::Error::param(
+                "duration_s (second argument)",
+                format!("`{s}` is not a number"),
+            )
         })?,
         None if args.quick => 0.07,
         None => 0.35,

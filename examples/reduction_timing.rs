@@ -42,7 +42,11 @@ fn main() -> Result<(), gearflex::error::Error> {
         }
     };
     let refine = number(0, "REFINE (first argument)", if args.quick { 1 } else { 2 })?;
-    let n_theta = number(1, "N_THETA (second argument)", if args.quick { 24 } else { 48 })?;
+    let n_theta = number(
+        1,
+        "N_THETA (second argument)",
+        if args.quick { 24 } else { 48 },
+    )?;
     let t = Instant::now();
     let mesh = seed004_gear_body(
         Web::Thin,
@@ -78,7 +82,8 @@ fn main() -> Result<(), gearflex::error::Error> {
         cb.ndof(), peak_rss_mib(), cb.fixed_interface_hz[0], cb.fixed_interface_hz[19]);
     // thin-web run-up with the default body, as the web_flexibility example runs it
     let text = if args.quick {
-        gearflex::system::model::SEED004_FE_THIN_TOML.replace("duration_s = 5.0", "duration_s = 0.05")
+        gearflex::system::model::SEED004_FE_THIN_TOML
+            .replace("duration_s = 5.0", "duration_s = 0.05")
     } else {
         gearflex::system::model::SEED004_FE_THIN_TOML.to_string()
     };

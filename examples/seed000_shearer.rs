@@ -51,12 +51,9 @@ fn moving_average(x: &[f64], n: usize) -> Vec<f64> {
 
 fn main() -> gearflex::error::Result<()> {
     let args = args::ExampleArgs::parse();
-    let path = args
-        .nth(0)
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/seed000_shearer.toml")
-        });
+    let path = args.nth(0).map(PathBuf::from).unwrap_or_else(|| {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/seed000_shearer.toml")
+    });
     let shock = TorsionalSpec::load(&path)?;
     let out = args.out_dir("seed000");
     std::fs::create_dir_all(&out).map_err(|e| gearflex::error::Error::Io {

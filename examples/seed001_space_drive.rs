@@ -135,12 +135,9 @@ fn main() -> gearflex::error::Result<()> {
     } else {
         (STARTUP_S, STEADY_S, 1.0, AFTER_S)
     };
-    let path = args
-        .nth(0)
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/seed001_space_drive.toml")
-        });
+    let path = args.nth(0).map(PathBuf::from).unwrap_or_else(|| {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/seed001_space_drive.toml")
+    });
     let spec = TorsionalSpec::load(&path)?;
     let out = args.out_dir("seed001_space_drive");
     std::fs::create_dir_all(&out).map_err(|e| gearflex::error::Error::Io {
@@ -212,7 +209,9 @@ fn main() -> gearflex::error::Result<()> {
     let g2_start = first_above(t, g2, 1e-4);
     let g1s = smoothed(t, g1, 2e-3);
     let (neg, t_neg) = min_in(t, &g1s, t_hit, startup_s);
-    println!("\nstart-up: {torque:e} N m on the motor, both meshes on their coast flanks, {startup_s} s");
+    println!(
+        "\nstart-up: {torque:e} N m on the motor, both meshes on their coast flanks, {startup_s} s"
+    );
     println!("{:<56} {:>12} {:>12}", "", "paper", "gearflex");
     println!(
         "{:<56} {:>12} {:>12.5}",

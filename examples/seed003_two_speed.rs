@@ -17,12 +17,9 @@ mod args;
 
 fn main() -> gearflex::error::Result<()> {
     let args = args::ExampleArgs::parse();
-    let path = args
-        .nth(0)
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/seed003_two_speed.toml")
-        });
+    let path = args.nth(0).map(PathBuf::from).unwrap_or_else(|| {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/seed003_two_speed.toml")
+    });
     let mut spec = TorsionalSpec::load(&path)?;
     // the shift time and the run's length [s]
     let (shift_s, end_s) = if args.quick { (1.5, 3.0) } else { (12.5, 25.0) };

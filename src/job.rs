@@ -455,7 +455,9 @@ fn short_label(l: &str) -> &str {
 /// Samples per STFT window of a run-up's spectrogram at step `dt_s` [s]: about 40 ms,
 /// a power of two in 256..=65536.
 fn stft_window(dt_s: f64) -> usize {
-    ((0.04 / dt_s) as usize).next_power_of_two().clamp(256, 1 << 16)
+    ((0.04 / dt_s) as usize)
+        .next_power_of_two()
+        .clamp(256, 1 << 16)
 }
 
 /// Draw the spectrogram of probe `pi` with mesh-harmonic lines 1..4 and the natural
@@ -479,7 +481,8 @@ pub fn spectrogram_file(
     let times: Vec<f64> = (0..=100)
         .map(|i| cfg.duration_s * i as f64 / 100.0)
         .collect();
-    let harmonic = |h: usize, t: f64| h as f64 * z1 * cfg.speed_rad_s(t) / (2.0 * std::f64::consts::PI);
+    let harmonic =
+        |h: usize, t: f64| h as f64 * z1 * cfg.speed_rad_s(t) / (2.0 * std::f64::consts::PI);
     let mut overlays: Vec<Overlay> = (1..=4)
         .map(|h| Overlay {
             label: format!("{h} x mesh"),

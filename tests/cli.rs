@@ -179,9 +179,17 @@ fn solid_mesh_commands() {
         "--out",
         red.to_str().unwrap(),
     ]);
-    assert!(o.status.success() && o.stderr.is_empty(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        o.status.success() && o.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     let o = gf(&["modes", msh.to_str().unwrap(), "--free", "--quiet"]);
-    assert!(o.status.success() && o.stderr.is_empty(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        o.status.success() && o.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     // errors: no --free/--bearings, unknown set, missing file, unrestrained masters
     let e = gf(&["modes", msh.to_str().unwrap()]);
     assert!(
@@ -1047,7 +1055,8 @@ fn a_written_reduction_is_a_model_input() {
         dir.join("red").to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let base = gearflex::system::model::SEED004_FE_THIN_TOML.replace("method = \"guyan\"", "method = \"cb:6\"");
+    let base = gearflex::system::model::SEED004_FE_THIN_TOML
+        .replace("method = \"guyan\"", "method = \"cb:6\"");
     // the body's block, from its name to the end of its masters
     let start = base.find("[[fe_bodies]]").unwrap();
     let end = start + base[start..].find("]\n\n").unwrap() + 2;
@@ -1088,12 +1097,28 @@ fn a_written_reduction_is_a_model_input() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     // a key the reduction already holds is refused, by name
     let bad = dir.join("bad.toml");
-    std::fs::write(&bad, text.replace("reduced = \"red\"", "reduced = \"red\"\nmaterial = \"steel\"")).unwrap();
+    std::fs::write(
+        &bad,
+        text.replace(
+            "reduced = \"red\"",
+            "reduced = \"red\"\nmaterial = \"steel\"",
+        ),
+    )
+    .unwrap();
     let e = gf(&["modes", bad.to_str().unwrap()]);
     let msg = String::from_utf8_lossy(&e.stderr);
-    assert!(!e.status.success() && msg.contains("fe_bodies[0] `gear_body`.material") && msg.contains("reduction already holds"), "{msg}");
+    assert!(
+        !e.status.success()
+            && msg.contains("fe_bodies[0] `gear_body`.material")
+            && msg.contains("reduction already holds"),
+        "{msg}"
+    );
     // a missing folder is named
-    std::fs::write(&bad, text.replace("reduced = \"red\"", "reduced = \"nowhere\"")).unwrap();
+    std::fs::write(
+        &bad,
+        text.replace("reduced = \"red\"", "reduced = \"nowhere\""),
+    )
+    .unwrap();
     let e = gf(&["modes", bad.to_str().unwrap()]);
     assert!(!e.status.success() && String::from_utf8_lossy(&e.stderr).contains("nowhere"));
     std::fs::remove_dir_all(&dir).ok();
@@ -1107,7 +1132,10 @@ fn a_run_writes_a_manifest_and_csv_sidecars() {
     let dir = std::env::temp_dir().join(format!("gearflex_cli_manifest_{}", std::process::id()));
     let o = gf(&[
         "run",
-        concat!(env!("CARGO_MANIFEST_DIR"), "/models/seed001_space_drive.toml"),
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/models/seed001_space_drive.toml"
+        ),
         "--duration-s",
         "0.02",
         "--out",
@@ -1123,17 +1151,21 @@ fn a_run_writes_a_manifest_and_csv_sidecars() {
         .as_array()
         .unwrap()
         .iter()
-        .map(|f| (f["path"].as_str().unwrap().to_string(), f["bytes"].as_u64().unwrap()))
+        .map(|f| {
+            (
+                f["path"].as_str().unwrap().to_string(),
+                f["bytes"].as_u64().unwrap(),
+            )
+        })
         .collect();
     for (p, bytes) in &files {
         // the sizes are the files' as they are
         assert_eq!(std::fs::metadata(dir.join(p)).unwrap().len(), *bytes, "{p}");
     }
     assert!(files.iter().any(|(p, _)| p == "torsional.csv"));
-    let side: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(dir.join("torsional.csv.json")).unwrap(),
-    )
-    .unwrap();
+    let side: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("torsional.csv.json")).unwrap())
+            .unwrap();
     let header = std::fs::read_to_string(dir.join("torsional.csv")).unwrap();
     let header = header.lines().next().unwrap();
     let cols = side["columns"].as_array().unwrap();

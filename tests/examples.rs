@@ -94,9 +94,11 @@ fn quick(name: &str, args: &[&str]) -> String {
 
 /// The Aalto data bundle is present (else the Aalto examples say SKIPPED).
 fn aalto_data() -> bool {
-    let dir = std::env::var("GEARFLEX_AALTO").map(PathBuf::from).unwrap_or_else(|_| {
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/measured/aalto_testbench")
-    });
+    let dir = std::env::var("GEARFLEX_AALTO")
+        .map(PathBuf::from)
+        .unwrap_or_else(|_| {
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/measured/aalto_testbench")
+        });
     dir.join("parameters.toml").exists()
 }
 
@@ -123,7 +125,11 @@ fn aalto_identify() {
     let s = quick("aalto_identify", &["impulse"]);
     if aalto_data() {
         contains(&s, "NRMSE", "aalto_identify");
-        contains(&s, "report in out/quick/aalto_identify/impulse_speed", "aalto_identify");
+        contains(
+            &s,
+            "report in out/quick/aalto_identify/impulse_speed",
+            "aalto_identify",
+        );
     } else {
         contains(&s, "SKIPPED", "aalto_identify");
     }
@@ -133,7 +139,11 @@ fn aalto_identify() {
 fn aalto_model() {
     let s = quick("aalto_model", &[]);
     if aalto_data() {
-        contains(&s, "wrote out/quick/aalto_testbench/aalto_testbench.toml", "aalto_model");
+        contains(
+            &s,
+            "wrote out/quick/aalto_testbench/aalto_testbench.toml",
+            "aalto_model",
+        );
     } else {
         contains(&s, "SKIPPED", "aalto_model");
     }
@@ -148,7 +158,11 @@ fn contact_timing() {
 #[test]
 fn housing_wall_sweep() {
     let s = quick("housing_wall_sweep", &[]);
-    contains(&s, "max mesh force 10 mm vs 50 mm walls", "housing_wall_sweep");
+    contains(
+        &s,
+        "max mesh force 10 mm vs 50 mm walls",
+        "housing_wall_sweep",
+    );
 }
 
 #[test]

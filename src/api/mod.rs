@@ -536,7 +536,11 @@ pub fn reduce_mesh(
             "Craig-Bampton: Cholesky of K_ii, static modes, {n} fixed-interface modes by effective interface mass"
         ),
     };
-    progress.stage(&format!("reducing to {} masters ({what})", masters.len()), 1, "stage");
+    progress.stage(
+        &format!("reducing to {} masters ({what})", masters.len()),
+        1,
+        "stage",
+    );
     let body = reduce(&asm, &mesh, &masters, method)?;
     progress.finish();
     Ok(Reduction {

@@ -102,7 +102,10 @@ impl Snapshot {
     pub fn of(dir: &Path) -> Snapshot {
         let mut map = std::collections::HashMap::new();
         let _ = walk(dir, &mut |p, m| {
-            map.insert(p.to_path_buf(), (m.modified().unwrap_or(SystemTime::UNIX_EPOCH), m.len()));
+            map.insert(
+                p.to_path_buf(),
+                (m.modified().unwrap_or(SystemTime::UNIX_EPOCH), m.len()),
+            );
         });
         Snapshot(map)
     }
@@ -135,7 +138,10 @@ fn written_since(dir: &Path, before: &Snapshot) -> Result<Vec<PathBuf>> {
         if name == "manifest.json" || name.ends_with(".csv.json") || name.contains(".partial") {
             return;
         }
-        let now = (meta.modified().unwrap_or(SystemTime::UNIX_EPOCH), meta.len());
+        let now = (
+            meta.modified().unwrap_or(SystemTime::UNIX_EPOCH),
+            meta.len(),
+        );
         if before.0.get(p) != Some(&now) {
             out.push(p.to_path_buf());
         }
@@ -238,9 +244,15 @@ mod tests {
         // a file from an earlier run, there before the command
         std::fs::write(dir.join("old.csv"), "time_s,x_m\n0,1\n").unwrap();
         let before = Snapshot::of(&dir);
-        std::fs::write(dir.join("case/signals.csv"), "time_s,speed:motor,x_m\n0,1,2\n").unwrap();
+        std::fs::write(
+            dir.join("case/signals.csv"),
+            "time_s,speed:motor,x_m\n0,1,2\n",
+        )
+        .unwrap();
         std::fs::write(dir.join("case/plot.png"), [1u8, 2, 3]).unwrap();
-        let m = write_manifest(&dir, &before, "gearflex run x.toml").unwrap().unwrap();
+        let m = write_manifest(&dir, &before, "gearflex run x.toml")
+            .unwrap()
+            .unwrap();
         let v: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(&m).unwrap()).unwrap();
         let paths: Vec<&str> = v["files"]

@@ -106,8 +106,11 @@ fn legend_beside<DB: DrawingBackend>(
     let x0 = if first_row_px < 60 { 100 } else { 6 };
     for (i, (label, c, width, dot)) in entries.iter().enumerate() {
         let y = first_row_px + 24 * i as i32;
-        area.draw(&PathElement::new(vec![(x0, y), (x0 + 30, y)], c.stroke_width(*width)))
-            .map_err(|e| perr(path, e))?;
+        area.draw(&PathElement::new(
+            vec![(x0, y), (x0 + 30, y)],
+            c.stroke_width(*width),
+        ))
+        .map_err(|e| perr(path, e))?;
         if *dot {
             area.draw(&Circle::new((x0 + 15, y), 4, c.filled()))
                 .map_err(|e| perr(path, e))?;
@@ -145,7 +148,9 @@ pub fn line_plot(
     // several series: their legend in a strip right of the chart, beside the data
     // the title over the whole width, then the chart and (several series) their
     // legend in a strip right of it
-    let body = root.titled(title, ("sans-serif", 22)).map_err(|e| perr(path, e))?;
+    let body = root
+        .titled(title, ("sans-serif", 22))
+        .map_err(|e| perr(path, e))?;
     let labels: Vec<&str> = series.iter().map(|s| s.label).collect();
     let (plot_area, legend_area) = if series.len() > 1 {
         let (a, b, row) = split_for_legend(&body, &labels);
@@ -250,7 +255,11 @@ pub fn spectrogram_plot(
     // covers no data (the right-hand strip holds the dB colour bar)
     let labelled: Vec<&Overlay> = overlays.iter().filter(|o| !o.label.is_empty()).collect();
     let legend_rows = labelled.len().div_ceil(4) as u32;
-    let band = if legend_rows > 0 { 24 * legend_rows + 16 } else { 0 };
+    let band = if legend_rows > 0 {
+        24 * legend_rows + 16
+    } else {
+        0
+    };
     let full = BitMapBackend::new(path, (1200, 700 + band)).into_drawing_area();
     full.fill(&WHITE).map_err(|e| perr(path, e))?;
     let (root, legend) = full.split_vertically(700);
@@ -355,7 +364,11 @@ pub fn spectrogram_plot(
             continue;
         }
         // the harmonics (colours 0-3) bold, natural frequencies and limits thin
-        let width = if o.color % OVERLAY_COLOURS.len() < 4 { 2 } else { 1 };
+        let width = if o.color % OVERLAY_COLOURS.len() < 4 {
+            2
+        } else {
+            1
+        };
         if o.dashed {
             chart
                 .draw_series(DashedLineSeries::new(pts, 8, 6, c.stroke_width(width)))
@@ -372,7 +385,10 @@ pub fn spectrogram_plot(
         let (x, y) = (92 + 270 * (i % 4) as i32, 14 + 24 * (i / 4) as i32);
         if o.color % OVERLAY_COLOURS.len() >= 4 {
             legend
-                .draw(&PathElement::new(vec![(x, y), (x + 30, y)], BLACK.stroke_width(4)))
+                .draw(&PathElement::new(
+                    vec![(x, y), (x + 30, y)],
+                    BLACK.stroke_width(4),
+                ))
                 .map_err(|e| perr(path, e))?;
         }
         let line: Vec<(i32, i32)> = if o.dashed {
@@ -385,11 +401,18 @@ pub fn spectrogram_plot(
             .map_err(|e| perr(path, e))?;
         if o.dashed {
             legend
-                .draw(&PathElement::new(vec![(x + 18, y), (x + 30, y)], c.stroke_width(2)))
+                .draw(&PathElement::new(
+                    vec![(x + 18, y), (x + 30, y)],
+                    c.stroke_width(2),
+                ))
                 .map_err(|e| perr(path, e))?;
         }
         legend
-            .draw(&Text::new(o.label.clone(), (x + 38, y - 8), ("sans-serif", 14).into_font()))
+            .draw(&Text::new(
+                o.label.clone(),
+                (x + 38, y - 8),
+                ("sans-serif", 14).into_font(),
+            ))
             .map_err(|e| perr(path, e))?;
     }
     full.present().map_err(|e| perr(path, e))?;
@@ -487,16 +510,20 @@ pub fn campbell_plot(
                 let (w, h) = (8 * tag.len() as i32, 14);
                 let bx = (px + 6, py - 16, px + 6 + w, py - 16 + h);
                 let free = bx.2 < plot_right
-                    && !placed
-                        .iter()
-                        .any(|b: &(i32, i32, i32, i32)| bx.0 < b.2 && b.0 < bx.2 && bx.1 < b.3 && b.1 < bx.3);
+                    && !placed.iter().any(|b: &(i32, i32, i32, i32)| {
+                        bx.0 < b.2 && b.0 < bx.2 && bx.1 < b.3 && b.1 < bx.3
+                    });
                 let circle = EmptyElement::at((r, f)) + Circle::new((0, 0), 5, c.stroke_width(2));
                 if free {
                     placed.push(bx);
                     chart
                         .draw_series(std::iter::once(
                             circle
-                                + Text::new(tag, (6, -16), ("sans-serif", 12).into_font().color(&order)),
+                                + Text::new(
+                                    tag,
+                                    (6, -16),
+                                    ("sans-serif", 12).into_font().color(&order),
+                                ),
                         ))
                         .map_err(|e| perr(path, e))?;
                 } else {
@@ -558,7 +585,9 @@ pub fn log_points_plot(
 ) -> Result<()> {
     let root = BitMapBackend::new(path, (1200, 650)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| perr(path, e))?;
-    let body = root.titled(title, ("sans-serif", 22)).map_err(|e| perr(path, e))?;
+    let body = root
+        .titled(title, ("sans-serif", 22))
+        .map_err(|e| perr(path, e))?;
     let labels: Vec<&str> = series.iter().map(|s| s.0).collect();
     let (plot_area, legend_area, row) = split_for_legend(&body, &labels);
     let ok = |p: &&(f64, f64)| p.0.is_finite() && p.1.is_finite() && p.1 > 0.0;

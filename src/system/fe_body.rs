@@ -95,12 +95,42 @@ pub fn body_mesh(spec: &FeBodySpec, base_dir: Option<&Path>, what: &str) -> Resu
         ));
     }
     let scale = crate::mesh::unit_scale(&spec.mesh_unit, &format!("{what}.mesh_unit"))?;
-    let p = Path::new(&spec.mesh);
-    let path = match base_dir {
+    Mesh::load(&in_model_dir(base_dir, &spec.mesh), scale)
+}
+
+/// A file name from a model file: relative ones are taken from the model's directory.
+fn in_model_dir(base_dir: Option<&Path>, name: &str) -> std::path::PathBuf {
+    let p = Path::new(name);
+    match base_dir {
         Some(d) if p.is_relative() => d.join(p),
         _ => p.to_path_buf(),
-    };
-    Mesh::load(&path, scale)
+    }
+}
+
+impl FeBodySummary {
+    /// The summary of `red`, the reduction of `spec` (from a mesh of `mesh_dofs`
+    /// DOFs described as `mesh`, by `method`), made since `t0`.
+    fn of(
+        spec: &FeBodySpec,
+        red: &ReducedBody,
+        mesh: String,
+        mesh_dofs: usize,
+        method: String,
+        t0: std::time::Instant,
+    ) -> Self {
+        FeBodySummary {
+            name: spec.name.clone(),
+            mesh,
+            mesh_dofs,
+            reduced_dofs: red.ndof(),
+            method,
+            masters: red.masters.clone(),
+            stiffness: red.stiffness.clone(),
+            origin_m: spec.origin_m,
+            fixed_interface_hz: red.fixed_interface_hz.clone(),
+            reduce_wall_s: t0.elapsed().as_secs_f64(),
+        }
+    }
 }
 
 /// Reductions kept in this process (structure once, values many): the last
@@ -128,12 +158,7 @@ pub fn reduce_body(
     let file = if spec.mesh.starts_with("builtin:") {
         String::new()
     } else {
-        let p = Path::new(&spec.mesh);
-        let p = match base_dir {
-            Some(d) if p.is_relative() => d.join(p),
-            _ => p.to_path_buf(),
-        };
-        std::fs::metadata(&p)
+        std::fs::metadata(in_model_dir(base_dir, &spec.mesh))
             .map(|m| format!("{} {:?}", m.len(), m.modified().ok()))
             .unwrap_or_default()
     };
@@ -186,11 +211,7 @@ pub fn read_reduced_body(
     not_with("housing", spec.housing.is_some())?;
     not_with("mesh_unit", spec.mesh_unit != "m")?;
     let t0 = std::time::Instant::now();
-    let p = Path::new(dir);
-    let p = match base_dir {
-        Some(d) if p.is_relative() => d.join(p),
-        _ => p.to_path_buf(),
-    };
+    let p = in_model_dir(base_dir, dir);
     let red = crate::reduction::export::read_reduced(&p)?;
     if red.masters.is_empty() {
         return Err(Error::param(
@@ -198,22 +219,12 @@ pub fn read_reduced_body(
             format!("{}: the reduction has no masters", p.display()),
         ));
     }
-    let summary = FeBodySummary {
-        name: spec.name.clone(),
-        mesh: format!("reduced:{dir}"),
-        mesh_dofs: 0,
-        reduced_dofs: red.ndof(),
-        method: if red.n_modes > 0 {
-            format!("cb:{} (read)", red.n_modes)
-        } else {
-            "guyan (read)".into()
-        },
-        masters: red.masters.clone(),
-        stiffness: red.stiffness.clone(),
-        origin_m: spec.origin_m,
-        fixed_interface_hz: red.fixed_interface_hz.clone(),
-        reduce_wall_s: t0.elapsed().as_secs_f64(),
+    let method = if red.n_modes > 0 {
+        format!("cb:{} (read)", red.n_modes)
+    } else {
+        "guyan (read)".into()
     };
+    let summary = FeBodySummary::of(spec, &red, format!("reduced:{dir}"), 0, method, t0);
     Ok((red, summary))
 }
 
@@ -253,17 +264,13 @@ fn reduce_body_once(
     }
     let asm = SolidAssembly::new(&mesh, &material)?;
     let red = reduce(&asm, &mesh, &masters, method)?;
-    let summary = FeBodySummary {
-        name: spec.name.clone(),
-        mesh: spec.mesh.clone(),
-        mesh_dofs: mesh.ndof(),
-        reduced_dofs: red.ndof(),
-        method: spec.method.clone(),
-        masters: red.masters.clone(),
-        stiffness: red.stiffness.clone(),
-        origin_m: spec.origin_m,
-        fixed_interface_hz: red.fixed_interface_hz.clone(),
-        reduce_wall_s: t0.elapsed().as_secs_f64(),
-    };
+    let summary = FeBodySummary::of(
+        spec,
+        &red,
+        spec.mesh.clone(),
+        mesh.ndof(),
+        spec.method.clone(),
+        t0,
+    );
     Ok((red, summary))
 }

@@ -320,7 +320,11 @@ fn main() -> ExitCode {
         | Cmd::Ste { out, .. }
         | Cmd::Reduce { out, .. }
         | Cmd::Simplify { out, .. } => Some(out.clone()),
-        Cmd::Identify { report, synthesize: None, .. } => Some(report.clone()),
+        Cmd::Identify {
+            report,
+            synthesize: None,
+            ..
+        } => Some(report.clone()),
         Cmd::Sweep(a) => Some(a.out.clone()),
         _ => None,
     };
@@ -532,7 +536,9 @@ fn main() -> ExitCode {
         }
     };
     let r = r.and_then(|()| match &out_dir {
-        Some(dir) => gearflex::io::manifest::write_manifest(dir, &before, &command_line()).map(|_| ()),
+        Some(dir) => {
+            gearflex::io::manifest::write_manifest(dir, &before, &command_line()).map(|_| ())
+        }
         None => Ok(()),
     });
     match r {

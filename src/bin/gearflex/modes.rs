@@ -111,7 +111,10 @@ pub fn model(
     }
     let m = m.with_changes_from(sets, "--set")?;
     // assembly can take seconds (FE bodies are meshed and reduced): say so
-    let bar = busy("assembling the model and solving the eigenproblem", quiet || json);
+    let bar = busy(
+        "assembling the model and solving the eigenproblem",
+        quiet || json,
+    );
     let states = m.modes(count);
     bar.finish();
     let states = states?;
