@@ -23,13 +23,17 @@ pub fn write_report(report: &Report, dir: &Path) -> Result<()> {
     let t = &report.series.time_s;
     let mut plots = Vec::new();
     for (c, ch) in report.channels.iter().enumerate() {
+        // axis labels with the channel's unit, from its quantity (`torque:input` -> N m)
+        let unit = crate::io::manifest::quantity_unit(ch).unwrap_or("-");
+        let value_label = format!("{ch} [{unit}]");
+        let amplitude_label = format!("amplitude [{unit}]");
         let file = format!("channel_{}.png", ch.replace(':', "_"));
         plot_atomic(&dir.join(&file), |p| {
             line_plot(
                 p,
                 &format!("{ch}: measured and model"),
                 "time [s]",
-                ch,
+                &value_label,
                 &[
                     Series {
                         label: "measured",
@@ -106,7 +110,7 @@ pub fn write_report(report: &Report, dir: &Path) -> Result<()> {
                 p,
                 &format!("{ch}: residual amplitude spectrum"),
                 "frequency [Hz]",
-                "amplitude",
+                &amplitude_label,
                 &series,
             )
         })?;
