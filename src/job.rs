@@ -9,7 +9,9 @@ use crate::error::{Error, Result};
 use crate::integrate::newmark::Scheme;
 use crate::io::{plot_atomic, write_atomic, Reporter};
 use crate::signal::dynamic_factor::{per_cycle, CycleDf};
-use crate::signal::plot::{line_plot, spectrogram_plot, Overlay, Series};
+use crate::signal::plot::{
+    line_plot, line_plot_within, log_points_plot, spectrogram_plot, Overlay, Series,
+};
 use crate::signal::stft::stft;
 use crate::system::builder::GearSystem;
 use crate::system::model::ModelFile;
@@ -301,27 +303,64 @@ pub fn run_job_full(model: &ModelFile, out_dir: &Path, progress: &Reporter) -> R
         let pp = out_dir.join(format!("dynamic_factor_{}.png", m.name));
         let xs: Vec<f64> = df.iter().map(|c| c.speed_rpm).collect();
         let ys: Vec<f64> = df.iter().map(|c| c.dynamic_factor).collect();
+        let title = format!(
+            "{}: dynamic factor per mesh cycle, {} [{}]",
+            model.name,
+            m.name,
+            short_label(&m.tvms.label)
+        );
+        let df_peak = ys.iter().copied().fold(0.0f64, f64::max);
         plot_atomic(&pp, |tmp| {
-            line_plot(
-                tmp,
-                &format!(
-                    "{}: dynamic factor per mesh cycle, {} [{}]",
-                    model.name,
-                    m.name,
-                    short_label(&m.tvms.label)
-                ),
-                "pinion speed [rpm]",
-                "DF = max F / F_static [-]",
-                &[Series {
-                    label: "DF",
-                    x: &xs,
-                    y: &ys,
-                }],
-            )
+            if df_peak > RUNAWAY_DF {
+                // a diverging run spans decades: a log axis keeps the start readable
+                let pts: Vec<(f64, f64)> = xs.iter().copied().zip(ys.iter().copied()).collect();
+                log_points_plot(
+                    tmp,
+                    &format!("{title} (log scale: DF reaches {df_peak:.1e})"),
+                    "pinion speed [rpm]",
+                    "DF = max F / F_static [-]",
+                    &[("DF", &pts)],
+                )
+            } else {
+                line_plot(
+                    tmp,
+                    &title,
+                    "pinion speed [rpm]",
+                    "DF = max F / F_static [-]",
+                    &[Series {
+                        label: "DF",
+                        x: &xs,
+                        y: &ys,
+                    }],
+                )
+            }
         })?;
         files.push(pp);
     }
-    // time-history plots against speed
+    // time-history plots against speed; a run whose DF runs away (the parametric
+    // instability of seed 004's damping) has its y axes fixed to the range before
+    // DF first passes 10, widened by half of it each way, the rest drawn at the edge
+    let onset_rpm = c
+        .dynamic_factor
+        .first()
+        .filter(|df| df.iter().any(|x| x.dynamic_factor > RUNAWAY_DF))
+        .and_then(|df| df.iter().find(|x| x.dynamic_factor > 10.0))
+        .map(|x| x.speed_rpm);
+    let clip = |y: &[f64]| -> Option<(f64, f64)> {
+        let onset = onset_rpm?;
+        let (lo, hi) = y
+            .iter()
+            .zip(&out.speed_rpm)
+            .filter(|(_, r)| **r < onset)
+            .fold((f64::MAX, f64::MIN), |(a, b), (v, _)| {
+                (a.min(*v), b.max(*v))
+            });
+        (hi > lo).then(|| (lo - 0.5 * (hi - lo), hi + 0.5 * (hi - lo)))
+    };
+    let clipped_note = |title: String| match onset_rpm {
+        Some(r) => format!("{title} [clipped: DF passes 10 at {r:.0} rpm, then the run diverges]"),
+        None => title,
+    };
     for j in 0..sys.meshes.len() {
         let net: Vec<f64> = out.drive_force_n[j]
             .iter()
@@ -330,14 +369,14 @@ pub fn run_job_full(model: &ModelFile, out_dir: &Path, progress: &Reporter) -> R
             .collect();
         let pp = out_dir.join(format!("mesh_force_{}.png", sys.meshes[j].name));
         plot_atomic(&pp, |tmp| {
-            line_plot(
+            line_plot_within(
                 tmp,
-                &format!(
+                &clipped_note(format!(
                     "{}: dynamic mesh force {} [{}]",
                     model.name,
                     sys.meshes[j].name,
                     short_label(&sys.meshes[j].tvms.label)
-                ),
+                )),
                 "pinion speed [rpm]",
                 "mesh force [N]",
                 &[Series {
@@ -345,6 +384,7 @@ pub fn run_job_full(model: &ModelFile, out_dir: &Path, progress: &Reporter) -> R
                     x: &out.speed_rpm,
                     y: &net,
                 }],
+                clip(&net),
             )
         })?;
         files.push(pp);
@@ -373,9 +413,9 @@ pub fn run_job_full(model: &ModelFile, out_dir: &Path, progress: &Reporter) -> R
         };
         let y: Vec<f64> = out.probes[pi].iter().map(|v| v * scale).collect();
         plot_atomic(&pp, |tmp| {
-            line_plot(
+            line_plot_within(
                 tmp,
-                &format!("{}: {}", model.name, p.name),
+                &clipped_note(format!("{}: {}", model.name, p.name)),
                 "pinion speed [rpm]",
                 &ylabel,
                 &[Series {
@@ -383,6 +423,7 @@ pub fn run_job_full(model: &ModelFile, out_dir: &Path, progress: &Reporter) -> R
                     x: &out.speed_rpm,
                     y: &y,
                 }],
+                clip(&y),
             )
         })?;
         files.push(pp);
@@ -451,6 +492,10 @@ fn short_label(l: &str) -> &str {
         "TVMS table"
     }
 }
+
+/// A dynamic factor above this is a run-away (a parametric instability, not a
+/// response): the job's plots switch to a log DF axis and clipped time histories.
+const RUNAWAY_DF: f64 = 1e3;
 
 /// Samples per STFT window of a run-up's spectrogram at step `dt_s` [s]: about 40 ms,
 /// a power of two in 256..=65536.

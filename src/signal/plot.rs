@@ -143,6 +143,20 @@ pub fn line_plot(
     ylabel: &str,
     series: &[Series],
 ) -> Result<()> {
+    line_plot_within(path, title, xlabel, ylabel, series, None)
+}
+
+/// [`line_plot`] with the y axis fixed to `y_range` (`None`: the data's range);
+/// values outside are drawn at the axis' edge, so that a run that diverges late
+/// keeps its readable part readable. Say so in the title.
+pub fn line_plot_within(
+    path: &Path,
+    title: &str,
+    xlabel: &str,
+    ylabel: &str,
+    series: &[Series],
+    y_range: Option<(f64, f64)>,
+) -> Result<()> {
     let root = BitMapBackend::new(path, (1200, 600)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| perr(path, e))?;
     // several series: their legend in a strip right of the chart, beside the data
@@ -158,7 +172,12 @@ pub fn line_plot(
     } else {
         (body.clone(), None)
     };
-    let pts: Vec<Vec<(f64, f64)>> = series.iter().map(|s| envelope(s.x, s.y, 2000)).collect();
+    let mut pts: Vec<Vec<(f64, f64)>> = series.iter().map(|s| envelope(s.x, s.y, 2000)).collect();
+    if let Some((lo, hi)) = y_range.filter(|r| r.1 > r.0) {
+        for p in pts.iter_mut().flatten() {
+            p.1 = p.1.clamp(lo, hi);
+        }
+    }
     let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
     for p in pts.iter().flatten() {
         if p.0.is_finite() && p.1.is_finite() {
