@@ -340,12 +340,15 @@ pub fn run_job_full(model: &ModelFile, out_dir: &Path, progress: &Reporter) -> R
     // time-history plots against speed; a run whose DF runs away (the parametric
     // instability of seed 004's damping) has its y axes fixed to the range before
     // DF first passes 10, widened by half of it each way, the rest drawn at the edge
-    let onset_rpm = c
-        .dynamic_factor
-        .first()
-        .filter(|df| df.iter().any(|x| x.dynamic_factor > RUNAWAY_DF))
-        .and_then(|df| df.iter().find(|x| x.dynamic_factor > 10.0))
-        .map(|x| x.speed_rpm);
+    let no_df = Vec::new();
+    let df_first = c.dynamic_factor.first().unwrap_or(&no_df);
+    // the summary's `df_over_10_from_rpm` (the CLI warns from it)
+    let df_over_10_from_rpm = df_first
+        .iter()
+        .find(|c| c.dynamic_factor > 10.0)
+        .map(|c| c.speed_rpm);
+    let onset_rpm =
+        df_over_10_from_rpm.filter(|_| df_first.iter().any(|x| x.dynamic_factor > RUNAWAY_DF));
     let clip = |y: &[f64]| -> Option<(f64, f64)> {
         let onset = onset_rpm?;
         let (lo, hi) = y
@@ -362,11 +365,7 @@ pub fn run_job_full(model: &ModelFile, out_dir: &Path, progress: &Reporter) -> R
         None => title,
     };
     for j in 0..sys.meshes.len() {
-        let net: Vec<f64> = out.drive_force_n[j]
-            .iter()
-            .zip(&out.coast_force_n[j])
-            .map(|(d, c)| d - c)
-            .collect();
+        let net = c.net_force_n(j);
         let pp = out_dir.join(format!("mesh_force_{}.png", sys.meshes[j].name));
         plot_atomic(&pp, |tmp| {
             line_plot_within(
@@ -453,8 +452,6 @@ pub fn run_job_full(model: &ModelFile, out_dir: &Path, progress: &Reporter) -> R
         }
     }
     let (df_max, df_max_rpm) = c.df_max();
-    let no_df = Vec::new();
-    let df_first = c.dynamic_factor.first().unwrap_or(&no_df);
     let summary = JobSummary {
         notes,
         case: model.name.clone(),
@@ -462,10 +459,7 @@ pub fn run_job_full(model: &ModelFile, out_dir: &Path, progress: &Reporter) -> R
         wall_s: wall,
         df_max,
         df_max_rpm,
-        df_over_10_from_rpm: df_first
-            .iter()
-            .find(|c| c.dynamic_factor > 10.0)
-            .map(|c| c.speed_rpm),
+        df_over_10_from_rpm,
         separated_fraction: out.separated_steps as f64 / steps as f64,
         modes: (out.modes_used, out.dofs),
         tvms_labels,

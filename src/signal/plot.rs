@@ -93,36 +93,79 @@ fn split_for_legend<DB: DrawingBackend>(
     }
 }
 
-/// A legend beside the chart, in its own strip `area` (so that it never covers the
-/// data): one row per entry, a line sample in the series' colour and width (with a
-/// dot for a marked series), then the label.
+/// One row of a legend drawn in its own strip ([`draw_legend`]).
+struct LegendEntry<'a> {
+    label: &'a str,
+    colour: RGBColor,
+    /// Line width [px].
+    width: u32,
+    /// A dot on the line sample (a series drawn with markers).
+    dot: bool,
+    /// A broken line sample (a dashed overlay).
+    dashed: bool,
+    /// A dark edge under the sample (white or light lines on a white strip).
+    outline: bool,
+}
+
+/// A legend in its own strip `area`, so that it never covers the data: entries in
+/// `columns` columns `column_px` apart, rows 24 px apart from `(x0, first_row_px)`;
+/// each a line sample in the series' colour and width, then its label.
+fn draw_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    (x0, first_row_px): (i32, i32),
+    (columns, column_px): (usize, i32),
+    entries: &[LegendEntry],
+    path: &Path,
+) -> Result<()> {
+    for (i, e) in entries.iter().enumerate() {
+        let x = x0 + column_px * (i % columns.max(1)) as i32;
+        let y = first_row_px + 24 * (i / columns.max(1)) as i32;
+        let draw = |el: PathElement<(i32, i32)>| area.draw(&el).map_err(|er| perr(path, er));
+        if e.outline {
+            draw(PathElement::new(
+                vec![(x, y), (x + 30, y)],
+                BLACK.stroke_width(e.width + 2),
+            ))?;
+        }
+        if e.dashed {
+            draw(PathElement::new(
+                vec![(x, y), (x + 10, y)],
+                e.colour.stroke_width(e.width),
+            ))?;
+            draw(PathElement::new(
+                vec![(x + 18, y), (x + 30, y)],
+                e.colour.stroke_width(e.width),
+            ))?;
+        } else {
+            draw(PathElement::new(
+                vec![(x, y), (x + 30, y)],
+                e.colour.stroke_width(e.width),
+            ))?;
+        }
+        if e.dot {
+            area.draw(&Circle::new((x + 15, y), 4, e.colour.filled()))
+                .map_err(|er| perr(path, er))?;
+        }
+        area.draw(&Text::new(
+            e.label.to_string(),
+            (x + 38, y - 8),
+            ("sans-serif", 15).into_font(),
+        ))
+        .map_err(|er| perr(path, er))?;
+    }
+    Ok(())
+}
+
+/// [`draw_legend`] in one column, in the strip [`split_for_legend`] made: beside the
+/// chart, or below it lined up with the y axis (its label area is 90 px).
 fn legend_beside<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
     first_row_px: i32,
-    entries: &[(&str, RGBColor, u32, bool)],
+    entries: &[LegendEntry],
     path: &Path,
 ) -> Result<()> {
-    // below the chart the rows line up with the y axis (its label area is 90 px)
     let x0 = if first_row_px < 60 { 100 } else { 6 };
-    for (i, (label, c, width, dot)) in entries.iter().enumerate() {
-        let y = first_row_px + 24 * i as i32;
-        area.draw(&PathElement::new(
-            vec![(x0, y), (x0 + 30, y)],
-            c.stroke_width(*width),
-        ))
-        .map_err(|e| perr(path, e))?;
-        if *dot {
-            area.draw(&Circle::new((x0 + 15, y), 4, c.filled()))
-                .map_err(|e| perr(path, e))?;
-        }
-        area.draw(&Text::new(
-            label.to_string(),
-            (x0 + 38, y - 8),
-            ("sans-serif", 15).into_font(),
-        ))
-        .map_err(|e| perr(path, e))?;
-    }
-    Ok(())
+    draw_legend(area, (x0, first_row_px), (1, 0), entries, path)
 }
 
 /// A named series.
@@ -159,7 +202,6 @@ pub fn line_plot_within(
 ) -> Result<()> {
     let root = BitMapBackend::new(path, (1200, 600)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| perr(path, e))?;
-    // several series: their legend in a strip right of the chart, beside the data
     // the title over the whole width, then the chart and (several series) their
     // legend in a strip right of it
     let body = root
@@ -216,7 +258,14 @@ pub fn line_plot_within(
         chart
             .draw_series(LineSeries::new(p, c.stroke_width(1)))
             .map_err(|e| perr(path, e))?;
-        entries.push((s.label, c, 2, false));
+        entries.push(LegendEntry {
+            label: s.label,
+            colour: c,
+            width: 2,
+            dot: false,
+            dashed: false,
+            outline: false,
+        });
     }
     if let Some((area, row)) = &legend_area {
         legend_beside(area, *row, &entries, path)?;
@@ -398,42 +447,19 @@ pub fn spectrogram_plot(
                 .map_err(|e| perr(path, e))?;
         }
     }
-    // the legend band (on white: white and light-grey lines get a dark outline)
-    for (i, o) in labelled.iter().enumerate() {
-        let c = OVERLAY_COLOURS[o.color % OVERLAY_COLOURS.len()];
-        let (x, y) = (92 + 270 * (i % 4) as i32, 14 + 24 * (i / 4) as i32);
-        if o.color % OVERLAY_COLOURS.len() >= 4 {
-            legend
-                .draw(&PathElement::new(
-                    vec![(x, y), (x + 30, y)],
-                    BLACK.stroke_width(4),
-                ))
-                .map_err(|e| perr(path, e))?;
-        }
-        let line: Vec<(i32, i32)> = if o.dashed {
-            vec![(x, y), (x + 10, y)]
-        } else {
-            vec![(x, y), (x + 30, y)]
-        };
-        legend
-            .draw(&PathElement::new(line, c.stroke_width(2)))
-            .map_err(|e| perr(path, e))?;
-        if o.dashed {
-            legend
-                .draw(&PathElement::new(
-                    vec![(x + 18, y), (x + 30, y)],
-                    c.stroke_width(2),
-                ))
-                .map_err(|e| perr(path, e))?;
-        }
-        legend
-            .draw(&Text::new(
-                o.label.clone(),
-                (x + 38, y - 8),
-                ("sans-serif", 14).into_font(),
-            ))
-            .map_err(|e| perr(path, e))?;
-    }
+    // the legend band, four entries a row (white and light-grey lines get a dark edge)
+    let entries: Vec<LegendEntry> = labelled
+        .iter()
+        .map(|o| LegendEntry {
+            label: &o.label,
+            colour: OVERLAY_COLOURS[o.color % OVERLAY_COLOURS.len()],
+            width: 2,
+            dot: false,
+            dashed: o.dashed,
+            outline: o.color % OVERLAY_COLOURS.len() >= 4,
+        })
+        .collect();
+    draw_legend(&legend, (92, 14), (4, 270), &entries, path)?;
     full.present().map_err(|e| perr(path, e))?;
     Ok(())
 }
@@ -608,7 +634,13 @@ pub fn log_points_plot(
         .titled(title, ("sans-serif", 22))
         .map_err(|e| perr(path, e))?;
     let labels: Vec<&str> = series.iter().map(|s| s.0).collect();
-    let (plot_area, legend_area, row) = split_for_legend(&body, &labels);
+    // several series: their legend in a strip beside or below the chart
+    let (plot_area, legend_area) = if series.len() > 1 {
+        let (a, b, row) = split_for_legend(&body, &labels);
+        (a, Some((b, row)))
+    } else {
+        (body.clone(), None)
+    };
     let ok = |p: &&(f64, f64)| p.0.is_finite() && p.1.is_finite() && p.1 > 0.0;
     let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
     for p in series.iter().flat_map(|s| s.1.iter()).filter(ok) {
@@ -649,14 +681,23 @@ pub fn log_points_plot(
         chart
             .draw_series(LineSeries::new(pts.clone(), c.stroke_width(width)))
             .map_err(|e| perr(path, e))?;
-        entries.push((s.0, c, width, i % 2 == 1));
+        entries.push(LegendEntry {
+            label: s.0,
+            colour: c,
+            width,
+            dot: i % 2 == 1,
+            dashed: false,
+            outline: false,
+        });
         if i % 2 == 1 {
             chart
                 .draw_series(pts.into_iter().map(|p| Circle::new(p, 4, c.filled())))
                 .map_err(|e| perr(path, e))?;
         }
     }
-    legend_beside(&legend_area, row, &entries, path)?;
+    if let Some((area, row)) = &legend_area {
+        legend_beside(area, *row, &entries, path)?;
+    }
     root.present().map_err(|e| perr(path, e))?;
     Ok(())
 }

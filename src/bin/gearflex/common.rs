@@ -76,69 +76,12 @@ pub fn sets(args: &[String]) -> gearflex::error::Result<Sets> {
         .collect()
 }
 
-/// Work of unknown length, shown as it happens: on a terminal a spinner with the
-/// stage and the elapsed time; without one (a log, a pipe, CI) a `progress:` line
-/// when a stage starts and one with its time when the work ends, so a log says what
-/// the command is doing. Nothing at all when `quiet`.
-pub struct Busy {
-    bar: Option<indicatif::ProgressBar>,
-    stage: std::cell::RefCell<String>,
-    start: std::time::Instant,
-    log: bool,
-}
-
-/// Start showing `stage` (see [`Busy`]).
-pub fn busy(stage: &str, quiet: bool) -> Busy {
-    use std::io::IsTerminal;
-    let tty = std::io::stderr().is_terminal();
-    let bar = (!quiet && tty).then(|| {
-        let b = indicatif::ProgressBar::new_spinner();
-        b.set_style(
-            indicatif::ProgressStyle::with_template("{spinner} {msg} ({elapsed})")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_spinner()),
-        );
-        b.set_message(stage.to_string());
-        b.enable_steady_tick(std::time::Duration::from_millis(120));
-        b
-    });
-    let log = !quiet && !tty;
-    if log {
-        eprintln!("progress: {stage} ...");
-    }
-    Busy {
-        bar,
-        stage: std::cell::RefCell::new(stage.to_string()),
-        start: std::time::Instant::now(),
-        log,
-    }
-}
-
-impl Busy {
-    /// The work moves on to `stage`.
-    pub fn stage(&self, stage: &str) {
-        if let Some(b) = &self.bar {
-            b.set_message(stage.to_string());
-        }
-        if self.log {
-            eprintln!(
-                "progress: {stage} ... ({:.1} s so far)",
-                self.start.elapsed().as_secs_f64()
-            );
-        }
-        *self.stage.borrow_mut() = stage.to_string();
-    }
-
-    /// The work has ended.
-    pub fn finish(self) {
-        if let Some(b) = &self.bar {
-            b.finish_and_clear();
-        }
-        if self.log {
-            eprintln!(
-                "progress: {} done, {:.1} s",
-                self.stage.borrow(),
-                self.start.elapsed().as_secs_f64()
-            );
-        }
-    }
+/// Work of unknown length, shown through the library's reporter as one stage of one
+/// unit: a spinner with the elapsed time on a terminal, `progress:` lines (start and
+/// end) in a log, nothing when `quiet`. `.stage(name, 1, "stage")` moves it on,
+/// `.finish()` ends it.
+pub fn busy(stage: &str, quiet: bool) -> gearflex::io::Reporter {
+    let r = gearflex::io::Reporter::terminal_if(!quiet);
+    r.stage(stage, 1, "stage");
+    r
 }

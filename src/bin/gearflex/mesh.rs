@@ -82,7 +82,7 @@ pub fn run(
             )?
         }
     };
-    bar.stage(&format!("writing {}", out.display()));
+    bar.stage(&format!("writing {}", out.display()), 1, "stage");
     let text = match out.extension().and_then(|e| e.to_str()) {
         Some("msh") => gearflex::mesh::gmsh::write(&m),
         Some("inp") => gearflex::mesh::abaqus::write(&m),
