@@ -1,12 +1,13 @@
 //! PNG plots with plotters: line plots (min/max envelope for long series) and
 //! spectrograms with overlaid lines (mesh harmonics, natural frequencies).
 
+use super::legend::{draw_legend, legend_beside, split_for_legend, LegendEntry};
 use super::stft::Spectrogram;
 use crate::error::{Error, Result};
 use plotters::prelude::*;
 use std::path::Path;
 
-fn perr(path: &Path, e: impl std::fmt::Display) -> Error {
+pub(super) fn perr(path: &Path, e: impl std::fmt::Display) -> Error {
     Error::Plot {
         path: path.display().to_string(),
         reason: e.to_string(),
@@ -65,107 +66,6 @@ pub fn envelope(x: &[f64], y: &[f64], bins: usize) -> Vec<(f64, f64)> {
         out.push((xs[b], ys[b]));
     }
     out
-}
-
-/// Split `body` into the chart's area and a legend strip for these labels that never
-/// covers the data: a column on the right for short labels, a band below the chart
-/// for long ones (so that the chart keeps its width). The strip's first row is at
-/// `first_row_px`.
-#[allow(clippy::type_complexity)]
-fn split_for_legend<DB: DrawingBackend>(
-    body: &DrawingArea<DB, plotters::coord::Shift>,
-    labels: &[&str],
-) -> (
-    DrawingArea<DB, plotters::coord::Shift>,
-    DrawingArea<DB, plotters::coord::Shift>,
-    i32,
-) {
-    let (w, h) = body.dim_in_pixel();
-    let longest = labels.iter().map(|l| l.chars().count()).max().unwrap_or(0) as u32;
-    let column = (8 * longest + 60).max(150);
-    if column <= 320 {
-        let (a, b) = body.split_horizontally(w - column);
-        (a, b, 60)
-    } else {
-        let band = 24 * labels.len() as u32 + 12;
-        let (a, b) = body.split_vertically(h.saturating_sub(band));
-        (a, b, 10)
-    }
-}
-
-/// One row of a legend drawn in its own strip ([`draw_legend`]).
-struct LegendEntry<'a> {
-    label: &'a str,
-    colour: RGBColor,
-    /// Line width [px].
-    width: u32,
-    /// A dot on the line sample (a series drawn with markers).
-    dot: bool,
-    /// A broken line sample (a dashed overlay).
-    dashed: bool,
-    /// A dark edge under the sample (white or light lines on a white strip).
-    outline: bool,
-}
-
-/// A legend in its own strip `area`, so that it never covers the data: entries in
-/// `columns` columns `column_px` apart, rows 24 px apart from `(x0, first_row_px)`;
-/// each a line sample in the series' colour and width, then its label.
-fn draw_legend<DB: DrawingBackend>(
-    area: &DrawingArea<DB, plotters::coord::Shift>,
-    (x0, first_row_px): (i32, i32),
-    (columns, column_px): (usize, i32),
-    entries: &[LegendEntry],
-    path: &Path,
-) -> Result<()> {
-    for (i, e) in entries.iter().enumerate() {
-        let x = x0 + column_px * (i % columns.max(1)) as i32;
-        let y = first_row_px + 24 * (i / columns.max(1)) as i32;
-        let draw = |el: PathElement<(i32, i32)>| area.draw(&el).map_err(|er| perr(path, er));
-        if e.outline {
-            draw(PathElement::new(
-                vec![(x, y), (x + 30, y)],
-                BLACK.stroke_width(e.width + 2),
-            ))?;
-        }
-        if e.dashed {
-            draw(PathElement::new(
-                vec![(x, y), (x + 10, y)],
-                e.colour.stroke_width(e.width),
-            ))?;
-            draw(PathElement::new(
-                vec![(x + 18, y), (x + 30, y)],
-                e.colour.stroke_width(e.width),
-            ))?;
-        } else {
-            draw(PathElement::new(
-                vec![(x, y), (x + 30, y)],
-                e.colour.stroke_width(e.width),
-            ))?;
-        }
-        if e.dot {
-            area.draw(&Circle::new((x + 15, y), 4, e.colour.filled()))
-                .map_err(|er| perr(path, er))?;
-        }
-        area.draw(&Text::new(
-            e.label.to_string(),
-            (x + 38, y - 8),
-            ("sans-serif", 15).into_font(),
-        ))
-        .map_err(|er| perr(path, er))?;
-    }
-    Ok(())
-}
-
-/// [`draw_legend`] in one column, in the strip [`split_for_legend`] made: beside the
-/// chart, or below it lined up with the y axis (its label area is 90 px).
-fn legend_beside<DB: DrawingBackend>(
-    area: &DrawingArea<DB, plotters::coord::Shift>,
-    first_row_px: i32,
-    entries: &[LegendEntry],
-    path: &Path,
-) -> Result<()> {
-    let x0 = if first_row_px < 60 { 100 } else { 6 };
-    draw_legend(area, (x0, first_row_px), (1, 0), entries, path)
 }
 
 /// A named series.
