@@ -87,8 +87,8 @@ pub fn lu_solve(a: &Matrix, b: &[f64]) -> Vec<f64> {
 /// would compete with the threads of a parallel sweep.
 pub struct SmallLu {
     lu: Matrix,
-    fwd: Vec<usize>,
-    bwd: Vec<usize>,
+    /// `P` as transpositions applied in order: swap entries `i` and `swaps[i]`.
+    swaps: Vec<usize>,
 }
 
 impl SmallLu {
@@ -114,27 +114,53 @@ impl SmallLu {
             MemStack::new(&mut buf),
             Default::default(),
         );
-        SmallLu { lu: a, fwd, bwd }
+        // row i of P A is row fwd[i] of A; as transpositions (LAPACK's ipiv), so that
+        // a solve permutes in place
+        let mut at: Vec<usize> = (0..n).collect(); // where row r of A sits now
+        let mut row: Vec<usize> = (0..n).collect(); // which row of A sits at i
+        let mut swaps = vec![0usize; n];
+        for i in 0..n {
+            let j = at[fwd[i]];
+            swaps[i] = j;
+            row.swap(i, j);
+            at[row[i]] = i;
+            at[row[j]] = j;
+        }
+        SmallLu { lu: a, swaps }
     }
 
-    /// Solve `A x = b` in place (`b` becomes `x`).
+    /// Solve `A x = b` in place (`b` becomes `x`): `x = U^-1 L^-1 P b`, by plain
+    /// column-oriented substitutions on the stored factors. faer's solver was the
+    /// first version; for the 4-40-state iteration matrices of the time integrators
+    /// its scratch allocation and dispatch cost more than the arithmetic (perf on
+    /// `tests/identify.rs`: 15 % of the run in allocation, SIMD dispatch and
+    /// triangular solves).
     pub fn solve_in_place(&self, b: &mut [f64]) {
-        use faer::dyn_stack::{MemBuffer, MemStack};
-        use faer::linalg::lu::partial_pivoting::solve;
         let n = self.lu.nrows();
-        let par = faer::Par::Seq;
-        let perm = unsafe { faer::perm::PermRef::new_unchecked(&self.fwd, &self.bwd, n) };
-        let mut rhs = faer::MatMut::from_column_major_slice_mut(b, n, 1);
-        let mut buf = MemBuffer::new(solve::solve_in_place_scratch::<usize, f64>(n, 1, par));
-        solve::solve_in_place_with_conj(
-            self.lu.as_ref(),
-            self.lu.as_ref(),
-            perm,
-            faer::Conj::No,
-            rhs.as_mut(),
-            par,
-            MemStack::new(&mut buf),
-        );
+        for (i, &j) in self.swaps.iter().enumerate() {
+            b.swap(i, j);
+        }
+        // L (unit lower) forward, by columns
+        for j in 0..n {
+            let xj = b[j];
+            if xj != 0.0 {
+                let col = &self.lu.col_as_slice(j)[j + 1..];
+                for (x, l) in b[j + 1..].iter_mut().zip(col) {
+                    *x -= l * xj;
+                }
+            }
+        }
+        // U backward, by columns
+        for j in (0..n).rev() {
+            let col = self.lu.col_as_slice(j);
+            let xj = b[j] / col[j];
+            b[j] = xj;
+            if xj != 0.0 {
+                for (x, u) in b[..j].iter_mut().zip(&col[..j]) {
+                    *x -= u * xj;
+                }
+            }
+        }
     }
 }
 
@@ -228,6 +254,25 @@ mod tests {
             .map(|(p, q)| (p - q).abs())
             .fold(0.0, f64::max);
         assert!(worst < 1e-12, "{worst}");
+    }
+
+    #[test]
+    fn small_lu_pivots() {
+        // zero diagonal: no factorisation without row exchanges; the solution is known
+        let a = super::Matrix::from_fn(4, 4, |i, j| match (i, j) {
+            (0, 1) | (1, 0) => 2.0,
+            (2, 3) => 1.0,
+            (3, 2) => -4.0,
+            (0, 3) => 0.5,
+            (1, 2) => 1.5,
+            _ => 0.0,
+        });
+        let x_true = [1.0, -2.0, 3.0, 0.25];
+        let mut b = super::matvec(&a, &x_true);
+        super::SmallLu::new(a).solve_in_place(&mut b);
+        for (p, q) in b.iter().zip(&x_true) {
+            assert!((p - q).abs() < 1e-14, "{b:?}");
+        }
     }
 
     use super::*;

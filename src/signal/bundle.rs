@@ -341,11 +341,19 @@ pub fn interpolate(time_s: &[f64], values: &[f64], t: f64, hint: &mut usize) -> 
     if t >= time_s[n - 1] {
         return values[n - 1];
     }
+    let inside = |i: usize| time_s[i] <= t && t < time_s[i + 1];
     let mut i = (*hint).min(n - 2);
-    if !(time_s[i] <= t && t < time_s[i + 1]) {
-        i = match time_s.binary_search_by(|x| x.total_cmp(&t)) {
-            Ok(k) => k.min(n - 2),
-            Err(k) => k - 1,
+    if !inside(i) {
+        // a time stepper moves on by at most an interval between calls
+        i = if i + 2 < n && inside(i + 1) {
+            i + 1
+        } else if i > 0 && inside(i - 1) {
+            i - 1
+        } else {
+            match time_s.binary_search_by(|x| x.total_cmp(&t)) {
+                Ok(k) => k.min(n - 2),
+                Err(k) => k - 1,
+            }
         };
     }
     *hint = i;
