@@ -257,14 +257,13 @@ pub(crate) fn correct_state(
     v: &mut [f64],
     a: &mut [f64],
 ) {
-    for i in 0..y.len() {
-        let mut ai = y[i];
-        for (k, zk) in z.iter().enumerate() {
-            if sol[k] != 0.0 {
-                ai -= sol[k] * zk[i];
+    a.copy_from_slice(y);
+    for (zk, &sk) in z.iter().zip(sol) {
+        if sk != 0.0 {
+            for (ai, zi) in a.iter_mut().zip(zk) {
+                *ai -= sk * zi;
             }
         }
-        a[i] = ai;
     }
     scheme.correct(dt, us, vs, a, u, v);
 }
@@ -318,42 +317,142 @@ pub(crate) fn solve_flanks(
     defl: &mut [f64],
 ) -> bool {
     let nf = psi_us.len();
-    let mut ids: Vec<usize> = Vec::with_capacity(nf);
+    // at most a few flanks (two per mesh): small fixed buffers, no allocation per step
+    const MAX: usize = 16;
+    if nf > MAX {
+        return solve_flanks_large(psi_us, psi_y, g, k_flank, gap, bdt2, af, active, sol, defl);
+    }
+    let mut ids = [0usize; MAX];
+    let mut amat = [0.0f64; MAX * MAX];
+    let mut b = [0.0f64; MAX];
     for _ in 0..=20 {
-        ids.clear();
-        ids.extend((0..nf).filter(|&k| active[k]));
+        let mut na = 0;
+        for k in 0..nf {
+            if active[k] {
+                ids[na] = k;
+                na += 1;
+            }
+        }
+        sol.iter_mut().for_each(|v| *v = 0.0);
+        if na > 0 {
+            for (r, &k) in ids[..na].iter().enumerate() {
+                for (c, &l) in ids[..na].iter().enumerate() {
+                    amat[r * na + c] = bdt2 * g[k][l];
+                }
+                amat[r * na + r] += 1.0 / ((1.0 - af) * k_flank[k]);
+                b[r] = psi_us[k] + bdt2 * psi_y[k] - gap[k];
+            }
+            gauss_solve(&mut amat[..na * na], &mut b[..na]);
+            for (r, &k) in ids[..na].iter().enumerate() {
+                sol[k] = b[r];
+            }
+        }
+        if !update_active(psi_us, psi_y, g, gap, bdt2, active, sol, defl) {
+            return true;
+        }
+    }
+    false
+}
+
+/// The flank deflections `defl = psi_us + bdt2 (psi_y - G sol) - gap` and the active
+/// set they imply; `true` if the set changed.
+#[allow(clippy::too_many_arguments)]
+fn update_active(
+    psi_us: &[f64],
+    psi_y: &[f64],
+    g: &[Vec<f64>],
+    gap: &[f64],
+    bdt2: f64,
+    active: &mut [bool],
+    sol: &[f64],
+    defl: &mut [f64],
+) -> bool {
+    let nf = psi_us.len();
+    let mut changed = false;
+    for k in 0..nf {
+        let psi_a = psi_y[k] - (0..nf).map(|l| g[k][l] * sol[l]).sum::<f64>();
+        defl[k] = psi_us[k] + bdt2 * psi_a - gap[k];
+        let want = defl[k] > 0.0;
+        if want != active[k] {
+            active[k] = want;
+            changed = true;
+        }
+    }
+    changed
+}
+
+/// Gaussian elimination with partial pivoting of the small dense system `a x = b`
+/// (`a` row-major, overwritten; `b` becomes `x`). The flank system is symmetric
+/// positive definite (compliances on the diagonal plus `bdt2 G`, `G` a Gram matrix),
+/// so the pivots are positive.
+fn gauss_solve(a: &mut [f64], b: &mut [f64]) {
+    let n = b.len();
+    if n == 1 {
+        b[0] /= a[0];
+        return;
+    }
+    for c in 0..n {
+        let p = (c..n)
+            .max_by(|&i, &j| a[i * n + c].abs().total_cmp(&a[j * n + c].abs()))
+            .unwrap_or(c);
+        if p != c {
+            for j in 0..n {
+                a.swap(c * n + j, p * n + j);
+            }
+            b.swap(c, p);
+        }
+        let d = a[c * n + c];
+        for r in c + 1..n {
+            let f = a[r * n + c] / d;
+            if f != 0.0 {
+                for j in c..n {
+                    a[r * n + j] -= f * a[c * n + j];
+                }
+                b[r] -= f * b[c];
+            }
+        }
+    }
+    for c in (0..n).rev() {
+        let s: f64 = (c + 1..n).map(|j| a[c * n + j] * b[j]).sum();
+        b[c] = (b[c] - s) / a[c * n + c];
+    }
+}
+
+/// [`solve_flanks`] for more flanks than its fixed buffers hold.
+#[allow(clippy::too_many_arguments)]
+fn solve_flanks_large(
+    psi_us: &[f64],
+    psi_y: &[f64],
+    g: &[Vec<f64>],
+    k_flank: &[f64],
+    gap: &[f64],
+    bdt2: f64,
+    af: f64,
+    active: &mut [bool],
+    sol: &mut [f64],
+    defl: &mut [f64],
+) -> bool {
+    let nf = psi_us.len();
+    for _ in 0..=20 {
+        let ids: Vec<usize> = (0..nf).filter(|&k| active[k]).collect();
         sol.iter_mut().for_each(|v| *v = 0.0);
         let na = ids.len();
         if na > 0 {
-            let mut amat = Matrix::zeros(na, na);
+            let mut amat = vec![0.0; na * na];
             let mut b = vec![0.0; na];
             for (r, &k) in ids.iter().enumerate() {
                 for (c, &l) in ids.iter().enumerate() {
-                    amat[(r, c)] = bdt2 * g[k][l];
+                    amat[r * na + c] = bdt2 * g[k][l];
                 }
-                amat[(r, r)] += 1.0 / ((1.0 - af) * k_flank[k]);
+                amat[r * na + r] += 1.0 / ((1.0 - af) * k_flank[k]);
                 b[r] = psi_us[k] + bdt2 * psi_y[k] - gap[k];
             }
-            let x = if na == 1 {
-                vec![b[0] / amat[(0, 0)]]
-            } else {
-                lu_solve(&amat, &b)
-            };
+            gauss_solve(&mut amat, &mut b);
             for (r, &k) in ids.iter().enumerate() {
-                sol[k] = x[r];
+                sol[k] = b[r];
             }
         }
-        let mut changed = false;
-        for k in 0..nf {
-            let psi_a = psi_y[k] - (0..nf).map(|l| g[k][l] * sol[l]).sum::<f64>();
-            defl[k] = psi_us[k] + bdt2 * psi_a - gap[k];
-            let want = defl[k] > 0.0;
-            if want != active[k] {
-                active[k] = want;
-                changed = true;
-            }
-        }
-        if !changed {
+        if !update_active(psi_us, psi_y, g, gap, bdt2, active, sol, defl) {
             return true;
         }
     }
@@ -569,18 +668,37 @@ pub fn run_modal(
         for k in 0..nf {
             psi_us[k] = dot(&psi[k], &us);
         }
-        // rhs without the mesh terms at n+1 (those are handled per active set)
-        for i in 0..nm {
-            let mut fmesh_n = 0.0;
-            for k in 0..nf {
-                fmesh_n += force[k] * psi[k][i];
+        // rhs without the mesh terms at n+1 (those are handled per active set); the
+        // slices re-cut to nm so that the loop runs without bounds checks
+        {
+            let (fmod, qdd, cm, vs, qd, w2, us, q, dinv) = (
+                &fmod[..nm],
+                &qdd[..nm],
+                &cm[..nm],
+                &vs[..nm],
+                &qd[..nm],
+                &w2[..nm],
+                &us[..nm],
+                &q[..nm],
+                &dinv[..nm],
+            );
+            let y = &mut y[..nm];
+            for i in 0..nm {
+                let r = fmod[i]
+                    - am * qdd[i]
+                    - cm[i] * ((1.0 - af) * vs[i] + af * qd[i])
+                    - (1.0 - af) * w2[i] * us[i]
+                    - af * w2[i] * q[i];
+                y[i] = dinv[i] * r;
             }
-            let r = fmod[i]
-                - am * qdd[i]
-                - cm[i] * ((1.0 - af) * vs[i] + af * qd[i])
-                - (1.0 - af) * w2[i] * us[i]
-                - af * (w2[i] * q[i] + fmesh_n);
-            y[i] = dinv[i] * r;
+            for (k, p) in psi.iter().enumerate() {
+                let fk = af * force[k];
+                if fk != 0.0 {
+                    for ((yi, pi), di) in y.iter_mut().zip(&p[..nm]).zip(dinv) {
+                        *yi -= di * fk * pi;
+                    }
+                }
+            }
         }
         for k in 0..nf {
             psi_y[k] = dot(&psi[k], &y);
