@@ -147,9 +147,15 @@ pub struct SpeedProfile {
 }
 
 impl SpeedProfile {
-    /// `(omega_ref [rad/s], theta_ref [rad])` at `t` [s].
+    /// `(omega_ref [rad/s], theta_ref [rad])` at `t` [s]. Without a ramp (`ramp = 0`)
+    /// the held speed is the reference from `t = 0` on, `t = 0` included (a run that
+    /// starts at speed: its first control sample sees no step).
     pub fn at(&self, t: f64) -> (f64, f64) {
-        let (mut w, mut th) = ramp(self.speed, self.ramp, t);
+        let (mut w, mut th) = if self.ramp == 0.0 && t == 0.0 {
+            (self.speed, 0.0)
+        } else {
+            ramp(self.speed, self.ramp, t)
+        };
         if let Some(t0) = self.stop_at {
             let (w1, th1) = ramp(self.speed, self.stop_ramp, t - t0);
             w -= w1;
@@ -416,6 +422,38 @@ impl Drive {
         if let Drive::Induction(m) = self {
             m.derivatives(x, omega, dx);
         }
+    }
+
+    /// Hold the torque `tau` [N m] (a PI drive; the others have no held torque).
+    pub fn hold_torque(&mut self, tau: f64) {
+        if let Drive::Pi { torque, .. } = self {
+            *torque = tau;
+        }
+    }
+
+    /// Preset a PI drive so that its first sample, at `t = 0` and speed `omega0`
+    /// [rad/s], gives the torque `tau` [N m]: the integral `I_0 = (tau - kp e_0) / ki
+    /// - e_0 h_s`, `e_0 = omega_ref(0) - omega0` ([`SpeedPi::update`] adds `e_0 h_s`
+    /// first). Refused if `tau` is beyond the drive's torque limit.
+    pub fn preset_torque(&mut self, tau: f64, omega0: f64) -> std::result::Result<(), String> {
+        if let Drive::Pi {
+            profile,
+            pi,
+            torque,
+        } = self
+        {
+            if tau.abs() >= pi.limit {
+                return Err(format!(
+                    "start = \"static\" needs {tau:.4} N m from this drive, beyond its \
+                     torque_limit_nm = {}",
+                    pi.limit
+                ));
+            }
+            let e0 = profile.at(0.0).0 - omega0;
+            pi.integral = (tau - pi.kp * e0) / pi.ki - e0 * pi.sample;
+            *torque = tau;
+        }
+        Ok(())
     }
 
     /// One control sample at `t`.

@@ -44,6 +44,7 @@ use std::rc::Rc;
 
 mod hybrid;
 mod jacobian;
+mod static_start;
 use hybrid::{mesh_force, Element, Ev, Hybrid, Lock, ModeData};
 
 /// Which integrator.
@@ -390,6 +391,10 @@ pub fn simulate(spec: &TorsionalSpec, settings: &SimSettings) -> Result<SimResul
     let (l, log) = h.settle(0.0, &mut y, vec![])?;
     energy.impact_loss_j += l;
     events.extend(log.into_iter().map(|s| (0.0, s)));
+    if spec.start == super::Start::Static {
+        let line = h.static_start(&mut y)?;
+        events.push((0.0, line));
+    }
     h.full(&y);
     energy.stored_start_j = h.stored_energy_j();
 

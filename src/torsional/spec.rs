@@ -333,6 +333,17 @@ pub struct TorqueSpec {
     pub torque_nm: f64,
 }
 
+/// How a simulation starts (`start` in the model file).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Start {
+    /// The angles and speeds as written (`initial_angle_rad`, `initial_speed_rad_s`).
+    #[default]
+    Given,
+    /// Static equilibrium with the loads at `t = 0`, at the given speeds.
+    Static,
+}
+
 /// A torsional model file.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -360,6 +371,12 @@ pub struct TorsionalSpec {
     /// Constant torques.
     #[serde(default)]
     pub torques: Vec<TorqueSpec>,
+    /// How a simulation starts: from the angles and speeds as written (`"given"`, the
+    /// default), or in static equilibrium with the loads at `t = 0` (`"static"`: the
+    /// shafts, meshes and servo springs twisted to carry them, PI drives preset; see
+    /// `src/torsional/sim/static_start.rs`).
+    #[serde(default)]
+    pub start: Start,
     /// Time-varying loads (simulation).
     #[serde(default)]
     pub loads: Vec<load::LoadSpec>,
