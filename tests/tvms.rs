@@ -76,3 +76,41 @@ fn iso_standin_keeps_the_iso_mean_and_a_plausible_single_pair_stiffness() {
     assert!((kmax / kmin - 2.0).abs() < 1e-9);
     assert!(t.label.contains("STAND-IN"));
 }
+
+#[test]
+fn stiffness_interpolates_periodically_on_an_uneven_grid() {
+    // positions uneven and not starting at 0: between two points the stiffness is
+    // linear, past the last point it runs linearly to the first point one cycle on
+    let positions = vec![0.05, 0.1, 0.15, 0.5, 0.9];
+    let k = vec![1.0e8, 3.0e8, 2.0e8, 5.0e8, 4.0e8];
+    let t = gearflex::tooth::tvms::TvmsTable {
+        positions: positions.clone(),
+        torques_nm: vec![100.0],
+        stiffness_n_per_m: vec![k.clone()],
+        label: "uneven".into(),
+    };
+    for s in 0..2000 {
+        let pos = -1.3 + s as f64 * 0.0017;
+        let p = pos.rem_euclid(1.0);
+        // the interval by a linear scan, wrapping through 1
+        let mut want = None;
+        for i in 0..positions.len() {
+            let (p0, p1) = (
+                positions[i],
+                if i + 1 < positions.len() {
+                    positions[i + 1]
+                } else {
+                    positions[0] + 1.0
+                },
+            );
+            let k1 = k[(i + 1) % k.len()];
+            for q in [p, p + 1.0] {
+                if p0 <= q && q < p1 && want.is_none() {
+                    want = Some(k[i] + (k1 - k[i]) * (q - p0) / (p1 - p0));
+                }
+            }
+        }
+        let (got, want) = (t.stiffness(pos, 100.0), want.unwrap());
+        assert!((got - want).abs() < 1e-6 * want, "{pos}: {got} vs {want}");
+    }
+}

@@ -176,10 +176,24 @@ impl TvmsTable {
             return row[0];
         }
         let p = pos.rem_euclid(1.0);
-        // find interval [p_i, p_{i+1}) periodically (positions ascend strictly)
-        let i = match self.positions.partition_point(|&x| x <= p) {
-            0 => n - 1, // p below the first point: wrap from the last
-            k => k - 1,
+        // find interval [p_i, p_{i+1}) periodically (positions ascend strictly): the
+        // last i with p_i <= p, or the last point when p is below the first (a wrap).
+        // Guessed from the grid's spacing and walked to (exact on an even grid, a few
+        // steps on another; a binary search here was 15 % of a geared chain's run)
+        let ps = &self.positions;
+        let (first, last) = (ps[0], ps[n - 1]);
+        let i = if p < first || p >= last {
+            n - 1
+        } else {
+            let guess = ((p - first) / (last - first) * (n - 1) as f64) as usize;
+            let mut i = guess.min(n - 2);
+            while ps[i] > p {
+                i -= 1; // stops: ps[0] <= p
+            }
+            while ps[i + 1] <= p {
+                i += 1; // stops: ps[n - 1] > p
+            }
+            i
         };
         let (p0, k0) = (self.positions[i], row[i]);
         let (p1, k1) = if i + 1 < n {
