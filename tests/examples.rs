@@ -199,6 +199,17 @@ fn reduction_timing() {
 }
 
 #[test]
+fn tet10_reduction_timing() {
+    // the committed hex20 body at --quick; both methods in their own process, each
+    // line with its nnz(L) from the library's timing output
+    let s = quick("tet10_reduction_timing", &[]);
+    contains(&s, "guyan     20304", "tet10_reduction_timing");
+    contains(&s, "cb:20     20304", "tet10_reduction_timing");
+    contains(&s, "reduced to 38 DOF", "tet10_reduction_timing");
+    assert!(!s.contains(" - "), "an nnz(L) is missing:\n{s}");
+}
+
+#[test]
 fn runup_timing() {
     let s = quick("runup_timing", &[]);
     contains(&s, "modal SMW, all", "runup_timing");
