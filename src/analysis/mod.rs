@@ -3,6 +3,7 @@
 //! reference ([`runup_reference`]) and the factor-once sparse
 //! run-up of a full, unreduced model ([`sparse_runup`]).
 
+mod flanks;
 pub mod runup;
 pub mod runup_reference;
 pub mod sparse_runup;

@@ -8,7 +8,8 @@
 //! Sherman-Morrison-Woodbury with `z_j = S^-1 g_j` precomputed. A step costs
 //! one sparse solve, one product with `K` and one with `M`.
 
-use super::runup::{correct_state, flank_forces, solve_flanks, RunConfig, RunOutput};
+use super::flanks::{correct_state, flank_forces, solve_flanks};
+use super::runup::{RunConfig, RunOutput};
 use crate::error::{Error, Result};
 use crate::fe::modal::shifted;
 use crate::linalg::sparse::SparseCholesky;
