@@ -1,7 +1,7 @@
 //! The reduction benchmark of a large tet10 body (issue 22, item 2): Guyan and
 //! Craig-Bampton with 20 fixed-interface modes of a Gmsh mesh to three RBE2 masters
 //! (`O2` on `rim_outer`, `B2_1` on `seat_1`, `B2_2` on `seat_2`), each in its own
-//! process, printing wall and CPU time, peak RSS, `nnz(L)` and the ratio to the
+//! process, printing wall and CPU time, peak RSS, `nnz(L)`, the factor's flops and the ratio to the
 //! goals (Guyan < 12 s, CB-20 < 40 s, RSS < 3 GB), and the machine load.
 //!
 //!     python3 meshes/seed004_gear_thick_tet10_h6mm.py --out /tmp/gear_h6.msh   # ~188 000 DOF
@@ -136,6 +136,13 @@ fn main() -> gearflex::error::Result<()> {
             .and_then(|s| s.split_whitespace().next())
             .unwrap_or("-")
             .to_string();
+        let flops = se
+            .lines()
+            .find(|l| l.contains("Cholesky of stiffness"))
+            .and_then(|l| l.split(" flops;").next())
+            .and_then(|s| s.rsplit(' ').next())
+            .unwrap_or("-")
+            .to_string();
         let (wall, rss) = (num(3), num(5));
         println!(
             "{method:>7} {:>9} {wall:>9.2} {:>9.2} {rss:>8.2} {nnz_l:>12} {:>7} {:>7.2}",
@@ -145,7 +152,7 @@ fn main() -> gearflex::error::Result<()> {
             wall / goal
         );
         println!(
-            "        RSS ratio to {RSS_GOAL_GB} GB: {:.2}; reduced to {} DOF",
+            "        RSS ratio to {RSS_GOAL_GB} GB: {:.2}; factor {flops} multiply-adds; reduced to {} DOF",
             rss / RSS_GOAL_GB,
             f.get(6).unwrap_or(&"?")
         );

@@ -206,7 +206,10 @@ fn tet10_reduction_timing() {
     contains(&s, "guyan     20304", "tet10_reduction_timing");
     contains(&s, "cb:20     20304", "tet10_reduction_timing");
     contains(&s, "reduced to 38 DOF", "tet10_reduction_timing");
-    assert!(!s.contains(" - "), "an nnz(L) is missing:\n{s}");
+    assert!(
+        !s.contains(" - ") && !s.contains("factor - "),
+        "an nnz(L) or the flops are missing:\n{s}"
+    );
 }
 
 #[test]

@@ -616,3 +616,32 @@ fn a_second_factorisation_of_the_same_pattern_reuses_the_symbolic_analysis() {
     let amd = SparseCholesky::ordered(&k2, "block AMD", Ordering::Amd).unwrap();
     assert!(!amd.reused_symbolic());
 }
+
+#[test]
+fn the_factor_flops_are_the_sum_of_squared_column_counts() {
+    use gearflex::linalg::sparse::SparseCholesky;
+    use gearflex::system::sparse::sparse_from_dense;
+    // dense SPD: every column of L is full whatever the ordering, so the count is
+    // sum_{j=1..n} j^2 = n (n + 1) (2n + 1) / 6
+    let n = 60;
+    let a = gearflex::linalg::Matrix::from_fn(n, n, |i, j| {
+        if i == j {
+            2.0 * n as f64
+        } else {
+            1.0 / (1.0 + (i as f64 - j as f64).abs())
+        }
+    });
+    let c = SparseCholesky::new(&sparse_from_dense(&a), "dense").unwrap();
+    assert_eq!(c.factor_len(), n * (n + 1) / 2);
+    assert_eq!(c.flops(), (n * (n + 1) * (2 * n + 1) / 6) as f64);
+    // tridiagonal: no fill with a fill-reducing order; n - 1 columns of two entries
+    // and one of one, 4 (n - 1) + 1
+    let t = gearflex::linalg::Matrix::from_fn(n, n, |i, j| match i.abs_diff(j) {
+        0 => 2.0,
+        1 => -1.0,
+        _ => 0.0,
+    });
+    let c = SparseCholesky::new(&sparse_from_dense(&t), "tridiagonal").unwrap();
+    assert_eq!(c.factor_len(), 2 * n - 1);
+    assert_eq!(c.flops(), (4 * (n - 1) + 1) as f64);
+}

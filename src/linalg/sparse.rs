@@ -117,6 +117,35 @@ pub struct SparseCholesky {
 }
 
 type Symbolic = faer::sparse::linalg::cholesky::SymbolicCholesky<usize>;
+
+/// Floating-point operations of the numeric factorisation, `sum_j c_j^2` with `c_j`
+/// the entries of column `j` of `L` (diagonal included): the multiply-adds of the
+/// column updates, George & Liu, *Computer Solution of Large Sparse Positive
+/// Definite Systems* (1981), section 2.2. A supernode of width `w` with `r` rows
+/// below its diagonal block has `c = w - k + r` in its `k`-th column.
+pub fn factor_flops(symbolic: &Symbolic) -> f64 {
+    use faer::sparse::linalg::cholesky::SymbolicCholeskyRaw;
+    match symbolic.raw() {
+        SymbolicCholeskyRaw::Simplicial(s) => s
+            .col_ptr()
+            .windows(2)
+            .map(|w| ((w[1] - w[0]) as f64).powi(2))
+            .sum(),
+        SymbolicCholeskyRaw::Supernodal(s) => {
+            let rows = s.col_ptr_for_row_idx();
+            (0..s.n_supernodes())
+                .map(|k| {
+                    let w = (s.supernode_end()[k] - s.supernode_begin()[k]) as f64;
+                    let r = (rows[k + 1] - rows[k]) as f64;
+                    // sum over the w columns of (w - i + r)^2, i = 0..w-1
+                    (0..w as usize)
+                        .map(|i| (w - i as f64 + r).powi(2))
+                        .sum::<f64>()
+                })
+                .sum()
+        }
+    }
+}
 type Pattern = faer::sparse::SymbolicSparseColMat<usize>;
 
 /// Structure once, values many: the symbolic analyses (ordering and elimination
@@ -235,10 +264,11 @@ impl SparseCholesky {
             })?;
         if crate::linalg::ordering::timing_enabled() {
             eprintln!(
-                "timing: Cholesky of {what}: n {n}, nnz(A lower) {}, nnz(L) {} ({label}{}); ordering {t_order:.3} s, symbolic {:.3} s (AMD inside it when chosen), numeric {:.3} s",
+                "timing: Cholesky of {what}: n {n}, nnz(A lower) {}, nnz(L) {} ({label}{}), {:.3e} flops; ordering {t_order:.3} s, symbolic {:.3} s (AMD inside it when chosen), numeric {:.3} s",
                 a.pattern.compute_nnz(),
                 values.len(),
                 if reused { ", symbolic analysis reused" } else { "" },
+                factor_flops(&symbolic),
                 t_symbolic,
                 t1.elapsed().as_secs_f64()
             );
@@ -260,6 +290,11 @@ impl SparseCholesky {
     /// Number of values in the factor `L`.
     pub fn factor_len(&self) -> usize {
         self.values.len()
+    }
+
+    /// Multiply-adds of the numeric factorisation ([`factor_flops`]).
+    pub fn flops(&self) -> f64 {
+        factor_flops(&self.symbolic)
     }
 
     /// Solve in place for all columns of `b`.
