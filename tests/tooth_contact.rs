@@ -448,3 +448,89 @@ fn sainsot_extrapolation_is_reported_not_hidden() {
     s.gear.bore_radius_m = Some(0.5 * r_f);
     assert!(warnings(&Pair::new(&s).unwrap()).is_empty());
 }
+
+#[test]
+fn both_pairs_against_ross_at_their_measured_gaps() {
+    // the gaps to ROSS pinned where they were measured (2026-12-18), so that a change
+    // of either code's tooth compliance shows, in either direction: the fillet curve
+    // and Sainsot's u_f differ between the two codes (see the test above). A second,
+    // ratio-1 pair (tests/reference/ross/make_tvms_reference.py -> tvms_62_62.json):
+    // both gears alike, m 2 mm, b 20 mm, bores 40 mm, at 100 N m
+    let pair_62 = PairFile::parse(
+        r#"
+module_m = 2.0e-3
+pressure_angle_deg = 20.0
+face_width_m = 0.020
+youngs_modulus_pa = 200e9
+poisson_ratio = 0.3
+positions = 100
+
+[pinion]
+teeth = 62
+bore_radius_m = 0.020
+
+[gear]
+teeth = 62
+bore_radius_m = 0.020
+"#,
+        "62_62.toml",
+    )
+    .unwrap();
+    let cases = [
+        (
+            "seed 004, 250 N m",
+            seed004_file(),
+            250.0,
+            include_str!("reference/ross/tvms_seed004.json"),
+            MEASURED_SEED004,
+        ),
+        (
+            "62/62, 100 N m",
+            pair_62,
+            100.0,
+            include_str!("reference/ross/tvms_62_62.json"),
+            MEASURED_62_62,
+        ),
+    ];
+    for (case, pf, torque, json, measured) in cases {
+        let r: serde_json::Value = serde_json::from_str(json).unwrap();
+        let (pair, t) = pf.compute(&[torque]).unwrap();
+        let cr = r["contact_ratio"].as_f64().unwrap();
+        assert!(
+            (pair.eps_alpha - cr).abs() < 1e-9,
+            "{case}: {} vs ROSS {cr}",
+            pair.eps_alpha
+        );
+        let k = &t.k_n_per_m[0];
+        let ours = [
+            t.mean_stiffness(0),
+            k.iter().cloned().fold(0.0, f64::max),
+            k.iter().cloned().fold(f64::MAX, f64::min),
+        ];
+        for (i, key) in [
+            "mesh_stiffness_mean_n_per_m",
+            "mesh_stiffness_max_n_per_m",
+            "mesh_stiffness_min_n_per_m",
+        ]
+        .iter()
+        .enumerate()
+        {
+            let theirs = r[*key].as_f64().unwrap();
+            let e = ours[i] / theirs - 1.0;
+            println!(
+                "{case} {key}: {:.5e} vs ROSS {theirs:.5e} ({e:+.4})",
+                ours[i]
+            );
+            assert!(
+                (e - measured[i]).abs() < 0.005,
+                "{case} {key}: {:.4e} vs ROSS {theirs:.4e}: {e:+.4}, measured {:+.4}",
+                ours[i],
+                measured[i]
+            );
+        }
+    }
+}
+
+/// gearflex / ROSS - 1 of the mean, max and min mesh stiffness, as measured.
+const MEASURED_SEED004: [f64; 3] = [0.0426, 0.0405, 0.0408];
+const MEASURED_62_62: [f64; 3] = [0.0475, 0.0461, 0.0463];
