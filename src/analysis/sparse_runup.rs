@@ -14,7 +14,7 @@ use crate::error::{Error, Result};
 use crate::fe::modal::shifted;
 use crate::linalg::sparse::SparseCholesky;
 use crate::linalg::Matrix;
-use crate::system::builder::Mesh;
+use crate::system::builder::GearMesh;
 pub use crate::system::sparse::{sparse_from_dense, SparseGearSystem, SparseProbe};
 use std::f64::consts::PI;
 
@@ -22,7 +22,7 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
-fn mesh_position(m: &Mesh, cfg: &RunConfig, t: f64) -> f64 {
+fn mesh_position(m: &GearMesh, cfg: &RunConfig, t: f64) -> f64 {
     m.geometry.z1 as f64 * m.speed_ratio * cfg.angle_rad(t) / (2.0 * PI)
 }
 

@@ -14,9 +14,9 @@ use crate::tooth::geometry::PairGeometry;
 use crate::tooth::tvms::TvmsTable;
 use std::collections::BTreeMap;
 
-/// One mesh of the assembled system.
+/// One gear mesh of the assembled system (`Mesh` is the FE mesh, [`crate::mesh::Mesh`]).
 #[derive(Debug, Clone)]
-pub struct Mesh {
+pub struct GearMesh {
     /// Pair name.
     pub name: String,
     /// Geometry.
@@ -82,7 +82,7 @@ pub struct GearSystem {
     /// Constant external load on free DOFs [N, N m].
     pub load: Vec<f64>,
     /// Meshes.
-    pub meshes: Vec<Mesh>,
+    pub meshes: Vec<GearMesh>,
     /// Probes.
     pub probes: Vec<Probe>,
     /// Labels `node.dof` of the free DOFs.
@@ -480,7 +480,7 @@ impl GearSystem {
                 }
                 to_free(&r)
             };
-            meshes.push(Mesh {
+            meshes.push(GearMesh {
                 name: name.clone(),
                 geometry: *geom,
                 drive: *drive,

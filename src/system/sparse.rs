@@ -1,7 +1,7 @@
 //! A gear system whose matrices are sparse and large (a full, unreduced solid gear
 //! body in the system): the structure that [`crate::analysis::sparse_runup`] runs.
 
-use super::builder::Mesh;
+use super::builder::GearMesh;
 use crate::error::Result;
 use crate::fe::assembly::SparseSym;
 use crate::fe::modal::shifted;
@@ -22,7 +22,7 @@ pub struct SparseGearSystem {
     /// Constant load [N, N m].
     pub load: Vec<f64>,
     /// Meshes (`g_drive`, `g_coast` on these DOFs).
-    pub meshes: Vec<Mesh>,
+    pub meshes: Vec<GearMesh>,
     /// Probes: name and either a linear functional or reaction rows (K, M) in x and y.
     pub probes: Vec<(String, SparseProbe)>,
 }
