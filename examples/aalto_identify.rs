@@ -24,12 +24,9 @@ mod args;
 mod common;
 
 use gearflex::identify::{identify, report::write_report, IdentifySettings};
-use gearflex::signal::bundle::{interpolate, Bundle};
-use gearflex::torsional::TorsionalSpec;
 use std::path::PathBuf;
 
-/// Sampling step of the merged bundle [s] (the logs are at ~1 kHz).
-const DT: f64 = 2e-3;
+use common::DT;
 
 fn main() -> gearflex::error::Result<()> {
     let args = args::ExampleArgs::parse();
@@ -55,75 +52,15 @@ fn main() -> gearflex::error::Result<()> {
     let Some((dir, published)) = common::open()? else {
         return Ok(());
     };
-    let (sensor, motor) = common::logs(&dir, &set)?;
-    let lag = common::best_lag(
-        &motor.time_s,
-        motor.column("c5")?,
-        &sensor.time_s,
-        sensor.column("c5")?,
-    );
-    let mut t_end = (motor.time_s[motor.time_s.len() - 1])
-        .min(sensor.time_s[sensor.time_s.len() - 1] - lag)
-        - 1e-3;
-    if args.quick {
-        t_end = t_end.min(3.0);
-    }
+    let t_max = if args.quick { Some(3.0) } else { None };
     let kinds = if args.quick {
         r#"["viscous_damping"]"#
     } else {
         r#"["viscous_damping", "coulomb_friction", "shaft_stiffness", "torque_ripple"]"#
     };
-    // one bundle on the motor log's clock: inputs from the motor log, outputs from
-    // the sensor log shifted by the lag
-    let n = (t_end / DT) as usize + 1;
-    let time_s: Vec<f64> = (0..n).map(|k| k as f64 * DT).collect();
-    let resampled = |b: &Bundle, col: &str, shift: f64| -> gearflex::error::Result<Vec<f64>> {
-        let x = b.column(col)?;
-        let mut hint = 0;
-        Ok(time_s
-            .iter()
-            .map(|t| interpolate(&b.time_s, x, t + shift, &mut hint))
-            .collect())
-    };
-    let data = Bundle {
-        source: format!(
-            "Aalto test bench, set `{set}` (motor and sensor logs merged, sensor lag {lag:.3} s)"
-        ),
-        time_s: time_s.clone(),
-        names: [
-            "torque:J0",
-            "torque:J21",
-            "speed:J6",
-            "speed:J7",
-            "torque:k8",
-            "torque:k18",
-        ]
-        .map(String::from)
-        .to_vec(),
-        columns: vec![
-            resampled(&motor, "c3", 0.0)?,
-            resampled(&motor, "c5", 0.0)?,
-            resampled(&sensor, "c2", lag)?,
-            resampled(&sensor, "c3", lag)?,
-            resampled(&sensor, "c4", lag)?,
-            resampled(&sensor, "c5", lag)?,
-        ],
-    };
-    let w0 = data.columns[2][0];
-    let mut toml = published.model_toml(&format!("aalto_{set}_{drive}"), w0);
-    toml.push_str(&format!(
-        r#"
-[identify]
-inputs = [
-{inputs}
-  {{ channel = "torque:J21", inertia = "J21", scale = -1.0 }},
-]
-outputs = {outputs}
-kinds = {kinds}
-samples_per_channel = 800
-"#
-    ));
-    let spec = TorsionalSpec::parse(&toml, "aalto (generated)")?;
+    let (data, spec, t_end, lag) = common::experiment(
+        &dir, &published, &set, &drive, inputs, outputs, kinds, t_max,
+    )?;
     let r = identify(
         &spec,
         &data,

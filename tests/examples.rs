@@ -136,6 +136,24 @@ fn aalto_identify() {
 }
 
 #[test]
+fn aalto_cross_validation() {
+    let s = quick("aalto_cross_validation", &[]);
+    if aalto_data() {
+        contains(&s, "identified on `impulse`", "aalto_cross_validation");
+        for set in ["impulse (fit)", "sin ", "step ", "ice_2000 "] {
+            contains(&s, set, "aalto_cross_validation");
+        }
+        contains(
+            &s,
+            "sum over the experiments not fitted",
+            "aalto_cross_validation",
+        );
+    } else {
+        contains(&s, "SKIPPED", "aalto_cross_validation");
+    }
+}
+
+#[test]
 fn aalto_model() {
     let s = quick("aalto_model", &[]);
     if aalto_data() {

@@ -145,3 +145,89 @@ pub fn logs(dir: &Path, set: &str) -> gearflex::error::Result<(Bundle, Bundle)> 
         Bundle::read_headerless(&dir.join(format!("{set}_motor.csv")))?,
     ))
 }
+
+/// Sampling step of the merged bundles [s] (the logs are at ~1 kHz).
+pub const DT: f64 = 2e-3;
+
+/// One experiment as identify sees it: the motor and sensor logs of `set` merged on
+/// the motor log's clock (inputs from the motor log, outputs from the sensor log
+/// shifted by the sensor lag found by cross-correlation), at most `t_max` [s] long,
+/// and the published model with an `[identify]` section of `inputs`, `outputs` and
+/// `kinds` (`drive` names the model). Returns the bundle, the model, the record's
+/// length [s] and the lag [s].
+#[allow(clippy::too_many_arguments)]
+pub fn experiment(
+    dir: &Path,
+    published: &Published,
+    set: &str,
+    drive: &str,
+    inputs: &str,
+    outputs: &str,
+    kinds: &str,
+    t_max: Option<f64>,
+) -> gearflex::error::Result<(Bundle, gearflex::torsional::TorsionalSpec, f64, f64)> {
+    use gearflex::signal::bundle::interpolate;
+    let (sensor, motor) = logs(dir, set)?;
+    let lag = best_lag(
+        &motor.time_s,
+        motor.column("c5")?,
+        &sensor.time_s,
+        sensor.column("c5")?,
+    );
+    let mut t_end = (motor.time_s[motor.time_s.len() - 1])
+        .min(sensor.time_s[sensor.time_s.len() - 1] - lag)
+        - 1e-3;
+    if let Some(t) = t_max {
+        t_end = t_end.min(t);
+    }
+    let n = (t_end / DT) as usize + 1;
+    let time_s: Vec<f64> = (0..n).map(|k| k as f64 * DT).collect();
+    let resampled = |b: &Bundle, col: &str, shift: f64| -> gearflex::error::Result<Vec<f64>> {
+        let x = b.column(col)?;
+        let mut hint = 0;
+        Ok(time_s
+            .iter()
+            .map(|t| interpolate(&b.time_s, x, t + shift, &mut hint))
+            .collect())
+    };
+    let data = Bundle {
+        source: format!(
+            "Aalto test bench, set `{set}` (motor and sensor logs merged, sensor lag {lag:.3} s)"
+        ),
+        time_s: time_s.clone(),
+        names: [
+            "torque:J0",
+            "torque:J21",
+            "speed:J6",
+            "speed:J7",
+            "torque:k8",
+            "torque:k18",
+        ]
+        .map(String::from)
+        .to_vec(),
+        columns: vec![
+            resampled(&motor, "c3", 0.0)?,
+            resampled(&motor, "c5", 0.0)?,
+            resampled(&sensor, "c2", lag)?,
+            resampled(&sensor, "c3", lag)?,
+            resampled(&sensor, "c4", lag)?,
+            resampled(&sensor, "c5", lag)?,
+        ],
+    };
+    let w0 = data.columns[2][0];
+    let mut toml = published.model_toml(&format!("aalto_{set}_{drive}"), w0);
+    toml.push_str(&format!(
+        r#"
+[identify]
+inputs = [
+{inputs}
+  {{ channel = "torque:J21", inertia = "J21", scale = -1.0 }},
+]
+outputs = {outputs}
+kinds = {kinds}
+samples_per_channel = 800
+"#
+    ));
+    let spec = gearflex::torsional::TorsionalSpec::parse(&toml, "aalto (generated)")?;
+    Ok((data, spec, t_end, lag))
+}
