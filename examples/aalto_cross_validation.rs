@@ -20,9 +20,6 @@ use gearflex::identify::{identify, IdentifySettings, Problem};
 use gearflex::signal::bundle::nrmse_percent;
 
 const SETS: [&str; 4] = ["impulse", "sin", "step", "ice_2000"];
-const INPUTS: &str = r#"  { channel = "torque:J0", inertia = "J0" },
-  { channel = "speed:J6", inertia = "J6" },"#;
-const OUTPUTS: &str = r#"["speed:J7", "torque:k8", "torque:k18"]"#;
 
 fn main() -> gearflex::error::Result<()> {
     let args = args::ExampleArgs::parse();
@@ -36,14 +33,10 @@ fn main() -> gearflex::error::Result<()> {
     let Some((dir, published)) = common::open()? else {
         return Ok(());
     };
-    let t_max = if args.quick { Some(3.0) } else { None };
-    let kinds = if args.quick {
-        r#"["viscous_damping"]"#
-    } else {
-        r#"["viscous_damping", "coulomb_friction", "shaft_stiffness", "torque_ripple"]"#
-    };
+    let (t_max, kinds) = common::size(args.quick);
+    let (inputs, outputs) = common::drive_channels("speed")?;
     let (data, spec, t_fit, _) = common::experiment(
-        &dir, &published, &fit_set, "speed", INPUTS, OUTPUTS, kinds, t_max,
+        &dir, &published, &fit_set, "speed", inputs, outputs, kinds, t_max,
     )?;
     let r = identify(
         &spec,
@@ -131,7 +124,7 @@ fn main() -> gearflex::error::Result<()> {
     let (mut sum_pub, mut sum_id, mut sum_rej) = (0.0, 0.0, 0.0);
     for set in SETS {
         let (d, s, _, _) = common::experiment(
-            &dir, &published, set, "speed", INPUTS, OUTPUTS, kinds, t_max,
+            &dir, &published, set, "speed", inputs, outputs, kinds, t_max,
         )?;
         // the step and the servo of the speed input are chosen on this record's own
         // nominal model, as identify would; nothing is fitted here

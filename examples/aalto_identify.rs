@@ -32,32 +32,11 @@ fn main() -> gearflex::error::Result<()> {
     let args = args::ExampleArgs::parse();
     let set = args.nth(0).unwrap_or_else(|| "step".into());
     let drive = args.nth(1).unwrap_or_else(|| "speed".into());
-    let (inputs, outputs) = match drive.as_str() {
-        "speed" => (
-            r#"  { channel = "torque:J0", inertia = "J0" },
-  { channel = "speed:J6", inertia = "J6" },"#,
-            r#"["speed:J7", "torque:k8", "torque:k18"]"#,
-        ),
-        "torque" => (
-            r#"  { channel = "torque:J0", inertia = "J0" },"#,
-            r#"["speed:J6", "speed:J7", "torque:k8", "torque:k18"]"#,
-        ),
-        other => {
-            return Err(gearflex::error::Error::param(
-                "drive (second argument)",
-                format!("`{other}`: use `speed` or `torque`"),
-            ))
-        }
-    };
+    let (inputs, outputs) = common::drive_channels(&drive)?;
     let Some((dir, published)) = common::open()? else {
         return Ok(());
     };
-    let t_max = if args.quick { Some(3.0) } else { None };
-    let kinds = if args.quick {
-        r#"["viscous_damping"]"#
-    } else {
-        r#"["viscous_damping", "coulomb_friction", "shaft_stiffness", "torque_ripple"]"#
-    };
+    let (t_max, kinds) = common::size(args.quick);
     let (data, spec, t_end, lag) = common::experiment(
         &dir, &published, &set, &drive, inputs, outputs, kinds, t_max,
     )?;

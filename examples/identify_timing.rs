@@ -13,27 +13,15 @@
 
 #[path = "common/args.rs"]
 mod args;
+#[path = "common/machine.rs"]
+mod machine;
+use machine::*;
 
 use gearflex::identify::effects::{Effect, EffectKind};
 use gearflex::identify::synthetic::{demo_inputs, synthesize, SyntheticSettings};
 use gearflex::identify::{identify, IdentifySettings};
 use gearflex::model::identify::StepPolicy;
 use gearflex::torsional::TorsionalSpec;
-
-/// CPU time of the process so far [s] (user + system).
-fn cpu_s() -> f64 {
-    // SAFETY: getrusage fills the struct it is given and reads nothing else.
-    let mut u: libc::rusage = unsafe { std::mem::zeroed() };
-    unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut u) };
-    let t = |v: libc::timeval| v.tv_sec as f64 + 1e-6 * v.tv_usec as f64;
-    t(u.ru_utime) + t(u.ru_stime)
-}
-
-fn load() -> String {
-    std::fs::read_to_string("/proc/loadavg")
-        .map(|s| s.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
-        .unwrap_or_else(|_| "?".into())
-}
 
 fn main() -> gearflex::error::Result<()> {
     let quick = args::ExampleArgs::parse().quick;

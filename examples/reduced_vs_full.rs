@@ -16,6 +16,9 @@
 //! per window (their set-up, mostly the fixed-interface eigenproblem, seconds).
 #[path = "common/args.rs"]
 mod args;
+#[path = "common/machine.rs"]
+mod machine;
+use machine::*;
 
 use gearflex::analysis::runup::{run_modal, RunOutput};
 use gearflex::analysis::sparse_runup::run_sparse;
@@ -24,18 +27,6 @@ use gearflex::system::full_body::full_system;
 use gearflex::system::model::{ModelFile, SEED004_FE_THIN_TOML};
 use std::fmt::Write as _;
 use std::time::Instant;
-
-fn peak_rss_mib() -> f64 {
-    std::fs::read_to_string("/proc/self/status")
-        .ok()
-        .and_then(|s| {
-            s.lines()
-                .find(|l| l.starts_with("VmHWM:"))
-                .and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok())
-        })
-        .unwrap_or(0.0)
-        / 1024.0
-}
 
 struct Row {
     name: String,

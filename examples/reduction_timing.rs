@@ -14,22 +14,9 @@ use std::time::Instant;
 
 #[path = "common/args.rs"]
 mod args;
-
-fn peak_rss_mib() -> f64 {
-    std::fs::read_to_string("/proc/self/status")
-        .ok()
-        .and_then(|s| {
-            s.lines().find(|l| l.starts_with("VmHWM:")).map(|l| {
-                l.split_whitespace()
-                    .nth(1)
-                    .unwrap_or("0")
-                    .parse::<f64>()
-                    .unwrap_or(0.0)
-            })
-        })
-        .unwrap_or(0.0)
-        / 1024.0
-}
+#[path = "common/machine.rs"]
+mod machine;
+use machine::*;
 
 fn main() -> Result<(), gearflex::error::Error> {
     let args = args::ExampleArgs::parse();

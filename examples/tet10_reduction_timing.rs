@@ -13,6 +13,9 @@
 
 #[path = "common/args.rs"]
 mod args;
+#[path = "common/machine.rs"]
+mod machine;
+use machine::*;
 
 use std::process::Command;
 use std::time::Instant;
@@ -22,33 +25,6 @@ const GUYAN_GOAL_S: f64 = 12.0;
 const CB_GOAL_S: f64 = 40.0;
 const RSS_GOAL_GB: f64 = 3.0;
 const MASTERS: &str = "O2:rbe2:rim_outer,B2_1:rbe2:seat_1,B2_2:rbe2:seat_2";
-
-fn peak_rss_gb() -> f64 {
-    std::fs::read_to_string("/proc/self/status")
-        .ok()
-        .and_then(|s| {
-            s.lines()
-                .find(|l| l.starts_with("VmHWM:"))
-                .and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok())
-        })
-        .unwrap_or(0.0)
-        / (1024.0 * 1024.0)
-}
-
-/// CPU time of the process so far [s] (user + system).
-fn cpu_s() -> f64 {
-    // SAFETY: getrusage fills the struct it is given and reads nothing else.
-    let mut u: libc::rusage = unsafe { std::mem::zeroed() };
-    unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut u) };
-    let t = |v: libc::timeval| v.tv_sec as f64 + 1e-6 * v.tv_usec as f64;
-    t(u.ru_utime) + t(u.ru_stime)
-}
-
-fn load() -> String {
-    std::fs::read_to_string("/proc/loadavg")
-        .map(|s| s.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
-        .unwrap_or_else(|_| "?".into())
-}
 
 /// The child: one reduction, one result line `result <method> <dofs> <wall> <cpu>
 /// <rss>`; the library's `GEARFLEX_TIMING` lines (with `nnz(L)`) go to stderr.
@@ -67,7 +43,7 @@ fn child(mesh: &str, method: &str) -> gearflex::error::Result<()> {
         r.mesh_dofs,
         t.elapsed().as_secs_f64(),
         cpu_s(),
-        peak_rss_gb(),
+        peak_rss_mib() / 1024.0,
         r.body.ndof()
     );
     Ok(())

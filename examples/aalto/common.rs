@@ -231,3 +231,37 @@ samples_per_channel = 800
     let spec = gearflex::torsional::TorsionalSpec::parse(&toml, "aalto (generated)")?;
     Ok((data, spec, t_end, lag))
 }
+
+/// The `[identify]` inputs and outputs of a drive formulation: `speed` (the measured
+/// speed 1 imposed on J6, the motor torque on J0; matched: speed 2, torque 1, torque
+/// 2) or `torque` (the motor torque alone; matched: both speeds and both torques).
+pub fn drive_channels(drive: &str) -> gearflex::error::Result<(&'static str, &'static str)> {
+    match drive {
+        "speed" => Ok((
+            r#"  { channel = "torque:J0", inertia = "J0" },
+  { channel = "speed:J6", inertia = "J6" },"#,
+            r#"["speed:J7", "torque:k8", "torque:k18"]"#,
+        )),
+        "torque" => Ok((
+            r#"  { channel = "torque:J0", inertia = "J0" },"#,
+            r#"["speed:J6", "speed:J7", "torque:k8", "torque:k18"]"#,
+        )),
+        other => Err(gearflex::error::Error::param(
+            "drive (second argument)",
+            format!("`{other}`: use `speed` or `torque`"),
+        )),
+    }
+}
+
+/// The record's length at most [s] and the effect kinds: the first 3 s and viscous
+/// damping alone for `--quick`, else the whole record and four kinds.
+pub fn size(quick: bool) -> (Option<f64>, &'static str) {
+    if quick {
+        (Some(3.0), r#"["viscous_damping"]"#)
+    } else {
+        (
+            None,
+            r#"["viscous_damping", "coulomb_friction", "shaft_stiffness", "torque_ripple"]"#,
+        )
+    }
+}

@@ -80,14 +80,19 @@ pub(crate) fn solve_flanks(
     defl: &mut [f64],
 ) -> bool {
     let nf = psi_us.len();
-    // at most a few flanks (two per mesh): small fixed buffers, no allocation per step
+    // at most a few flanks (two per mesh): small fixed buffers, no allocation per step;
+    // more flanks than they hold take buffers on the heap
     const MAX: usize = 16;
-    if nf > MAX {
-        return solve_flanks_large(psi_us, psi_y, g, k_flank, gap, bdt2, af, active, sol, defl);
-    }
-    let mut ids = [0usize; MAX];
-    let mut amat = [0.0f64; MAX * MAX];
-    let mut b = [0.0f64; MAX];
+    let (mut ids_s, mut amat_s, mut b_s) = ([0usize; MAX], [0.0f64; MAX * MAX], [0.0f64; MAX]);
+    let (mut ids_h, mut amat_h, mut b_h) = (Vec::new(), Vec::new(), Vec::new());
+    let (ids, amat, b): (&mut [usize], &mut [f64], &mut [f64]) = if nf <= MAX {
+        (&mut ids_s, &mut amat_s, &mut b_s)
+    } else {
+        ids_h.resize(nf, 0);
+        amat_h.resize(nf * nf, 0.0);
+        b_h.resize(nf, 0.0);
+        (&mut ids_h, &mut amat_h, &mut b_h)
+    };
     for _ in 0..=20 {
         let mut na = 0;
         for k in 0..nf {
@@ -179,45 +184,4 @@ fn gauss_solve(a: &mut [f64], b: &mut [f64]) {
         let s: f64 = (c + 1..n).map(|j| a[c * n + j] * b[j]).sum();
         b[c] = (b[c] - s) / a[c * n + c];
     }
-}
-
-/// [`solve_flanks`] for more flanks than its fixed buffers hold.
-#[allow(clippy::too_many_arguments)]
-fn solve_flanks_large(
-    psi_us: &[f64],
-    psi_y: &[f64],
-    g: &[Vec<f64>],
-    k_flank: &[f64],
-    gap: &[f64],
-    bdt2: f64,
-    af: f64,
-    active: &mut [bool],
-    sol: &mut [f64],
-    defl: &mut [f64],
-) -> bool {
-    let nf = psi_us.len();
-    for _ in 0..=20 {
-        let ids: Vec<usize> = (0..nf).filter(|&k| active[k]).collect();
-        sol.iter_mut().for_each(|v| *v = 0.0);
-        let na = ids.len();
-        if na > 0 {
-            let mut amat = vec![0.0; na * na];
-            let mut b = vec![0.0; na];
-            for (r, &k) in ids.iter().enumerate() {
-                for (c, &l) in ids.iter().enumerate() {
-                    amat[r * na + c] = bdt2 * g[k][l];
-                }
-                amat[r * na + r] += 1.0 / ((1.0 - af) * k_flank[k]);
-                b[r] = psi_us[k] + bdt2 * psi_y[k] - gap[k];
-            }
-            gauss_solve(&mut amat, &mut b);
-            for (r, &k) in ids.iter().enumerate() {
-                sol[k] = b[r];
-            }
-        }
-        if !update_active(psi_us, psi_y, g, gap, bdt2, active, sol, defl) {
-            return true;
-        }
-    }
-    false
 }

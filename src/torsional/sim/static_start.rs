@@ -37,12 +37,11 @@ impl Hybrid<'_> {
         let pis: Vec<usize> = (0..self.drives.len())
             .filter(|&k| matches!(self.drives[k].1, Drive::Pi { .. }))
             .collect();
-        if let Some((_, d, _)) = self
+        if self
             .drives
             .iter()
-            .find(|(_, d, _)| matches!(d, Drive::Induction(_)))
+            .any(|(_, d, _)| matches!(d, Drive::Induction(_)))
         {
-            let _ = d;
             return Err(Error::param(
                 "start",
                 "\"static\" is not available with an induction_dtc drive (its flux and \
