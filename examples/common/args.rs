@@ -17,7 +17,15 @@ pub struct ExampleArgs {
 
 impl ExampleArgs {
     /// Parse `std::env::args()`; an unknown flag is an error (exit 2), not ignored.
+    /// Called first in `main`: it also lets a closed pipe (`... | head`) end the
+    /// example quietly, as it ends the CLI, instead of panicking in `println!`.
     pub fn parse() -> ExampleArgs {
+        #[cfg(unix)]
+        // SAFETY: called first in main, before any thread exists; SIG_DFL is a valid
+        // action.
+        unsafe {
+            libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+        }
         let mut quick = false;
         let mut positional = Vec::new();
         for a in std::env::args().skip(1) {
