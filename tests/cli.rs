@@ -1184,3 +1184,101 @@ fn a_run_writes_a_manifest_and_csv_sidecars() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn identify_reports_on_test_records_no_decision_saw() {
+    // fit on 2 s of data with a drive ripple; test on 1.5 s with the ripple (the
+    // identified model must be better there on every channel) and on 1.5 s without
+    // it (the ripple it added must make the torques worse there: the test records are
+    // not fitted)
+    let dir = std::env::temp_dir().join(format!("gearflex_cli_test_data_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let model = concat!(env!("CARGO_MANIFEST_DIR"), "/models/identify_demo.toml");
+    let gf = |args: &[&str]| {
+        let out = Command::new(env!("CARGO_BIN_EXE_gearflex"))
+            .args(args)
+            .arg("--quiet")
+            .output()
+            .unwrap();
+        (
+            out.status.success(),
+            String::from_utf8_lossy(&out.stdout).to_string()
+                + &String::from_utf8_lossy(&out.stderr),
+        )
+    };
+    let p = |name: &str| dir.join(name).to_str().unwrap().to_string();
+    for (file, what, seconds) in [
+        ("fit.csv", "torque_ripple:motor:0.24,0.18,37", "2"),
+        ("ripple.csv", "torque_ripple:motor:0.24,0.18,37", "1.5"),
+        ("none.csv", "none", "1.5"),
+    ] {
+        let (ok, text) = gf(&[
+            "identify",
+            model,
+            "--data",
+            &p(file),
+            "--synthesize",
+            what,
+            "--duration-s",
+            seconds,
+            "--rate-hz",
+            "1000",
+        ]);
+        assert!(ok, "{text}");
+    }
+    // a missing test record is refused by name before the loop runs
+    let (ok, text) = gf(&[
+        "identify",
+        model,
+        "--data",
+        &p("fit.csv"),
+        "--test-data",
+        &p("absent.csv"),
+        "--out",
+        &p("rep"),
+    ]);
+    assert!(!ok && text.contains("absent.csv"), "{text}");
+    let (ok, text) = gf(&[
+        "identify",
+        model,
+        "--data",
+        &p("fit.csv"),
+        "--test-data",
+        &p("ripple.csv"),
+        "--test-data",
+        &p("none.csv"),
+        "--out",
+        &p("rep"),
+    ]);
+    assert!(ok, "{text}");
+    assert!(text.contains("on the test record"), "{text}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("rep/report.json")).unwrap())
+            .unwrap();
+    assert!(
+        !v["effects"].as_array().unwrap().is_empty(),
+        "the ripple is found"
+    );
+    let tests = v["tests"].as_array().unwrap();
+    assert_eq!(tests.len(), 2);
+    let nrmse = |t: &serde_json::Value, which: &str, ch: &str| t[which][ch].as_f64().unwrap();
+    for ch in [
+        "speed:motor",
+        "torque:input",
+        "torque:coupling",
+        "torque:load_shaft",
+    ] {
+        assert!(
+            nrmse(&tests[0], "nrmse_after", ch) < nrmse(&tests[0], "nrmse_before", ch),
+            "{ch} on the ripple record: {}",
+            tests[0]
+        );
+    }
+    for ch in ["torque:input", "torque:coupling", "torque:load_shaft"] {
+        assert!(
+            nrmse(&tests[1], "nrmse_after", ch) > nrmse(&tests[1], "nrmse_before", ch),
+            "{ch} on the record without ripple: {}",
+            tests[1]
+        );
+    }
+}

@@ -56,6 +56,7 @@ pub mod residual;
 mod search;
 pub mod step;
 pub mod synthetic;
+pub mod validate;
 
 pub use crate::model::identify::{IdentifySpec, InputSpec, ParameterSpec};
 use effects::{Effect, EffectKind};
@@ -173,6 +174,9 @@ pub struct Report {
     pub simulations: usize,
     /// Wall time [s].
     pub wall_s: f64,
+    /// The identified model on other records no decision saw (`gearflex identify
+    /// --test-data`, [`validate::validate`]); empty unless asked for.
+    pub tests: Vec<validate::Validation>,
     /// The time series behind the plots (not in the JSON).
     #[serde(skip)]
     pub series: ReportSeries,

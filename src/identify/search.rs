@@ -510,6 +510,7 @@ pub fn identify(
         stop_reason,
         simulations: pb.simulations(),
         wall_s: wall.elapsed().as_secs_f64(),
+        tests: Vec::new(),
         series: ReportSeries {
             time_s: pb.data.time_s.clone(),
             measured: pb.measured.clone(),

@@ -1,9 +1,12 @@
 //! `gearflex identify`: the closed loop on measured (or synthesised) data.
 
-/// Identify the model of `model` on `data` (or synthesise data first), writing the report into `report`.
+/// Identify the model of `model` on `data` (or synthesise data first), writing the
+/// report into `report`; then run the identified model on each of `tests`.
+#[allow(clippy::too_many_arguments)]
 pub fn run(
     model: &std::path::Path,
     data: &std::path::Path,
+    tests: &[std::path::PathBuf],
     report: &std::path::Path,
     synthesize: Option<&str>,
     duration_s: f64,
@@ -76,13 +79,22 @@ pub fn run(
         return Ok(());
     }
     let bundle = gearflex::signal::bundle::Bundle::read(data)?;
-    let r = gearflex::identify::identify(
+    // the test records are read (and refused) before the loop runs
+    let test_bundles = tests
+        .iter()
+        .map(|p| gearflex::signal::bundle::Bundle::read(p))
+        .collect::<gearflex::error::Result<Vec<_>>>()?;
+    let mut r = gearflex::identify::identify(
         &spec,
         &bundle,
         &gearflex::identify::IdentifySettings {
             progress: gearflex::io::Reporter::terminal_if(!quiet),
         },
     )?;
+    for b in &test_bundles {
+        let v = gearflex::identify::validate::validate(&spec, &r, b)?;
+        r.tests.push(v);
+    }
     gearflex::identify::report::write_report(&r, report)?;
     println!("{:<24} {:>12} {:>12}", "NRMSE [%]", "nominal", "identified");
     for ch in &r.channels {
@@ -90,6 +102,18 @@ pub fn run(
             "{:<24} {:>12.3} {:>12.3}",
             ch, r.nrmse_before[ch], r.nrmse_after[ch]
         );
+    }
+    for (v, path) in r.tests.iter().zip(tests) {
+        println!(
+            "on the test record {} (no decision saw it):",
+            path.display()
+        );
+        for ch in &r.channels {
+            println!(
+                "  {:<22} {:>12.3} {:>12.3}",
+                ch, v.nrmse_before[ch], v.nrmse_after[ch]
+            );
+        }
     }
     if let Some(st) = &r.step {
         println!("{}", st.summary());

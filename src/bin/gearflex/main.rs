@@ -242,6 +242,12 @@ enum Cmd {
         /// With --synthesize, the file to write instead.
         #[arg(long)]
         data: PathBuf,
+        /// Other records of the same channels (repeat the flag) that no decision of
+        /// the loop sees: the identified model runs on each unchanged, and the NRMSE of
+        /// the nominal and of the identified model on it are printed and written to
+        /// report.json (`tests`).
+        #[arg(long = "test-data", value_name = "CSV")]
+        test_data: Vec<PathBuf>,
         /// Report directory (`--report` is the old name).
         #[arg(long = "out", alias = "report", default_value = "out/identify")]
         report: PathBuf,
@@ -408,6 +414,7 @@ fn main() -> ExitCode {
             model,
             model_flag,
             data,
+            test_data,
             report,
             synthesize,
             duration_s,
@@ -415,6 +422,7 @@ fn main() -> ExitCode {
         } => identify::run(
             model.or(model_flag).as_deref().expect("clap requires one of them"),
             &data,
+            &test_data,
             &report,
             synthesize.as_deref(),
             duration_s,
