@@ -46,7 +46,7 @@ fn main() -> gearflex::error::Result<()> {
         },
     )?;
     // the identified model: its calibrations and effects, in the order found
-    let found: Vec<Effect> = r.found_effects();
+    let found: Vec<Effect> = r.found_effects()?;
     println!(
         "identified on `{fit_set}` ({t_fit:.1} s, {} simulations, {:.1} s):",
         r.simulations, r.wall_s

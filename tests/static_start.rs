@@ -131,6 +131,10 @@ loads = [{ kind = "constant", inertia = "b", torque_nm = -1.0 }]
         e.contains("start") && e.contains("no static equilibrium"),
         "{e}"
     );
+    assert!(
+        e.contains("at inertia a") || e.contains("at inertia b"),
+        "{e}"
+    );
     // the same without the load is already in equilibrium
     let mut quiet = free.clone();
     quiet.loads.clear();

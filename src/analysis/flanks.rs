@@ -4,6 +4,25 @@
 
 use crate::integrate::newmark::Scheme;
 
+/// Work arrays of [`solve_flanks`]: the active flanks and their dense system, sized
+/// for every flank once, so that a step allocates and clears nothing.
+#[derive(Debug, Default)]
+pub(crate) struct FlankWork {
+    ids: Vec<usize>,
+    amat: Vec<f64>,
+    b: Vec<f64>,
+}
+
+impl FlankWork {
+    fn fit(&mut self, nf: usize) {
+        if self.ids.len() < nf {
+            self.ids.resize(nf, 0);
+            self.amat.resize(nf * nf, 0.0);
+            self.b.resize(nf, 0.0);
+        }
+    }
+}
+
 /// End of a generalised-alpha step, after [`solve_flanks`]; shared by the modal and
 /// the sparse solver. Acceleration `a = y - sum_k x_k z_k` (`z_k = S^-1 g_k`), then
 /// the scheme's Newmark corrector ([`Scheme::correct`]) from the predictors `u*`, `v*`.
@@ -65,7 +84,8 @@ pub(crate) fn flank_forces(
 /// until every flank with `delta_k > gap_k` is active and no other. Returns
 /// `x` in `sol`, `delta - gap` of every flank in `defl`, and whether it
 /// converged (20 passes).
-/// Shared by the modal and the sparse solver.
+/// Shared by the modal and the sparse solver; `work` holds the small dense system
+/// (made once per run, not per step).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn solve_flanks(
     psi_us: &[f64],
@@ -78,21 +98,11 @@ pub(crate) fn solve_flanks(
     active: &mut [bool],
     sol: &mut [f64],
     defl: &mut [f64],
+    work: &mut FlankWork,
 ) -> bool {
     let nf = psi_us.len();
-    // at most a few flanks (two per mesh): small fixed buffers, no allocation per step;
-    // more flanks than they hold take buffers on the heap
-    const MAX: usize = 16;
-    let (mut ids_s, mut amat_s, mut b_s) = ([0usize; MAX], [0.0f64; MAX * MAX], [0.0f64; MAX]);
-    let (mut ids_h, mut amat_h, mut b_h) = (Vec::new(), Vec::new(), Vec::new());
-    let (ids, amat, b): (&mut [usize], &mut [f64], &mut [f64]) = if nf <= MAX {
-        (&mut ids_s, &mut amat_s, &mut b_s)
-    } else {
-        ids_h.resize(nf, 0);
-        amat_h.resize(nf * nf, 0.0);
-        b_h.resize(nf, 0.0);
-        (&mut ids_h, &mut amat_h, &mut b_h)
-    };
+    work.fit(nf);
+    let (ids, amat, b) = (&mut work.ids, &mut work.amat, &mut work.b);
     for _ in 0..=20 {
         let mut na = 0;
         for k in 0..nf {

@@ -20,7 +20,7 @@
 //! Contact states are found inside each step: the step is solved with a guessed active
 //! set, the flank deflections are checked, and the set is corrected until consistent.
 
-use super::flanks::{correct_state, flank_forces, solve_flanks};
+use super::flanks::{correct_state, flank_forces, solve_flanks, FlankWork};
 use crate::error::{Error, Result};
 use crate::integrate::newmark::Scheme;
 use crate::linalg::{dot, generalized_eigen, lu_solve, matvec, matvec_t, Matrix};
@@ -439,6 +439,7 @@ pub fn run_modal(
     let mut kf = vec![0.0; nf];
     let mut sol = vec![0.0; nf];
     let mut defl = vec![0.0; nf];
+    let mut work = FlankWork::default();
     let mut unconverged = 0usize;
     let mut separated = 0usize;
     let report_every = (steps / 200).max(1);
@@ -501,6 +502,7 @@ pub fn run_modal(
             &mut active,
             &mut sol,
             &mut defl,
+            &mut work,
         );
         if !ok {
             unconverged += 1;

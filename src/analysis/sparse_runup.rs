@@ -8,7 +8,7 @@
 //! Sherman-Morrison-Woodbury with `z_j = S^-1 g_j` precomputed. A step costs
 //! one sparse solve, one product with `K` and one with `M`.
 
-use super::flanks::{correct_state, flank_forces, solve_flanks};
+use super::flanks::{correct_state, flank_forces, solve_flanks, FlankWork};
 use super::runup::{RunConfig, RunOutput};
 use crate::error::{Error, Result};
 use crate::fe::modal::shifted;
@@ -208,6 +208,7 @@ pub fn run_sparse(sys: &SparseGearSystem, cfg: &RunConfig) -> Result<(RunOutput,
     let mut unconverged = 0;
     let (mut kf, mut sol, mut defl) = (vec![0.0; nf], vec![0.0; nf], vec![0.0; nf]);
     let (mut psi_us, mut psi_y) = (vec![0.0; nf], vec![0.0; nf]);
+    let mut work = FlankWork::default();
     for step in 1..=steps {
         let t1 = step as f64 * dt;
         for j in 0..nmesh {
@@ -257,6 +258,7 @@ pub fn run_sparse(sys: &SparseGearSystem, cfg: &RunConfig) -> Result<(RunOutput,
             &mut active,
             &mut sol,
             &mut defl,
+            &mut work,
         );
         if !ok {
             unconverged += 1;

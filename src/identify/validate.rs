@@ -24,24 +24,34 @@ pub struct Validation {
 }
 
 impl FoundEffect {
-    /// The effect as [`Effect`] (parameters in [`super::effects::EffectKind::parameter_names`] order).
-    pub fn effect(&self) -> Effect {
-        Effect {
+    /// The effect as [`Effect`] (parameters in
+    /// [`super::effects::EffectKind::parameter_names`] order); an error naming the
+    /// parameter if one is missing (a report edited by hand).
+    pub fn effect(&self) -> Result<Effect> {
+        let parameters = self
+            .kind
+            .parameter_names()
+            .iter()
+            .map(|n| {
+                self.parameters.get(*n).copied().ok_or_else(|| {
+                    crate::error::Error::param(
+                        format!("{} at {}", self.kind.name(), self.location),
+                        format!("has no parameter `{n}`"),
+                    )
+                })
+            })
+            .collect::<Result<Vec<f64>>>()?;
+        Ok(Effect {
             kind: self.kind,
             location: self.location.clone(),
-            parameters: self
-                .kind
-                .parameter_names()
-                .iter()
-                .map(|n| self.parameters.get(*n).copied().unwrap_or(f64::NAN))
-                .collect(),
-        }
+            parameters,
+        })
     }
 }
 
 impl Report {
     /// The calibrations and effects found, in the order they were added.
-    pub fn found_effects(&self) -> Vec<Effect> {
+    pub fn found_effects(&self) -> Result<Vec<Effect>> {
         self.calibrated
             .iter()
             .chain(&self.effects)
@@ -54,7 +64,7 @@ impl Report {
 /// identified on the record `data`, and compare both with it.
 pub fn validate(spec: &TorsionalSpec, report: &Report, data: &Bundle) -> Result<Validation> {
     let pb = Problem::new(spec, data)?;
-    let found = report.found_effects();
+    let found = report.found_effects()?;
     let (nominal, identified) = (pb.simulate(&[])?, pb.simulate(&found)?);
     let mut nrmse_before = BTreeMap::new();
     let mut nrmse_after = BTreeMap::new();

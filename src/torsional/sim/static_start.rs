@@ -55,9 +55,9 @@ impl Hybrid<'_> {
         );
         let r0 = self.static_residual(y, &pis, &z);
         let scale = r0.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-        if scale == 0.0 {
-            return Ok("static start: already in equilibrium".into());
-        }
+        // Gauss-Newton aims at 1e-10 of the start's largest acceleration; 1e-9 is
+        // accepted (a given start already in equilibrium takes no iteration, and its PI
+        // drives are still preset below)
         let tol = 1e-10 * scale;
         // A mesh inside its backlash has no stiffness for Newton to follow. Phase 1:
         // every lumped mesh without backlash (a two-sided spring), which finds the
@@ -69,7 +69,7 @@ impl Hybrid<'_> {
             .filter(|&j| self.meshes[j].coast_coeffs.is_none() && self.meshes[j].backlash_m > 0.0)
             .collect();
         let mut iterations = 0;
-        if !lumped_backlash.is_empty() {
+        if scale > 0.0 && !lumped_backlash.is_empty() {
             for &j in &lumped_backlash {
                 self.meshes[j].backlash_m = 0.0;
             }
@@ -102,13 +102,22 @@ impl Hybrid<'_> {
             .enumerate()
             .map(|(i, v)| (i, v.abs()))
             .max_by(|a, b| a.1.total_cmp(&b.1))
-            .filter(|(_, v)| *v > tol.max(1e-9 * scale))
+            .filter(|(_, v)| *v > 1e-9 * scale)
         {
+            // name the coordinate by the inertia (or structure DOF) that moves most in it
+            let t = &self.mode.t;
+            let full = (0..t.nrows())
+                .max_by(|&a, &b| t[(a, i)].abs().total_cmp(&t[(b, i)].abs()))
+                .unwrap_or(0);
+            let what = match self.spec.inertias.get(full) {
+                Some(j) => format!("inertia {}", j.name),
+                None => format!("structure coordinate {}", full - self.spec.inertias.len()),
+            };
             return Err(Error::param(
                 "start",
                 format!(
                     "\"static\": no static equilibrium at t = 0 (an acceleration of {v:.3e} \
-                     rad/s^2 remains on coordinate {i} after {iterations} iterations, from \
+                     rad/s^2 remains at {what} after {iterations} iterations, from \
                      {scale:.3e} at the given start): a load that no drive, support or \
                      clutch holds accelerates the model; use start = \"given\" to run it \
                      from the given angles"
