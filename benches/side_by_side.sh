@@ -9,7 +9,8 @@
 #
 # Cases: the seed-004 run-up (500 000 steps, `runup_timing`, first line) and the
 # torsional cases of `torsional_timing` (seed 000 with DTC, the 68-DOF chain at two
-# steps). Takes about (3 s + 50 s) x 2 x ROUNDS after the builds.
+# steps), and the contact path's microseconds per step (`contact_timing`: one pair,
+# the two-stage chain). Takes about (3 s + 50 s + 6 s) x 2 x ROUNDS after the builds.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 base=${1:-HEAD~1}
@@ -20,8 +21,8 @@ if [ ! -d "$wt" ]; then
   git worktree add -f "$wt" "$rev" >/dev/null
 fi
 echo "building $rev in $wt and this checkout ($(git rev-parse --short HEAD)) ..."
-(cd "$wt" && CARGO_TARGET_DIR="$wt/target" cargo build -q --release --example runup_timing --example torsional_timing)
-cargo build -q --release --example runup_timing --example torsional_timing
+(cd "$wt" && CARGO_TARGET_DIR="$wt/target" cargo build -q --release --example runup_timing --example torsional_timing --example contact_timing)
+cargo build -q --release --example runup_timing --example torsional_timing --example contact_timing
 old=$wt/target/release/examples
 new=target/release/examples
 load() { cut -d' ' -f1-3 /proc/loadavg; }
@@ -33,15 +34,22 @@ torsional() {
     /dt 2e-5 s:/ { print "chain_2e-5", $4 }
     /dt 4e-5 s:/ { print "chain_4e-5", $4 }' || true
 }
+contact() {
+  "$1/contact_timing" 2>/dev/null | awk '
+    /^one pair/ { for (i = 1; i <= NF; i++) if ($i == "us/step") { print "contact_1_us", $(i-1); break } }
+    /two-stage chain/ { for (i = 1; i <= NF; i++) if ($i == "us/step") { print "contact_2_us", $(i-1); break } }' || true
+}
 declare -A o n
 for r in $(seq "$rounds"); do
   o[runup]+="$(runup "$old") "; n[runup]+="$(runup "$new") "
   while read -r k v; do o[$k]+="$v "; done < <(torsional "$old")
   while read -r k v; do n[$k]+="$v "; done < <(torsional "$new")
+  while read -r k v; do o[$k]+="$v "; done < <(contact "$old")
+  while read -r k v; do n[$k]+="$v "; done < <(contact "$new")
 done
 echo "load after: $(load)"
-printf '%-12s %-28s %-28s %s\n' case "$rev [s]" "HEAD [s]" "ratio of medians old/new"
-for k in runup seed000 chain_2e-5 chain_4e-5; do
+printf '%-12s %-28s %-28s %s\n' case "$rev [s or us]" "HEAD [s or us]" "ratio of medians old/new"
+for k in runup seed000 chain_2e-5 chain_4e-5 contact_1_us contact_2_us; do
   med() { tr ' ' '\n' | grep -v '^$' | sort -g | awk '{a[NR] = $1} END {print (NR % 2) ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2}'; }
   mo=$(echo "${o[$k]:-}" | med); mn=$(echo "${n[$k]:-}" | med)
   ratio=$(awk -v a="$mo" -v b="$mn" 'BEGIN { if (b > 0) printf "%.2f", a / b; else print "-" }')

@@ -24,10 +24,11 @@ fn report(label: &str, chain: &Chain, duration_s: f64) -> gearflex::error::Resul
     let per_step = 1e6 * r.wall_s / r.steps as f64;
     let contact = 1e6 * r.contact_wall_s / r.steps as f64;
     println!(
-        "{label:<34} {:>8} steps {per_step:>8.2} us/step  (contact queries {contact:.2} us, rapier + rest {:.2} us)  {:.2} queries/step  {:.3} us/query  per pair {:.2} us/step",
+        "{label:<34} {:>8} steps {per_step:>8.2} us/step  (contact queries {contact:.2} us, rapier + rest {:.2} us)  {:.2} queries/step ({:.2} skipped)  {:.3} us/query  per pair {:.2} us/step",
         r.steps,
         per_step - contact,
         r.queries as f64 / r.steps as f64,
+        r.skipped_queries as f64 / r.steps as f64,
         1e6 * r.contact_wall_s / r.queries.max(1) as f64,
         per_step / chain.meshes.len() as f64,
     );

@@ -488,3 +488,47 @@ fn drivetrains_the_contact_path_cannot_carry_are_refused_by_name() {
     let e = err(&t);
     assert!(e.contains("inertias.motor.initial_speed_rad_s"), "{e}");
 }
+
+#[test]
+fn warm_started_queries_with_gap_skipping_find_the_fresh_contacts() {
+    // the run's queries keep work arrays, start GJK from each pair's last direction
+    // and skip pairs whose gap bound cannot have closed; along a path of small steps
+    // (with a reversal, so flanks part and meet again) they must find the contacts a
+    // fresh query finds at every position
+    use gearflex::contact::gear_solid::QueryWork;
+    let mesh = stage1(5e-6, 64);
+    let rb1 = mesh.gears[0].base_radius_m;
+    let mut work = QueryWork::default();
+    let mut out = Vec::new();
+    let (mut compared, mut worst) = (0, 0.0f64);
+    let steps = 20_000;
+    for i in 0..steps {
+        // forward over two tooth pitches and back, the pinion pushed 5 um along the
+        // line of action (the backlash is 4.7 um a side) with a wobble of +-4 um, so
+        // the flanks meet and part twenty times
+        let s = i as f64 / steps as f64;
+        let phi = 2.0 * mesh.gears[0].pitch_angle_rad() * (1.0 - (2.0 * s - 1.0).abs());
+        let wobble = (5e-6 + 4e-6 * (40.0 * std::f64::consts::PI * s).sin()) / rb1;
+        let theta = [phi + wobble, -phi * 18.0 / 90.0];
+        mesh.contacts_with(theta, &mut work, &mut out);
+        let (fresh, _) = mesh.contacts(theta);
+        assert_eq!(
+            out.iter().map(|c| c.teeth).collect::<Vec<_>>(),
+            fresh.iter().map(|c| c.teeth).collect::<Vec<_>>(),
+            "position {i}"
+        );
+        for (a, b) in out.iter().zip(&fresh) {
+            compared += 1;
+            worst = worst.max((a.depth_m - b.depth_m).abs() / b.depth_m.max(1e-9));
+            let dn = (a.normal[0] - b.normal[0]).hypot(a.normal[1] - b.normal[1]);
+            assert!(dn < 1e-6, "normal differs by {dn} at {i}");
+        }
+    }
+    println!(
+        "{compared} contacts compared, worst relative depth difference {worst:e}, {} queries skipped",
+        work.skipped
+    );
+    assert!(compared > 10_000, "{compared}");
+    assert!(worst < 1e-6, "{worst}");
+    assert!(work.skipped > steps, "{}", work.skipped);
+}

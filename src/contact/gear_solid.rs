@@ -2,6 +2,14 @@
 //! involute tooth extruded over the face width), evaluated by parry's GJK/EPA through a
 //! support map, and the tooth-pair contact query of one mesh.
 //!
+//! Both solids of a mesh span the same face width on parallel axes, so their overlap
+//! is the overlap of the two sections times the width: the minimum translation out of
+//! penetration lies in the section plane whenever the depth is less than the width
+//! (micrometres against millimetres). The queries therefore run parry2d's GJK/EPA on
+//! the sections: the same depth, normal and contact point as parry3d's on the
+//! extruded solids, at a fraction of the cost (issue 22 item 5; the 3D query was
+//! 3.9 us per tooth pair).
+//!
 //! Tooth section (standard spur gear, no profile shift; lengths in the solid's unit,
 //! millimetres, see [`MM_PER_M`]): tooth centred on the local +x axis, flanks at the
 //! half-angle
@@ -21,9 +29,11 @@
 
 use crate::error::{Error, Result};
 use crate::tooth::involute::inv;
-use rapier3d_f64::parry::math::{Isometry, Point, Real, Vector};
-use rapier3d_f64::parry::query::contact::contact_support_map_support_map;
-use rapier3d_f64::parry::shape::SupportMap;
+use parry2d_f64::math::{Isometry, Point, Real, Vector};
+use parry2d_f64::na::Unit;
+use parry2d_f64::query::epa::EPA;
+use parry2d_f64::query::gjk::{self, CSOPoint, GJKResult, VoronoiSimplex};
+use parry2d_f64::shape::SupportMap;
 use std::f64::consts::PI;
 
 /// Millimetres per metre: the length unit of the solids and the contact queries.
@@ -36,11 +46,27 @@ pub struct ExtrudedTooth {
     pub section_mm: Vec<[f64; 2]>,
     /// Half the face width [mm].
     pub half_width_mm: f64,
-    /// Outward normal angle of edge `i` (from vertex i to i+1) [rad], unwrapped to
-    /// increase from `edge_angles[0]`: the support vertex of a direction is found by
-    /// binary search on it.
+    /// Outward normal direction of edge `i` (from vertex i to i+1) as a pseudo-angle
+    /// (see [`pseudo_angle`]), unwrapped to increase from `edge_angles[0]`: the support
+    /// vertex of a direction is found by binary search on it.
     edge_angles: Vec<f64>,
 }
+
+/// A monotone stand-in for `atan2(y, x)`: `1 - x / (|x| + |y|)` for `y >= 0`, `3 + x /
+/// (|x| + |y|)` below, in `[0, 4)` for one turn. It orders directions as the angle
+/// does (period 4 instead of 2 pi) without a transcendental call, which is all the
+/// support search needs.
+fn pseudo_angle(x: f64, y: f64) -> f64 {
+    let p = x / (x.abs() + y.abs());
+    if y >= 0.0 {
+        1.0 - p
+    } else {
+        3.0 + p
+    }
+}
+
+/// One turn of [`pseudo_angle`].
+const TURN: f64 = 4.0;
 
 impl ExtrudedTooth {
     /// A tooth from its convex section (counter-clockwise) [mm] and half width [mm].
@@ -50,10 +76,10 @@ impl ExtrudedTooth {
         for i in 0..n {
             let (a, b) = (section_mm[i], section_mm[(i + 1) % n]);
             // outward normal of a counter-clockwise edge: (dy, -dx)
-            let mut ang = (-(b[0] - a[0])).atan2(b[1] - a[1]);
+            let mut ang = pseudo_angle(b[1] - a[1], -(b[0] - a[0]));
             if let Some(&last) = edge_angles.last() {
                 while ang < last {
-                    ang += 2.0 * PI;
+                    ang += TURN;
                 }
             }
             edge_angles.push(ang);
@@ -68,12 +94,12 @@ impl ExtrudedTooth {
     /// The section vertex furthest along the in-plane direction `(dx, dy)`.
     fn support_2d(&self, dx: f64, dy: f64) -> [f64; 2] {
         let a0 = self.edge_angles[0];
-        let mut t = dy.atan2(dx);
+        let mut t = pseudo_angle(dx, dy);
         while t < a0 {
-            t += 2.0 * PI;
+            t += TURN;
         }
-        while t >= a0 + 2.0 * PI {
-            t -= 2.0 * PI;
+        while t >= a0 + TURN {
+            t -= TURN;
         }
         // the support vertex is where the edge normals pass the direction: the start of
         // the first edge whose normal angle is >= t (vertex i starts edge i)
@@ -85,12 +111,40 @@ impl ExtrudedTooth {
 impl SupportMap for ExtrudedTooth {
     fn local_support_point(&self, dir: &Vector<Real>) -> Point<Real> {
         let p = self.support_2d(dir.x, dir.y);
-        let z = if dir.z >= 0.0 {
-            self.half_width_mm
-        } else {
-            -self.half_width_mm
-        };
-        Point::new(p[0], p[1], z)
+        Point::new(p[0], p[1])
+    }
+}
+
+/// What the last query of one tooth pair left: its direction (the normal, or the
+/// separating axis) in gear 1's tooth frame, a lower bound of the gap [mm] (0 in
+/// contact) and the body angles it was found at [rad].
+#[derive(Debug, Clone, Copy)]
+struct PairMemo {
+    teeth: (u32, u32),
+    dir: Unit<Vector<Real>>,
+    gap_mm: f64,
+    theta: [f64; 2],
+}
+
+/// Work arrays of the tooth-pair queries, made once per run: GJK's simplex, EPA's
+/// polygon and heap, and what each tooth pair's last query found. GJK starts from the
+/// pair's last direction (the normal turns little in one time step), and a pair known
+/// to be apart is not queried again until the gears could have closed its gap.
+#[derive(Default)]
+pub struct QueryWork {
+    simplex: VoronoiSimplex,
+    epa: EPA,
+    last: Vec<PairMemo>,
+    next: Vec<PairMemo>,
+    /// Queries skipped because a gap bound showed the pair apart.
+    pub skipped: usize,
+}
+
+impl std::fmt::Debug for QueryWork {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("QueryWork")
+            .field("pairs", &self.last.len())
+            .finish()
     }
 }
 
@@ -275,9 +329,8 @@ impl MeshGeometry {
             Vector::new(
                 self.centres_m[g][0] * MM_PER_M,
                 self.centres_m[g][1] * MM_PER_M,
-                self.z_m * MM_PER_M,
             ),
-            Vector::new(0.0, 0.0, a),
+            a,
         )
     }
 
@@ -308,47 +361,120 @@ impl MeshGeometry {
     /// teeth near the line of centres is queried (front and back flanks alike; parry's
     /// contact on a compound would return only the deepest).
     ///
-    /// Returns the contacts and the number of tooth-pair queries made.
+    /// Returns the contacts and the number of tooth-pair queries made. One-off form of
+    /// [`MeshGeometry::contacts_with`].
     pub fn contacts(&self, theta: [f64; 2]) -> (Vec<ToothContact>, usize) {
         let mut out = Vec::new();
+        let q = self.contacts_with(theta, &mut QueryWork::default(), &mut out);
+        (out, q)
+    }
+
+    /// [`MeshGeometry::contacts`] into `out` (cleared first), with work arrays and
+    /// warm starts kept in `work` from one call to the next; returns the number of
+    /// tooth-pair queries.
+    ///
+    /// Each query is parry2d's GJK from the pair's last normal (or the line between
+    /// the tooth frames), then EPA when the sections overlap: the penetration depth
+    /// `-dist`, the normal out of gear 1's tooth and the two surface points, in gear
+    /// 1's tooth frame [mm].
+    pub fn contacts_with(
+        &self,
+        theta: [f64; 2],
+        work: &mut QueryWork,
+        out: &mut Vec<ToothContact>,
+    ) -> usize {
+        out.clear();
+        work.next.clear();
         let mut queries = 0;
         let near1 = self.teeth_near(0, theta[0]);
         let near2 = self.teeth_near(1, theta[1]);
         let pitch = 2.0 * PI * self.gears[0].pitch_radius_m / self.gears[0].teeth as f64;
+        let (g1, g2) = (&self.gears[0].tooth, &self.gears[1].tooth);
         for &(k1, t1) in &near1 {
             let pose1 = self.tooth_pose(0, theta[0], k1);
             for &(k2, t2) in &near2 {
                 if (t1 - t2).abs() > 0.75 * pitch {
                     continue;
                 }
+                let memo = work.last.iter().find(|m| m.teeth == (k1, k2)).copied();
+                if let Some(m) = memo {
+                    // a rigid turn d_theta moves no point of a tooth by more than
+                    // r_a |d_theta|, so a gap g cannot close while the two turns
+                    // together move less than g
+                    let motion_mm = MM_PER_M
+                        * (self.gears[0].tip_radius_m * (theta[0] - m.theta[0]).abs()
+                            + self.gears[1].tip_radius_m * (theta[1] - m.theta[1]).abs());
+                    if motion_mm < m.gap_mm {
+                        work.next.push(m);
+                        work.skipped += 1;
+                        continue;
+                    }
+                }
                 let pose2 = self.tooth_pose(1, theta[1], k2);
                 let pos12 = pose1.inv_mul(&pose2);
                 queries += 1;
-                if let Some(c) = contact_support_map_support_map(
-                    &pos12,
-                    &self.gears[0].tooth,
-                    &self.gears[1].tooth,
-                    0.0,
-                ) {
-                    if c.dist < 0.0 {
-                        let n = pose1.rotation * c.normal1.into_inner();
-                        let p1 = pose1 * c.point1;
-                        let p2 = pose2 * c.point2;
-                        let nn = (n.x * n.x + n.y * n.y).sqrt();
-                        out.push(ToothContact {
-                            depth_m: -c.dist / MM_PER_M,
-                            normal: [n.x / nn, n.y / nn],
-                            point_m: [
-                                0.5 * (p1.x + p2.x) / MM_PER_M,
-                                0.5 * (p1.y + p2.y) / MM_PER_M,
-                            ],
-                            teeth: (k1, k2),
-                        });
+                let dir = memo
+                    .map(|m| m.dir)
+                    .or_else(|| Unit::try_new(pos12.translation.vector, 1e-12))
+                    .unwrap_or_else(Vector::x_axis);
+                work.simplex
+                    .reset(CSOPoint::from_shapes(&pos12, g1, g2, &dir));
+                let mut remember = |dir: Unit<Vector<Real>>, gap_mm: f64| {
+                    work.next.push(PairMemo {
+                        teeth: (k1, k2),
+                        dir,
+                        gap_mm,
+                        theta,
+                    })
+                };
+                let result = match gjk::closest_points(&pos12, g1, g2, 0.0, true, &mut work.simplex)
+                {
+                    GJKResult::Intersection => {
+                        work.epa.closest_points(&pos12, g1, g2, &work.simplex)
                     }
+                    // apart: the Minkowski difference lies on the far side of the plane
+                    // through its support point along d, so -d . support is a lower
+                    // bound of the gap
+                    GJKResult::NoIntersection(d) => {
+                        let gap = -d.dot(&CSOPoint::from_shapes(&pos12, g1, g2, &d).point.coords);
+                        remember(d, gap.max(0.0));
+                        None
+                    }
+                    // touching within GJK's resolution: no force, no skipping
+                    GJKResult::Proximity(d) | GJKResult::ClosestPoints(_, _, d) => {
+                        remember(d, 0.0);
+                        None
+                    }
+                };
+                let Some((p1, p2_1, n1)) = result else {
+                    continue;
+                };
+                work.next.push(PairMemo {
+                    teeth: (k1, k2),
+                    dir: n1,
+                    gap_mm: 0.0,
+                    theta,
+                });
+                let dist = (p2_1 - p1).dot(&n1);
+                if dist < 0.0 {
+                    let n = pose1.rotation * n1.into_inner();
+                    let w1 = pose1 * p1;
+                    let w2 = pose1 * p2_1;
+                    let nn = (n.x * n.x + n.y * n.y).sqrt();
+                    out.push(ToothContact {
+                        depth_m: -dist / MM_PER_M,
+                        normal: [n.x / nn, n.y / nn],
+                        point_m: [
+                            0.5 * (w1.x + w2.x) / MM_PER_M,
+                            0.5 * (w1.y + w2.y) / MM_PER_M,
+                        ],
+                        teeth: (k1, k2),
+                    });
                 }
             }
         }
-        (out, queries)
+        std::mem::swap(&mut work.last, &mut work.next);
+        queries
     }
 }
 

@@ -6,7 +6,8 @@
 //! gear) -> shaft -> stage 2 -> ... -> shaft -> load, every member a rapier body on a
 //! fixed axis ([`world`]), every shaft an implicit rapier joint-motor spring, every
 //! stage two 3D involute gear solids ([`gear_solid`]) whose tooth contacts are found by
-//! parry at the current poses. Each tooth pair in contact carries the IMPACT force of
+//! parry at the current poses (GJK/EPA on the tooth sections, which on parallel axes
+//! give the solids' contacts). Each tooth pair in contact carries the IMPACT force of
 //! ADAMS (seed 001 Table 1 and Eq. 12):
 //!
 //! `F = k delta^e + STEP(delta, 0, 0, d_max, c_max) d(delta)/dt`, `F >= 0`,
@@ -451,6 +452,9 @@ pub struct RunResult {
     pub steps: usize,
     /// Tooth-pair queries made.
     pub queries: usize,
+    /// Tooth-pair queries skipped: pairs whose last query bounded their gap from
+    /// below, and which the gears could not have turned shut since.
+    pub skipped_queries: usize,
     /// Shafts stepped as rapier joint-motor springs (the others as explicit torques).
     pub implicit_shafts: usize,
 }
@@ -507,6 +511,7 @@ pub fn run(
         contact_wall_s: 0.0,
         steps,
         queries: 0,
+        skipped_queries: 0,
         implicit_shafts: implicit.len(),
     };
     let drive_torque = match chain.spec.drive {
@@ -520,6 +525,10 @@ pub fn run(
     let mut torques = vec![0.0; n];
     let mut states = vec![MeshState::default(); nm];
     let mut contact_energy = 0.0;
+    // the tooth-pair queries' work arrays and warm starts, one set per mesh
+    let mut query_work: Vec<gear_solid::QueryWork> =
+        (0..nm).map(|_| gear_solid::QueryWork::default()).collect();
+    let mut cs = Vec::new();
     for step in 0..=steps {
         let t = step as f64 * settings.dt_s;
         if let Some(ws) = chain.drive_speed(t) {
@@ -538,8 +547,8 @@ pub fn run(
         let tc = std::time::Instant::now();
         contact_energy = 0.0;
         for (m, (geom, ip, ig, law)) in chain.meshes.iter().enumerate() {
-            let (cs, queries) = geom.contacts([theta[*ip], theta[*ig]]);
-            out.queries += queries;
+            out.queries +=
+                geom.contacts_with([theta[*ip], theta[*ig]], &mut query_work[m], &mut cs);
             let mut st = MeshState::default();
             for c in &cs {
                 let [c1, c2] = geom.centres_m;
@@ -609,6 +618,7 @@ pub fn run(
         }
     }
     out.wall_s = start.elapsed().as_secs_f64();
+    out.skipped_queries = query_work.iter().map(|q| q.skipped).sum();
     // stored energy at the end
     let kinetic: f64 = (0..n)
         .map(|i| 0.5 * chain.inertias_kg_m2[i] * w.speed_rad_s(i).powi(2))

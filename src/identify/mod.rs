@@ -16,7 +16,9 @@
 //!    lines that neither the kinematics nor the inputs' own lines explain), screens
 //!    each (one-parameter effects on a log-spaced grid over their plausible range,
 //!    ripples by two Levenberg-Marquardt iterations), fits the best three fully
-//!    ([`crate::calibrate::levenberg_marquardt`], clarabel trust-region steps), and
+//!    ([`crate::calibrate::levenberg_marquardt`], clarabel trust-region steps), then
+//!    the next three whose screening alone gains `dBIC > 10` while none fitted passes
+//!    the acceptance tests (`search::full_fit_batches`), and
 //!    ranks them by the Bayesian information criterion gain on the training window,
 //!    `dBIC = N ln(SSR_0 / SSR_1) - k ln N` (N residuals, k parameters);
 //! 4. accepts the best only if `dBIC > 10` ("very strong" evidence on the Kass-Raftery

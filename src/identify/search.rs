@@ -334,53 +334,85 @@ pub fn identify(
             .collect();
         settings.progress.finish();
         screened.sort_by(|a, b| a.2.total_cmp(&b.2));
-        // full fits of the best three
-        let mut scores: Vec<CandidateScore> = screened
-            .par_iter()
-            .take(FULL_FITS)
-            .filter_map(|(e, b, _)| {
-                // one-parameter effects: two finer grids around the best point first
-                // (a rattling model's cost is rough in its backlash or friction, and
-                // Levenberg-Marquardt alone stalls in the nearest dip), then the
-                // Levenberg-Marquardt polish
-                let e = if b.grid.is_empty() {
-                    e.clone()
-                } else {
-                    pb.refine_on_grids(&base, e, b, 2)
-                };
-                let (fe, fit) = pb
-                    .fit(&base, std::slice::from_ref(&e), std::slice::from_ref(b), 15)
-                    .ok()?;
-                let mut with = base.clone();
-                with.push(fe[0].clone());
-                let sim = pb.simulate(&with).ok()?;
-                let h1 = ssr(&pb.residuals(&sim, &pb.hold));
-                let k = fe[0].parameters.len() as f64;
-                let dbic = n_res * (ssr0 / (2.0 * fit.cost).max(1e-300)).ln() - k * n_res.ln();
-                // the same with the residuals' effective count after the fit
-                let n_eff = pb.effective_samples(&sim).max(1.0);
-                let dbic_eff = n_eff * (ssr0 / (2.0 * fit.cost).max(1e-300)).ln() - k * n_eff.ln();
-                Some(CandidateScore {
-                    effect: fe[0].clone(),
-                    cost: fit.cost,
-                    delta_bic: dbic,
-                    holdout_improvement: Some(1.0 - h1 / hold0.max(1e-300)),
-                    holdout_over_rescaled: Some(1.0 - h1 / hold0_rescaled.max(1e-300)),
-                    effective_samples: Some(n_eff),
-                    delta_bic_effective: Some(dbic_eff),
-                    at_bound: b.at_bound(&fe[0].parameters, fe[0].kind.parameter_names()),
-                    bounds: b.clone(),
-                    sd: fit.sd.clone(),
-                })
+        // full fits in the screening's order, a batch at a time, until a batch holds a
+        // candidate that passes the acceptance tests (issue 20 item 2: a correct
+        // candidate ranked fourth is fitted when the three before it fail)
+        let full_fit = |(e, b, _): &(Effect, Bounds, f64)| -> Option<CandidateScore> {
+            // one-parameter effects: two finer grids around the best point first
+            // (a rattling model's cost is rough in its backlash or friction, and
+            // Levenberg-Marquardt alone stalls in the nearest dip), then the
+            // Levenberg-Marquardt polish
+            let e = if b.grid.is_empty() {
+                e.clone()
+            } else {
+                pb.refine_on_grids(&base, e, b, 2)
+            };
+            let (fe, fit) = pb
+                .fit(&base, std::slice::from_ref(&e), std::slice::from_ref(b), 15)
+                .ok()?;
+            let mut with = base.clone();
+            with.push(fe[0].clone());
+            let sim = pb.simulate(&with).ok()?;
+            let h1 = ssr(&pb.residuals(&sim, &pb.hold));
+            let k = fe[0].parameters.len() as f64;
+            let dbic = n_res * (ssr0 / (2.0 * fit.cost).max(1e-300)).ln() - k * n_res.ln();
+            // the same with the residuals' effective count after the fit
+            let n_eff = pb.effective_samples(&sim).max(1.0);
+            let dbic_eff = n_eff * (ssr0 / (2.0 * fit.cost).max(1e-300)).ln() - k * n_eff.ln();
+            Some(CandidateScore {
+                effect: fe[0].clone(),
+                cost: fit.cost,
+                delta_bic: dbic,
+                holdout_improvement: Some(1.0 - h1 / hold0.max(1e-300)),
+                holdout_over_rescaled: Some(1.0 - h1 / hold0_rescaled.max(1e-300)),
+                effective_samples: Some(n_eff),
+                delta_bic_effective: Some(dbic_eff),
+                at_bound: b.at_bound(&fe[0].parameters, fe[0].kind.parameter_names()),
+                bounds: b.clone(),
+                sd: fit.sd.clone(),
+            })
+        };
+        let passes = |s: &CandidateScore| {
+            s.delta_bic > ACCEPT_DELTA_BIC
+                && s.at_bound.is_empty()
+                && s.delta_bic_effective.unwrap_or(0.0) > ACCEPT_DELTA_BIC
+                && s.holdout_improvement.unwrap_or(0.0) >= pb.config.min_holdout_improvement
+                && s.holdout_over_rescaled.unwrap_or(0.0) >= pb.config.min_holdout_improvement
+        };
+        let screened_dbic: Vec<f64> = screened
+            .iter()
+            .map(|(e, _, cost)| {
+                n_res * (ssr0 / (2.0 * cost).max(1e-300)).ln()
+                    - e.parameters.len() as f64 * n_res.ln()
             })
             .collect();
+        let mut fitted = vec![false; screened.len()];
+        let mut scores: Vec<CandidateScore> = Vec::new();
+        for batch in full_fit_batches(&screened_dbic, FULL_FIT_BATCH, ACCEPT_DELTA_BIC) {
+            let batch_scores: Vec<CandidateScore> = batch
+                .par_iter()
+                .filter_map(|&i| full_fit(&screened[i]))
+                .collect();
+            for &i in &batch {
+                fitted[i] = true;
+            }
+            // (a candidate whose full fit fails, a simulation failing on the way, is
+            // left out of the round's scores)
+            let done = batch_scores.iter().any(passes);
+            scores.extend(batch_scores);
+            if done {
+                break;
+            }
+        }
         scores.sort_by(|a, b| b.delta_bic.total_cmp(&a.delta_bic));
-        for (e, b, cost) in screened.iter().skip(FULL_FITS) {
+        for (i, (e, b, cost)) in screened.iter().enumerate() {
+            if fitted[i] {
+                continue;
+            }
             scores.push(CandidateScore {
                 effect: e.clone(),
                 cost: *cost,
-                delta_bic: n_res * (ssr0 / (2.0 * cost).max(1e-300)).ln()
-                    - e.parameters.len() as f64 * n_res.ln(),
+                delta_bic: screened_dbic[i],
                 holdout_improvement: None,
                 holdout_over_rescaled: None,
                 effective_samples: None,
@@ -390,16 +422,7 @@ pub fn identify(
                 sd: vec![],
             });
         }
-        let best = scores
-            .iter()
-            .find(|s| {
-                s.delta_bic > 10.0
-                    && s.at_bound.is_empty()
-                    && s.delta_bic_effective.unwrap_or(0.0) > 10.0
-                    && s.holdout_improvement.unwrap_or(0.0) >= pb.config.min_holdout_improvement
-                    && s.holdout_over_rescaled.unwrap_or(0.0) >= pb.config.min_holdout_improvement
-            })
-            .cloned();
+        let best = scores.iter().find(|s| passes(s)).cloned();
         rounds.push(scores);
         let Some(best) = best else {
             stop_reason = "no candidate passed the acceptance tests".into();
@@ -529,8 +552,34 @@ pub fn identify(
 /// chaos; the factor 2 leaves room for the scatter of both estimates.
 const PREDICTABILITY_FACTOR: f64 = 2.0;
 
-/// Candidates fitted fully in a round (after the screening).
-const FULL_FITS: usize = 3;
+/// Candidates fitted fully at a time (after the screening; two cores each fit one).
+const FULL_FIT_BATCH: usize = 3;
+
+/// The BIC gain an effect needs to be accepted (on the raw and on the effective
+/// sample count): 10, "very strong" evidence on Kass and Raftery's scale.
+const ACCEPT_DELTA_BIC: f64 = 10.0;
+
+/// The order of the full fits: batches of `batch` candidate indices. The first batch
+/// is the screening's best `batch` whatever their gain; later batches hold only
+/// candidates whose screening alone already gains more than `min_delta_bic` (a full
+/// fit starts from the screening's best point and only lowers the cost further), in
+/// the screening's order. The caller stops at the first batch with an accepted
+/// candidate, so the count of full fits follows the data, not a fixed cut-off.
+pub(crate) fn full_fit_batches(
+    screened_delta_bic: &[f64],
+    batch: usize,
+    min_delta_bic: f64,
+) -> Vec<Vec<usize>> {
+    let batch = batch.max(1);
+    let n = screened_delta_bic.len();
+    let mut out: Vec<Vec<usize>> = vec![(0..n.min(batch)).collect()];
+    let rest: Vec<usize> = (n.min(batch)..n)
+        .filter(|&i| screened_delta_bic[i] > min_delta_bic)
+        .collect();
+    out.extend(rest.chunks(batch).map(<[usize]>::to_vec));
+    out.retain(|b| !b.is_empty());
+    out
+}
 
 fn found(
     e: &Effect,
@@ -556,5 +605,35 @@ fn found(
         explained_lines: lines,
         at_bound: vec![],
         alternatives: vec![],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::full_fit_batches;
+
+    #[test]
+    fn full_fits_go_past_the_first_batch_only_for_significant_screening_gains() {
+        // the screening's order: gains 80, 40, 30 (first batch, fitted whatever
+        // they gain), then 25 and 12 (significant), 3 (not), 11 (significant, after
+        // a weak one: the screening's order is by cost, and the penalty depends on
+        // the parameter count)
+        let dbic = [80.0, 40.0, 30.0, 25.0, 12.0, 3.0, 11.0];
+        assert_eq!(
+            full_fit_batches(&dbic, 3, 10.0),
+            vec![vec![0, 1, 2], vec![3, 4, 6]]
+        );
+        assert_eq!(
+            full_fit_batches(&dbic, 2, 10.0),
+            vec![vec![0, 1], vec![2, 3], vec![4, 6]]
+        );
+        // a weak round: only the first batch
+        assert_eq!(
+            full_fit_batches(&[5.0, 4.0, 3.0, 2.0], 3, 10.0),
+            vec![vec![0, 1, 2]]
+        );
+        // fewer candidates than a batch, and none
+        assert_eq!(full_fit_batches(&[50.0], 3, 10.0), vec![vec![0]]);
+        assert!(full_fit_batches(&[], 3, 10.0).is_empty());
     }
 }
