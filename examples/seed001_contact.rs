@@ -4,8 +4,9 @@
 //! 0.10472 rad/s, braking with and without backlash, and the gear materials of its
 //! Table 4. Writes `out/seed001_contact/` (CSV and plots).
 //!
-//! Run: `cargo run --release --example seed001_contact [startup|steady|braking|materials|all]`
-//! (about 6 minutes for `all` on this machine; the paper's 50 s steady run and 35 s
+//! Run: `cargo run --release --example seed001_contact [startup|steady|braking|materials|all] [implicit]`
+//! (about 2.5 minutes for `all` on this machine; `implicit` runs the contact column
+//! with implicit steps of 2e-5 s, `contact::run_implicit`, instead of rapier's 2e-6 s; the paper's 50 s steady run and 35 s
 //! braking are shortened to 4 s and braking at 1 s, with the model file's output shaft
 //! stiffened so that they settle; see the printed settings). `--quick` runs the
 //! start-up to 0.25 s only.
@@ -14,8 +15,8 @@
 mod args;
 
 use gearflex::contact::cross_check::{
-    backlash_crossing_time, contact_signals, reverse_peak, speed_ratio, spring_signals,
-    spring_signals_at, window_stats, Signals,
+    backlash_crossing_time, contact_signals, implicit_signals, reverse_peak, speed_ratio,
+    spring_signals, spring_signals_at, window_stats, Signals,
 };
 use gearflex::contact::{Chain, ChainSpec, DriveSpec, RunSettings};
 use gearflex::signal::plot::{line_plot, Series};
@@ -78,13 +79,23 @@ fn plot(
 
 fn main() -> gearflex::error::Result<()> {
     let args = args::ExampleArgs::parse();
-    let what = args.nth(0).unwrap_or_else(|| {
-        if args.quick {
-            "startup".into()
-        } else {
-            "all".into()
-        }
-    });
+    let implicit = args.positional.iter().any(|a| a == "implicit");
+    let what = args
+        .positional
+        .iter()
+        .find(|a| *a != "implicit")
+        .cloned()
+        .unwrap_or_else(|| {
+            if args.quick {
+                "startup".into()
+            } else {
+                "all".into()
+            }
+        });
+    if !["startup", "steady", "braking", "materials", "all"].contains(&what.as_str()) {
+        eprintln!("error: `{what}`: say startup, steady, braking, materials or all (and `implicit` for implicit steps)");
+        std::process::exit(2);
+    }
     let dir = &args.out_dir("seed001_contact");
     std::fs::create_dir_all(dir).map_err(|e| gearflex::error::Error::Io {
         path: dir.display().to_string(),
@@ -102,6 +113,23 @@ fn main() -> gearflex::error::Result<()> {
     base.shafts[out_shaft].damping_nm_s_per_rad = 10.0;
     println!("output shaft stiffened to 500 N m/rad, 10 N m s/rad for the shortened runs (see the source)");
     let all = what == "all";
+    // the contact column: rapier's explicit step, or the implicit step at the same
+    // output interval
+    let contact_signals = |chain: &Chain, s: &RunSettings| {
+        if implicit {
+            let dt = gearflex::contact::IMPLICIT_DEFAULT_DT_S;
+            implicit_signals(
+                chain,
+                &RunSettings {
+                    dt_s: dt,
+                    sample_every: ((s.sample_every as f64 * s.dt_s / dt).round() as usize).max(1),
+                    ..s.clone()
+                },
+            )
+        } else {
+            contact_signals(chain, s)
+        }
+    };
     let contact_settings = |d: f64| RunSettings {
         dt_s: DT,
         duration_s: d,
@@ -113,8 +141,14 @@ fn main() -> gearflex::error::Result<()> {
         sample_every: 10,
     };
     println!(
-        "seed 001 chain: {} (contact dt {DT} s, spring dt 1e-5 s)",
-        base.name
+        "seed 001 chain: {} (contact dt {} s{}, spring dt 1e-5 s)",
+        base.name,
+        if implicit {
+            gearflex::contact::IMPLICIT_DEFAULT_DT_S
+        } else {
+            DT
+        },
+        if implicit { ", implicit" } else { "" }
     );
     // the start-up run [s]; the quick one ends after the negative peak (0.1948 s)
     let startup_s = if args.quick { 0.25 } else { 0.4 };

@@ -392,7 +392,7 @@ fn simplify_command_compares_and_names_bad_input() {
 #[test]
 fn run_contact_writes_named_columns() {
     let dir = std::env::temp_dir().join(format!("gearflex_cli_contact_{}", std::process::id()));
-    for kind in ["rapier", "spring"] {
+    for kind in ["rapier", "implicit", "spring"] {
         let d = dir.join(kind);
         let out = gf(&[
             "run",

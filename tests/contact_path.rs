@@ -532,3 +532,139 @@ fn warm_started_queries_with_gap_skipping_find_the_fresh_contacts() {
     assert!(worst < 1e-6, "{worst}");
     assert!(work.skipped > steps, "{}", work.skipped);
 }
+
+// ---- the implicit path (trapezoidal rule with Newton, `contact::run_implicit`) ----
+
+use gearflex::contact::run_implicit;
+
+#[test]
+fn implicit_free_flight_across_the_backlash_takes_the_kinematic_time() {
+    // as the explicit test above, at a step 10x longer than the explicit path's
+    let spec = one_stage(8.74e-5, 0.0, 20.0);
+    let chain = Chain::new(&spec).unwrap();
+    let j = chain.inertias_kg_m2[0] + chain.inertias_kg_m2[1];
+    let dtheta = (1.0 - gearflex::contact::COAST_START_CLEARANCE) * 15.48e-6 / 2.25e-3;
+    let t_expected = (2.0 * dtheta * j / 8.74e-5).sqrt();
+    let r = run_implicit(
+        &chain,
+        &RunSettings {
+            dt_s: 2e-5,
+            duration_s: 1.2 * t_expected,
+            sample_every: 1,
+        },
+        |_| {},
+    )
+    .unwrap();
+    let free = r.mesh_pairs[0]
+        .iter()
+        .position(|&p| p == 0)
+        .expect("never free");
+    let k = free
+        + r.mesh_pairs[0][free..]
+            .iter()
+            .position(|&p| p > 0)
+            .expect("no contact");
+    let t_contact = r.t_s[k];
+    println!(
+        "implicit: first contact {t_contact:.6} s, kinematic {t_expected:.6} s, {:.2} Newton iterations per step, {} unconverged",
+        r.newton_iterations as f64 / r.steps as f64,
+        r.unconverged_steps
+    );
+    assert!(
+        (t_contact / t_expected - 1.0).abs() < 0.01,
+        "{t_contact} vs {t_expected}"
+    );
+    assert_eq!(r.unconverged_steps, 0);
+}
+
+#[test]
+fn implicit_energy_balance_converges_with_the_step() {
+    // the run of `energy_balance_of_a_run`, through the backlash impact: the
+    // trapezoidal rule's balance error must be within the explicit test's 1e-3 at
+    // dt 1e-5 s, and shrink with the step
+    let ratio = 18.0 / 90.0;
+    let spec = one_stage(2e-3, 0.5 * 2e-3 / ratio, 20.0);
+    let chain = Chain::new(&spec).unwrap();
+    let mut errs = Vec::new();
+    for dt in [2e-5, 1e-5, 5e-6] {
+        let r = run_implicit(
+            &chain,
+            &RunSettings {
+                dt_s: dt,
+                duration_s: 0.06,
+                sample_every: 10,
+            },
+            |_| {},
+        )
+        .unwrap();
+        let stored = r.final_energy_j;
+        let lost = r.contact_dissipation_j + r.shaft_dissipation_j;
+        let err = (r.input_work_j - stored - lost) / r.input_work_j;
+        println!(
+            "dt {dt:e}: work {:e} J, stored {stored:e}, contact damping {:e}, shaft damping {:e}, balance {err:e}, {:.2} iterations/step, {} unconverged",
+            r.input_work_j, r.contact_dissipation_j, r.shaft_dissipation_j,
+            r.newton_iterations as f64 / r.steps as f64, r.unconverged_steps
+        );
+        assert!(r.contact_dissipation_j > 0.0);
+        assert_eq!(r.unconverged_steps, 0);
+        errs.push(err.abs());
+    }
+    assert!(errs[1] < 1e-3, "{errs:?}");
+    assert!(errs[2] < errs[0], "{errs:?}");
+}
+
+#[test]
+fn implicit_and_explicit_paths_agree() {
+    // the comparisons of `spring_model_and_contact_path_agree`, with the explicit
+    // path in the spring model's place and the same tolerances
+    let chain = Chain::new(&one_stage(8.74e-5, 0.0, 20.0)).unwrap();
+    let c = contact_signals(
+        &chain,
+        &RunSettings {
+            dt_s: 2e-6,
+            duration_s: 0.045,
+            sample_every: 1,
+        },
+    )
+    .unwrap();
+    let i = gearflex::contact::cross_check::implicit_signals(
+        &chain,
+        &RunSettings {
+            dt_s: 2e-5,
+            duration_s: 0.045,
+            sample_every: 1,
+        },
+    )
+    .unwrap();
+    let (tc, ti) = (
+        backlash_crossing_time(&c, 0).unwrap(),
+        backlash_crossing_time(&i, 0).unwrap(),
+    );
+    println!("backlash crossing: explicit {tc:.6} s, implicit {ti:.6} s");
+    assert!((tc / ti - 1.0).abs() < 0.02, "{tc} vs {ti}");
+    let chain = Chain::new(&one_stage_speed(30.0, 0.2)).unwrap();
+    let c = contact_signals(
+        &chain,
+        &RunSettings {
+            dt_s: 1e-6,
+            duration_s: 0.15,
+            sample_every: 10,
+        },
+    )
+    .unwrap();
+    let i = gearflex::contact::cross_check::implicit_signals(
+        &chain,
+        &RunSettings {
+            dt_s: 1e-5,
+            duration_s: 0.15,
+            sample_every: 1,
+        },
+    )
+    .unwrap();
+    let (mc, rc, sc) = window_stats(&c.t_s, &c.mesh_force_n[0], 0.05, 0.15);
+    let (mi, ri, si) = window_stats(&i.t_s, &i.mesh_force_n[0], 0.05, 0.15);
+    println!("mesh force mean/rms/sd: explicit {mc:.4} {rc:.4} {sc:.4} N, implicit {mi:.4} {ri:.4} {si:.4} N");
+    let f_static = 0.2 / (0.5 * 90.0 * 0.25e-3 * 20f64.to_radians().cos());
+    assert!((mi / f_static - 1.0).abs() < 0.02, "{mi} vs {f_static}");
+    assert!((ri / rc - 1.0).abs() < 0.05, "rms {ri} vs {rc}");
+}

@@ -247,6 +247,10 @@ fn seed000_shearer() {
 fn seed001_contact() {
     let s = quick("seed001_contact", &[]);
     contains(&s, "gear 1 meets gear 2", "seed001_contact");
+    // the contact column stepped implicitly
+    let s = quick("seed001_contact", &["implicit"]);
+    contains(&s, "gear 1 meets gear 2", "seed001_contact implicit");
+    contains(&s, "implicit, spring dt", "seed001_contact implicit");
 }
 
 #[test]

@@ -70,6 +70,13 @@ pub fn contact_signals(chain: &Chain, settings: &RunSettings) -> Result<Signals>
     Ok(Signals::from_contact_run(run(chain, settings, |_| {})?))
 }
 
+/// Run the contact path with implicit steps ([`super::run_implicit`]).
+pub fn implicit_signals(chain: &Chain, settings: &RunSettings) -> Result<Signals> {
+    let mut s = Signals::from_contact_run(super::run_implicit(chain, settings, |_| {})?);
+    s.label = "contact, implicit (parry, IMPACT, trapezoidal)".into();
+    Ok(s)
+}
+
 /// Run the spring model (its own time step: it is implicit), linearised at the
 /// static tooth forces of [`mean_tooth_forces`].
 pub fn spring_signals(chain: &Chain, settings: &RunSettings) -> Result<(Signals, SpringModel)> {

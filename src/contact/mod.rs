@@ -16,18 +16,23 @@
 //! that rises from 0 at contact to `c_max` [N s/m] at the depth `d_max` [m] by the
 //! cubic `STEP(x, 0, 0, d, c) = c h^2 (3 - 2 h)`, `h = x / d`. The force acts along the
 //! contact normal at the contact point, on both gears (as torques about their axes).
-//! Front and back flanks and every tooth pair are queried separately. The force is
-//! explicit, so the step must resolve the contact frequency (0.2-1 us at the seed-001
-//! scale).
+//! Front and back flanks and every tooth pair are queried separately. In [`run`] the
+//! force is explicit, so the step must resolve the contact frequency (0.2-1 us at the
+//! seed-001 scale); [`run_implicit`] steps the same chain by the trapezoidal rule with
+//! Newton iterations and takes 10x longer steps ([`implicit`]).
 
 pub mod cross_check;
 mod from_drivetrain;
 pub mod gear_solid;
+pub mod implicit;
 pub mod spring_model;
 pub mod world;
 
 use crate::error::{Error, Result};
 use gear_solid::{GearSolid, MeshGeometry};
+pub use implicit::{
+    run_implicit, IMPLICIT_DEFAULT_DT_S, NEWTON_MAX_ITERATIONS, NEWTON_TOLERANCE_M,
+};
 use serde::Deserialize;
 use std::f64::consts::PI;
 
@@ -455,8 +460,14 @@ pub struct RunResult {
     /// Tooth-pair queries skipped: pairs whose last query bounded their gap from
     /// below, and which the gears could not have turned shut since.
     pub skipped_queries: usize,
-    /// Shafts stepped as rapier joint-motor springs (the others as explicit torques).
+    /// Shafts stepped as rapier joint-motor springs (the others as explicit torques);
+    /// all of them on the implicit path.
     pub implicit_shafts: usize,
+    /// Implicit path: Newton iterations over the run (0 on the explicit path).
+    pub newton_iterations: usize,
+    /// Implicit path: steps that kept their last iterate after
+    /// [`NEWTON_MAX_ITERATIONS`] (0 on the explicit path).
+    pub unconverged_steps: usize,
 }
 
 /// Run the chain on the contact path.
@@ -513,6 +524,8 @@ pub fn run(
         queries: 0,
         skipped_queries: 0,
         implicit_shafts: implicit.len(),
+        newton_iterations: 0,
+        unconverged_steps: 0,
     };
     let drive_torque = match chain.spec.drive {
         DriveSpec::Torque { torque_nm } => torque_nm,

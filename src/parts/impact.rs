@@ -34,12 +34,36 @@ impl ImpactLaw {
     /// Contact force [N] at penetration `depth_m` > 0 and penetration rate [m/s],
     /// and its elastic part `k delta^e` [N] (0, 0 out of contact).
     pub fn force_parts_n(&self, depth_m: f64, rate_m_s: f64) -> (f64, f64) {
+        let (f, elastic, _, _) = self.force_and_slopes(depth_m, rate_m_s);
+        (f, elastic)
+    }
+
+    /// The force of [`ImpactLaw::force_parts_n`] with its slopes for an implicit step:
+    /// `(F, k delta^e, dF/d delta, dF/d rate)` [N, N, N/m, N s/m], from the same
+    /// expression, `dF/d delta = k e delta^(e-1) + c_max STEP'(delta) rate` and `dF/d
+    /// rate = c_max STEP(delta)` with `STEP'(x) = 6 h (1 - h) / d_max` inside the ramp
+    /// (`h = x / d_max`); all zero out of contact or where the force is clipped at 0.
+    pub fn force_and_slopes(&self, depth_m: f64, rate_m_s: f64) -> (f64, f64, f64, f64) {
         if depth_m <= 0.0 {
-            return (0.0, 0.0);
+            return (0.0, 0.0, 0.0, 0.0);
         }
-        let c = self.max_damping_n_s_per_m * adams_step(depth_m, 0.0, self.damping_depth_m);
+        let d = self.damping_depth_m;
+        let h = (depth_m / d).clamp(0.0, 1.0);
+        let step = adams_step(depth_m, 0.0, d);
+        let step_slope = if h < 1.0 {
+            6.0 * h * (1.0 - h) / d
+        } else {
+            0.0
+        };
+        let c = self.max_damping_n_s_per_m * step;
         let elastic = self.stiffness * depth_m.powf(self.exponent);
-        ((elastic + c * rate_m_s).max(0.0), elastic)
+        let f = elastic + c * rate_m_s;
+        if f <= 0.0 {
+            return (0.0, elastic, 0.0, 0.0);
+        }
+        let df_ddepth =
+            self.exponent * elastic / depth_m + self.max_damping_n_s_per_m * step_slope * rate_m_s;
+        (f, elastic, df_ddepth, c)
     }
 
     /// Contact force [N] at penetration `depth_m` > 0 and penetration rate [m/s].
@@ -69,5 +93,47 @@ impl ImpactLaw {
             ));
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ImpactLaw;
+
+    #[test]
+    fn slopes_are_the_derivatives_of_the_force() {
+        // central differences of the force itself, inside the damping ramp and beyond,
+        // compressing and opening
+        let law = ImpactLaw {
+            stiffness: 4.7e9,
+            exponent: 1.5,
+            max_damping_n_s_per_m: 20.0,
+            damping_depth_m: 1e-7,
+        };
+        for depth in [2e-8, 5e-8, 9e-8, 3e-7, 2e-6] {
+            for rate in [-1e-3, -1e-5, 0.0, 1e-5, 1e-3] {
+                let (f, _, dd, dr) = law.force_and_slopes(depth, rate);
+                if f <= 0.0 {
+                    continue;
+                }
+                let (hd, hr) = (1e-6 * depth, 1e-6 * rate.abs().max(1e-6));
+                let nd =
+                    (law.force_n(depth + hd, rate) - law.force_n(depth - hd, rate)) / (2.0 * hd);
+                let nr =
+                    (law.force_n(depth, rate + hr) - law.force_n(depth, rate - hr)) / (2.0 * hr);
+                assert!(
+                    (dd - nd).abs() <= 1e-5 * nd.abs().max(1.0),
+                    "d/ddepth at {depth} {rate}: {dd} vs {nd}"
+                );
+                assert!(
+                    (dr - nr).abs() <= 1e-5 * nr.abs().max(1e-3),
+                    "d/drate at {depth} {rate}: {dr} vs {nr}"
+                );
+            }
+        }
+        // out of contact, and clipped at zero (opening fast inside the ramp)
+        assert_eq!(law.force_and_slopes(-1e-9, 1.0), (0.0, 0.0, 0.0, 0.0));
+        let (f, _, dd, dr) = law.force_and_slopes(5e-8, -10.0);
+        assert_eq!((f, dd, dr), (0.0, 0.0, 0.0));
     }
 }

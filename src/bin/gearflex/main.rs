@@ -44,15 +44,18 @@ enum Cmd {
         /// Output directory.
         #[arg(long, default_value = "out")]
         out: PathBuf,
-        /// `rapier`: the contact path (3D involute teeth, IMPACT law); `spring`: the
-        /// chain's spring model (TVMS + backlash), for the cross-check.
+        /// `rapier`: the contact path (3D involute teeth, IMPACT law, rapier's explicit
+        /// step); `implicit`: the same contact path stepped by the trapezoidal rule
+        /// with Newton iterations (10x the step); `spring`: the chain's spring model
+        /// (TVMS + backlash), for the cross-check.
         #[arg(long)]
         contact: Option<String>,
         /// Drivetrain, train and contact runs: simulated time [s] (default 0.2). A
         /// run-up model's duration is its `run.duration_s` (`--set run.duration_s=...`).
         #[arg(long)]
         duration_s: Option<f64>,
-        /// Contact runs: time step [s] (default 2e-6 for rapier, 1e-5 for spring);
+        /// Contact runs: time step [s] (default 2e-6 for rapier, 2e-5 for implicit,
+        /// 1e-5 for spring);
         /// train runs: Newmark step [s] (default 2e-5).
         #[arg(long)]
         step_s: Option<f64>,

@@ -105,11 +105,15 @@ pub fn contact(
     let chain = Chain::new(&spec)?;
     let (dt, label) = match kind {
         "rapier" => (dt_s.unwrap_or(2e-6), "contact path (rapier/parry, IMPACT)"),
+        "implicit" => (
+            dt_s.unwrap_or(gearflex::contact::IMPLICIT_DEFAULT_DT_S),
+            "contact path stepped implicitly (parry, IMPACT, trapezoidal rule)",
+        ),
         "spring" => (dt_s.unwrap_or(1e-5), "spring model (TVMS + backlash)"),
         other => {
             return Err(Error::param(
                 "--contact",
-                format!("`{other}`: say `rapier` or `spring`"),
+                format!("`{other}`: say `rapier`, `implicit` or `spring`"),
             ))
         }
     };
@@ -124,22 +128,34 @@ pub fn contact(
         "{}: {label}, {duration_s} s at dt {dt} s ({steps} steps)",
         spec.name
     );
-    let signals = if kind == "rapier" {
+    let signals = if kind == "rapier" || kind == "implicit" {
         // the library's reporter: a bar with ETA on a terminal, `progress:` lines in a log
         let progress = gearflex::io::Reporter::terminal_if(!quiet);
         progress.stage("contact path", steps as u64, "steps");
-        let r = gearflex::contact::run(&chain, &settings, |f| {
-            progress.set((f * steps as f64) as u64)
-        })?;
+        let report = |f: f64| progress.set((f * steps as f64) as u64);
+        let r = if kind == "rapier" {
+            gearflex::contact::run(&chain, &settings, report)?
+        } else {
+            gearflex::contact::run_implicit(&chain, &settings, report)?
+        };
         progress.finish();
         println!(
-            "wall {:.2} s: {:.2} us per step, {:.2} us per tooth-pair query, {:.2} queries per step, {} shaft(s) as rapier joint motors",
+            "wall {:.2} s: {:.2} us per step, {:.2} us per tooth-pair query, {:.2} queries per step ({:.2} skipped), {} shaft(s) implicit",
             r.wall_s,
             1e6 * r.wall_s / r.steps as f64,
             1e6 * r.contact_wall_s / r.queries.max(1) as f64,
             r.queries as f64 / r.steps as f64,
+            r.skipped_queries as f64 / r.steps as f64,
             r.implicit_shafts
         );
+        if kind == "implicit" {
+            println!(
+                "Newton: {:.2} iterations per step, {} step(s) unconverged after {}",
+                r.newton_iterations as f64 / r.steps as f64,
+                r.unconverged_steps,
+                gearflex::contact::NEWTON_MAX_ITERATIONS
+            );
+        }
         cross_check::Signals::from_contact_run(r)
     } else {
         let (s, model) = cross_check::spring_signals(&chain, &settings)?;
