@@ -645,3 +645,62 @@ fn the_factor_flops_are_the_sum_of_squared_column_counts() {
     assert_eq!(c.factor_len(), 2 * n - 1);
     assert_eq!(c.flops(), (4 * (n - 1) + 1) as f64);
 }
+
+#[test]
+fn a_single_precision_factor_solves_to_double_precision() {
+    // the clamped steel block (hex8, cond(K) ~ 1e4-1e5 here): K x = b with b = K x*
+    // for a known x*, by a single-precision factor whose solves are refined with
+    // double-precision residuals, against the same by a double-precision factor
+    use gearflex::linalg::sparse::{Precision, REFINED_RESIDUAL};
+    let k = clamped_block([12, 12, 12]);
+    let n = k.n();
+    let exact: Vec<f64> = (0..n).map(|i| ((i % 7) as f64 - 3.0) * 1e-6).collect();
+    let mut b = vec![0.0; n];
+    k.mul_vec(&exact, &mut b);
+    let f64_ch =
+        SparseCholesky::with_precision(&k, "block", Ordering::Auto, Some(Precision::F64)).unwrap();
+    let f32_ch =
+        SparseCholesky::with_precision(&k, "block", Ordering::Auto, Some(Precision::F32)).unwrap();
+    assert_eq!(f32_ch.precision(), Precision::F32);
+    assert_eq!(f32_ch.factor_len(), f64_ch.factor_len());
+    let scale = exact.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let mut errs = Vec::new();
+    for ch in [&f64_ch, &f32_ch] {
+        let mut x = b.clone();
+        ch.try_solve_vec(&mut x).unwrap();
+        let mut r = vec![0.0; n];
+        k.mul_vec(&x, &mut r);
+        let res = r
+            .iter()
+            .zip(&b)
+            .map(|(a, c)| (a - c).powi(2))
+            .sum::<f64>()
+            .sqrt()
+            / b.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let err = x
+            .iter()
+            .zip(&exact)
+            .map(|(a, c)| (a - c).abs())
+            .fold(0.0f64, f64::max)
+            / scale;
+        println!(
+            "{:?}: relative residual {res:e}, error {err:e}",
+            ch.precision()
+        );
+        errs.push(err);
+        assert!(res < REFINED_RESIDUAL.max(1e-12), "{res}");
+    }
+    // the refined solution's error is the residual criterion times the conditioning
+    // (measured 2.7e-11 against 3.6e-14 in double precision)
+    assert!(errs[0] < 1e-12 && errs[1] < 1e-9, "{errs:?}");
+    // a block of several right-hand sides too
+    let mut m = gearflex::linalg::Matrix::from_fn(n, 3, |i, c| b[i] * (c as f64 + 1.0));
+    f32_ch.try_solve(&mut m).unwrap();
+    for c in 0..3 {
+        let err = (0..n)
+            .map(|i| (m[(i, c)] - exact[i] * (c as f64 + 1.0)).abs())
+            .fold(0.0f64, f64::max)
+            / (scale * (c as f64 + 1.0));
+        assert!(err < 1e-9, "column {c}: {err}");
+    }
+}

@@ -78,7 +78,7 @@ pub fn run_sparse(sys: &SparseGearSystem, cfg: &RunConfig) -> Result<(RunOutput,
         let k = SparseGearSystem::with_rank1(&sys.stiffness, &terms);
         let ch = SparseCholesky::new(&k, "static stiffness with the mesh springs")?;
         u = sys.load.clone();
-        ch.solve_vec(&mut u);
+        ch.try_solve_vec(&mut u)?;
         let new: Vec<f64> = (0..nmesh)
             .map(|j| terms[j].0 * dot(gs[2 * j], &u).max(0.0) * rb1[j])
             .collect();
@@ -114,7 +114,7 @@ pub fn run_sparse(sys: &SparseGearSystem, cfg: &RunConfig) -> Result<(RunOutput,
     let s = shifted(&s, &sys.stiffness, ck);
     let s_ch = SparseCholesky::new(&s, "Newmark effective matrix")?;
     let mut zmat = Matrix::from_fn(n, nf, |i, k| gs[k][i]);
-    s_ch.solve(&mut zmat);
+    s_ch.try_solve(&mut zmat)?;
     let z: Vec<Vec<f64>> = (0..nf)
         .map(|k| (0..n).map(|i| zmat[(i, k)]).collect())
         .collect();
@@ -143,7 +143,7 @@ pub fn run_sparse(sys: &SparseGearSystem, cfg: &RunConfig) -> Result<(RunOutput,
         .map(|i| sys.load[i] - ku[i] - (0..nf).map(|k| force[k] * gs[k][i]).sum::<f64>())
         .collect();
     let m_ch = SparseCholesky::new(&sys.mass, "mass matrix")?;
-    m_ch.solve_vec(&mut a);
+    m_ch.try_solve_vec(&mut a)?;
     let setup_s = t_setup.elapsed().as_secs_f64();
 
     let mut out = RunOutput {
@@ -241,7 +241,7 @@ pub fn run_sparse(sys: &SparseGearSystem, cfg: &RunConfig) -> Result<(RunOutput,
                 }
             }
         }
-        s_ch.solve_vec(&mut y);
+        s_ch.try_solve_vec(&mut y)?;
         for k in 0..nf {
             psi_us[k] = dot(gs[k], &us);
             psi_y[k] = dot(gs[k], &y);

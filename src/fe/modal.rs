@@ -70,18 +70,29 @@ pub fn lowest_modes(k: &SparseSym, m: &SparseSym, count: usize) -> Result<Eigenp
     let ks = shifted(k, m, s);
     let chol = SparseCholesky::new(&ks, "K + s M")?;
     let n = k.n();
-    lowest_eigenpairs(
+    // a single-precision factor's refinement can fail: kept and returned after
+    let failed = std::sync::Mutex::new(None);
+    let pairs = lowest_eigenpairs(
         n,
         count,
         -s,
         |x| {
             let mut y = m.mul_mat(x);
-            chol.solve(&mut y);
+            if let Err(e) = chol.try_solve(&mut y) {
+                failed
+                    .lock()
+                    .unwrap_or_else(|p| p.into_inner())
+                    .get_or_insert(e);
+            }
             y
         },
         |x, y| m.mul_vec(x, y),
         1e-8,
-    )
+    );
+    if let Some(e) = failed.into_inner().unwrap_or_else(|p| p.into_inner()) {
+        return Err(e);
+    }
+    pairs
 }
 
 /// Natural frequencies [Hz] from eigenvalues (negative round-off -> 0).

@@ -111,9 +111,111 @@ impl SparseSym {
 /// factorisation; the symbolic analysis is kept).
 pub struct SparseCholesky {
     symbolic: Arc<faer::sparse::linalg::cholesky::SymbolicCholesky<usize>>,
-    values: Vec<f64>,
+    factor: Factor,
     n: usize,
     reused: bool,
+}
+
+/// The values of `L`, in the precision chosen ([`Precision`]).
+enum Factor {
+    F64(Vec<f64>),
+    /// Single precision, with the matrix itself for the refinement's residuals.
+    F32 {
+        values: Vec<f32>,
+        a: SparseSym,
+    },
+}
+
+/// The precision of the values of a Cholesky factor.
+///
+/// `F32` halves the factor's memory (the 1.5 M-DOF gear body of issue 22 needs about
+/// 2.6 G values in `L`: 21 GB in double precision, 10 GB in single). Its solves are
+/// refined to double precision: `x += (L L^T)^-1 (b - A x)` with the residual in
+/// double precision, which converges while `cond(A) eps_32` is well below 1
+/// (Higham, *Accuracy and Stability of Numerical Algorithms*, 2nd ed., section 12.1);
+/// a solve that does not reach [`REFINED_RESIDUAL`] in [`REFINEMENT_MAX_STEPS`] steps
+/// is an error, not a quiet loss of accuracy.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Precision {
+    /// Double precision.
+    F64,
+    /// Single precision with refinement.
+    F32,
+}
+
+/// The relative residual `||b - A x|| / ||b||` (per column) a refined single-precision
+/// solve must reach.
+pub const REFINED_RESIDUAL: f64 = 1e-12;
+
+/// Refinement steps allowed per solve.
+pub const REFINEMENT_MAX_STEPS: usize = 40;
+
+/// Above this share of the memory available, a factor is made in single precision
+/// ([`Precision::F32`]) by the `auto` choice.
+pub const F64_MEMORY_SHARE: f64 = 0.6;
+
+impl Precision {
+    /// The precision for a factor of `len_val` values: `GEARFLEX_FACTOR=f64` or `f32`
+    /// forces one; otherwise (`auto`) double precision unless its values would take
+    /// more than [`F64_MEMORY_SHARE`] of the memory available (`MemAvailable` in
+    /// `/proc/meminfo`; double precision where that cannot be read).
+    pub fn for_factor(len_val: usize) -> Precision {
+        match std::env::var("GEARFLEX_FACTOR").as_deref() {
+            Ok("f32") => return Precision::F32,
+            Ok("f64") => return Precision::F64,
+            _ => {}
+        }
+        match available_memory_bytes() {
+            Some(avail) if 8.0 * len_val as f64 > F64_MEMORY_SHARE * avail => Precision::F32,
+            _ => Precision::F64,
+        }
+    }
+}
+
+/// `MemAvailable` of `/proc/meminfo` [bytes].
+fn available_memory_bytes() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024.0)
+}
+
+/// The numeric factorisation in the precision `T` of `values` (the matrix's values
+/// in that precision).
+fn numeric_factor<T: faer::traits::RealField + Copy>(
+    symbolic: &Symbolic,
+    pattern: &Pattern,
+    values: &[T],
+    what: &str,
+) -> Result<Vec<T>> {
+    let mut out: Vec<T> = Vec::new();
+    out.try_reserve_exact(symbolic.len_val()).map_err(|_| {
+        Error::Numerical(format!(
+            "{what}: out of memory for a Cholesky factor of {} values",
+            symbolic.len_val()
+        ))
+    })?;
+    out.resize(symbolic.len_val(), values[0]);
+    let par = faer::get_global_parallelism();
+    let scratch = symbolic.factorize_numeric_llt_scratch::<T>(par, Default::default());
+    let mut mem = dyn_stack::MemBuffer::try_new(scratch)
+        .map_err(|_| Error::Numerical(format!("{what}: out of memory for Cholesky workspace")))?;
+    symbolic
+        .factorize_numeric_llt::<T>(
+            &mut out,
+            SparseColMatRef::new(pattern.as_ref(), values),
+            Side::Lower,
+            Default::default(),
+            par,
+            dyn_stack::MemStack::new(&mut mem),
+            Default::default(),
+        )
+        .map_err(|_| {
+            Error::Numerical(format!(
+                "{what}: matrix is not positive definite: the body is not restrained (a rigid-body motion is left free)"
+            ))
+        })?;
+    Ok(out)
 }
 
 type Symbolic = faer::sparse::linalg::cholesky::SymbolicCholesky<usize>;
@@ -188,6 +290,16 @@ impl SparseCholesky {
         what: &str,
         ordering: crate::linalg::ordering::Ordering,
     ) -> Result<Self> {
+        Self::with_precision(a, what, ordering, None)
+    }
+
+    /// [`Self::ordered`] with the precision given (`None`: [`Precision::for_factor`]).
+    pub fn with_precision(
+        a: &SparseSym,
+        what: &str,
+        ordering: crate::linalg::ordering::Ordering,
+        precision: Option<Precision>,
+    ) -> Result<Self> {
         use crate::linalg::ordering::{nested_dissection, Ordering, ND_MIN_DOFS};
         use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, SymmetricOrdering};
         let n = a.n();
@@ -240,34 +352,31 @@ impl SparseCholesky {
                 (s, t_order)
             }
         };
-        let mut values = Vec::new();
-        values.try_reserve_exact(symbolic.len_val()).map_err(|_| {
-            Error::Numerical(format!(
-                "{what}: out of memory for a Cholesky factor of {} values",
-                symbolic.len_val()
-            ))
-        })?;
-        values.resize(symbolic.len_val(), 0.0);
         let t_symbolic = t0.elapsed().as_secs_f64() - t_order;
         let t1 = std::time::Instant::now();
-        let par = faer::get_global_parallelism();
-        let scratch = symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default());
-        let mut mem = dyn_stack::MemBuffer::try_new(scratch).map_err(|_| {
-            Error::Numerical(format!("{what}: out of memory for Cholesky workspace"))
-        })?;
-        symbolic
-            .factorize_numeric_llt::<f64>(&mut values, a.as_faer(), Side::Lower, Default::default(), par, dyn_stack::MemStack::new(&mut mem), Default::default())
-            .map_err(|_| {
-                Error::Numerical(format!(
-                    "{what}: matrix is not positive definite: the body is not restrained (a rigid-body motion is left free)"
-                ))
-            })?;
+        let precision = precision.unwrap_or_else(|| Precision::for_factor(symbolic.len_val()));
+        let factor = match precision {
+            Precision::F64 => Factor::F64(numeric_factor(&symbolic, &a.pattern, &a.values, what)?),
+            Precision::F32 => {
+                let v32: Vec<f32> = a.values.iter().map(|&v| v as f32).collect();
+                let values = numeric_factor(&symbolic, &a.pattern, &v32, what)?;
+                drop(v32);
+                Factor::F32 {
+                    values,
+                    a: a.clone(),
+                }
+            }
+        };
         if crate::linalg::ordering::timing_enabled() {
             eprintln!(
-                "timing: Cholesky of {what}: n {n}, nnz(A lower) {}, nnz(L) {} ({label}{}), {:.3e} flops; ordering {t_order:.3} s, symbolic {:.3} s (AMD inside it when chosen), numeric {:.3} s",
+                "timing: Cholesky of {what}: n {n}, nnz(A lower) {}, nnz(L) {} ({label}{}, {}), {:.3e} flops; ordering {t_order:.3} s, symbolic {:.3} s (AMD inside it when chosen), numeric {:.3} s",
                 a.pattern.compute_nnz(),
-                values.len(),
+                symbolic.len_val(),
                 if reused { ", symbolic analysis reused" } else { "" },
+                match precision {
+                    Precision::F64 => "double precision",
+                    Precision::F32 => "single precision, solves refined",
+                },
                 factor_flops(&symbolic),
                 t_symbolic,
                 t1.elapsed().as_secs_f64()
@@ -275,7 +384,7 @@ impl SparseCholesky {
         }
         Ok(SparseCholesky {
             symbolic,
-            values,
+            factor,
             n,
             reused,
         })
@@ -289,7 +398,15 @@ impl SparseCholesky {
 
     /// Number of values in the factor `L`.
     pub fn factor_len(&self) -> usize {
-        self.values.len()
+        self.symbolic.len_val()
+    }
+
+    /// The precision of the factor's values.
+    pub fn precision(&self) -> Precision {
+        match self.factor {
+            Factor::F64(_) => Precision::F64,
+            Factor::F32 { .. } => Precision::F32,
+        }
     }
 
     /// Multiply-adds of the numeric factorisation ([`factor_flops`]).
@@ -297,25 +414,108 @@ impl SparseCholesky {
         factor_flops(&self.symbolic)
     }
 
-    /// Solve in place for all columns of `b`.
+    /// Solve in place for all columns of `b`. A single-precision factor's solve is
+    /// refined to [`REFINED_RESIDUAL`] ([`Precision`]); it panics only if that
+    /// fails, which [`Self::try_solve`] reports as an error instead.
     pub fn solve(&self, b: &mut Matrix) {
-        let par = faer::get_global_parallelism();
-        let mut mem =
-            dyn_stack::MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(b.ncols(), par));
-        faer::sparse::linalg::cholesky::LltRef::new(&*self.symbolic, &self.values)
-            .solve_in_place_with_conj(
-                faer::Conj::No,
-                b.as_mut(),
-                par,
-                dyn_stack::MemStack::new(&mut mem),
-            );
+        if let Err(e) = self.try_solve(b) {
+            panic!("{e}");
+        }
     }
+
+    /// [`Self::solve`], returning the refinement's failure as an error.
+    pub fn try_solve(&self, b: &mut Matrix) -> Result<()> {
+        let par = faer::get_global_parallelism();
+        match &self.factor {
+            Factor::F64(values) => {
+                let mut mem = dyn_stack::MemBuffer::new(
+                    self.symbolic.solve_in_place_scratch::<f64>(b.ncols(), par),
+                );
+                faer::sparse::linalg::cholesky::LltRef::new(&*self.symbolic, values)
+                    .solve_in_place_with_conj(
+                        faer::Conj::No,
+                        b.as_mut(),
+                        par,
+                        dyn_stack::MemStack::new(&mut mem),
+                    );
+                Ok(())
+            }
+            Factor::F32 { values, a } => {
+                let (n, m) = (b.nrows(), b.ncols());
+                let mut mem =
+                    dyn_stack::MemBuffer::new(self.symbolic.solve_in_place_scratch::<f32>(m, par));
+                let llt = faer::sparse::linalg::cholesky::LltRef::new(&*self.symbolic, values);
+                let norms: Vec<f64> = (0..m)
+                    .map(|c| {
+                        b.col(c)
+                            .iter()
+                            .map(|v| v * v)
+                            .sum::<f64>()
+                            .sqrt()
+                            .max(1e-300)
+                    })
+                    .collect();
+                let mut x = Matrix::zeros(n, m);
+                let mut r = b.clone();
+                let mut worst = f64::INFINITY;
+                for step in 1..=REFINEMENT_MAX_STEPS {
+                    let mut d = faer::Mat::<f32>::from_fn(n, m, |i, c| r[(i, c)] as f32);
+                    llt.solve_in_place_with_conj(
+                        faer::Conj::No,
+                        d.as_mut(),
+                        par,
+                        dyn_stack::MemStack::new(&mut mem),
+                    );
+                    for c in 0..m {
+                        for i in 0..n {
+                            x[(i, c)] += d[(i, c)] as f64;
+                        }
+                    }
+                    let ax = a.mul_mat(&x);
+                    worst = 0.0;
+                    for c in 0..m {
+                        let mut rr = 0.0;
+                        for i in 0..n {
+                            let v = b[(i, c)] - ax[(i, c)];
+                            r[(i, c)] = v;
+                            rr += v * v;
+                        }
+                        worst = worst.max(rr.sqrt() / norms[c]);
+                    }
+                    if !worst.is_finite() {
+                        break;
+                    }
+                    if worst < REFINED_RESIDUAL {
+                        if crate::linalg::ordering::timing_enabled() {
+                            eprintln!(
+                                "timing: single-precision solve of {m} right-hand side(s) refined in {step} step(s) to a relative residual of {worst:.2e}"
+                            );
+                        }
+                        *b = x;
+                        return Ok(());
+                    }
+                }
+                Err(Error::Numerical(format!(
+                    "single-precision Cholesky: the refinement reached a relative residual of {worst:.3e}, not {REFINED_RESIDUAL:e}, in {REFINEMENT_MAX_STEPS} steps (the matrix is too ill-conditioned for it); set GEARFLEX_FACTOR=f64"
+                )))
+            }
+        }
+    }
+
     /// Solve one vector in place.
     pub fn solve_vec(&self, x: &mut [f64]) {
+        if let Err(e) = self.try_solve_vec(x) {
+            panic!("{e}");
+        }
+    }
+
+    /// [`Self::solve_vec`], returning a single-precision refinement's failure.
+    pub fn try_solve_vec(&self, x: &mut [f64]) -> Result<()> {
         let mut m = Matrix::from_fn(self.n, 1, |i, _| x[i]);
-        self.solve(&mut m);
+        self.try_solve(&mut m)?;
         for (i, v) in x.iter_mut().enumerate() {
             *v = m[(i, 0)];
         }
+        Ok(())
     }
 }

@@ -135,13 +135,20 @@ fn interface_mass_scores(asm: &SolidAssembly, c: &Condensation, pairs: &Eigenpai
 /// The lowest `count` fixed-interface modes of the condensed body (M_ii-normalised).
 fn fixed_interface_modes(c: &Condensation, count: usize) -> Result<Eigenpairs> {
     let n = c.n_int;
-    lowest_eigenpairs(
+    // a single-precision factor's refinement can fail: kept and returned after
+    let failed = std::sync::Mutex::new(None);
+    let pairs = lowest_eigenpairs(
         n,
         count,
         0.0,
         |x| {
             let mut y = c.mii_mat.mul_mat(x);
-            c.kii.solve(&mut y);
+            if let Err(e) = c.kii.try_solve(&mut y) {
+                failed
+                    .lock()
+                    .unwrap_or_else(|p| p.into_inner())
+                    .get_or_insert(e);
+            }
             for j in 0..y.ncols() {
                 let mut col: Vec<f64> = (0..n).map(|i| y[(i, j)]).collect();
                 c.project(&mut col);
@@ -158,7 +165,11 @@ fn fixed_interface_modes(c: &Condensation, count: usize) -> Result<Eigenpairs> {
         // wanted; 1e-5 still gives eigenvalues to ~1e-10 and a basis that spans
         // the modes to 1e-5, far finer than any reduction error
         1e-5,
-    )
+    );
+    if let Some(e) = failed.into_inner().unwrap_or_else(|p| p.into_inner()) {
+        return Err(e);
+    }
+    pairs
 }
 
 /// Basis `[T_static, [0; Phi_chosen]]` and the reduced matrices.

@@ -278,7 +278,7 @@ pub(crate) fn condense(
     }
     let rhs0 = rhs.clone();
     let t0 = std::time::Instant::now();
-    kii.solve(&mut rhs);
+    kii.try_solve(&mut rhs)?;
     if timing {
         eprintln!(
             "guyan: {} right-hand sides {:.2} s",
