@@ -8,7 +8,11 @@
 //!     cargo run --release --example tet10_reduction_timing -- /tmp/gear_h6.msh
 //!
 //! Without a mesh argument it says how to make one (the mesh is not committed:
-//! Gmsh is not needed by the suite). `--quick` reduces the committed hex20 thick-web
+//! Gmsh is not needed by the suite). A second argument `guyan` runs Guyan alone: the
+//! 1.5 M-DOF body (`--size-mm 2.8`) against the goal of fitting in 23 GB,
+//!
+//!     cargo run --release --example tet10_reduction_timing -- /tmp/gear_h2.8.msh guyan
+//! `--quick` reduces the committed hex20 thick-web
 //! body (`meshes/seed004_gear_thick_hex20_nt36.msh`, 20 000 DOF) the same way.
 
 #[path = "common/args.rs"]
@@ -24,6 +28,8 @@ use std::time::Instant;
 const GUYAN_GOAL_S: f64 = 12.0;
 const CB_GOAL_S: f64 = 40.0;
 const RSS_GOAL_GB: f64 = 3.0;
+/// The memory a 1.5 M-DOF body's reduction must fit in [GB] (this machine's).
+const LARGE_GOAL_GB: f64 = 23.0;
 const MASTERS: &str = "O2:rbe2:rim_outer,B2_1:rbe2:seat_1,B2_2:rbe2:seat_2";
 
 /// The child: one reduction, one result line `result <method> <dofs> <wall> <cpu>
@@ -80,7 +86,13 @@ fn main() -> gearflex::error::Result<()> {
         "{:>7} {:>9} {:>9} {:>9} {:>8} {:>12} {:>7} {:>7}",
         "method", "DOF", "wall [s]", "CPU [s]", "RSS [GB]", "nnz(L)", "goal", "ratio"
     );
-    for (method, goal) in [("guyan", GUYAN_GOAL_S), ("cb:20", CB_GOAL_S)] {
+    let guyan_only = args.nth(1).as_deref() == Some("guyan");
+    let methods: &[(&str, f64)] = if guyan_only {
+        &[("guyan", GUYAN_GOAL_S)]
+    } else {
+        &[("guyan", GUYAN_GOAL_S), ("cb:20", CB_GOAL_S)]
+    };
+    for &(method, goal) in methods {
         let out = Command::new(&exe)
             .args(["child", &mesh, method])
             .env("GEARFLEX_TIMING", "1")
@@ -127,9 +139,15 @@ fn main() -> gearflex::error::Result<()> {
             format!("{goal:.0} s"),
             wall / goal
         );
+        let precision = if se.contains("single precision, solves refined") {
+            "single precision, refined"
+        } else {
+            "double precision"
+        };
         println!(
-            "        RSS ratio to {RSS_GOAL_GB} GB: {:.2}; factor {flops} multiply-adds; reduced to {} DOF",
+            "        RSS ratio to {RSS_GOAL_GB} GB: {:.2}, to {LARGE_GOAL_GB} GB: {:.2}; factor {flops} multiply-adds ({precision}); reduced to {} DOF",
             rss / RSS_GOAL_GB,
+            rss / LARGE_GOAL_GB,
             f.get(6).unwrap_or(&"?")
         );
     }
