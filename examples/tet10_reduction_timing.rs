@@ -64,7 +64,9 @@ fn main() -> gearflex::error::Result<()> {
         );
         return child(&mesh, &method);
     }
-    let mesh = match (args.nth(0), args.quick) {
+    // `guyan` alone (Guyan only) is not a mesh path
+    let mesh_arg = args.positional.iter().find(|a| *a != "guyan").cloned();
+    let mesh = match (mesh_arg, args.quick) {
         (_, true) => format!(
             "{}/meshes/seed004_gear_thick_hex20_nt36.msh",
             env!("CARGO_MANIFEST_DIR")
@@ -86,7 +88,7 @@ fn main() -> gearflex::error::Result<()> {
         "{:>7} {:>9} {:>9} {:>9} {:>8} {:>12} {:>7} {:>7}",
         "method", "DOF", "wall [s]", "CPU [s]", "RSS [GB]", "nnz(L)", "goal", "ratio"
     );
-    let guyan_only = args.nth(1).as_deref() == Some("guyan");
+    let guyan_only = args.positional.iter().any(|a| a == "guyan");
     let methods: &[(&str, f64)] = if guyan_only {
         &[("guyan", GUYAN_GOAL_S)]
     } else {

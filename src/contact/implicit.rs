@@ -103,26 +103,7 @@ pub fn run_implicit(
         reach[*ip] = reach[*ip].max(g.gears[0].tip_radius_m);
         reach[*ig] = reach[*ig].max(g.gears[1].tip_radius_m);
     }
-    let cap = steps / settings.sample_every + 1;
-    let mut out = RunResult {
-        t_s: Vec::with_capacity(cap),
-        speeds_rad_s: vec![Vec::with_capacity(cap); n],
-        angles_rad: vec![Vec::with_capacity(cap); n],
-        mesh_force_n: vec![Vec::with_capacity(cap); nm],
-        mesh_pairs: vec![Vec::with_capacity(cap); nm],
-        input_work_j: 0.0,
-        contact_dissipation_j: 0.0,
-        shaft_dissipation_j: 0.0,
-        final_energy_j: 0.0,
-        wall_s: 0.0,
-        contact_wall_s: 0.0,
-        steps,
-        queries: 0,
-        skipped_queries: 0,
-        implicit_shafts: chain.springs.len(),
-        unconverged_steps: 0,
-        newton_iterations: 0,
-    };
+    let mut out = RunResult::empty(chain, settings, steps, chain.springs.len());
     let start = std::time::Instant::now();
     let mut work: Vec<QueryWork> = (0..nm).map(|_| QueryWork::default()).collect();
     let mut cs: Vec<ToothContact> = Vec::new();

@@ -470,6 +470,33 @@ pub struct RunResult {
     pub unconverged_steps: usize,
 }
 
+impl RunResult {
+    /// No samples and zero counters yet, with room for the samples of `steps` steps.
+    fn empty(chain: &Chain, settings: &RunSettings, steps: usize, implicit_shafts: usize) -> Self {
+        let (n, nm) = (chain.names.len(), chain.meshes.len());
+        let cap = steps / settings.sample_every + 1;
+        RunResult {
+            t_s: Vec::with_capacity(cap),
+            speeds_rad_s: vec![Vec::with_capacity(cap); n],
+            angles_rad: vec![Vec::with_capacity(cap); n],
+            mesh_force_n: vec![Vec::with_capacity(cap); nm],
+            mesh_pairs: vec![Vec::with_capacity(cap); nm],
+            input_work_j: 0.0,
+            contact_dissipation_j: 0.0,
+            shaft_dissipation_j: 0.0,
+            final_energy_j: 0.0,
+            wall_s: 0.0,
+            contact_wall_s: 0.0,
+            steps,
+            queries: 0,
+            skipped_queries: 0,
+            implicit_shafts,
+            newton_iterations: 0,
+            unconverged_steps: 0,
+        }
+    }
+}
+
 /// Run the chain on the contact path.
 pub fn run(
     chain: &Chain,
@@ -507,26 +534,7 @@ pub fn run(
     let mut w = world::World::new(&members, &implicit, settings.dt_s);
     let steps = (settings.duration_s / settings.dt_s).round() as usize;
     let nm = chain.meshes.len();
-    let cap = steps / settings.sample_every + 1;
-    let mut out = RunResult {
-        t_s: Vec::with_capacity(cap),
-        speeds_rad_s: vec![Vec::with_capacity(cap); n],
-        angles_rad: vec![Vec::with_capacity(cap); n],
-        mesh_force_n: vec![Vec::with_capacity(cap); nm],
-        mesh_pairs: vec![Vec::with_capacity(cap); nm],
-        input_work_j: 0.0,
-        contact_dissipation_j: 0.0,
-        shaft_dissipation_j: 0.0,
-        final_energy_j: 0.0,
-        wall_s: 0.0,
-        contact_wall_s: 0.0,
-        steps,
-        queries: 0,
-        skipped_queries: 0,
-        implicit_shafts: implicit.len(),
-        newton_iterations: 0,
-        unconverged_steps: 0,
-    };
+    let mut out = RunResult::empty(chain, settings, steps, implicit.len());
     let drive_torque = match chain.spec.drive {
         DriveSpec::Torque { torque_nm } => torque_nm,
         DriveSpec::Speed { .. } => 0.0,
