@@ -26,7 +26,8 @@
 //! docs/contact_path.md.
 
 use super::gear_solid::{QueryWork, ToothContact};
-use super::{Chain, DriveSpec, MeshState, RunResult, RunSettings};
+use super::loads::tooth_load;
+use super::{Chain, MeshState, RunResult, RunSettings};
 use crate::error::{Error, Result};
 use crate::linalg::{Matrix, SmallLu};
 
@@ -72,16 +73,7 @@ pub fn run_implicit(
     settings: &RunSettings,
     mut progress: impl FnMut(f64),
 ) -> Result<RunResult> {
-    if !(settings.dt_s > 0.0 && settings.dt_s.is_finite()) {
-        return Err(Error::param("dt_s", "must be positive"));
-    }
-    if !(settings.duration_s > 0.0 && settings.duration_s.is_finite()) || settings.sample_every == 0
-    {
-        return Err(Error::param(
-            "duration_s / sample_every",
-            "must be positive",
-        ));
-    }
+    settings.validate()?;
     let n = chain.names.len();
     let nm = chain.meshes.len();
     let h = settings.dt_s;
@@ -90,12 +82,7 @@ pub fn run_implicit(
     // the free coordinates (a speed drive prescribes member 0)
     let free: Vec<usize> = (usize::from(speed_drive)..n).collect();
     let nf = free.len();
-    let drive_torque = match chain.spec.drive {
-        DriveSpec::Torque { torque_nm } => torque_nm,
-        DriveSpec::Speed { .. } => 0.0,
-    };
-    let load_sense = chain.speed_ratio(n - 1).signum();
-    let load_torque = -load_sense * chain.spec.load.torque_nm;
+    let (drive_torque, load_torque) = chain.external_torques_nm();
     // the largest radius of each member (its tip circle where it is a gear): an angle
     // change moves no point of it further than this times the change
     let mut reach = vec![0.0f64; n];
@@ -133,15 +120,7 @@ pub fn run_implicit(
     for step in 0..=steps {
         let t = step as f64 * h;
         if step % settings.sample_every == 0 {
-            out.t_s.push(t);
-            for i in 0..n {
-                out.speeds_rad_s[i].push(w0[i]);
-                out.angles_rad[i].push(q0[i]);
-            }
-            for m in 0..nm {
-                out.mesh_force_n[m].push(l0.states[m].force_n);
-                out.mesh_pairs[m].push(l0.states[m].pairs);
-            }
+            out.sample(t, &w0, &q0, &l0.states);
             progress(t / settings.duration_s);
         }
         if step == steps {
@@ -240,15 +219,7 @@ pub fn run_implicit(
     }
     out.wall_s = start.elapsed().as_secs_f64();
     out.skipped_queries = work.iter().map(|q| q.skipped).sum();
-    let kinetic: f64 = (0..n)
-        .map(|i| 0.5 * chain.inertias_kg_m2[i] * w0[i] * w0[i])
-        .sum();
-    let springs: f64 = chain
-        .springs
-        .iter()
-        .map(|&(a, b, k, _)| 0.5 * k * (q0[a] - q0[b]).powi(2))
-        .sum();
-    out.final_energy_j = kinetic + springs + l0.contact_energy_j;
+    out.final_energy_j = chain.stored_energy_j(&q0, &w0) + l0.contact_energy_j;
     Ok(out)
 }
 
@@ -293,20 +264,19 @@ fn loads(
     }
     for (m, (geom, ip, ig, law)) in chain.meshes.iter().enumerate() {
         out.queries += geom.contacts_with([q[*ip], q[*ig]], &mut work[m], cs);
-        let [c1, c2] = geom.centres_m;
         for c in cs.iter() {
-            let cross = |r: [f64; 2], v: [f64; 2]| r[0] * v[1] - r[1] * v[0];
-            // lever arms of the normal about the two axes [m]
-            let ap = cross([c.point_m[0] - c1[0], c.point_m[1] - c1[1]], c.normal);
-            let ag = cross([c.point_m[0] - c2[0], c.point_m[1] - c2[1]], c.normal);
-            let rate = w[*ip] * ap - w[*ig] * ag;
-            let (f, elastic, df_ddepth, df_drate) = law.force_and_slopes(c.depth_m, rate);
-            l.q[*ip] -= f * ap;
-            l.q[*ig] += f * ag;
-            couple(&mut l, &[(*ip, ap), (*ig, -ag)], df_ddepth, df_drate);
-            l.contact_energy_j += elastic * c.depth_m / (law.exponent + 1.0);
-            l.contact_damping_w += (f - elastic) * rate;
-            l.states[m].force_n += f;
+            let tl = tooth_load(geom, c, w[*ip], w[*ig], law);
+            l.q[*ip] -= tl.f * tl.ap;
+            l.q[*ig] += tl.f * tl.ag;
+            couple(
+                &mut l,
+                &[(*ip, tl.ap), (*ig, -tl.ag)],
+                tl.df_ddepth,
+                tl.df_drate,
+            );
+            l.contact_energy_j += tl.energy_j;
+            l.contact_damping_w += (tl.f - tl.elastic) * tl.rate;
+            l.states[m].force_n += tl.f;
             l.states[m].pairs += 1;
         }
     }

@@ -25,6 +25,7 @@ pub mod cross_check;
 mod from_drivetrain;
 pub mod gear_solid;
 pub mod implicit;
+mod loads;
 pub mod spring_model;
 pub mod world;
 
@@ -33,6 +34,7 @@ use gear_solid::{GearSolid, MeshGeometry};
 pub use implicit::{
     run_implicit, IMPLICIT_DEFAULT_DT_S, NEWTON_MAX_ITERATIONS, NEWTON_TOLERANCE_M,
 };
+use loads::tooth_load;
 use serde::Deserialize;
 use std::f64::consts::PI;
 
@@ -470,7 +472,36 @@ pub struct RunResult {
     pub unconverged_steps: usize,
 }
 
+impl RunSettings {
+    /// Refuse a step, duration or sampling interval that is not positive and finite.
+    pub fn validate(&self) -> Result<()> {
+        if !(self.dt_s > 0.0 && self.dt_s.is_finite()) {
+            return Err(Error::param("dt_s", "must be positive"));
+        }
+        if !(self.duration_s > 0.0 && self.duration_s.is_finite()) || self.sample_every == 0 {
+            return Err(Error::param(
+                "duration_s / sample_every",
+                "must be positive",
+            ));
+        }
+        Ok(())
+    }
+}
+
 impl RunResult {
+    /// Append one sample: time [s], speeds [rad/s], angles [rad], mesh states.
+    fn sample(&mut self, t: f64, w: &[f64], q: &[f64], states: &[MeshState]) {
+        self.t_s.push(t);
+        for i in 0..w.len() {
+            self.speeds_rad_s[i].push(w[i]);
+            self.angles_rad[i].push(q[i]);
+        }
+        for (m, st) in states.iter().enumerate() {
+            self.mesh_force_n[m].push(st.force_n);
+            self.mesh_pairs[m].push(st.pairs);
+        }
+    }
+
     /// No samples and zero counters yet, with room for the samples of `steps` steps.
     fn empty(chain: &Chain, settings: &RunSettings, steps: usize, implicit_shafts: usize) -> Self {
         let (n, nm) = (chain.names.len(), chain.meshes.len());
@@ -503,15 +534,7 @@ pub fn run(
     settings: &RunSettings,
     mut progress: impl FnMut(f64),
 ) -> Result<RunResult> {
-    if !(settings.dt_s > 0.0 && settings.dt_s.is_finite()) {
-        return Err(Error::param("dt_s", "must be positive"));
-    }
-    if !(settings.duration_s > 0.0) || settings.sample_every == 0 {
-        return Err(Error::param(
-            "duration_s / sample_every",
-            "must be positive",
-        ));
-    }
+    settings.validate()?;
     let n = chain.names.len();
     let speed_drive = chain.drive_speed(0.0).is_some();
     let members: Vec<world::Member> = (0..n)
@@ -535,13 +558,7 @@ pub fn run(
     let steps = (settings.duration_s / settings.dt_s).round() as usize;
     let nm = chain.meshes.len();
     let mut out = RunResult::empty(chain, settings, steps, implicit.len());
-    let drive_torque = match chain.spec.drive {
-        DriveSpec::Torque { torque_nm } => torque_nm,
-        DriveSpec::Speed { .. } => 0.0,
-    };
-    // the load resists positive rotation in the load's own sense
-    let load_sense = chain.speed_ratio(n - 1).signum();
-    let load_torque = -load_sense * chain.spec.load.torque_nm;
+    let (drive_torque, load_torque) = chain.external_torques_nm();
     let start = std::time::Instant::now();
     let mut torques = vec![0.0; n];
     let mut states = vec![MeshState::default(); nm];
@@ -572,41 +589,20 @@ pub fn run(
                 geom.contacts_with([theta[*ip], theta[*ig]], &mut query_work[m], &mut cs);
             let mut st = MeshState::default();
             for c in &cs {
-                let [c1, c2] = geom.centres_m;
-                let (r1, r2) = (
-                    [c.point_m[0] - c1[0], c.point_m[1] - c1[1]],
-                    [c.point_m[0] - c2[0], c.point_m[1] - c2[1]],
-                );
-                // surface velocities w x r, relative normal velocity (1 into 2)
-                let v1 = [-omega[*ip] * r1[1], omega[*ip] * r1[0]];
-                let v2 = [-omega[*ig] * r2[1], omega[*ig] * r2[0]];
-                let rate = (v1[0] - v2[0]) * c.normal[0] + (v1[1] - v2[1]) * c.normal[1];
-                let (f, elastic_n) = law.force_parts_n(c.depth_m, rate);
-                // +F n on gear 2, -F n on gear 1: torques about the axes
-                let cross = |r: [f64; 2], f: [f64; 2]| r[0] * f[1] - r[1] * f[0];
-                let fv = [f * c.normal[0], f * c.normal[1]];
-                torques[*ig] += cross(r2, fv);
-                torques[*ip] -= cross(r1, fv);
-                // elastic energy k delta^(e+1)/(e+1) from the elastic force just computed
-                contact_energy += elastic_n * c.depth_m / (law.exponent + 1.0);
-                st.force_n += f;
+                let tl = tooth_load(geom, c, omega[*ip], omega[*ig], law);
+                torques[*ip] -= tl.f * tl.ap;
+                torques[*ig] += tl.f * tl.ag;
+                contact_energy += tl.energy_j;
+                st.force_n += tl.f;
                 st.pairs += 1;
                 // damping power: only the damping part of F does negative work
-                out.contact_dissipation_j += (f - elastic_n) * rate * settings.dt_s;
+                out.contact_dissipation_j += (tl.f - tl.elastic) * tl.rate * settings.dt_s;
             }
             states[m] = st;
         }
         out.contact_wall_s += tc.elapsed().as_secs_f64();
         if step % settings.sample_every == 0 {
-            out.t_s.push(t);
-            for i in 0..n {
-                out.speeds_rad_s[i].push(omega[i]);
-                out.angles_rad[i].push(theta[i]);
-            }
-            for m in 0..nm {
-                out.mesh_force_n[m].push(states[m].force_n);
-                out.mesh_pairs[m].push(states[m].pairs);
-            }
+            out.sample(t, &omega, &theta, &states);
             progress(t / settings.duration_s);
         }
         if step == steps {
@@ -641,14 +637,8 @@ pub fn run(
     out.wall_s = start.elapsed().as_secs_f64();
     out.skipped_queries = query_work.iter().map(|q| q.skipped).sum();
     // stored energy at the end
-    let kinetic: f64 = (0..n)
-        .map(|i| 0.5 * chain.inertias_kg_m2[i] * w.speed_rad_s(i).powi(2))
-        .sum();
-    let springs: f64 = chain
-        .springs
-        .iter()
-        .map(|&(a, b, k, _)| 0.5 * k * (w.angle_rad(a) - w.angle_rad(b)).powi(2))
-        .sum();
-    out.final_energy_j = kinetic + springs + contact_energy;
+    let q: Vec<f64> = (0..n).map(|i| w.angle_rad(i)).collect();
+    let v: Vec<f64> = (0..n).map(|i| w.speed_rad_s(i)).collect();
+    out.final_energy_j = chain.stored_energy_j(&q, &v) + contact_energy;
     Ok(out)
 }
