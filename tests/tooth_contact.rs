@@ -527,3 +527,221 @@ bore_radius_m = 0.020
 /// gearflex / ROSS - 1 of the mean, max and min mesh stiffness, as measured.
 const MEASURED_SEED004: [f64; 3] = [0.0426, 0.0405, 0.0408];
 const MEASURED_62_62: [f64; 3] = [0.0475, 0.0461, 0.0463];
+/// gearflex / FE contact - 1 of the mean and peak-to-peak STE at the FE's twelve
+/// positions, as measured: [variant][plane stress, plane strain][mean, p-p].
+/// Measured 2026-12-21 (the JSON's run): the 2 % target is met by none of them.
+const MEASURED_FE: [[[f64; 2]; 2]; 3] = [
+    [[-0.1573, 0.8233], [-0.1123, 0.9020]],
+    [[-0.0631, 0.4111], [-0.0131, 0.4720]],
+    [[-0.1099, 0.0715], [-0.0623, 0.1177]],
+];
+
+#[test]
+fn fe_contact_reference_of_the_seed004_pair_at_250_nm() {
+    // the third reference of issue 21 item 3: CalculiX + Gmsh FE contact of the
+    // complete 19/100 gears in the transverse section, bores held rigid as both
+    // potential-energy codes assume (tests/reference/fe_contact/make_ste_reference.py,
+    // its own involute and rack-fillet geometry). Compared like with like: our STE at
+    // the FE's twelve positions, against plane stress (the potential-energy codes'
+    // state) and plane strain (the wide face's), for our three tooth-pair models
+    let r: serde_json::Value =
+        serde_json::from_str(include_str!("reference/fe_contact/ste_seed004_250nm.json")).unwrap();
+    let pf = seed004_file();
+    let pair = Pair::new(&pf.spec()).unwrap();
+    let cr = r["geometry"]["contact_ratio"].as_f64().unwrap();
+    assert!(
+        (pair.eps_alpha - cr).abs() < 1e-9,
+        "{} vs {cr}",
+        pair.eps_alpha
+    );
+    let pb = r["geometry"]["base_pitch_m"].as_f64().unwrap();
+    assert!((pair.p_bt / pb - 1.0).abs() < 1e-9);
+    // the reference's own check: its bodies' mean rotation at a ring below the teeth
+    // against the closed form of an annulus held at its bore
+    let closed = &r["closed_form_annulus_m"];
+    for row in r["plane_stress"]["positions"].as_array().unwrap() {
+        for body in ["pinion_body_m", "gear_body_m"] {
+            let fe = row["body_torsion_to_rings"][body].as_f64().unwrap();
+            let cf = closed[body].as_f64().unwrap();
+            assert!(
+                (fe / cf - 1.0).abs() < 0.05,
+                "{body} at q {}: FE {fe:e} vs {cf:e}",
+                row["q"]
+            );
+        }
+    }
+    let n = 1200;
+    let base = SteOptions {
+        positions: n,
+        ..SteOptions::for_pair(&pair)
+    };
+    let variants = [
+        ("independent pairs", base),
+        (
+            "body coupling",
+            SteOptions {
+                body_coupling: true,
+                ..base
+            },
+        ),
+        (
+            "body coupling + extended contact",
+            SteOptions {
+                body_coupling: true,
+                extended_contact: true,
+                ..base
+            },
+        ),
+    ];
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let p2p = |v: &[f64]| {
+        v.iter().cloned().fold(f64::MIN, f64::max) - v.iter().cloned().fold(f64::MAX, f64::min)
+    };
+    for (iv, (variant, o)) in variants.iter().enumerate() {
+        let t = compute(&pair, pf.elastic().unwrap(), &[250.0], *o).unwrap();
+        for (ic, case) in ["plane_stress", "plane_strain"].iter().enumerate() {
+            let rows = r[case]["positions"].as_array().unwrap();
+            let (mut ours, mut fe) = (Vec::new(), Vec::new());
+            for row in rows {
+                let q = row["q"].as_f64().unwrap();
+                let i = (q * n as f64).round() as usize;
+                assert!(
+                    (i as f64 / n as f64 - q).abs() < 1e-9,
+                    "position {q} off our grid"
+                );
+                ours.push(t.ste_m[0][i]);
+                fe.push(row["ste_m"].as_f64().unwrap());
+            }
+            let gaps = [mean(&ours) / mean(&fe) - 1.0, p2p(&ours) / p2p(&fe) - 1.0];
+            println!(
+                "{variant} vs FE {case}: mean STE {:.3} vs {:.3} um ({:+.4}), p-p {:.3} vs {:.3} um ({:+.4})",
+                mean(&ours) * 1e6,
+                mean(&fe) * 1e6,
+                gaps[0],
+                p2p(&ours) * 1e6,
+                p2p(&fe) * 1e6,
+                gaps[1]
+            );
+            let measured = MEASURED_FE[iv][ic];
+            for (k, what) in ["mean", "peak-to-peak"].iter().enumerate() {
+                assert!(
+                    (gaps[k] - measured[k]).abs() < 0.005,
+                    "{variant} vs FE {case}, {what} STE: ours / FE - 1 = {:+.4}, measured {:+.4}",
+                    gaps[k],
+                    measured[k]
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn rigid_separation_outside_the_path_against_a_corner_to_flank_distance() {
+    // before A the gear's tip corner, after E the pinion's, against the mating flank,
+    // both gears in their kinematic positions; the reference measures the shortest
+    // corner-to-flank distance on its own profiles (make_ste_reference.py,
+    // rigid_separations), we turn one gear (Pair::outside_separation_m)
+    let r: serde_json::Value =
+        serde_json::from_str(include_str!("reference/fe_contact/ste_seed004_250nm.json")).unwrap();
+    let pair = Pair::new(&seed004_file().spec()).unwrap();
+    let rows = r["rigid_separation_outside_path"]["rows"]
+        .as_array()
+        .unwrap();
+    assert_eq!(rows.len(), 24);
+    for row in rows {
+        let (s, gap) = (row[0].as_f64().unwrap(), row[1].as_f64().unwrap());
+        let ours = pair.outside_separation_m(s).unwrap();
+        println!(
+            "s {s:+.4e} m: ours {ours:.4e} corner-to-flank {gap:.4e} ({:+.4})",
+            ours / gap - 1.0
+        );
+        // measured 2026-12-21: within 1 % beyond 0.15 mm from A and E; closer to A
+        // up to 46 nm apart (the gear corner meets the pinion at its form radius,
+        // where our sampled profile is interpolated linearly): 1 % + 50 nm
+        assert!(
+            (ours - gap).abs() < 0.01 * gap + 5e-8,
+            "s = {s:.5e} m: {ours:.4e} vs corner-to-flank {gap:.4e} m"
+        );
+    }
+    // inside the path, none; at A and E it closes
+    assert!(pair.outside_separation_m(0.5 * pair.g_alpha).is_none());
+    let (at_a, at_e) = (
+        pair.outside_separation_m(-1e-7).unwrap(),
+        pair.outside_separation_m(pair.g_alpha + 1e-7).unwrap(),
+    );
+    println!("separation 0.1 um before A {at_a:.3e} m, after E {at_e:.3e} m");
+    // (before A within the profile interpolation of the note above)
+    assert!(at_a < 5e-8 && at_e < 5e-9, "{at_a:e}, {at_e:e}");
+}
+
+#[test]
+fn body_coupling_and_extended_contact_do_what_their_derivations_say() {
+    use gearflex::tooth::ste::body_rotation_compliance;
+    let pf = seed004_file();
+    let pair = Pair::new(&pf.spec()).unwrap();
+    let mat = pf.elastic().unwrap();
+    let base = SteOptions {
+        positions: 200,
+        ..SteOptions::for_pair(&pair)
+    };
+    let f = 250.0 / pair.gears[0].r_b;
+    let t0 = compute(&pair, mat, &[250.0], base).unwrap();
+    let tc = compute(
+        &pair,
+        mat,
+        &[250.0],
+        SteOptions {
+            body_coupling: true,
+            ..base
+        },
+    )
+    .unwrap();
+    let te = compute(
+        &pair,
+        mat,
+        &[250.0],
+        SteOptions {
+            extended_contact: true,
+            ..base
+        },
+    )
+    .unwrap();
+    // the annulus torsion by hand, r_b^2 (1/r_int^2 - 1/r_f^2) / (4 pi G b) per gear, from the
+    // pair file's data: pinion r_b 23.43358 mm, bore 18 mm, root 21.65625 mm; gear r_b
+    // 123.33466 mm, bore 30 mm, root 127.96875 mm; G = 200 GPa / 2.6; b = 25 mm
+    let g = 200e9 / 2.6;
+    let one = |rb: f64, ri: f64, rf: f64| {
+        rb * rb * (1.0 / (ri * ri) - 1.0 / (rf * rf)) / (4.0 * PI * g * 0.025)
+    };
+    let hand = one(23.43358473e-3, 18e-3, 21.65625e-3) + one(123.3346565e-3, 30e-3, 127.96875e-3);
+    let c0 = body_rotation_compliance(&pair, mat);
+    assert!((c0 / hand - 1.0).abs() < 1e-8, "{c0:e} vs {hand:e}");
+    let (mut single, mut double) = (0, 0);
+    for p in 0..200 {
+        let (a, c, e) = (t0.ste_m[0][p], tc.ste_m[0][p], te.ste_m[0][p]);
+        if t0.loaded_pairs[0][p] == 1.0 {
+            // one pair: (c_i - c_0) F + c_0 F = c_i F
+            assert!((c / a - 1.0).abs() < 1e-12, "position {p}: {c:e} vs {a:e}");
+            single += 1;
+        } else {
+            // two pairs: each also turns the body under the other, by less than c_0 F
+            assert!(
+                c > a + 0.2 * c0 * f && c < a + c0 * f,
+                "position {p}: {c:e} vs {a:e}"
+            );
+            double += 1;
+        }
+        // more pairs can only share the load
+        assert!(e <= a * (1.0 + 1e-12), "position {p}: {e:e} vs {a:e}");
+        assert!(te.loaded_pairs[0][p] >= t0.loaded_pairs[0][p]);
+    }
+    assert!(
+        single > 50 && double > 100,
+        "{single} single, {double} double"
+    );
+    // at 250 N m the pairs outside the path take load in most of the single-contact zone
+    let extended = (0..200)
+        .filter(|&p| te.loaded_pairs[0][p] > t0.loaded_pairs[0][p])
+        .count();
+    assert!(extended > single / 2, "{extended} of {single}");
+}

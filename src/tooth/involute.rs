@@ -482,6 +482,52 @@ impl Pair {
         lin(self.gears[0].relief, self.g_alpha - s) + lin(self.gears[1].relief, s)
     }
 
+    /// Rigid-body separation [m] of a tooth pair outside the path of contact, at
+    /// path coordinate `s` [m]: before A (`s < 0`) the gear's tip corner against the
+    /// pinion's flank or fillet, after E (`s > g_alpha`) the pinion's tip corner
+    /// against the gear's flank; `None` inside the path or when the corner is off the
+    /// mating profile. With both gears in their kinematic positions for `s` (pinion
+    /// tooth at `theta_1 = -alpha_wt + (T1A + s) / r_b1 - psi_1(r_b1)`, gear tooth at
+    /// `theta_2 = pi - alpha_wt + (T1T2 - T1A - s) / r_b2 - psi_2(r_b2)`, drive flanks
+    /// on the counter-clockwise side), the separation is the approach along the flank
+    /// normal that closes it: `r_b1` times the pinion rotation before A (the normal
+    /// is the pinion flank's, tangent to its base circle), `r_b2` times the gear
+    /// rotation after E. Those normals are within a few degrees of the line of action
+    /// while the gap is of the order of a loaded STE, so the separation is used as an
+    /// initial separation along it (extended contact under load; tip relief at that
+    /// tip adds to it).
+    pub fn outside_separation_m(&self, s: f64) -> Option<f64> {
+        let [g1, g2] = &self.gears;
+        let l = self.t1a + s;
+        let t1t2 = self.a * self.alpha_wt.sin();
+        let th1 = -self.alpha_wt + l / g1.r_b
+            - g1.involute_half_angle(g1.r_b, self.alpha_n, self.alpha_t);
+        let th2 = PI - self.alpha_wt + (t1t2 - l) / g2.r_b
+            - g2.involute_half_angle(g2.r_b, self.alpha_n, self.alpha_t);
+        let wrap = |x: f64| (x + PI).rem_euclid(2.0 * PI) - PI;
+        if s < 0.0 {
+            let c = th2 + g2.half_angle(g2.r_a);
+            let (px, py) = (self.a + g2.r_a * c.cos(), g2.r_a * c.sin());
+            let rho = px.hypot(py);
+            if rho < g1.r_f || rho > g1.r_a {
+                return None;
+            }
+            let gap = wrap(py.atan2(px) - th1 - g1.half_angle(rho));
+            Some(g1.r_b * gap.max(0.0) + self.relief_m(0.0))
+        } else if s > self.g_alpha {
+            let c = th1 + g1.half_angle(g1.r_a);
+            let (dx, dy) = (g1.r_a * c.cos() - self.a, g1.r_a * c.sin());
+            let rho = dx.hypot(dy);
+            if rho < g2.r_f || rho > g2.r_a {
+                return None;
+            }
+            let gap = wrap(dy.atan2(dx) - th2 - g2.half_angle(rho));
+            Some(g2.r_b * gap.max(0.0) + self.relief_m(self.g_alpha))
+        } else {
+            None
+        }
+    }
+
     /// Length of the single-contact zone in a spur mesh cycle, as a fraction of
     /// `p_bt` (0 when eps_alpha >= 2).
     pub fn single_contact_fraction(&self) -> f64 {

@@ -33,6 +33,22 @@ pub struct SteOptions {
     /// Extra series compliance of the gear bodies along the line of action
     /// [m/N] (a body that is not an FE body of the system; 0 when it is).
     pub body_compliance_m_per_n: f64,
+    /// Extended contact: the tooth pair before A and the one after E join the load
+    /// sharing with their rigid-body separation
+    /// ([`Pair::outside_separation_m`]) as initial separation, so that under load
+    /// more pairs carry than `eps_alpha` says (default false).
+    pub extended_contact: bool,
+    /// Body coupling: the rigid-rotation part of each gear's foundation is taken out
+    /// of every pair's compliance and put in series with all of them (default
+    /// false). Below the teeth a gear is an annulus `r_int..r_f` held at its bore;
+    /// the zeroth Fourier term of its deflection under the pair forces is a rotation
+    /// set by the total torque alone (plane elasticity: `theta = T (1/r_int^2 -
+    /// 1/r_f^2) / (4 pi G b)`), so along the line of action
+    /// `c_0 = r_b^2 (1/r_int^2 - 1/r_f^2) / (4 pi G b)` [m/N] per gear. Sainsot's
+    /// per-tooth foundation term holds it for a tooth loaded alone; with two pairs
+    /// loaded, each pair also turns the body under the other, which independent
+    /// pairs miss: `delta = (c_i - c_0) F_i + c_0 F`.
+    pub body_coupling: bool,
 }
 
 impl SteOptions {
@@ -42,6 +58,8 @@ impl SteOptions {
             positions: 100,
             slices: if p.beta > 0.0 { 40 } else { 1 },
             body_compliance_m_per_n: 0.0,
+            extended_contact: false,
+            body_coupling: false,
         }
     }
 }
@@ -116,6 +134,21 @@ pub fn share_load(contacts: &mut [(f64, f64)], f: f64) -> (f64, usize) {
     (f64::NAN, 0)
 }
 
+/// Rigid-rotation compliance of both gear bodies along the line of action [m/N]:
+/// `sum r_b^2 (1/r_int^2 - 1/r_f^2) / (4 pi G b)`, `G = E / (2 (1 + nu))` (the
+/// torsion of an annulus held at its bore, the same in plane stress and plane
+/// strain); see [`SteOptions::body_coupling`].
+pub fn body_rotation_compliance(pair: &Pair, mat: Elastic) -> f64 {
+    let g = mat.e_pa / (2.0 * (1.0 + mat.nu));
+    pair.gears
+        .iter()
+        .map(|r| {
+            r.r_b.powi(2) * (1.0 / r.r_int.powi(2) - 1.0 / r.r_f.powi(2))
+                / (4.0 * std::f64::consts::PI * g * pair.b)
+        })
+        .sum()
+}
+
 /// Compute the STE table of `pair` for pinion torques [N m] (each > 0).
 pub fn compute(
     pair: &Pair,
@@ -160,6 +193,23 @@ pub fn compute(
         let f = u - i as f64;
         grid[i] * (1.0 - f) + grid[i + 1] * f
     };
+    let c_0 = if opts.body_coupling {
+        body_rotation_compliance(pair, mat)
+    } else {
+        0.0
+    };
+    // each contact's share of it: the slice's foundation holds the rotation of a
+    // body of the slice's width
+    let c_0_slice = c_0 * n as f64;
+    if opts.body_coupling {
+        let lowest = grid.iter().cloned().fold(f64::MAX, f64::min);
+        if !(lowest > c_0_slice) {
+            return Err(Error::param(
+                "body_coupling",
+                format!("the bodies' rigid-rotation compliance {c_0:.3e} m/N exceeds a pair's compliance; check bore_radius_m"),
+            ));
+        }
+    }
     let cos2 = pair.beta_b.cos().powi(2);
     let mut ste = vec![];
     let mut kn = vec![];
@@ -173,10 +223,19 @@ pub fn compute(
             let mut contacts = vec![];
             for j in 0..n {
                 let zj = (j as f64 + 0.5) * w;
-                let mut s = (q * pair.p_bt + zj * pair.beta_b.tan()).rem_euclid(pair.p_bt);
+                let s0 = (q * pair.p_bt + zj * pair.beta_b.tan()).rem_euclid(pair.p_bt);
+                let mut s = s0;
                 while s <= pair.g_alpha {
-                    contacts.push((c_at(s), pair.relief_m(s)));
+                    contacts.push((c_at(s) - c_0_slice, pair.relief_m(s)));
                     s += pair.p_bt;
+                }
+                if opts.extended_contact {
+                    // the pair after E and the one before A, at their end-point compliance
+                    for so in [s, s0 - pair.p_bt] {
+                        if let Some(e) = pair.outside_separation_m(so) {
+                            contacts.push((c_at(so) - c_0_slice, e));
+                        }
+                    }
                 }
             }
             if contacts.is_empty() {
@@ -185,7 +244,7 @@ pub fn compute(
                 )));
             }
             let (delta, m) = share_load(&mut contacts, f);
-            let delta = delta + f * opts.body_compliance_m_per_n;
+            let delta = delta + f * (opts.body_compliance_m_per_n + c_0);
             if !(delta > 0.0 && delta.is_finite()) {
                 return Err(Error::Numerical(format!(
                     "STE not positive at mesh position {q}, torque {t} N m"

@@ -14,6 +14,8 @@
 //! positions = 100                # optional, per mesh cycle
 //! slices = 1                     # optional, across the face (helical default 40)
 //! body_compliance_m_per_n = 0.0  # optional, a gear body outside the FE model
+//! extended_contact = false       # optional, pairs outside A-E join under load
+//! body_coupling = false          # optional, the bodies' rotation in series
 //! [pinion]
 //! teeth = 19                     # + profile_shift, addendum_coeff, dedendum_coeff,
 //! [gear]                         #   root_fillet_coeff, tip_relief_m,
@@ -58,6 +60,12 @@ pub struct PairFile {
     pub slices: Option<usize>,
     /// Series body compliance along the line of action [m/N] (default 0).
     pub body_compliance_m_per_n: Option<f64>,
+    /// Extended contact ([`SteOptions::extended_contact`]; default false).
+    #[serde(default)]
+    pub extended_contact: bool,
+    /// Body coupling ([`SteOptions::body_coupling`]; default false).
+    #[serde(default)]
+    pub body_coupling: bool,
     /// Pinion.
     pub pinion: GearSpec,
     /// Gear.
@@ -127,6 +135,8 @@ impl PairFile {
         if let Some(c) = self.body_compliance_m_per_n {
             o.body_compliance_m_per_n = c;
         }
+        o.extended_contact = self.extended_contact;
+        o.body_coupling = self.body_coupling;
         let t = compute(&pair, self.elastic()?, torques_nm, o)?;
         Ok((pair, t))
     }
@@ -336,6 +346,8 @@ pub fn standard_pair_file(
         positions: None,
         slices: None,
         body_compliance_m_per_n: None,
+        extended_contact: false,
+        body_coupling: false,
         pinion: GearSpec::standard(z1),
         gear: GearSpec::standard(z2),
     }
