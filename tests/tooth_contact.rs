@@ -670,7 +670,10 @@ fn rigid_separation_outside_the_path_against_a_corner_to_flank_distance() {
         pair.outside_separation_m(pair.g_alpha + 1e-7).unwrap(),
     );
     println!("separation 0.1 um before A {at_a:.3e} m, after E {at_e:.3e} m");
-    // (before A within the profile interpolation of the note above)
+    // measured 2026-12-21: 3.79e-8 m before A (the profile interpolation of the note
+    // above), 9.96e-10 m after E, where the corner-to-flank gap is quadratic in the
+    // distance and so ~1e-15 m: both are interpolation, bounded by the same 50 nm
+    // before A and by 5 nm after E
     assert!(at_a < 5e-8 && at_e < 5e-9, "{at_a:e}, {at_e:e}");
 }
 

@@ -155,7 +155,7 @@ def placement(q):
     return th1, th2, pts
 
 
-def build_body(name, g, centre, theta0, contacts, h, quick):
+def build_body(name, g, centre, theta0, contacts, h):
     """Mesh one gear (Gmsh OCC, all-quad, extruded to one hex layer).
     Returns nodes (N x 3), hexes (M x 8, 0-based), bore node ids, drive-flank
     faces of the teeth near the contacts [(elem, face)]."""
@@ -371,11 +371,11 @@ def ring_rotations(dat, inp_nodes, name, centre):
     return out
 
 
-def solve_position(q, h, e, nu, k_pen, workdir, quick, theta_max=1.1e-3):
+def solve_position(q, h, e, nu, k_pen, workdir, theta_max=1.1e-3):
     th1, th2, contacts = placement(q)
     c2 = np.array([A_CD, 0.0])
-    body1 = build_body("pinion", G1, np.array([0.0, 0.0]), th1, contacts, h, quick)
-    body2 = build_body("gear", G2, c2, th2, contacts, h, quick)
+    body1 = build_body("pinion", G1, np.array([0.0, 0.0]), th1, contacts, h)
+    body2 = build_body("gear", G2, c2, th2, contacts, h)
     target = TORQUE_NMM * T_SLAB / B
     for attempt in range(3):
         inp = os.path.join(workdir, "run.inp")
@@ -417,14 +417,14 @@ def solve_position(q, h, e, nu, k_pen, workdir, quick, theta_max=1.1e-3):
     }
 
 
-def run_task(task, h, k_pen, quick):
+def run_task(task, h, k_pen):
     label, e, nu, q = task
     if label == "refined_mesh":
         h = {k: 0.6 * v for k, v in h.items()}
     if label == "half_penalty":
         k_pen = 0.5 * k_pen
     with tempfile.TemporaryDirectory() as wd:
-        return label, solve_position(q, h, e, nu, k_pen, wd, quick)
+        return label, solve_position(q, h, e, nu, k_pen, wd)
 
 
 def annulus_torsion_m(torque_nmm, r_in, r_ring, rb):
@@ -509,7 +509,7 @@ def main():
     tasks += checks
     t0 = time.time()
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
-        futs = [pool.submit(run_task, t, h, k_pen, args.quick) for t in tasks]
+        futs = [pool.submit(run_task, t, h, k_pen) for t in tasks]
         done = []
         for f in futs:
             label, row = f.result()
