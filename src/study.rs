@@ -37,6 +37,12 @@ pub struct WebNumbers {
     pub reduction: (usize, usize, f64),
     /// Run-up wall time [s] (500 000 steps).
     pub runup_wall_s: f64,
+    /// The mode with the largest mesh strain energy and its damping ratios.
+    pub mesh_mode: crate::system::checks::MeshMode,
+    /// Rayleigh alpha [1/s] and beta [s], mesh damping [N s/m] of the run.
+    pub damping: (f64, f64, f64),
+    /// Share of the steps with a mesh fully separated [-].
+    pub separated_fraction: f64,
 }
 
 /// Result of [`web_flexibility`].
@@ -69,6 +75,19 @@ pub fn web_flexibility(
     duration_s: Option<f64>,
     progress: &crate::io::Reporter,
 ) -> Result<WebFlexibility> {
+    web_flexibility_with(out, duration_s, &[], progress)
+}
+
+/// [`web_flexibility`] with parameters of both built-in models changed by path
+/// (`damping.rayleigh_beta_s`, `gear_pairs.mesh1.damping_n_s_per_m`, ...; the same
+/// paths as `gearflex run --set`), for example the paper's Rayleigh pair with a
+/// mesh damping.
+pub fn web_flexibility_with(
+    out: &Path,
+    duration_s: Option<f64>,
+    changes: &[(String, toml::Value)],
+    progress: &crate::io::Reporter,
+) -> Result<WebFlexibility> {
     if let Some(d) = duration_s {
         if !(d.is_finite() && d > 0.0) {
             return Err(Error::param(
@@ -86,7 +105,9 @@ pub fn web_flexibility(
         ("thick", SEED004_FE_THICK_TOML),
         ("thin", SEED004_FE_THIN_TOML),
     ] {
-        let mut model = ModelFile::parse(text, &format!("<built-in seed004_fe_{web}.toml>"))?;
+        let file = format!("<built-in seed004_fe_{web}.toml>");
+        let text = crate::model::path::apply(text, changes, &file)?;
+        let mut model = ModelFile::parse(&text, &file)?;
         if let (Some(d), Some(run)) = (duration_s, model.run.as_mut()) {
             run.duration_s = d;
         }
@@ -184,6 +205,13 @@ pub fn web_flexibility(
                 .map(|b| (b.mesh_dofs, b.reduced_dofs, b.reduce_wall_s))
                 .unwrap_or((0, 0, 0.0)),
             runup_wall_s: r.summary.wall_s,
+            mesh_mode: r.system.mesh_mode()?,
+            damping: (
+                r.system.rayleigh_alpha_per_s,
+                r.system.rayleigh_beta_s,
+                r.system.meshes[0].damping_n_s_per_m,
+            ),
+            separated_fraction: o.separated_steps as f64 / (o.time_s.len().max(2) - 1) as f64,
         });
         torque_ptp.push(tp);
         radial_ptp.push(rp);
@@ -307,8 +335,22 @@ fn report_text(c: &[WebNumbers], fmax: f64, rpm: (f64, f64), tvms: &str) -> Stri
     );
     let _ = writeln!(
         s,
-        "Mesh stiffness: {tvms} (not the paper's GeDy TrAss TVMS); Rayleigh beta = 5e-6 s."
+        "Mesh stiffness: {tvms} (not the paper's GeDy TrAss TVMS); Rayleigh alpha = {:e} 1/s, beta = {:e} s; mesh damping {} N s/m.",
+        a.damping.0, a.damping.1, a.damping.2
     );
+    for c in [a, b] {
+        let m = &c.mesh_mode;
+        let _ = writeln!(
+            s,
+            "{} web: mesh mode {:.0} Hz ({:.0} % of its strain energy in the mesh), damping ratio {:.2e} Rayleigh + {:.2e} mesh; contact lost in {:.2} % of the steps.",
+            c.web,
+            m.frequency_hz,
+            100.0 * m.mesh_energy_share,
+            m.rayleigh_damping_ratio,
+            m.mesh_damping_ratio,
+            100.0 * c.separated_fraction
+        );
+    }
     let _ = writeln!(
         s,
         "Run-up {:.0} -> {:.0} rpm of the pinion.\n",

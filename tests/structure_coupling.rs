@@ -763,8 +763,10 @@ fn identify_calibrates_bearing_stiffness_and_mesh_damping_of_an_fe_model() {
 /// vanish at second order in the step: measured -1.22e-3 / -3.05e-4 / -7.8e-5 J at
 /// 4 / 2 / 1 us (ratios 4.0, 3.9) against 0.17 J dissipated; without the damping it
 /// is 1.6e-8 J and nothing is dissipated. A damping force applied but not booked (or
-/// booked but not applied) would leave a residual of its own size at every step. And
-/// the run-up refuses a nonzero mesh damping by name rather than run without it.
+/// booked but not applied) would leave a residual of its own size at every step. The
+/// run-up applies the same pair key through the same force law (it refused it before;
+/// `tests/runup_solver.rs` checks it against the frequency response): here its mesh
+/// force ripple with the damping is below the undamped run's.
 #[test]
 fn structure_mesh_damping_dissipates_what_the_structure_loses() {
     let free = |c: f64, h: f64| {
@@ -799,24 +801,29 @@ fn structure_mesh_damping_dissipates_what_the_structure_loses() {
     let undamped = free(0.0, 2e-6);
     println!("undamped: {undamped:?}");
     assert!(undamped.dissipated_j.abs() < 1e-12, "{undamped:?}");
-    // the run-up refuses it
+    // the run-up applies it: the same start, a smaller mesh-force ripple
     let run_up = SEED004_TOML.replace(
         "backlash_m = 1.0e-4",
         "backlash_m = 1.0e-4\ndamping_n_s_per_m = 500.0",
     );
     assert_ne!(run_up, SEED004_TOML);
-    let sys = GearSystem::build(&ModelFile::parse(&run_up, "seed004").unwrap()).unwrap();
     let cfg = RunConfig {
         speed_start_rpm: 0.0,
         speed_end_rpm: RPM,
-        duration_s: 1e-3,
+        duration_s: 0.01,
         dt_s: DT_S,
         scheme: Scheme::average_acceleration(),
         modal_cutoff_hz: 0.0,
     };
-    let err = run_modal(&sys, &cfg, None).unwrap_err().to_string();
-    assert!(
-        err.contains("damping_n_s_per_m") && err.contains("Rayleigh"),
-        "{err}"
-    );
+    let ripple = |text: &str| {
+        let sys = GearSystem::build(&ModelFile::parse(text, "seed004").unwrap()).unwrap();
+        let out = run_modal(&sys, &cfg, None).unwrap();
+        assert_eq!(out.unconverged_steps, 0);
+        let f = &out.drive_force_n[0][out.drive_force_n[0].len() / 2..];
+        let mean = f.iter().sum::<f64>() / f.len() as f64;
+        (f.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / f.len() as f64).sqrt()
+    };
+    let (damped, undamped) = (ripple(&run_up), ripple(SEED004_TOML));
+    println!("run-up mesh force sd over 5-10 ms: {damped:.2} N damped, {undamped:.2} N undamped");
+    assert!(damped < undamped, "{damped} vs {undamped}");
 }

@@ -1,8 +1,113 @@
 //! The per-step flank algebra shared by the modal ([`super::runup`]) and the sparse
-//! ([`super::sparse_runup`]) run-up solvers: the active-set solve of the flank
-//! contact within a step, the state correction after it, and the flank forces.
+//! ([`super::sparse_runup`]) run-up solvers: the contact solve of the flanks within a
+//! step (an active-set solve for spring flanks, a Newton solve of the mesh force law
+//! of [`crate::parts::gear_mesh`] when the mesh is damped), the state correction
+//! after it, and the flank forces.
 
 use crate::integrate::newmark::Scheme;
+use crate::parts::gear_mesh::contact_force;
+
+/// The flanks of a run (drive then coast flank of each mesh) and everything a step
+/// needs of them, sized once per run so that a step allocates nothing. The runner
+/// fills `psi_us`, `psi_vs`, `psi_y` (the functionals `g_k` applied to the
+/// predictors `u*`, `v*` and to `y = S^-1 r`) and `kf` (this step's stiffness) and
+/// calls [`FlankSet::solve`], then [`correct_state`] with `sol`, then
+/// [`FlankSet::forces`].
+#[derive(Debug, Default)]
+pub(crate) struct FlankSet {
+    /// Gap of each flank [m] (0 on the drive flank, the backlash on the coast flank).
+    pub(crate) gap: Vec<f64>,
+    /// Mesh damping of each flank [N s/m] (the pair's `damping_n_s_per_m`).
+    pub(crate) cf: Vec<f64>,
+    /// Stiffness of each flank this step [N/m].
+    pub(crate) kf: Vec<f64>,
+    /// `g_k . u*` [m].
+    pub(crate) psi_us: Vec<f64>,
+    /// `g_k . v*` [m/s].
+    pub(crate) psi_vs: Vec<f64>,
+    /// `g_k . y` [m/s^2].
+    pub(crate) psi_y: Vec<f64>,
+    /// Contact state: the flank carries force.
+    pub(crate) active: Vec<bool>,
+    /// Unknowns `x_k = (1 - a_f) F_k` [N] (warm start: the previous step's).
+    pub(crate) sol: Vec<f64>,
+    /// `delta_k - gap_k` at n+1 [m].
+    pub(crate) defl: Vec<f64>,
+    /// `delta_k'` at n+1 [m/s] (only computed for damped flanks).
+    pub(crate) rate: Vec<f64>,
+    /// Flank forces at n+1 [N] (>= 0).
+    pub(crate) force: Vec<f64>,
+    work: FlankWork,
+}
+
+impl FlankSet {
+    /// Flanks with these gaps [m] and dampings [N s/m], none active, no force.
+    pub(crate) fn new(gap: Vec<f64>, cf: Vec<f64>) -> Self {
+        let nf = gap.len();
+        FlankSet {
+            gap,
+            cf,
+            kf: vec![0.0; nf],
+            psi_us: vec![0.0; nf],
+            psi_vs: vec![0.0; nf],
+            psi_y: vec![0.0; nf],
+            active: vec![false; nf],
+            sol: vec![0.0; nf],
+            defl: vec![0.0; nf],
+            rate: vec![0.0; nf],
+            force: vec![0.0; nf],
+            work: FlankWork::default(),
+        }
+    }
+
+    /// Whether some flank is damped (then [`FlankSet::solve`] takes the Newton path).
+    pub(crate) fn damped(&self) -> bool {
+        self.cf.iter().any(|&c| c != 0.0)
+    }
+
+    /// The contact solve of one step (`g` the Gram matrix `G_kl = g_k . S^-1 g_l`):
+    /// [`solve_flanks`] for spring flanks, [`solve_damped_flanks`] when some flank
+    /// is damped. `false` if it did not converge.
+    pub(crate) fn solve(&mut self, g: &[Vec<f64>], scheme: &Scheme, dt: f64) -> bool {
+        let (bdt2, gdt, af) = (scheme.beta * dt * dt, scheme.gamma * dt, scheme.alpha_f);
+        if self.damped() {
+            solve_damped_flanks(self, g, bdt2, gdt, af)
+        } else {
+            let FlankSet {
+                gap,
+                kf,
+                psi_us,
+                psi_y,
+                active,
+                sol,
+                defl,
+                work,
+                ..
+            } = self;
+            solve_flanks(psi_us, psi_y, g, kf, gap, bdt2, af, active, sol, defl, work)
+        }
+    }
+
+    /// The flank forces at n+1 by the mesh force law and the pinion torques
+    /// `F_drive r_b1` [N m] they give; `true` if some mesh is fully separated.
+    pub(crate) fn forces(&mut self, rb1: &[f64], torque: &mut [f64]) -> bool {
+        for k in 0..self.force.len() {
+            self.force[k] = if self.active[k] {
+                let d = self.defl[k];
+                let (p, s) = if d > 0.0 { (d, 1.0) } else { (0.0, 0.0) };
+                contact_force(p, s, self.rate[k], self.kf[k], self.cf[k]).force_n
+            } else {
+                0.0
+            };
+        }
+        let mut separated = false;
+        for j in 0..torque.len() {
+            torque[j] = self.force[2 * j] * rb1[j];
+            separated |= self.force[2 * j] == 0.0 && self.force[2 * j + 1] == 0.0;
+        }
+        separated
+    }
+}
 
 /// Work arrays of [`solve_flanks`]: the active flanks and their dense system, sized
 /// for every flank once, so that a step allocates and clears nothing.
@@ -11,6 +116,9 @@ pub(crate) struct FlankWork {
     ids: Vec<usize>,
     amat: Vec<f64>,
     b: Vec<f64>,
+    res: Vec<f64>,
+    trial: Vec<f64>,
+    diag: Vec<f64>,
 }
 
 impl FlankWork {
@@ -19,6 +127,9 @@ impl FlankWork {
             self.ids.resize(nf, 0);
             self.amat.resize(nf * nf, 0.0);
             self.b.resize(nf, 0.0);
+            self.res.resize(nf, 0.0);
+            self.trial.resize(nf, 0.0);
+            self.diag.resize(nf, 0.0);
         }
     }
 }
@@ -50,32 +161,6 @@ pub(crate) fn correct_state(
     scheme.correct(dt, us, vs, a, u, v);
 }
 
-/// Flank forces `k_k max(delta_k, 0)` of the active flanks (drive, coast per mesh)
-/// and the pinion torques `F_drive r_b1` [N m] they give; `true` if some mesh is
-/// fully separated. Shared by the modal and the sparse solver.
-pub(crate) fn flank_forces(
-    active: &[bool],
-    kf: &[f64],
-    defl: &[f64],
-    rb1: &[f64],
-    force: &mut [f64],
-    torque: &mut [f64],
-) -> bool {
-    for k in 0..force.len() {
-        force[k] = if active[k] {
-            kf[k] * defl[k].max(0.0)
-        } else {
-            0.0
-        };
-    }
-    let mut separated = false;
-    for j in 0..torque.len() {
-        torque[j] = force[2 * j] * rb1[j];
-        separated |= force[2 * j] == 0.0 && force[2 * j + 1] == 0.0;
-    }
-    separated
-}
-
 /// Contact state of the flanks within one step (drive then coast flank of each
 /// mesh). Unknowns `x_k = (1 - a_f) k_k (delta_k - gap_k)` of the active flanks
 /// solve `x_k / ((1 - a_f) k_k) + bdt2 sum_l G_kl x_l = psi_us_k + bdt2 psi_y_k - gap_k`,
@@ -87,7 +172,7 @@ pub(crate) fn flank_forces(
 /// Shared by the modal and the sparse solver; `work` holds the small dense system
 /// (made once per run, not per step).
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn solve_flanks(
+fn solve_flanks(
     psi_us: &[f64],
     psi_y: &[f64],
     g: &[Vec<f64>],
@@ -130,6 +215,113 @@ pub(crate) fn solve_flanks(
         }
     }
     false
+}
+
+/// Contact solve of one step with damped flanks. The force of flank `k` at n+1 is
+/// the mesh force law [`contact_force`] (spring, damping fading in over the first
+/// 0.1 um of penetration, no tension) of its deflection and rate, both linear in the
+/// unknowns `x_l = (1 - a_f) F_l` through the Newmark corrector:
+///
+/// `psi_a_k = psi_y_k - sum_l G_kl x_l` (`g_k . a_{n+1}`),
+/// `delta_k - gap_k = psi_us_k + beta dt^2 psi_a_k - gap_k`,
+/// `delta_k' = psi_vs_k + gamma dt psi_a_k`,
+///
+/// so that with a spring and a damper in contact the flank is a spring of
+/// `k + c gamma / (beta dt)` with a shifted gap. The small system
+/// `R_k(x) = x_k - (1 - a_f) F_k(delta_k(x), delta_k'(x)) = 0` is solved by Newton's
+/// method from the previous step's `x`, Jacobian
+/// `J_kl = d_kl + (1 - a_f)(dF_k/d delta beta dt^2 + dF_k/d delta' gamma dt) G_kl`,
+/// with step halving on `|R|`; converged when `max |R_k| <= 1e-10 max(1 N, max |x|)`
+/// (50 iterations). Returns `x` in `sol`, `delta - gap` in `defl`, `delta'` in `rate`,
+/// the flanks with force in `active`.
+fn solve_damped_flanks(fs: &mut FlankSet, g: &[Vec<f64>], bdt2: f64, gdt: f64, af: f64) -> bool {
+    let nf = fs.gap.len();
+    fs.work.fit(nf);
+    let tol = |x: &[f64]| 1e-10 * x.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+    let mut norm = damped_residual(fs, g, bdt2, gdt, af, false);
+    for _ in 0..50 {
+        if norm <= tol(&fs.sol) {
+            return true;
+        }
+        // Newton direction: J dx = -R
+        {
+            let w = &mut fs.work;
+            for r in 0..nf {
+                for c in 0..nf {
+                    w.amat[r * nf + c] = w.diag[r] * g[r][c] + if r == c { 1.0 } else { 0.0 };
+                }
+                w.b[r] = -w.res[r];
+            }
+            gauss_solve(&mut w.amat[..nf * nf], &mut w.b[..nf]);
+        }
+        let mut t = 1.0;
+        let mut accepted = false;
+        for _ in 0..30 {
+            for k in 0..nf {
+                fs.work.trial[k] = fs.sol[k] + t * fs.work.b[k];
+            }
+            let trial_norm = damped_residual(fs, g, bdt2, gdt, af, true);
+            if trial_norm < (1.0 - 1e-4 * t) * norm || trial_norm <= tol(&fs.work.trial) {
+                norm = trial_norm;
+                accepted = true;
+                break;
+            }
+            t *= 0.5;
+        }
+        let FlankSet { sol, work, .. } = fs;
+        sol[..nf].copy_from_slice(&work.trial[..nf]);
+        if !accepted {
+            norm = damped_residual(fs, g, bdt2, gdt, af, false);
+        }
+    }
+    norm <= tol(&fs.sol)
+}
+
+/// The residual `R(x)` of [`solve_damped_flanks`] at `x` = `sol` (or the trial
+/// point), into `work.res`, the law's tangents `(1 - a_f)(F_delta beta dt^2 + F_rate
+/// gamma dt)` into `work.diag`, and `defl`, `rate`, `active` at that point;
+/// returns `max |R_k|` [N].
+fn damped_residual(
+    fs: &mut FlankSet,
+    g: &[Vec<f64>],
+    bdt2: f64,
+    gdt: f64,
+    af: f64,
+    at_trial: bool,
+) -> f64 {
+    let FlankSet {
+        gap,
+        cf,
+        kf,
+        psi_us,
+        psi_vs,
+        psi_y,
+        active,
+        sol,
+        defl,
+        rate,
+        work,
+        ..
+    } = fs;
+    let FlankWork {
+        res, trial, diag, ..
+    } = work;
+    let x: &[f64] = if at_trial { trial } else { sol };
+    let mut worst = 0.0f64;
+    for k in 0..gap.len() {
+        let psi_a = psi_y[k] - g[k].iter().zip(x).map(|(a, b)| a * b).sum::<f64>();
+        let d = psi_us[k] + bdt2 * psi_a - gap[k];
+        let r = psi_vs[k] + gdt * psi_a;
+        let (p, s) = if d > 0.0 { (d, 1.0) } else { (0.0, 0.0) };
+        let f = contact_force(p, s, r, kf[k], cf[k]);
+        defl[k] = d;
+        rate[k] = r;
+        active[k] = f.force_n != 0.0;
+        res[k] = x[k] - (1.0 - af) * f.force_n;
+        diag[k] = (1.0 - af) * (f.d_delta_n_per_m * bdt2 + f.d_rate_n_s_per_m * gdt);
+        worst = worst.max(res[k].abs());
+    }
+    worst
 }
 
 /// The flank deflections `defl = psi_us + bdt2 (psi_y - G sol) - gap` and the active

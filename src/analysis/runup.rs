@@ -20,7 +20,7 @@
 //! Contact states are found inside each step: the step is solved with a guessed active
 //! set, the flank deflections are checked, and the set is corrected until consistent.
 
-use super::flanks::{correct_state, flank_forces, solve_flanks, FlankWork};
+use super::flanks::{correct_state, FlankSet};
 use crate::error::{Error, Result};
 use crate::integrate::newmark::Scheme;
 use crate::linalg::{dot, generalized_eigen, lu_solve, matvec, matvec_t, Matrix};
@@ -303,7 +303,6 @@ pub fn run_modal(
     cfg.validate()?;
     let steps = cfg.steps();
     ensure_output_fits(steps, sys.meshes.len(), sys.probes.len())?;
-    super::refuse_mesh_damping(&sys.meshes)?;
     let n = sys.ndof();
     let basis = generalized_eigen(&sys.stiffness, &sys.mass)?;
     let cut = if cfg.modal_cutoff_hz > 0.0 {
@@ -368,8 +367,12 @@ pub fn run_modal(
     // initial acceleration from the equation of motion at t = 0
     let mut kvals: Vec<f64> = vec![0.0; sys.meshes.len()];
     let mut torque: Vec<f64> = vec![0.0; sys.meshes.len()];
-    let mut force: Vec<f64> = vec![0.0; nf];
-    let mut active: Vec<bool> = vec![false; nf];
+    let mut fs = FlankSet::new(
+        fl.iter().map(|f| f.gap).collect(),
+        fl.iter()
+            .map(|f| sys.meshes[f.mesh].damping_n_s_per_m)
+            .collect(),
+    );
     let rb1: Vec<f64> = sys
         .meshes
         .iter()
@@ -382,13 +385,19 @@ pub fn run_modal(
     for (j, m) in sys.meshes.iter().enumerate() {
         kvals[j] = m.tvms.stiffness(mesh_position(sys, cfg, j, 0.0), torque[j]);
     }
+    // at rest in static equilibrium: the flanks' rates are zero, so is their damping
     for (fi, f) in fl.iter().enumerate() {
         let d = dot(&psi[fi], &q) - f.gap;
-        active[fi] = d > 0.0;
-        force[fi] = if active[fi] { kvals[f.mesh] * d } else { 0.0 };
+        fs.active[fi] = d > 0.0;
+        fs.force[fi] = if fs.active[fi] {
+            kvals[f.mesh] * d
+        } else {
+            0.0
+        };
+        fs.sol[fi] = (1.0 - af) * fs.force[fi];
     }
     let mut qdd: Vec<f64> = (0..nm)
-        .map(|i| fmod[i] - w2[i] * q[i] - (0..nf).map(|k| force[k] * psi[k][i]).sum::<f64>())
+        .map(|i| fmod[i] - w2[i] * q[i] - (0..nf).map(|k| fs.force[k] * psi[k][i]).sum::<f64>())
         .collect();
 
     let mut rec = Recorder::new(sys, steps);
@@ -427,20 +436,14 @@ pub fn run_modal(
         }
     };
     rec.out.static_force_n = (0..sys.meshes.len())
-        .map(|j| force[2 * j] - force[2 * j + 1])
+        .map(|j| fs.force[2 * j] - fs.force[2 * j + 1])
         .collect();
-    record(&mut rec, 0.0, &q, &qd, &qdd, &force, &kvals);
+    record(&mut rec, 0.0, &q, &qd, &qdd, &fs.force, &kvals);
 
     let mut us = vec![0.0; nm];
     let mut vs = vec![0.0; nm];
     let mut y = vec![0.0; nm];
-    let mut psi_us = vec![0.0; nf];
-    let mut psi_y = vec![0.0; nf];
-    let gaps: Vec<f64> = fl.iter().map(|f| f.gap).collect();
-    let mut kf = vec![0.0; nf];
-    let mut sol = vec![0.0; nf];
-    let mut defl = vec![0.0; nf];
-    let mut work = FlankWork::default();
+    let damped = fs.damped();
     let mut unconverged = 0usize;
     let mut separated = 0usize;
     let report_every = (steps / 200).max(1);
@@ -451,7 +454,10 @@ pub fn run_modal(
         }
         cfg.scheme.predict(dt, &q, &qd, &qdd, &mut us, &mut vs);
         for k in 0..nf {
-            psi_us[k] = dot(&psi[k], &us);
+            fs.psi_us[k] = dot(&psi[k], &us);
+            if damped {
+                fs.psi_vs[k] = dot(&psi[k], &vs);
+            }
         }
         // rhs without the mesh terms at n+1 (those are handled per active set); the
         // slices re-cut to nm so that the loop runs without bounds checks
@@ -477,7 +483,7 @@ pub fn run_modal(
                 y[i] = dinv[i] * r;
             }
             for (k, p) in psi.iter().enumerate() {
-                let fk = af * force[k];
+                let fk = af * fs.force[k];
                 if fk != 0.0 {
                     for ((yi, pi), di) in y.iter_mut().zip(&p[..nm]).zip(dinv) {
                         *yi -= di * fk * pi;
@@ -486,32 +492,19 @@ pub fn run_modal(
             }
         }
         for k in 0..nf {
-            psi_y[k] = dot(&psi[k], &y);
+            fs.psi_y[k] = dot(&psi[k], &y);
         }
-        // active-set loop on the small system (mesh terms at n+1)
+        // the flanks' contact solve on the small system (mesh terms at n+1)
         for (k, f) in fl.iter().enumerate() {
-            kf[k] = kvals[f.mesh];
+            fs.kf[k] = kvals[f.mesh];
         }
-        let ok = solve_flanks(
-            &psi_us,
-            &psi_y,
-            &g,
-            &kf,
-            &gaps,
-            beta * dt * dt,
-            af,
-            &mut active,
-            &mut sol,
-            &mut defl,
-            &mut work,
-        );
-        if !ok {
+        if !fs.solve(&g, &cfg.scheme, dt) {
             unconverged += 1;
         }
         correct_state(
             &y,
             &z,
-            &sol,
+            &fs.sol,
             &us,
             &vs,
             &cfg.scheme,
@@ -521,7 +514,7 @@ pub fn run_modal(
             &mut qdd,
         );
         // flank deflections at n+1 are already known as scalars from the active-set solve
-        if flank_forces(&active, &kf, &defl, &rb1, &mut force, &mut torque) {
+        if fs.forces(&rb1, &mut torque) {
             separated += 1;
         }
         if !q.iter().all(|x| x.is_finite()) {
@@ -531,7 +524,7 @@ pub fn run_modal(
                 reason: "non-finite modal coordinates".into(),
             });
         }
-        record(&mut rec, t1, &q, &qd, &qdd, &force, &kvals);
+        record(&mut rec, t1, &q, &qd, &qdd, &fs.force, &kvals);
         if let Some(p) = progress.as_mut() {
             if step % report_every == 0 || step == steps {
                 p(step, steps);

@@ -1,7 +1,18 @@
 //! The naive reference for the run-up of [`super::runup`]: Newmark in physical
 //! coordinates that builds and factorises the effective matrix at every step, with the
-//! same contact logic; the modal Sherman-Morrison-Woodbury solver is checked against it
+//! same force law; the modal Sherman-Morrison-Woodbury solver is checked against it
 //! (`tests/runup_solver.rs`) and timed beside it (`examples/runup_timing.rs`).
+//!
+//! Each step is a full Newton solve for `a_{n+1}` of the generalised-alpha equation
+//! `(1 - a_m) M a + a_m M a_n + C ((1 - a_f) v + a_f v_n) + (1 - a_f) K_s u + a_f K_s u_n
+//! + sum_k ((1 - a_f) F_k + a_f F_k,n) g_k = f`, `u = u* + beta dt^2 a`,
+//! `v = v* + gamma dt a`, with `F_k` the mesh force law of
+//! [`crate::parts::gear_mesh::contact_force`] of flank `k`'s deflection `g_k . u - gap_k`
+//! and rate `g_k . v`, and the tangent
+//! `(1 - a_m) M + (1 - a_f)(gamma dt C + beta dt^2 K_s)
+//! + (1 - a_f) sum_k (F_k,delta beta dt^2 + F_k,rate gamma dt) g_k g_k^T`
+//! refactorised at every iteration. Nothing of the small-system algebra of the
+//! modal and sparse solvers is shared with it.
 
 use super::runup::{
     add_rank1, flank_functionals, flanks, mesh_position, static_solution, RunConfig,
@@ -9,6 +20,7 @@ use super::runup::{
 use crate::error::Result;
 use crate::integrate::newmark::Scheme;
 use crate::linalg::{dot, lu_solve, matvec, Matrix};
+use crate::parts::gear_mesh::{contact_force, MeshForce};
 use crate::system::builder::GearSystem;
 
 /// Reference solver in physical coordinates that builds and factorises the effective
@@ -16,7 +28,6 @@ use crate::system::builder::GearSystem;
 /// Returns the drive-flank force history of every mesh (one per step incl. t = 0).
 pub fn run_reference(sys: &GearSystem, cfg: &RunConfig, steps: usize) -> Result<Vec<Vec<f64>>> {
     cfg.validate()?;
-    super::refuse_mesh_damping(&sys.meshes)?;
     let n = sys.ndof();
     let Scheme {
         beta,
@@ -54,24 +65,24 @@ pub fn run_reference(sys: &GearSystem, cfg: &RunConfig, steps: usize) -> Result<
                 .stiffness(mesh_position(sys, cfg, j, 0.0), torque[j])
         })
         .collect();
-    let mesh_force = |u: &[f64], act: &[bool], kv: &[f64]| -> Vec<f64> {
+    // the law of each flank at (u, v): force and the tangents (d/d delta, d/d rate)
+    let law = |u: &[f64], v: &[f64], kv: &[f64]| -> Vec<MeshForce> {
         fl.iter()
             .enumerate()
             .map(|(k, f)| {
-                if act[k] {
-                    kv[f.mesh] * (dot(gs[k], u) - f.gap).max(0.0)
-                } else {
-                    0.0
-                }
+                let d = dot(gs[k], u) - f.gap;
+                let (p, s) = if d > 0.0 { (d, 1.0) } else { (0.0, 0.0) };
+                contact_force(
+                    p,
+                    s,
+                    dot(gs[k], v),
+                    kv[f.mesh],
+                    sys.meshes[f.mesh].damping_n_s_per_m,
+                )
             })
             .collect()
     };
-    let mut active: Vec<bool> = fl
-        .iter()
-        .enumerate()
-        .map(|(k, f)| dot(gs[k], &u) - f.gap > 0.0)
-        .collect();
-    let mut force = mesh_force(&u, &active, &kvals);
+    let mut force: Vec<f64> = law(&u, &v, &kvals).iter().map(|f| f.force_n).collect();
     let fvec = |force: &[f64]| -> Vec<f64> {
         let mut r = vec![0.0; n];
         for (k, g) in gs.iter().enumerate() {
@@ -96,58 +107,64 @@ pub fn run_reference(sys: &GearSystem, cfg: &RunConfig, steps: usize) -> Result<
         let (mut us, mut vs) = (vec![0.0; n], vec![0.0; n]);
         cfg.scheme.predict(dt, &u, &v, &a, &mut us, &mut vs);
         let fm_n = fvec(&force);
-        let mut act = active.clone();
-        let mut iters = 0;
+        // the residual's parts that do not depend on a_{n+1}
+        let cv: Vec<f64> = {
+            let vd: Vec<f64> = (0..n).map(|i| (1.0 - af) * vs[i] + af * v[i]).collect();
+            matvec(&c, &vd)
+        };
+        let ku_s = matvec(ks, &us);
+        let ku_n = matvec(ks, &u);
+        let ma_n = matvec(m, &a);
+        let fixed: Vec<f64> = (0..n)
+            .map(|i| {
+                am * ma_n[i] + cv[i] + (1.0 - af) * ku_s[i] + af * (ku_n[i] + fm_n[i]) - sys.load[i]
+            })
+            .collect();
+        let s_lin = Matrix::from_fn(n, n, |i, j| {
+            (1.0 - am) * m[(i, j)]
+                + (1.0 - af) * (gamma * dt * c[(i, j)] + beta * dt * dt * ks[(i, j)])
+        });
+        let mut anew = a.clone();
         let (mut unew, mut vnew) = (vec![0.0; n], vec![0.0; n]);
-        let mut anew;
-        loop {
-            iters += 1;
-            let mut s = Matrix::from_fn(n, n, |i, j| {
-                (1.0 - am) * m[(i, j)]
-                    + (1.0 - af) * (gamma * dt * c[(i, j)] + beta * dt * dt * ks[(i, j)])
-            });
-            let mut rhs = vec![0.0; n];
-            let ku = matvec(ks, &us);
-            let kun = matvec(ks, &u);
-            let cv: Vec<f64> = {
-                let vd: Vec<f64> = (0..n).map(|i| (1.0 - af) * vs[i] + af * v[i]).collect();
-                matvec(&c, &vd)
-            };
-            let ma = matvec(m, &a);
-            for i in 0..n {
-                rhs[i] =
-                    sys.load[i] - am * ma[i] - cv[i] - (1.0 - af) * ku[i] - af * (kun[i] + fm_n[i]);
-            }
-            for (k, f) in fl.iter().enumerate() {
-                if act[k] {
-                    let w = (1.0 - af) * kvals[f.mesh];
-                    add_rank1(&mut s, w * beta * dt * dt, gs[k]);
-                    let d = dot(gs[k], &us) - f.gap;
-                    for i in 0..n {
-                        rhs[i] -= w * d * gs[k][i];
-                    }
-                }
-            }
-            anew = lu_solve(&s, &rhs);
+        for _ in 0..30 {
             cfg.scheme
                 .correct(dt, &us, &vs, &anew, &mut unew, &mut vnew);
-            let mut changed = false;
-            for (k, f) in fl.iter().enumerate() {
-                let want = dot(gs[k], &unew) - f.gap > 0.0;
-                if want != act[k] {
-                    act[k] = want;
-                    changed = true;
+            let f_law = law(&unew, &vnew, &kvals);
+            let mut tangent = s_lin.clone();
+            let mut res = matvec(&s_lin, &anew);
+            for i in 0..n {
+                res[i] += fixed[i];
+            }
+            for (k, fk) in f_law.iter().enumerate() {
+                if fk.force_n != 0.0 {
+                    for i in 0..n {
+                        res[i] += (1.0 - af) * fk.force_n * gs[k][i];
+                    }
+                }
+                let w = (1.0 - af)
+                    * (fk.d_delta_n_per_m * beta * dt * dt + fk.d_rate_n_s_per_m * gamma * dt);
+                if w != 0.0 {
+                    add_rank1(&mut tangent, w, gs[k]);
                 }
             }
-            if !changed || iters > 20 {
+            let da = lu_solve(&tangent, &res);
+            let mut change: f64 = 0.0;
+            let mut size: f64 = 0.0;
+            for i in 0..n {
+                anew[i] -= da[i];
+                change = change.max(da[i].abs());
+                size = size.max(anew[i].abs());
+            }
+            if change <= 1e-13 * size.max(1e-30) {
                 break;
             }
         }
-        active = act;
+        cfg.scheme
+            .correct(dt, &us, &vs, &anew, &mut unew, &mut vnew);
         v = vnew;
         u = unew;
         a = anew;
-        force = mesh_force(&u, &active, &kvals);
+        force = law(&u, &v, &kvals).iter().map(|f| f.force_n).collect();
         for j in 0..sys.meshes.len() {
             torque[j] = force[2 * j] * rb1[j];
             hist[j].push(force[2 * j]);

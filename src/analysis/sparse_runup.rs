@@ -8,7 +8,7 @@
 //! Sherman-Morrison-Woodbury with `z_j = S^-1 g_j` precomputed. A step costs
 //! one sparse solve, one product with `K` and one with `M`.
 
-use super::flanks::{correct_state, flank_forces, solve_flanks, FlankWork};
+use super::flanks::{correct_state, FlankSet};
 use super::runup::{RunConfig, RunOutput};
 use crate::error::{Error, Result};
 use crate::fe::modal::shifted;
@@ -38,7 +38,6 @@ pub struct SparseTiming {
 /// Run `cfg` on a sparse system from its static equilibrium at t = 0.
 pub fn run_sparse(sys: &SparseGearSystem, cfg: &RunConfig) -> Result<(RunOutput, SparseTiming)> {
     cfg.validate()?;
-    super::refuse_mesh_damping(&sys.meshes)?;
     let t_setup = std::time::Instant::now();
     let n = sys.ndof();
     let steps = cfg.steps();
@@ -130,18 +129,26 @@ pub fn run_sparse(sys: &SparseGearSystem, cfg: &RunConfig) -> Result<(RunOutput,
                 .stiffness(mesh_position(&sys.meshes[j], cfg, 0.0), torque[j])
         })
         .collect();
-    let mut force = vec![0.0; nf];
-    let mut active = vec![false; nf];
+    let mut fs = FlankSet::new(
+        gap,
+        sys.meshes
+            .iter()
+            .flat_map(|m| [m.damping_n_s_per_m; 2])
+            .collect(),
+    );
+    // at rest in static equilibrium: the flanks' rates are zero, so is their damping
     for k in 0..nf {
-        let d = dot(gs[k], &u) - gap[k];
-        active[k] = d > 0.0;
-        force[k] = if active[k] { kvals[k / 2] * d } else { 0.0 };
+        let d = dot(gs[k], &u) - fs.gap[k];
+        fs.active[k] = d > 0.0;
+        fs.force[k] = if fs.active[k] { kvals[k / 2] * d } else { 0.0 };
+        fs.sol[k] = (1.0 - af) * fs.force[k];
     }
+    let damped = fs.damped();
     let mut v = vec![0.0; n];
     let mut ku = vec![0.0; n];
     sys.stiffness.mul_vec(&u, &mut ku);
     let mut a: Vec<f64> = (0..n)
-        .map(|i| sys.load[i] - ku[i] - (0..nf).map(|k| force[k] * gs[k][i]).sum::<f64>())
+        .map(|i| sys.load[i] - ku[i] - (0..nf).map(|k| fs.force[k] * gs[k][i]).sum::<f64>())
         .collect();
     let m_ch = SparseCholesky::new(&sys.mass, "mass matrix")?;
     m_ch.try_solve_vec(&mut a)?;
@@ -158,7 +165,7 @@ pub fn run_sparse(sys: &SparseGearSystem, cfg: &RunConfig) -> Result<(RunOutput,
         ..Default::default()
     };
     out.static_force_n = (0..nmesh)
-        .map(|j| force[2 * j] - force[2 * j + 1])
+        .map(|j| fs.force[2 * j] - fs.force[2 * j + 1])
         .collect();
     let record = |out: &mut RunOutput,
                   t: f64,
@@ -194,7 +201,7 @@ pub fn run_sparse(sys: &SparseGearSystem, cfg: &RunConfig) -> Result<(RunOutput,
             out.probes[pi].push(val);
         }
     };
-    record(&mut out, 0.0, &u, &v, &a, &force, &kvals);
+    record(&mut out, 0.0, &u, &v, &a, &fs.force, &kvals);
     let t_step = std::time::Instant::now();
     let (mut us, mut vs, mut w, mut kin, mut mw, mut kw, mut y) = (
         vec![0.0; n],
@@ -207,9 +214,6 @@ pub fn run_sparse(sys: &SparseGearSystem, cfg: &RunConfig) -> Result<(RunOutput,
     );
     let mut separated = 0;
     let mut unconverged = 0;
-    let (mut kf, mut sol, mut defl) = (vec![0.0; nf], vec![0.0; nf], vec![0.0; nf]);
-    let (mut psi_us, mut psi_y) = (vec![0.0; nf], vec![0.0; nf]);
-    let mut work = FlankWork::default();
     for step in 1..=steps {
         let t1 = step as f64 * dt;
         for j in 0..nmesh {
@@ -236,38 +240,28 @@ pub fn run_sparse(sys: &SparseGearSystem, cfg: &RunConfig) -> Result<(RunOutput,
             y[i] -= kw[i];
         }
         for k in 0..nf {
-            if force[k] != 0.0 {
+            if fs.force[k] != 0.0 {
                 for (ri, gi) in y.iter_mut().zip(gs[k]) {
-                    *ri -= af * force[k] * gi;
+                    *ri -= af * fs.force[k] * gi;
                 }
             }
         }
         s_ch.try_solve_vec(&mut y)?;
         for k in 0..nf {
-            psi_us[k] = dot(gs[k], &us);
-            psi_y[k] = dot(gs[k], &y);
-            kf[k] = kvals[k / 2];
+            fs.psi_us[k] = dot(gs[k], &us);
+            if damped {
+                fs.psi_vs[k] = dot(gs[k], &vs);
+            }
+            fs.psi_y[k] = dot(gs[k], &y);
+            fs.kf[k] = kvals[k / 2];
         }
-        let ok = solve_flanks(
-            &psi_us,
-            &psi_y,
-            &gmat,
-            &kf,
-            &gap,
-            beta * dt * dt,
-            af,
-            &mut active,
-            &mut sol,
-            &mut defl,
-            &mut work,
-        );
-        if !ok {
+        if !fs.solve(&gmat, &cfg.scheme, dt) {
             unconverged += 1;
         }
         correct_state(
             &y,
             &z,
-            &sol,
+            &fs.sol,
             &us,
             &vs,
             &cfg.scheme,
@@ -276,7 +270,7 @@ pub fn run_sparse(sys: &SparseGearSystem, cfg: &RunConfig) -> Result<(RunOutput,
             &mut v,
             &mut a,
         );
-        if flank_forces(&active, &kf, &defl, &rb1, &mut force, &mut torque) {
+        if fs.forces(&rb1, &mut torque) {
             separated += 1;
         }
         if !u.iter().all(|x| x.is_finite()) {
@@ -286,7 +280,7 @@ pub fn run_sparse(sys: &SparseGearSystem, cfg: &RunConfig) -> Result<(RunOutput,
                 reason: "non-finite displacements".into(),
             });
         }
-        record(&mut out, t1, &u, &v, &a, &force, &kvals);
+        record(&mut out, t1, &u, &v, &a, &fs.force, &kvals);
     }
     out.separated_steps = separated;
     out.unconverged_steps = unconverged;
