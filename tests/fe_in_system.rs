@@ -108,3 +108,156 @@ fn static_mesh_force_with_the_fe_gear_balances_the_torque() {
         250.0 / rb1
     );
 }
+
+/// The seed-004 FE model `text` with one more master `O2_rim` (`master` is its
+/// inline table without the name) carrying the gear side of the mesh
+/// (`gear_contact_node`), a rigid pinion shaft and a constant mesh stiffness `k`.
+fn with_contact_master(text: &str, master: &str, k: f64) -> String {
+    let o2 = "  { name = \"O2\", set = \"base_circle\", coupling = \"rbe3\", position_m = [0.0, 0.0, 0.0] },";
+    assert!(text.contains(o2));
+    let t = text
+        .replace(o2, &format!("{o2}\n  {{ name = \"O2_rim\", {master} }},"))
+        .replace("gear_node = \"O2\"", "gear_node = \"O2\"\ngear_contact_node = \"O2_rim\"")
+        .replace(
+            gearflex::system::model::SEED004_TVMS_LINE,
+            &format!("tvms = {{ kind = \"constant\", stiffness_n_per_m = {k:e} }}"),
+        )
+        .replace(
+            "[[shafts]]",
+            "[materials.stiff]\nyoungs_modulus_pa = 200e14\npoisson_ratio = 0.3\ndensity_kg_m3 = 7800.0\n\n[[shafts]]",
+        )
+        .replace(
+            "inner_diameter_m = 0.0, material = \"steel\" }]",
+            "inner_diameter_m = 0.0, material = \"stiff\" }]",
+        );
+    assert!(t.contains("gear_contact_node") && t.contains("material = \"stiff\""));
+    t
+}
+
+/// Static transmission error [m] of a built system under its 250 N m and the body
+/// compliance [m/N] along the line of action at its `carrier` master.
+fn te_and_body_compliance(text: &str, carrier: &str) -> (f64, f64) {
+    use gearflex::analysis::runup::static_solution;
+    use gearflex::system::body_compliance::loa_compliance;
+    let m = ModelFile::parse(text, "rim").unwrap();
+    let sys = GearSystem::build(&m).unwrap();
+    let (cfg, _) = gearflex::job::run_config(&m).unwrap();
+    let u = static_solution(&sys, &cfg).unwrap();
+    let i = sys.dof_labels.iter().position(|l| l == "O1.rz").unwrap();
+    let rb1 = sys.meshes[0].geometry.base_radii_m()[0];
+    let c = loa_compliance(
+        &sys.fe_bodies[0],
+        &m.supports,
+        carrier,
+        &sys.meshes[0].drive,
+    )
+    .unwrap();
+    (u[i].abs() * rb1, c)
+}
+
+/// A mesh carried by a master on a sector of the rim (`gear_contact_node`, issue 21
+/// item 1). (a) A sector of 180 deg is the whole set, and naming the gear node as
+/// the contact node changes nothing: the system is the same to round-off. (b) On a +-5 deg patch of the rim's outer
+/// surface at the pitch point, the system's static transmission error is the teeth'
+/// `F / k` plus `F c_body`, `c_body` from the reduced body's own matrices with the
+/// patch master's arm (two different computations: the whole system's static solve
+/// and the body's compliance). The patch is more compliant than the base-circle
+/// RBE3 (the local rim deformation the circle spreads out), and more so on the thin
+/// web. (c) Bad input names its key.
+#[test]
+fn a_rim_sector_master_carries_the_mesh_where_the_teeth_load_the_rim() {
+    use gearflex::system::model::SEED004_FE_THICK_TOML;
+    let k = 4.0e8;
+    let f = |text: &str| {
+        let m = ModelFile::parse(text, "rim").unwrap();
+        250.0
+            / GearSystem::build(&m).unwrap().meshes[0]
+                .geometry
+                .base_radii_m()[0]
+    };
+    let mut extra = vec![];
+    for (web, text) in [
+        ("thick", SEED004_FE_THICK_TOML),
+        ("thin", SEED004_FE_THIN_TOML),
+    ] {
+        // (a) O2 itself on a whole-circle sector, named as the contact node
+        let plain = with_contact_master(
+            text,
+            "set = \"rim_outer\", coupling = \"rbe3\", sector = { centre_deg = 180.0, half_width_deg = 5.0 }",
+            k,
+        )
+        .replace("gear_contact_node = \"O2_rim\"", "");
+        let o2 = "{ name = \"O2\", set = \"base_circle\", coupling = \"rbe3\", position_m = [0.0, 0.0, 0.0] }";
+        assert!(plain.contains(o2));
+        let twin = plain
+            .replace(
+                o2,
+                "{ name = \"O2\", set = \"base_circle\", coupling = \"rbe3\", position_m = [0.0, 0.0, 0.0], sector = { centre_deg = 0.0, half_width_deg = 180.0 } }",
+            )
+            .replace("gear_node = \"O2\"", "gear_node = \"O2\"\ngear_contact_node = \"O2\"");
+        let (te_twin, c_twin) = te_and_body_compliance(&twin, "O2");
+        let (te_plain, c_plain) = te_and_body_compliance(&plain, "O2");
+        assert!(
+            (te_twin / te_plain - 1.0).abs() < 1e-9,
+            "{web}: {te_twin} vs {te_plain}"
+        );
+        assert!(
+            (c_twin / c_plain - 1.0).abs() < 1e-9,
+            "{web}: {c_twin} vs {c_plain}"
+        );
+        let patch = with_contact_master(
+            text,
+            "set = \"rim_outer\", coupling = \"rbe3\", sector = { centre_deg = 180.0, half_width_deg = 5.0 }",
+            k,
+        );
+        let (te, c) = te_and_body_compliance(&patch, "O2_rim");
+        let force = f(&patch);
+        let expect = force / k + force * c;
+        eprintln!(
+            "{web}: c_body base circle {c_plain:.4e} m/N, rim patch {c:.4e} m/N; system TE {te:.5e} m vs F/k + F c_body {expect:.5e} m"
+        );
+        assert!((te / expect - 1.0).abs() < 5e-3, "{web}: {te} vs {expect}");
+        assert!(c > c_plain, "{web}: patch {c} vs circle {c_plain}");
+        extra.push(c - c_plain);
+    }
+    assert!(
+        extra[1] > extra[0],
+        "local rim compliance thin {} vs thick {}",
+        extra[1],
+        extra[0]
+    );
+    // bad input
+    let narrow = with_contact_master(
+        SEED004_FE_THIN_TOML,
+        "set = \"rim_outer\", coupling = \"rbe3\", sector = { centre_deg = 182.5, half_width_deg = 0.5 }",
+        k,
+    );
+    let e = GearSystem::build(&ModelFile::parse(&narrow, "rim").unwrap())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("masters[3].sector") && e.contains("widen the sector"),
+        "{e}"
+    );
+    let wide = narrow.replace("half_width_deg = 0.5", "half_width_deg = 200.0");
+    let e = GearSystem::build(&ModelFile::parse(&wide, "rim").unwrap())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("half_width_deg") && e.contains("(0, 180]"),
+        "{e}"
+    );
+    let other = with_contact_master(
+        SEED004_FE_THIN_TOML,
+        "set = \"rim_outer\", coupling = \"rbe3\", sector = { centre_deg = 180.0, half_width_deg = 5.0 }",
+        k,
+    )
+    .replace("gear_contact_node = \"O2_rim\"", "gear_contact_node = \"O1\"");
+    let e = GearSystem::build(&ModelFile::parse(&other, "rim").unwrap())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("gear_contact_node") && e.contains("not on the body"),
+        "{e}"
+    );
+}

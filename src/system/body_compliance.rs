@@ -81,9 +81,10 @@ pub fn loa_compliance(
 }
 
 /// The body compliance along the line of action [m/N] at the drive flank of
-/// gear pair `pair_index` of `model`, for the FE body whose master is that
-/// pair's gear node ([`loa_compliance`] with the model's supports). Errors name
-/// the pair when its gear is not an FE body.
+/// gear pair `pair_index` of `model`, for the FE body whose master carries that
+/// pair's gear side (its `gear_contact_node`, or else its gear node;
+/// [`loa_compliance`] with the model's supports). Errors name the pair when its
+/// gear is not an FE body.
 pub fn pair_body_compliance(model: &super::model::ModelFile, pair_index: usize) -> Result<f64> {
     let what = format!("gear_pairs[{pair_index}]");
     let pair = model
@@ -91,20 +92,24 @@ pub fn pair_body_compliance(model: &super::model::ModelFile, pair_index: usize) 
         .get(pair_index)
         .ok_or_else(|| Error::param(what.clone(), "no such gear pair in the model"))?;
     let sys = super::builder::GearSystem::build(model)?;
+    let (key, carrier) = match &pair.gear_contact_node {
+        Some(n) => ("gear_contact_node", n),
+        None => ("gear_node", &pair.gear_node),
+    };
     let body = sys
         .fe_bodies
         .iter()
-        .find(|b| b.masters.iter().any(|m| m.name == pair.gear_node))
+        .find(|b| b.masters.iter().any(|m| &m.name == carrier))
         .ok_or_else(|| {
             Error::param(
-                format!("{what}.gear_node"),
-                format!("`{}` is not a master of an FE body", pair.gear_node),
+                format!("{what}.{key}"),
+                format!("`{carrier}` is not a master of an FE body"),
             )
         })?;
     loa_compliance(
         body,
         &model.supports,
-        &pair.gear_node,
+        carrier,
         &sys.meshes[pair_index].drive,
     )
 }

@@ -370,13 +370,32 @@ impl GearSystem {
                 line_of_action(x1, x2, &geom, p.pinion_rotation, Flank::Drive, p.right_hand);
             let coast =
                 line_of_action(x1, x2, &geom, p.pinion_rotation, Flank::Coast, p.right_hand);
+            // the nodes that carry the mesh: the gear nodes, or contact nodes of the
+            // same bodies (a master on the rim where the teeth load it)
+            let carrier = |name: &Option<String>, axis: usize, key: &str| -> Result<usize> {
+                let Some(name) = name else { return Ok(axis) };
+                let n = node(&st, name, &format!("{what}.{key}"))?;
+                if node_shaft[n] != node_shaft[axis] {
+                    return Err(Error::param(
+                        format!("{what}.{key}"),
+                        format!(
+                            "`{name}` is not on the body of `{}`: the contact node must move with the gear it loads",
+                            st.nodes[axis].name
+                        ),
+                    ));
+                }
+                Ok(n)
+            };
+            let m1 = carrier(&p.pinion_contact_node, n1, "pinion_contact_node")?;
+            let m2 = carrier(&p.gear_contact_node, n2, "gear_contact_node")?;
+            let (y1, y2) = (st.nodes[m1].position_m, st.nodes[m2].position_m);
             let c = drive.contact_point_m;
             let c1 = st.add_node(format!("{}.C1", p.name), c);
             let c2 = st.add_node(format!("{}.C2", p.name), c);
             node_shaft.push(node_shaft[n1]);
             node_shaft.push(node_shaft[n2]);
-            rbe_links.push((n1, c1, [c[0] - x1[0], c[1] - x1[1], c[2] - x1[2]]));
-            rbe_links.push((n2, c2, [c[0] - x2[0], c[1] - x2[1], c[2] - x2[2]]));
+            rbe_links.push((m1, c1, [c[0] - y1[0], c[1] - y1[1], c[2] - y1[2]]));
+            rbe_links.push((m2, c2, [c[0] - y2[0], c[1] - y2[1], c[2] - y2[2]]));
             let tvms = build_tvms(&p.tvms, &geom, &what, model.base_dir.as_deref())?;
             pair_data.push((
                 p.name.clone(),

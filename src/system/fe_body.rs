@@ -257,6 +257,11 @@ fn reduce_body_once(
             )
         })?;
         let mut ms = Master::on_set(&mesh, &m.name, &m.set, kind)?;
+        if let Some(sec) = m.sector {
+            let at = format!("{what}.masters[{i}].sector");
+            ms.nodes = sector_nodes(&mesh, &ms.nodes, sec, &at, &m.set)?;
+            ms.position_m = mesh.centroid(&ms.nodes);
+        }
         if let Some(p) = m.position_m {
             ms.position_m = p;
         }
@@ -273,4 +278,55 @@ fn reduce_body_once(
         t0,
     );
     Ok((red, summary))
+}
+
+/// The nodes of `set` (mesh node indices) whose polar angle about the mesh z axis lies
+/// within the sector; at least three (the coupling checks that they define a
+/// rotation).
+fn sector_nodes(
+    mesh: &Mesh,
+    set: &[usize],
+    sec: crate::system::model::SectorSpec,
+    at: &str,
+    set_name: &str,
+) -> Result<Vec<usize>> {
+    if !(sec.half_width_deg > 0.0 && sec.half_width_deg <= 180.0) {
+        return Err(Error::param(
+            format!("{at}.half_width_deg"),
+            format!("{} deg: must lie in (0, 180]", sec.half_width_deg),
+        ));
+    }
+    if !sec.centre_deg.is_finite() {
+        return Err(Error::param(format!("{at}.centre_deg"), "must be finite"));
+    }
+    let centre = sec.centre_deg.to_radians();
+    let half = sec.half_width_deg.to_radians();
+    let picked: Vec<usize> = set
+        .iter()
+        .copied()
+        .filter(|&n| {
+            let [x, y, _] = mesh.nodes[n];
+            if x == 0.0 && y == 0.0 {
+                return false;
+            }
+            // angle difference wrapped to (-pi, pi]
+            let d = (y.atan2(x) - centre + std::f64::consts::PI)
+                .rem_euclid(2.0 * std::f64::consts::PI)
+                - std::f64::consts::PI;
+            d.abs() <= half * (1.0 + 1e-12)
+        })
+        .collect();
+    if picked.len() < 3 {
+        return Err(Error::param(
+            at,
+            format!(
+                "{} of the {} nodes of `{set_name}` lie within {} deg of {} deg: a master needs at least 3; widen the sector",
+                picked.len(),
+                set.len(),
+                sec.half_width_deg,
+                sec.centre_deg
+            ),
+        ));
+    }
+    Ok(picked)
 }

@@ -117,8 +117,23 @@ pub struct FeMasterSpec {
     pub set: String,
     /// `rbe2` (rigid) or `rbe3` (load-distributing).
     pub coupling: String,
-    /// Position in mesh coordinates [m]; default: centroid of the set.
+    /// Position in mesh coordinates [m]; default: centroid of the (selected) nodes.
     pub position_m: Option<[f64; 3]>,
+    /// Only the nodes of `set` inside this angular sector about the mesh's z axis,
+    /// for a master where the teeth load the rim (the contact arc) instead of on the
+    /// whole circle; default: the whole set.
+    pub sector: Option<SectorSpec>,
+}
+
+/// An angular sector about the mesh z axis: polar angles `atan2(y, x)` within
+/// `half_width_deg` of `centre_deg` [deg] (mesh coordinates).
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SectorSpec {
+    /// Centre of the sector [deg] (180 for a gear whose pinion lies on its -x side).
+    pub centre_deg: f64,
+    /// Half width [deg], in (0, 180].
+    pub half_width_deg: f64,
 }
 
 fn default_mesh_unit() -> String {
@@ -305,6 +320,15 @@ pub struct GearPairSpec {
     pub pinion_node: String,
     /// Node of the driven gear.
     pub gear_node: String,
+    /// The node that carries the pinion side of the mesh (default `pinion_node`);
+    /// the pinion's axis stays that of `pinion_node`.
+    pub pinion_contact_node: Option<String>,
+    /// The node that carries the gear side of the mesh (default `gear_node`): a
+    /// master where the teeth load the gear body, for example an FE master on a
+    /// `sector` of the rim around the pitch point, instead of the gear node on the
+    /// axis. It must belong to the same body as `gear_node`, whose position gives
+    /// the gear's axis; the spring's arm runs from it to the pitch point.
+    pub gear_contact_node: Option<String>,
     /// Pinion teeth.
     pub pinion_teeth: u32,
     /// Gear teeth.
