@@ -261,3 +261,68 @@ fn a_rim_sector_master_carries_the_mesh_where_the_teeth_load_the_rim() {
         "{e}"
     );
 }
+
+/// Seed 004's own Rayleigh pair (beta 1.5e-8 s, no mesh damping) over the whole
+/// 1000 -> 10 000 rpm run-up (issue 21 item 1): with the gear body counted twice (the
+/// built-in table keeps the gear's Sainsot foundation term while the FE body holds
+/// the same body) the run-up diverges; with the gear's term left to the FE body
+/// (`models/seed004_pair_fe_gear.toml`) and the mesh on a +-5 deg rim master it stays
+/// bounded. Measured: DF max 5.2e4 (thick) / 2.8e15 (thin) against 8.46 / 6.17; the
+/// bounds below (above 100, below 10) sit far from both.
+#[test]
+fn the_papers_damping_runs_bounded_once_the_gear_body_is_counted_once() {
+    use gearflex::analysis::runup::run_modal;
+    use gearflex::system::model::{SEED004_FE_THICK_TOML, SEED004_TVMS_LINE};
+    let pair = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/models/seed004_pair_fe_gear.toml"
+    );
+    let df_max = |text: &str| {
+        let m = ModelFile::parse(text, "paper damping").unwrap();
+        let sys = GearSystem::build(&m).unwrap();
+        let (cfg, _) = gearflex::job::run_config(&m).unwrap();
+        assert_eq!(
+            (cfg.duration_s, cfg.dt_s, cfg.speed_end_rpm),
+            (5.0, 1e-5, 10000.0)
+        );
+        let o = run_modal(&sys, &cfg, None).unwrap();
+        let f: Vec<f64> = o.drive_force_n[0]
+            .iter()
+            .zip(&o.coast_force_n[0])
+            .map(|(d, c)| d - c)
+            .collect();
+        gearflex::signal::dynamic_factor::per_cycle(
+            &o.mesh_position[0],
+            &o.speed_rpm,
+            &f,
+            o.static_force_n[0],
+        )
+        .iter()
+        .fold(0.0f64, |m, c| m.max(c.dynamic_factor))
+    };
+    for (web, text) in [
+        ("thick", SEED004_FE_THICK_TOML),
+        ("thin", SEED004_FE_THIN_TOML),
+    ] {
+        let paper = text.replace("rayleigh_beta_s = 5e-6", "rayleigh_beta_s = 1.5e-8");
+        assert_ne!(paper, text);
+        let o2 = "  { name = \"O2\", set = \"base_circle\", coupling = \"rbe3\", position_m = [0.0, 0.0, 0.0] },";
+        let once = paper
+            .replace(
+                o2,
+                &format!("{o2}\n  {{ name = \"O2_rim\", set = \"rim_outer\", coupling = \"rbe3\", sector = {{ centre_deg = 180.0, half_width_deg = 5.0 }} }},"),
+            )
+            .replace("gear_node = \"O2\"", "gear_node = \"O2\"\ngear_contact_node = \"O2_rim\"")
+            .replace(
+                SEED004_TVMS_LINE,
+                &format!("tvms = {{ kind = \"potential_energy\", pair_file = \"{pair}\", torques_nm = [50.0, 250.0, 1000.0] }}"),
+            );
+        assert!(once.contains("gear_contact_node") && once.contains("seed004_pair_fe_gear"));
+        let (twice, counted_once) = (df_max(&paper), df_max(&once));
+        eprintln!(
+            "{web}: DF max {twice:.4e} with the gear body counted twice, {counted_once:.4} once"
+        );
+        assert!(twice > 100.0, "{web}: {twice}");
+        assert!(counted_once < 10.0, "{web}: {counted_once}");
+    }
+}

@@ -748,3 +748,66 @@ fn body_coupling_and_extended_contact_do_what_their_derivations_say() {
         .count();
     assert!(extended > single / 2, "{extended} of {single}");
 }
+
+/// `foundation = false` on a gear (its body is an FE body of the system that carries
+/// the mesh on its rim, issue 21 item 1): Sainsot's foundation term of that gear, and
+/// only it, leaves the tooth compliance; the body-rotation compliance keeps the
+/// pinion's annulus alone (the closed form by hand); the Sainsot extrapolation warning
+/// of that gear goes; the STE drops at every position. For the seed-004 gear on its
+/// 30 mm bore the term is large: the mean mesh stiffness at 250 N m rises from
+/// 4.59e8 to 7.92e8 N/m (measured), the share an FE gear body counts a second time
+/// when the table keeps it.
+#[test]
+fn a_gear_without_its_foundation_term_loses_exactly_that_term() {
+    use gearflex::tooth::compliance::tooth;
+    use gearflex::tooth::ste::body_rotation_compliance;
+    use gearflex::tooth::tables::warnings;
+    let pf = seed004_file();
+    let spec = pf.spec();
+    let mut nf_spec = spec.clone();
+    nf_spec.gear.foundation = false;
+    let (pair, nf) = (Pair::new(&spec).unwrap(), Pair::new(&nf_spec).unwrap());
+    let mat = pf.elastic().unwrap();
+    let (g, h) = (&pair.gears[1], &nf.gears[1]);
+    for k in 0..=10 {
+        let r = g.r_form + (g.r_a - g.r_form) * k as f64 / 10.0;
+        let (a, b) = (tooth(g, r, pair.b, mat), tooth(h, r, pair.b, mat));
+        assert!(a.foundation > 0.0 && b.foundation == 0.0);
+        assert_eq!((a.bending, a.shear, a.axial), (b.bending, b.shear, b.axial));
+        assert!((b.total() - (a.total() - a.foundation)).abs() < 1e-15 * a.total());
+        // the pinion keeps its term
+        let p = nf.gears[0].r_form + (nf.gears[0].r_a - nf.gears[0].r_form) * k as f64 / 10.0;
+        assert_eq!(
+            tooth(&pair.gears[0], p, pair.b, mat).foundation,
+            tooth(&nf.gears[0], p, pair.b, mat).foundation
+        );
+    }
+    let g_mod = 200e9 / 2.6;
+    let pinion = 23.43358473e-3f64.powi(2)
+        * (1.0 / 18e-3f64.powi(2) - 1.0 / 21.65625e-3f64.powi(2))
+        / (4.0 * PI * g_mod * 0.025);
+    let c0 = body_rotation_compliance(&nf, mat);
+    assert!((c0 / pinion - 1.0).abs() < 1e-8, "{c0:e} vs {pinion:e}");
+    let (wa, wb) = (warnings(&pair), warnings(&nf));
+    assert!(wa.iter().any(|w| w.starts_with("gear")), "{wa:?}");
+    assert!(
+        wb.iter().all(|w| !w.starts_with("gear")) && wb.len() + 1 == wa.len(),
+        "{wb:?}"
+    );
+    let o = SteOptions::for_pair(&pair);
+    let (ta, tb) = (
+        compute(&pair, mat, &[250.0], o).unwrap(),
+        compute(&nf, mat, &[250.0], o).unwrap(),
+    );
+    for p in 0..ta.ste_m[0].len() {
+        assert!(tb.ste_m[0][p] < ta.ste_m[0][p], "position {p}");
+    }
+    let mean_k = |t: &gearflex::tooth::ste::SteTable| {
+        t.k_n_per_m[0].iter().sum::<f64>() / t.k_n_per_m[0].len() as f64
+    };
+    eprintln!(
+        "mean mesh stiffness at 250 N m: {:.4e} N/m with the gear's foundation, {:.4e} without",
+        mean_k(&ta),
+        mean_k(&tb)
+    );
+}

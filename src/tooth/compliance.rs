@@ -160,7 +160,11 @@ pub fn tooth(gear: &Gear, r_c: f64, b: f64, mat: Elastic) -> ToothCompliance {
     let s_f = 2.0 * gear.r_f * theta_f;
     let u_f = d_c - h_c * am.tan() - gear.r_f;
     let ratio = u_f / s_f;
-    let kf = ca * ca / (e * b) * (l * ratio * ratio + m * ratio + p * (1.0 + q * am.tan().powi(2)));
+    let kf = if gear.foundation {
+        ca * ca / (e * b) * (l * ratio * ratio + m * ratio + p * (1.0 + q * am.tan().powi(2)))
+    } else {
+        0.0
+    };
     ToothCompliance {
         bending: kb,
         shear: ks,

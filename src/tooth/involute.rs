@@ -85,6 +85,16 @@ pub struct GearSpec {
     /// Rim inner (bore) radius r_int [m] for the fillet-foundation term
     /// (Sainsot 2004); default: root radius - 3 m_n.
     pub bore_radius_m: Option<f64>,
+    /// Sainsot's fillet-foundation term for this gear (default true). `false` when
+    /// the body below the teeth is an FE body of the system that carries the mesh on
+    /// its rim (`gear_contact_node`): that body then gives the foundation's
+    /// compliance, which the table would otherwise count a second time.
+    #[serde(default = "yes")]
+    pub foundation: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 fn one() -> f64 {
@@ -109,6 +119,7 @@ impl GearSpec {
             tip_relief_m: 0.0,
             tip_relief_length_m: 0.0,
             bore_radius_m: None,
+            foundation: true,
         }
     }
 }
@@ -153,6 +164,8 @@ pub struct Gear {
     pub r_form: f64,
     /// Rim inner radius for the fillet-foundation term [m].
     pub r_int: f64,
+    /// Whether the fillet-foundation term is counted ([`GearSpec::foundation`]).
+    pub foundation: bool,
     /// Tip relief amount [m] and length along the line of action [m].
     pub relief: (f64, f64),
     /// Tooth profile: radius [m] -> half-angle psi [rad] from the tooth centreline,
@@ -337,6 +350,7 @@ impl Pair {
                 r_f,
                 r_form,
                 r_int,
+                foundation: g.foundation,
                 relief: (g.tip_relief_m, g.tip_relief_length_m),
                 profile: vec![],
                 root_half_angle: 0.0,

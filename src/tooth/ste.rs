@@ -137,11 +137,13 @@ pub fn share_load(contacts: &mut [(f64, f64)], f: f64) -> (f64, usize) {
 /// Rigid-rotation compliance of both gear bodies along the line of action [m/N]:
 /// `sum r_b^2 (1/r_int^2 - 1/r_f^2) / (4 pi G b)`, `G = E / (2 (1 + nu))` (the
 /// torsion of an annulus held at its bore, the same in plane stress and plane
-/// strain); see [`SteOptions::body_coupling`].
+/// strain); see [`SteOptions::body_coupling`]. A gear without the foundation term
+/// ([`super::involute::GearSpec::foundation`] false) has none here either.
 pub fn body_rotation_compliance(pair: &Pair, mat: Elastic) -> f64 {
     let g = mat.e_pa / (2.0 * (1.0 + mat.nu));
     pair.gears
         .iter()
+        .filter(|r| r.foundation)
         .map(|r| {
             r.r_b.powi(2) * (1.0 / r.r_int.powi(2) - 1.0 / r.r_f.powi(2))
                 / (4.0 * std::f64::consts::PI * g * pair.b)

@@ -19,7 +19,7 @@
 //! [pinion]
 //! teeth = 19                     # + profile_shift, addendum_coeff, dedendum_coeff,
 //! [gear]                         #   root_fillet_coeff, tip_relief_m,
-//! teeth = 100                    #   tip_relief_length_m, bore_radius_m
+//! teeth = 100                    #   tip_relief_length_m, bore_radius_m, foundation
 //! ```
 
 use super::compliance::Elastic;
@@ -189,6 +189,7 @@ pub fn warnings(pair: &Pair) -> Vec<String> {
     ["pinion", "gear"]
         .iter()
         .zip(&pair.gears)
+        .filter(|(_, g)| g.foundation)
         .filter_map(|(w, g)| super::compliance::sainsot_warning(g, w))
         .collect()
 }
