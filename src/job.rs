@@ -249,7 +249,7 @@ pub fn run_job_full(model: &ModelFile, out_dir: &Path, progress: &Reporter) -> R
     // time histories
     let th = out_dir.join("time_history.csv");
     write_atomic(&th, |w| {
-        write!(w, "time_s,speed_rpm")?;
+        write!(w, "time,speed_rpm")?;
         for m in &sys.meshes {
             write!(
                 w,

@@ -58,14 +58,16 @@ fn short_run_writes_outputs_and_a_summary() {
     }
     let csv = std::fs::read_to_string(dir.join("o/time_history.csv")).unwrap();
     // the mesh-stiffness label, once a comment line of the CSV, is in run_info.json
-    // beside it; the CSV starts with its header row
+    // beside it; the CSV starts with its header row, whose time column is named
+    // `time` as in every other run's CSV (issue 19: one time column name; the unit,
+    // s, is in the `.csv.json` sidecar)
     let info: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("o/run_info.json")).unwrap())
             .unwrap();
     let label = info["meshes"][0]["mesh_stiffness"].as_str().unwrap();
     assert!(label.starts_with("potential-energy"), "{label}");
     assert!(
-        csv.starts_with("time_s,speed_rpm,mesh1_mesh_force_N"),
+        csv.starts_with("time,speed_rpm,mesh1_mesh_force_N"),
         "{}",
         &csv[..200.min(csv.len())]
     );

@@ -27,7 +27,7 @@ mod runs;
 pub use runs::ContactPath;
 
 /// The built-in models: the files under `models/`, by their stem.
-pub const BUILTIN: [(&str, &str); 12] = [
+pub const BUILTIN: [(&str, &str); 13] = [
     ("seed004", include_str!("../../models/seed004.toml")),
     (
         "seed004_fe_thick",
@@ -48,6 +48,10 @@ pub const BUILTIN: [(&str, &str); 12] = [
     (
         "seed004_pair_tip_relief",
         include_str!("../../models/seed004_pair_tip_relief.toml"),
+    ),
+    (
+        "seed004_pair_fe_gear",
+        include_str!("../../models/seed004_pair_fe_gear.toml"),
     ),
     (
         "seed001_space_drive",

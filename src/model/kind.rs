@@ -105,7 +105,9 @@ mod tests {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("models");
         let expect = |f: &str| match f {
             "parallel_train.toml" => ModelKind::Train,
-            "seed004_pair.toml" | "seed004_pair_tip_relief.toml" => ModelKind::Pair,
+            "seed004_pair.toml" | "seed004_pair_tip_relief.toml" | "seed004_pair_fe_gear.toml" => {
+                ModelKind::Pair
+            }
             "seed004.toml"
             | "seed004_fe_thick.toml"
             | "seed004_fe_thin.toml"

@@ -266,7 +266,7 @@ pub enum TvmsSpec {
     /// [`crate::tooth::ste`]).
     PotentialEnergy {
         /// Pair file with the full tooth geometry (relative to the model file, or
-        /// `builtin:seed004_pair`); default: standard gears (x = 0, h_a* = 1,
+        /// `builtin:seed004_pair`, `builtin:seed004_pair_fe_gear`); default: standard gears (x = 0, h_a* = 1,
         /// h_f* = 1.25, rho* = 0.38, steel) from this pair's teeth, module, angles and
         /// width.
         pair_file: Option<String>,

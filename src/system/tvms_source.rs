@@ -33,6 +33,11 @@ pub fn build_tvms(
                             crate::tooth::tables::SEED004_PAIR_TOML,
                             "<built-in seed004_pair.toml>",
                         )?
+                    } else if f == "builtin:seed004_pair_fe_gear" {
+                        PairFile::parse(
+                            crate::tooth::tables::SEED004_PAIR_FE_GEAR_TOML,
+                            "<built-in seed004_pair_fe_gear.toml>",
+                        )?
                     } else {
                         PairFile::load(&resolve(f))?
                     };

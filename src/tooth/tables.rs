@@ -35,6 +35,11 @@ use std::path::{Path, PathBuf};
 /// The seed-004 pair file (`models/seed004_pair.toml`), `builtin:seed004_pair`.
 pub const SEED004_PAIR_TOML: &str = include_str!("../../models/seed004_pair.toml");
 
+/// The seed-004 pair without the gear's foundation term, for a model whose gear body
+/// is an FE body that gives it (`models/seed004_pair_fe_gear.toml`),
+/// `builtin:seed004_pair_fe_gear`.
+pub const SEED004_PAIR_FE_GEAR_TOML: &str = include_str!("../../models/seed004_pair_fe_gear.toml");
+
 /// Contents of a pair file.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
