@@ -37,6 +37,8 @@ pub(crate) struct FlankSet {
     pub(crate) rate: Vec<f64>,
     /// Flank forces at n+1 [N] (>= 0).
     pub(crate) force: Vec<f64>,
+    /// Some flank is damped (fixed at [`FlankSet::new`]).
+    damped: bool,
     work: FlankWork,
 }
 
@@ -44,7 +46,9 @@ impl FlankSet {
     /// Flanks with these gaps [m] and dampings [N s/m], none active, no force.
     pub(crate) fn new(gap: Vec<f64>, cf: Vec<f64>) -> Self {
         let nf = gap.len();
+        let damped = cf.iter().any(|&c| c != 0.0);
         FlankSet {
+            damped,
             gap,
             cf,
             kf: vec![0.0; nf],
@@ -62,7 +66,7 @@ impl FlankSet {
 
     /// Whether some flank is damped (then [`FlankSet::solve`] takes the Newton path).
     pub(crate) fn damped(&self) -> bool {
-        self.cf.iter().any(|&c| c != 0.0)
+        self.damped
     }
 
     /// The contact solve of one step (`g` the Gram matrix `G_kl = g_k . S^-1 g_l`):
@@ -70,7 +74,7 @@ impl FlankSet {
     /// is damped. `false` if it did not converge.
     pub(crate) fn solve(&mut self, g: &[Vec<f64>], scheme: &Scheme, dt: f64) -> bool {
         let (bdt2, gdt, af) = (scheme.beta * dt * dt, scheme.gamma * dt, scheme.alpha_f);
-        if self.damped() {
+        if self.damped {
             solve_damped_flanks(self, g, bdt2, gdt, af)
         } else {
             let FlankSet {

@@ -126,21 +126,34 @@ pub fn run_reference(sys: &GearSystem, cfg: &RunConfig, steps: usize) -> Result<
         });
         let mut anew = a.clone();
         let (mut unew, mut vnew) = (vec![0.0; n], vec![0.0; n]);
+        // Newton from a_n: stop when the residual is at round-off of its largest term
+        // (one factorisation per step while no flank changes state, as the active-set
+        // reference had)
         for _ in 0..30 {
             cfg.scheme
                 .correct(dt, &us, &vs, &anew, &mut unew, &mut vnew);
             let f_law = law(&unew, &vnew, &kvals);
-            let mut tangent = s_lin.clone();
-            let mut res = matvec(&s_lin, &anew);
+            let sa = matvec(&s_lin, &anew);
+            let mut res = vec![0.0; n];
+            let mut scale = 0.0f64;
             for i in 0..n {
-                res[i] += fixed[i];
+                res[i] = sa[i] + fixed[i];
+                scale = scale.max(sa[i].abs()).max(fixed[i].abs());
             }
             for (k, fk) in f_law.iter().enumerate() {
                 if fk.force_n != 0.0 {
                     for i in 0..n {
-                        res[i] += (1.0 - af) * fk.force_n * gs[k][i];
+                        let t = (1.0 - af) * fk.force_n * gs[k][i];
+                        res[i] += t;
+                        scale = scale.max(t.abs());
                     }
                 }
+            }
+            if res.iter().all(|r| r.abs() <= 1e-11 * scale) {
+                break;
+            }
+            let mut tangent = s_lin.clone();
+            for (k, fk) in f_law.iter().enumerate() {
                 let w = (1.0 - af)
                     * (fk.d_delta_n_per_m * beta * dt * dt + fk.d_rate_n_s_per_m * gamma * dt);
                 if w != 0.0 {
@@ -148,15 +161,8 @@ pub fn run_reference(sys: &GearSystem, cfg: &RunConfig, steps: usize) -> Result<
                 }
             }
             let da = lu_solve(&tangent, &res);
-            let mut change: f64 = 0.0;
-            let mut size: f64 = 0.0;
             for i in 0..n {
                 anew[i] -= da[i];
-                change = change.max(da[i].abs());
-                size = size.max(anew[i].abs());
-            }
-            if change <= 1e-13 * size.max(1e-30) {
-                break;
             }
         }
         cfg.scheme
