@@ -96,12 +96,15 @@ impl FlankSet {
     /// `F_drive r_b1` [N m] they give; `true` if some mesh is fully separated.
     pub(crate) fn forces(&mut self, rb1: &[f64], torque: &mut [f64]) -> bool {
         for k in 0..self.force.len() {
-            self.force[k] = if self.active[k] {
+            self.force[k] = if !self.active[k] {
+                0.0
+            } else if self.damped {
                 let d = self.defl[k];
                 let (p, s) = if d > 0.0 { (d, 1.0) } else { (0.0, 0.0) };
                 contact_force(p, s, self.rate[k], self.kf[k], self.cf[k]).force_n
             } else {
-                0.0
+                // the law without damping: k p, as `contact_force` gives it with c = 0
+                self.kf[k] * self.defl[k].max(0.0)
             };
         }
         let mut separated = false;
