@@ -192,6 +192,21 @@ fn mesh_damping_gives_the_frequency_response_of_the_damped_system() {
         w[im] / (2.0 * PI),
         share[im]
     );
+    // GearSystem::mesh_mode (faer eigen solver) against these nalgebra modes: the same
+    // mode, its mesh share, its Rayleigh ratio phi^T (alpha M + beta K_s) phi / (2 w)
+    // and, with the mesh damping set for 2 %, its mesh ratio
+    let n = probe.ndof();
+    let ks = DMatrix::from_fn(n, n, |i, j| probe.stiffness[(i, j)]);
+    let mm = DMatrix::from_fn(n, n, |i, j| probe.mass[(i, j)]);
+    let rayleigh = (probe.rayleigh_alpha_per_s * phi[im].dot(&(&mm * &phi[im]))
+        + probe.rayleigh_beta_s * phi[im].dot(&(&ks * &phi[im])))
+        / (2.0 * w[im]);
+    let mode = sinusoidal_mesh(k0, eps, c_mesh).mesh_mode().unwrap();
+    eprintln!("GearSystem::mesh_mode: {mode:?}, nalgebra Rayleigh ratio {rayleigh:.4e}");
+    assert!((mode.frequency_hz / (w[im] / (2.0 * PI)) - 1.0).abs() < 1e-9);
+    assert!((mode.mesh_energy_share / share[im] - 1.0).abs() < 1e-6);
+    assert!((mode.rayleigh_damping_ratio / rayleigh - 1.0).abs() < 1e-6);
+    assert!((mode.mesh_damping_ratio / 0.02 - 1.0).abs() < 1e-6);
     for (c, ratio) in [(0.0, 1.0), (c_mesh, 1.0), (c_mesh, 0.7)] {
         let sys = sinusoidal_mesh(k0, eps, c);
         let wf = ratio * w[im];

@@ -5,7 +5,7 @@
 //! after it, and the flank forces.
 
 use crate::integrate::newmark::Scheme;
-use crate::parts::gear_mesh::contact_force;
+use crate::parts::gear_mesh::{contact_force, penetration};
 
 /// The flanks of a run (drive then coast flank of each mesh) and everything a step
 /// needs of them, sized once per run so that a step allocates nothing. The runner
@@ -100,7 +100,7 @@ impl FlankSet {
                 0.0
             } else if self.damped {
                 let d = self.defl[k];
-                let (p, s) = if d > 0.0 { (d, 1.0) } else { (0.0, 0.0) };
+                let (p, s) = penetration(d, f64::INFINITY);
                 contact_force(p, s, self.rate[k], self.kf[k], self.cf[k]).force_n
             } else {
                 // the law without damping: k p, as `contact_force` gives it with c = 0
@@ -319,7 +319,7 @@ fn damped_residual(
         let psi_a = psi_y[k] - g[k].iter().zip(x).map(|(a, b)| a * b).sum::<f64>();
         let d = psi_us[k] + bdt2 * psi_a - gap[k];
         let r = psi_vs[k] + gdt * psi_a;
-        let (p, s) = if d > 0.0 { (d, 1.0) } else { (0.0, 0.0) };
+        let (p, s) = penetration(d, f64::INFINITY);
         let f = contact_force(p, s, r, kf[k], cf[k]);
         defl[k] = d;
         rate[k] = r;

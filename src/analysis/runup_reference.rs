@@ -20,7 +20,7 @@ use super::runup::{
 use crate::error::Result;
 use crate::integrate::newmark::Scheme;
 use crate::linalg::{dot, lu_solve, matvec, Matrix};
-use crate::parts::gear_mesh::{contact_force, MeshForce};
+use crate::parts::gear_mesh::{contact_force, penetration, MeshForce};
 use crate::system::builder::GearSystem;
 
 /// Reference solver in physical coordinates that builds and factorises the effective
@@ -71,7 +71,7 @@ pub fn run_reference(sys: &GearSystem, cfg: &RunConfig, steps: usize) -> Result<
             .enumerate()
             .map(|(k, f)| {
                 let d = dot(gs[k], u) - f.gap;
-                let (p, s) = if d > 0.0 { (d, 1.0) } else { (0.0, 0.0) };
+                let (p, s) = penetration(d, f64::INFINITY);
                 contact_force(
                     p,
                     s,
