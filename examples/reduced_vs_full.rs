@@ -24,7 +24,9 @@ use gearflex::analysis::runup::{run_modal, RunOutput};
 use gearflex::analysis::sparse_runup::run_sparse;
 use gearflex::system::builder::GearSystem;
 use gearflex::system::full_body::full_system;
-use gearflex::system::model::{ModelFile, SEED004_FE_THIN_TOML};
+use gearflex::system::model::{
+    ModelFile, SEED004_FE_THIN_TOML, SEED004_FE_TVMS_LINE, SEED004_TVMS_LINE,
+};
 use std::fmt::Write as _;
 use std::time::Instant;
 
@@ -172,7 +174,13 @@ fn main() -> Result<(), gearflex::error::Error> {
     let mut err_series: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
     let mut csv = String::from("window,model,dofs,setup_s,time_per_step_s,peak_rss_mib,mesh_force_rms_err_vs_static,mesh_force_rms_err,mesh_force_peak_err,bearing_force_rms_err,bearing_force_peak_err,df_max,df_max_full,f1_hz,freq_err_max,freq_missed\n");
     for (wname, n0, n1) in windows {
+        // Rayleigh beta 5e-6 s and the full pair table, the inputs the tables in
+        // docs/reduced_vs_full.md were measured with: with the built-in model's own
+        // (seed 004's) damping the run-up is chaotic (tests/sparse_runup.rs), and two
+        // models compared step by step must be compared where round-off does not grow
         let text = SEED004_FE_THIN_TOML
+            .replace("rayleigh_beta_s = 1.5e-8", "rayleigh_beta_s = 5e-6")
+            .replace(SEED004_FE_TVMS_LINE, SEED004_TVMS_LINE)
             .replace("duration_s = 5.0", &format!("duration_s = {duration}"))
             .replace(
                 "speed_start_rpm = 1000.0",

@@ -119,7 +119,7 @@ fn with_contact_master(text: &str, master: &str, k: f64) -> String {
         .replace(o2, &format!("{o2}\n  {{ name = \"O2_rim\", {master} }},"))
         .replace("gear_node = \"O2\"", "gear_node = \"O2\"\ngear_contact_node = \"O2_rim\"")
         .replace(
-            gearflex::system::model::SEED004_TVMS_LINE,
+            gearflex::system::model::SEED004_FE_TVMS_LINE,
             &format!("tvms = {{ kind = \"constant\", stiffness_n_per_m = {k:e} }}"),
         )
         .replace(
@@ -130,7 +130,11 @@ fn with_contact_master(text: &str, master: &str, k: f64) -> String {
             "inner_diameter_m = 0.0, material = \"steel\" }]",
             "inner_diameter_m = 0.0, material = \"stiff\" }]",
         );
-    assert!(t.contains("gear_contact_node") && t.contains("material = \"stiff\""));
+    assert!(
+        t.contains("gear_contact_node")
+            && t.contains("material = \"stiff\"")
+            && t.contains("kind = \"constant\"")
+    );
     t
 }
 
@@ -272,11 +276,7 @@ fn a_rim_sector_master_carries_the_mesh_where_the_teeth_load_the_rim() {
 #[test]
 fn the_papers_damping_runs_bounded_once_the_gear_body_is_counted_once() {
     use gearflex::analysis::runup::run_modal;
-    use gearflex::system::model::{SEED004_FE_THICK_TOML, SEED004_TVMS_LINE};
-    let pair = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/models/seed004_pair_fe_gear.toml"
-    );
+    use gearflex::system::model::{SEED004_FE_THICK_TOML, SEED004_FE_TVMS_LINE, SEED004_TVMS_LINE};
     let df_max = |text: &str| {
         let m = ModelFile::parse(text, "paper damping").unwrap();
         let sys = GearSystem::build(&m).unwrap();
@@ -304,19 +304,18 @@ fn the_papers_damping_runs_bounded_once_the_gear_body_is_counted_once() {
         ("thick", SEED004_FE_THICK_TOML),
         ("thin", SEED004_FE_THIN_TOML),
     ] {
-        let paper = text.replace("rayleigh_beta_s = 5e-6", "rayleigh_beta_s = 1.5e-8");
+        // the built-in FE models carry the paper's damping and the table without
+        // the gear's foundation term; `paper` puts the full table back
+        assert!(text.contains("rayleigh_beta_s = 1.5e-8") && text.contains(SEED004_FE_TVMS_LINE));
+        let paper = text.replace(SEED004_FE_TVMS_LINE, SEED004_TVMS_LINE);
         assert_ne!(paper, text);
         let o2 = "  { name = \"O2\", set = \"base_circle\", coupling = \"rbe3\", position_m = [0.0, 0.0, 0.0] },";
-        let once = paper
+        let once = text
             .replace(
                 o2,
                 &format!("{o2}\n  {{ name = \"O2_rim\", set = \"rim_outer\", coupling = \"rbe3\", sector = {{ centre_deg = 180.0, half_width_deg = 5.0 }} }},"),
             )
-            .replace("gear_node = \"O2\"", "gear_node = \"O2\"\ngear_contact_node = \"O2_rim\"")
-            .replace(
-                SEED004_TVMS_LINE,
-                &format!("tvms = {{ kind = \"potential_energy\", pair_file = \"{pair}\", torques_nm = [50.0, 250.0, 1000.0] }}"),
-            );
+            .replace("gear_node = \"O2\"", "gear_node = \"O2\"\ngear_contact_node = \"O2_rim\"");
         assert!(once.contains("gear_contact_node") && once.contains("seed004_pair_fe_gear"));
         let (twice, counted_once) = (df_max(&paper), df_max(&once));
         eprintln!(

@@ -368,7 +368,7 @@ fn system_te_with_an_fe_body_equals_the_pair_ste_including_the_body() {
         for &ip in &probe_positions {
             let k = teeth.k_n_per_m[0][ip];
             let t = text.replace(
-                "tvms = { kind = \"potential_energy\", pair_file = \"builtin:seed004_pair\", torques_nm = [50.0, 250.0, 1000.0] }",
+                gearflex::system::model::SEED004_FE_TVMS_LINE,
                 &format!("tvms = {{ kind = \"constant\", stiffness_n_per_m = {k:e} }}"),
             );
             assert_ne!(t, text);

@@ -4,6 +4,12 @@ built-in gear-body mesh the model uses. Both run the 1000 -> 10000 rpm run-up; t
 table compares the largest dynamic mesh force, the dynamic factor and its speed, and
 the pinion-shaft torque.
 
+With the built-in models' own damping (seed 004's Rayleigh pair) the run-ups lose
+contact and are chaotic (docs/runup.md, "Chaos"): each variant's numbers are one
+sample, and their ratio can fall on either side of 1. The Rust main job
+(`cargo run --release --example web_flexibility`) compares the webs on a round-off
+ensemble; this example shows the sweep machinery.
+
     python web_study.py            # full 5 s run-ups
     python web_study.py --quick    # 0.1 s run-ups
     python web_study.py --dask 2   # on a LocalCluster of 2 workers

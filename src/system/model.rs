@@ -523,5 +523,10 @@ pub const SEED004_FE_THIN_TOML: &str = include_str!("../../models/seed004_fe_thi
 /// The mesh-stiffness line of [`SEED004_TOML`] (tests swap it for other kinds).
 pub const SEED004_TVMS_LINE: &str = "tvms = { kind = \"potential_energy\", pair_file = \"builtin:seed004_pair\", torques_nm = [50.0, 250.0, 1000.0] }";
 
+/// The mesh-stiffness line of [`SEED004_FE_THICK_TOML`] and [`SEED004_FE_THIN_TOML`]:
+/// the pair without the gear's foundation term (`models/seed004_pair_fe_gear.toml`),
+/// because the FE body holds the gear's body (tests swap it for other kinds).
+pub const SEED004_FE_TVMS_LINE: &str = "tvms = { kind = \"potential_energy\", pair_file = \"builtin:seed004_pair_fe_gear\", torques_nm = [50.0, 250.0, 1000.0] }";
+
 /// The built-in default model: the seed-004 pair (thick web as rigid discs).
 pub const SEED004_TOML: &str = include_str!("../../models/seed004.toml");

@@ -4,12 +4,15 @@
 
 use crate::error::{Error, Result};
 use crate::job::{run_job_full, JobResult};
-use crate::signal::orders::{peak_to_peak_by_bin, track};
 use crate::signal::plot::{campbell_plot, points_plot, NaturalSet};
-use crate::signal::stft::stft;
 use crate::system::model::{ModelFile, SEED004_FE_THICK_TOML, SEED004_FE_THIN_TOML};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+
+pub mod ensemble;
+
+/// Members of the round-off ensemble the web study runs per web by default.
+pub const DEFAULT_MEMBERS: usize = 16;
 
 /// One web variant's numbers.
 #[derive(Debug, Clone)]
@@ -49,6 +52,9 @@ pub struct WebNumbers {
 pub struct WebFlexibility {
     /// Thick then thin.
     pub cases: Vec<WebNumbers>,
+    /// Thick then thin: the round-off ensemble of each run-up
+    /// ([`ensemble::ensemble`]; member 0 is the run in `cases`).
+    pub ensembles: Vec<ensemble::Ensemble>,
     /// Text report (also written to `report.txt`).
     pub report: String,
     /// Files written.
@@ -88,6 +94,27 @@ pub fn web_flexibility_with(
     changes: &[(String, toml::Value)],
     progress: &crate::io::Reporter,
 ) -> Result<WebFlexibility> {
+    web_flexibility_ensemble(out, duration_s, changes, DEFAULT_MEMBERS, progress)
+}
+
+/// [`web_flexibility_with`] with `members` run-ups per web in the round-off ensemble
+/// ([`ensemble`]: member `i` with the pinion torque times `1 + i 1e-9`; 1 runs the
+/// model alone). The
+/// report says whether the run-up is deterministic and, if it is not, compares the
+/// webs by their ensemble means.
+pub fn web_flexibility_ensemble(
+    out: &Path,
+    duration_s: Option<f64>,
+    changes: &[(String, toml::Value)],
+    members: usize,
+    progress: &crate::io::Reporter,
+) -> Result<WebFlexibility> {
+    if members == 0 {
+        return Err(Error::param(
+            "members",
+            "the ensemble needs at least one run-up (1 = the model alone)",
+        ));
+    }
     if let Some(d) = duration_s {
         if !(d.is_finite() && d > 0.0) {
             return Err(Error::param(
@@ -135,54 +162,26 @@ pub fn web_flexibility_with(
     );
     let slope = z1 / 60.0; // mesh frequency per rpm [Hz/rpm]
     let fmax = 4.2 * slope * rpm_range.1;
-    let bins = 90;
     let mut cases = Vec::new();
     let mut torque_ptp = Vec::new();
     let mut radial_ptp = Vec::new();
     let mut dfs = Vec::new();
     let mut h4 = Vec::new();
+    let mut ensembles = Vec::new();
     for (web, r) in &results {
         let ti = probe_index(r, "pinion_torque_Nm")?;
         let bi = probe_index(r, "B1_1_radial_force_N")?;
         let o = &r.output;
-        let tp = peak_to_peak_by_bin(&o.speed_rpm, &o.probes[ti], bins);
-        let rp = peak_to_peak_by_bin(&o.speed_rpm, &o.probes[bi], bins);
-        let stats = |v: &[(f64, f64)]| {
-            let mx = v.iter().fold(0.0f64, |m, p| m.max(p.1));
-            let mean = v.iter().map(|p| p.1).sum::<f64>() / v.len().max(1) as f64;
-            (mx, mean)
-        };
-        let (tmax, tmean) = stats(&tp);
-        let (rmax, rmean) = stats(&rp);
-        // order tracking of the torque
-        let dt = cfg.dt_s;
-        let nwin = ((0.04 / dt) as usize)
-            .next_power_of_two()
-            .clamp(256, 1 << 16);
-        let spec = stft(&o.probes[ti], dt, nwin, (nwin / 4).max(1));
-        let mut peaks = Vec::new();
-        let mut h4_track = Vec::new();
-        for k in 1..=4 {
-            let tr = track(
-                &spec,
-                |t| k as f64 * z1 * cfg.speed_rad_s(t) / (2.0 * std::f64::consts::PI),
-                2,
-            );
-            let pk = tr.iter().fold((0.0f64, 0.0f64), |(a, s), &(t, _, amp)| {
-                if amp > a {
-                    (amp, cfg.speed_rad_s(t) * 30.0 / std::f64::consts::PI)
-                } else {
-                    (a, s)
-                }
-            });
-            peaks.push(pk);
-            if k == 4 {
-                h4_track = tr
-                    .iter()
-                    .map(|&(t, _, a)| (cfg.speed_rad_s(t) * 30.0 / std::f64::consts::PI, a))
-                    .collect();
-            }
-        }
+        let an = ensemble::analyse(o, &r.config, ti, bi, z1);
+        let [tmax, tmean, rmax, rmean, _, _] = an.figures.values;
+        ensembles.push(ensemble::ensemble(
+            &r.system,
+            &r.config,
+            an.figures,
+            members,
+            (ti, bi, z1),
+            (&format!("{web} web: round-off ensemble"), progress),
+        )?);
         let natural_hz = r.system.natural_frequencies_hz()?;
         let crossings_h4: Vec<(f64, f64)> = natural_hz
             .iter()
@@ -199,7 +198,7 @@ pub fn web_flexibility_with(
             radial_ptp_max_n: rmax,
             radial_ptp_mean_n: rmean,
             df_max: (r.summary.df_max, r.summary.df_max_rpm),
-            harmonic_peaks: peaks,
+            harmonic_peaks: an.harmonic_peaks,
             crossings_h4,
             reduction: fe
                 .map(|b| (b.mesh_dofs, b.reduced_dofs, b.reduce_wall_s))
@@ -213,24 +212,10 @@ pub fn web_flexibility_with(
             ),
             separated_fraction: o.separated_steps as f64 / (o.time_s.len().max(2) - 1) as f64,
         });
-        torque_ptp.push(tp);
-        radial_ptp.push(rp);
-        dfs.push(
-            crate::signal::dynamic_factor::per_cycle(
-                &o.mesh_position[0],
-                &o.speed_rpm,
-                &o.drive_force_n[0]
-                    .iter()
-                    .zip(&o.coast_force_n[0])
-                    .map(|(d, c)| d - c)
-                    .collect::<Vec<_>>(),
-                o.static_force_n[0],
-            )
-            .iter()
-            .map(|c| (c.speed_rpm, c.dynamic_factor))
-            .collect::<Vec<_>>(),
-        );
-        h4.push(h4_track);
+        torque_ptp.push(an.torque_ptp);
+        radial_ptp.push(an.radial_ptp);
+        dfs.push(an.dynamic_factor);
+        h4.push(an.h4_track);
     }
     // plots
     let plot = |name: &str, f: &dyn Fn(&Path) -> Result<()>| -> Result<PathBuf> {
@@ -314,19 +299,26 @@ pub fn web_flexibility_with(
         crate::io::write_text_atomic(&nf, &s)?;
     }
     files.push(nf);
-    let mut report = report_text(&cases, fmax, rpm_range, &m0.tvms.label);
+    let mut report = report_text(&cases, &ensembles, fmax, rpm_range, &m0.tvms.label);
     report.push_str(&coupling_text()?);
     let rp = out.join("report.txt");
     crate::io::write_text_atomic(&rp, &report)?;
     files.push(rp);
     Ok(WebFlexibility {
         cases,
+        ensembles,
         report,
         files,
     })
 }
 
-fn report_text(c: &[WebNumbers], fmax: f64, rpm: (f64, f64), tvms: &str) -> String {
+fn report_text(
+    c: &[WebNumbers],
+    ens: &[ensemble::Ensemble],
+    fmax: f64,
+    rpm: (f64, f64),
+    tvms: &str,
+) -> String {
     let (a, b) = (&c[0], &c[1]);
     let mut s = String::new();
     let _ = writeln!(
@@ -453,23 +445,70 @@ fn report_text(c: &[WebNumbers], fmax: f64, rpm: (f64, f64), tvms: &str) -> Stri
         cross(a),
         cross(b)
     );
-    let _ = writeln!(s, "\nseed 004 expects the thin web to show higher oscillation of torque and bearing force and a mode crossing the 4th mesh harmonic more strongly:");
-    let verdict = |name: &str, x: f64, y: f64| {
-        let r = y / x;
-        let v = if r > 1.05 {
+    let n_members = ens[0].members.len();
+    let chaotic = !ens.iter().all(|e| e.deterministic());
+    if n_members > 1 && !chaotic {
+        let _ = writeln!(
+            s,
+            "\nround-off ensemble: {n_members} run-ups per web, their pinion torque 1e-9 apart, give the same figures to 1e-4: the run-up is deterministic and the numbers above stand."
+        );
+    } else if chaotic {
+        let _ = writeln!(
+            s,
+            "\nround-off ensemble: {n_members} run-ups per web, their pinion torque 1e-9 apart, give DIFFERENT figures: the run-up is chaotic (contact is lost and regained), so each number above is one sample. Ensemble means +- standard error, and the range of the single runs:"
+        );
+        let _ = writeln!(
+            s,
+            "{:<44} {:>18} {:>18} {:>14} {:>19} {:>19}",
+            "quantity", "thick", "thin", "thin/thick", "thick runs", "thin runs"
+        );
+        for (q, name) in ensemble::FIGURE_NAMES.iter().enumerate() {
+            let ((ma, sa), (mb, sb)) = (ens[0].mean_sd(q), ens[1].mean_sd(q));
+            let rn = (n_members as f64).sqrt();
+            let (r, se) = ensemble::ratio_of_means(&ens[0], &ens[1], q);
+            let (ra, rb) = (ens[0].range(q), ens[1].range(q));
+            let _ = writeln!(
+                s,
+                "{:<44} {:>18} {:>18} {:>14} {:>19} {:>19}",
+                name,
+                format!("{} +- {}", sig(ma), sig(sa / rn)),
+                format!("{} +- {}", sig(mb), sig(sb / rn)),
+                format!("{r:.3} +- {se:.3}"),
+                format!("{} - {}", sig(ra.0), sig(ra.1)),
+                format!("{} - {}", sig(rb.0), sig(rb.1)),
+            );
+        }
+    }
+    let _ = writeln!(s, "\nseed 004 expects the thin web to show higher oscillation of torque and bearing force and a mode crossing the 4th mesh harmonic more strongly{}:",
+        if chaotic { " (read from the ensemble means: a difference counts when it exceeds 5 % and two standard errors)" } else { "" });
+    // (ratio, its standard error: 0 for a deterministic run)
+    let verdict = |name: &str, q: usize, x: f64, y: f64| {
+        let (r, se) = if chaotic {
+            ensemble::ratio_of_means(&ens[0], &ens[1], q)
+        } else {
+            (y / x, 0.0)
+        };
+        let v = if r > 1.05 && r - 2.0 * se > 1.0 {
             "thin higher, as seed 004 expects"
-        } else if r < 0.95 {
+        } else if r < 0.95 && r + 2.0 * se < 1.0 {
             "thin LOWER: not what seed 004 reports"
+        } else if chaotic {
+            "no difference beyond 5 % and the ensemble's scatter: not the contrast seed 004 reports"
         } else {
             "no clear difference (within 5 %): not the contrast seed 004 reports"
         };
-        format!("  {name}: thin/thick = {r:.3} ({v})")
+        if chaotic {
+            format!("  {name}: thin/thick = {r:.3} +- {se:.3} ({v})")
+        } else {
+            format!("  {name}: thin/thick = {r:.3} ({v})")
+        }
     };
     let _ = writeln!(
         s,
         "{}",
         verdict(
             "torque p-p (mean)",
+            1,
             a.torque_ptp_mean_nm,
             b.torque_ptp_mean_nm
         )
@@ -479,6 +518,7 @@ fn report_text(c: &[WebNumbers], fmax: f64, rpm: (f64, f64), tvms: &str) -> Stri
         "{}",
         verdict(
             "radial force p-p (mean)",
+            3,
             a.radial_ptp_mean_n,
             b.radial_ptp_mean_n
         )
@@ -488,11 +528,21 @@ fn report_text(c: &[WebNumbers], fmax: f64, rpm: (f64, f64), tvms: &str) -> Stri
         "{}",
         verdict(
             "4th-harmonic torque peak",
+            5,
             a.harmonic_peaks[3].0,
             b.harmonic_peaks[3].0
         )
     );
     s
+}
+
+/// `x` rounded to four significant digits, for a table cell.
+fn sig(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let d = (3 - x.abs().log10().floor() as i32).max(0) as usize;
+    format!("{x:.d$}")
 }
 
 /// Stiffness of the gear node O2 against clamped bearings B2_1, B2_2 when O2 is
