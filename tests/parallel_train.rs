@@ -396,3 +396,78 @@ fn bad_trains_are_refused_with_the_culprit_named() {
     );
     assert!(e.err().unwrap().to_string().contains("dt_s"));
 }
+
+/// A train mesh that gives no stiffness carries the potential-energy table of its
+/// standard spur teeth (since 2026-12-24; the ISO 6336 stand-in before). Checked
+/// against ISO 6336-1's closed-form mean mesh stiffness `c_gamma_alpha b` of the same
+/// gears (an independent formula) with `C_M = 1`: the theoretical stiffness of solid
+/// gears, which is what a potential-energy model computes (ISO's `C_M = 0.8` is its
+/// correction towards measured gears; against `c'` with it the gaps are +17 to +22 %,
+/// the bound below was set before that was measured). Every mesh within 15 %
+/// (measured -2.8 to -6.5 %), the table varying over the mesh cycle (single and
+/// double contact) and the same at 0.1x and 10x the torque it was computed at (the
+/// STE of unrelieved teeth is linear in the torque).
+#[test]
+fn train_meshes_carry_the_potential_energy_stiffness_of_their_teeth() {
+    use gearflex::tooth::involute::{GearSpec, PairSpec};
+    use gearflex::tooth::iso6336::Iso6336Pair;
+    let spec = TrainSpec::builtin();
+    assert!(spec
+        .meshes
+        .iter()
+        .all(|m| m.mean_stiffness_n_per_m.is_none()));
+    let train = Train::new(&spec).unwrap();
+    let mut gaps = vec![];
+    for (j, m) in train.meshes.iter().enumerate() {
+        assert_eq!((m.teeth[0], m.teeth[1]), TEETH[j]);
+        assert!(
+            m.table.label.starts_with("potential-energy"),
+            "{}",
+            m.table.label
+        );
+        let gear = |i: usize| {
+            let name = [&spec.meshes[j].driver, &spec.meshes[j].driven][i];
+            spec.gears.iter().find(|g| &g.name == name).unwrap()
+        };
+        let b = gear(0).face_width_m.min(gear(1).face_width_m);
+        let iso = Iso6336Pair::new(
+            &PairSpec {
+                module_m: gear(0).module_m,
+                pressure_angle_deg: gear(0).pressure_angle_deg,
+                helix_angle_deg: 0.0,
+                face_width_m: b,
+                centre_distance_m: None,
+                pinion: GearSpec::standard(m.teeth[0]),
+                gear: GearSpec::standard(m.teeth[1]),
+            },
+            [None, None],
+            None,
+        )
+        .unwrap();
+        let c_m = iso.factors().c_m;
+        assert_eq!(c_m, 0.8);
+        let iso_theoretical = iso.mean_mesh_stiffness_n_per_m() / c_m;
+        let t = 1.0e5 * b * m.base_radii_m[0];
+        let pe = m.table.mean_stiffness(t);
+        eprintln!(
+            "{}: potential energy {pe:.4e} N/m, ISO 6336 with C_M = 1 {iso_theoretical:.4e} N/m ({:+.1} %; {:+.1} % against C_M = 0.8)",
+            m.name,
+            100.0 * (pe / iso_theoretical - 1.0),
+            100.0 * (pe / (c_m * iso_theoretical) - 1.0)
+        );
+        gaps.push((m.name.clone(), pe / iso_theoretical - 1.0));
+        let ks: Vec<f64> = (0..50)
+            .map(|i| m.table.stiffness(i as f64 / 50.0, t))
+            .collect();
+        let (lo, hi) = ks
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(a, b), &k| (a.min(k), b.max(k)));
+        assert!(hi > 1.2 * lo, "{}: {lo} .. {hi}", m.name);
+        for f in [0.1, 10.0] {
+            assert!((m.table.mean_stiffness(f * t) / pe - 1.0).abs() < 1e-12);
+        }
+    }
+    for (name, gap) in &gaps {
+        assert!(gap.abs() < 0.15, "{name}: {gap:+.3}");
+    }
+}

@@ -23,8 +23,9 @@
 //! Supports: each shaft's bearing stiffness in series with the housing's bore
 //! stiffness, `k = k_b k_g / (k_b + k_g)` (seed 002 Eq. 5), in x and y.
 //! Motor: a linear torque-speed line through the rated point and the synchronous
-//! speed (the stable branch of an induction motor). Mesh stiffness: the ISO 6336
-//! stand-in square wave ([`crate::tooth::iso6336::standin_table`]) or a constant.
+//! speed (the stable branch of an induction motor). Mesh stiffness: the
+//! potential-energy table of the gears' standard spur teeth (the ISO 6336 stand-in
+//! square wave before 2026-12-24) or a constant.
 //!
 //! ```
 //! use gearflex::train::{Train, TrainSpec, simplify::SimplifyOptions, compare};
@@ -400,7 +401,7 @@ impl Train {
                     positive(k, &format!("{p}.mean_stiffness_n_per_m"))?;
                     TvmsTable::constant(k)
                 }
-                None => crate::tooth::iso6336::standin_table(&geom, 200),
+                None => potential_energy_table(&geom, &p)?,
             };
             let rb = geom.base_radii_m();
             let sense = shafts[i].sense;
@@ -670,4 +671,29 @@ impl Model {
     pub fn theta_dof(&self, body: usize) -> usize {
         3 + 3 * body
     }
+}
+
+/// The potential-energy mesh stiffness of a train mesh's standard spur teeth
+/// (`tooth::tables::standard_pair_file`: Yang & Sun / Sainsot, steel, no relief; the
+/// same model as `gearflex ste`), computed at a line load of 100 N/mm. Without profile
+/// relief or extended contact the static transmission error is linear in the torque
+/// (`tests/tooth_contact.rs`, `ste_is_linear_in_torque_without_relief_and_not_with_it`),
+/// so one torque row holds at every load.
+fn potential_energy_table(geom: &PairGeometry, what: &str) -> Result<TvmsTable> {
+    let pf = crate::tooth::tables::standard_pair_file(
+        geom.z1,
+        geom.z2,
+        geom.module_m,
+        geom.pressure_angle_rad.to_degrees(),
+        0.0,
+        geom.face_width_m,
+    );
+    let torque_nm = 1.0e5 * geom.face_width_m * geom.base_radii_m()[0];
+    let (_, t) = pf
+        .compute(&[torque_nm])
+        .map_err(|e| Error::param(what, format!("tooth contact: {e}")))?;
+    t.tvms(format!(
+        "potential-energy TVMS ({what}: eps_alpha = {:.3}, at {torque_nm:.0} N m)",
+        t.contact_ratio
+    ))
 }

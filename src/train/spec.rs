@@ -117,7 +117,8 @@ pub struct MeshSpec {
     /// Total backlash along the line of action [m].
     #[serde(default)]
     pub backlash_m: f64,
-    /// Mean mesh stiffness [N/m]; omitted: ISO 6336 stand-in square wave.
+    /// Mean mesh stiffness [N/m] (a constant); omitted: the potential-energy table of
+    /// the two gears' standard spur teeth (steel).
     pub mean_stiffness_n_per_m: Option<f64>,
 }
 
