@@ -47,6 +47,15 @@ fn run_on(nominal: TorsionalSpec, effect: Option<Effect>) -> Report {
         "truth {effect:?}\nfound {:#?}\nbefore {:?}\nafter {:?}\n{} simulations, {:.1} s",
         r.effects, r.nrmse_before, r.nrmse_after, r.simulations, r.wall_s
     );
+    for l in &r.lines_before {
+        eprintln!(
+            "nominal residual line {} {:.2} Hz, prominence {:.1}: {}",
+            l.channel, l.frequency_hz, l.prominence, l.label
+        );
+    }
+    for (i, left) in r.not_screened.iter().enumerate() {
+        eprintln!("round {i}: not screened {left:?}");
+    }
     for (i, round) in r.rounds.iter().enumerate() {
         for s in round.iter().take(4) {
             eprintln!(
@@ -170,6 +179,16 @@ fn finds_a_soft_load_shaft() {
 fn adds_nothing_to_noise_alone() {
     let r = run(None);
     assert!(r.effects.is_empty(), "{:?}", r.effects);
+    // the default catalogue holds every kind (issue 20 item 2); on noise alone no
+    // residual line stands out away from the orders, so no added mode (42 scan
+    // simulations per inertia) is screened, and the report says so
+    assert!(nominal().identify.unwrap().kinds.is_none());
+    let left = r.not_screened.first().expect("a first round");
+    assert!(
+        left.iter()
+            .any(|l| l.starts_with("extra_mode at motor: no residual line")),
+        "{left:?}"
+    );
 }
 
 /// Noise alone sampled at 1 kHz (4 s; a 1 kHz noise-only set once produced a
@@ -333,11 +352,12 @@ shafts = [
     assert!((c - 0.8).abs() < 0.03 * 0.8, "{c}");
 }
 
-/// The demo model with the default kinds and `extra` competing.
+/// The demo model with the six core kinds (the default catalogue until 2026-12-24)
+/// and `extra` competing, every listed kind screened everywhere.
 fn with_kinds(extra: &[EffectKind]) -> TorsionalSpec {
     let mut s = nominal();
     s.identify.as_mut().unwrap().kinds =
-        Some(EffectKind::DEFAULT.iter().chain(extra).copied().collect());
+        Some(EffectKind::CORE.iter().chain(extra).copied().collect());
     s
 }
 
@@ -362,6 +382,37 @@ fn spinning() -> TorsionalSpec {
         };
     }
     s
+}
+
+/// The spinning train with the default catalogue (no `kinds`): every kind, the
+/// costly ones screened where the residual points at them (issue 20 item 2: a user
+/// does not know in advance which effect is in the data).
+fn spinning_default() -> TorsionalSpec {
+    let mut s = spinning();
+    s.identify.as_mut().unwrap().kinds = None;
+    s
+}
+
+#[test]
+fn the_default_catalogue_finds_a_run_out_and_a_cracked_tooth_unasked() {
+    check_on(
+        spinning_default(),
+        EffectKind::Eccentricity,
+        "pinion",
+        vec![4e-5, 2e-5],
+        "amplitude_m",
+        20f64.sqrt() * 1e-5,
+    );
+    let mut s = spinning_default();
+    s.meshes[0].driver_teeth = Some(20);
+    check_on(
+        s,
+        EffectKind::ToothDefect,
+        "pinion",
+        vec![0.4, 1.0],
+        "stiffness_loss",
+        0.4,
+    );
 }
 
 #[test]
@@ -405,6 +456,22 @@ fn finds_an_extra_mode_on_the_motor() {
     // (numpy eigenvalues of the 7-inertia chain); the default kinds compete
     check_on(
         with_kinds(&[EffectKind::ExtraMode]),
+        EffectKind::ExtraMode,
+        "motor",
+        vec![0.005, 40.0],
+        "frequency_hz",
+        40.0,
+    );
+}
+
+/// The motor's added mode with the default catalogue (no `kinds`): the residual's
+/// strongest lines sit at the shifted natural frequencies, so the added mode is
+/// screened, and it beats every other kind.
+#[test]
+#[ignore] // the mode's scan; run with --ignored
+fn the_default_catalogue_finds_an_extra_mode_unasked() {
+    check_on(
+        nominal(),
         EffectKind::ExtraMode,
         "motor",
         vec![0.005, 40.0],

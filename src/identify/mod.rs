@@ -152,6 +152,9 @@ pub struct Report {
     pub effects: Vec<FoundEffect>,
     /// Every round's ranking (best first).
     pub rounds: Vec<Vec<CandidateScore>>,
+    /// Per round: the candidates of the default catalogue's gated kinds that were not
+    /// screened, with the reason ([`crate::model::identify::EffectKind::gated`]).
+    pub not_screened: Vec<Vec<String>>,
     /// Labelled residual lines of the nominal model.
     pub lines_before: Vec<residual::ResidualLine>,
     /// And of the final model.

@@ -253,6 +253,12 @@ fn markdown(r: &Report, plots: &[(String, String)]) -> String {
                     ))
             );
         }
+        if let Some(left) = r.not_screened.get(i).filter(|l| !l.is_empty()) {
+            let _ = writeln!(s, "\nNot screened (the residual does not point at them):");
+            for l in left {
+                let _ = writeln!(s, "- {l}");
+            }
+        }
         let _ = writeln!(s);
     }
     if !r.damping_estimates.is_empty() {

@@ -163,6 +163,7 @@ pub fn identify(
     let mut found_effects: Vec<FoundEffect> = Vec::new();
     let n_res = (pb.train.len() * pb.config.outputs.len()) as f64;
     let mut predictability: Vec<[f64; 2]> = Vec::new();
+    let mut not_screened: Vec<Vec<String>> = Vec::new();
     let mut stop_reason = format!("max_effects ({}) reached", pb.config.max_effects);
     for _round in 0..pb.config.max_effects {
         let base: Vec<Effect> = calibrated_effects
@@ -214,6 +215,16 @@ pub fn identify(
                 ripple_f.push(l.frequency_hz);
             }
         }
+        // the default catalogue screens the added mode, whose scan costs 42
+        // simulations per inertia, only when a residual line that no rotation or mesh
+        // order explains stands GATE_PROMINENCE x above its spectrum's median
+        // (EffectKind::gated)
+        let gating = pb.config.kinds.is_none();
+        let unexplained_line = lines.iter().any(|l| {
+            l.prominence >= GATE_PROMINENCE
+                && (l.label == "fixed line" || l.label.starts_with("natural frequency"))
+        });
+        let mut not_screened_round: Vec<String> = Vec::new();
         for kind in &kinds {
             let locations: Vec<(String, f64)> = match kind {
                 EffectKind::ViscousDamping | EffectKind::CoulombFriction => pb
@@ -268,6 +279,17 @@ pub fn identify(
                     .map(|s| (s.name.clone(), 0.0))
                     .collect(),
             };
+            let locations: Vec<(String, f64)> = if gating && kind.gated() && !unexplained_line {
+                for (loc, _) in locations {
+                    not_screened_round.push(format!(
+                        "{} at {loc}: no residual line away from the rotation and mesh orders stands {GATE_PROMINENCE} x above its spectrum's median",
+                        kind.name()
+                    ));
+                }
+                Vec::new()
+            } else {
+                locations
+            };
             for (loc, f) in locations {
                 // an effect already in at the same place is not a new candidate
                 if base.iter().any(|e| {
@@ -286,6 +308,7 @@ pub fn identify(
                 ));
             }
         }
+        not_screened.push(not_screened_round);
         settings.progress.stage(
             &format!("round {}", rounds.len() + 1),
             cands.len() as u64,
@@ -534,6 +557,7 @@ pub fn identify(
         calibrated,
         effects: found_effects,
         rounds,
+        not_screened,
         lines_before,
         lines_after,
         signatures_before,
@@ -563,6 +587,12 @@ pub fn identify(
 /// 0.05-0.10 of the sd, halving change 0.05-0.07), so an effect fitted there takes up
 /// chaos; the factor 2 leaves room for the scatter of both estimates.
 const PREDICTABILITY_FACTOR: f64 = 2.0;
+
+/// How far above the median of its residual spectrum a line must stand for the
+/// default catalogue to screen the added mode ([`EffectKind::gated`]). The top line of
+/// white noise's amplitude spectrum stands about `sqrt(ln N / ln 2)` above the median
+/// (3.6 for 10 000 bins): 10 is a line, not the floor.
+pub const GATE_PROMINENCE: f64 = 10.0;
 
 /// Candidates fitted fully at a time (after the screening; two cores each fit one).
 const FULL_FIT_BATCH: usize = 3;

@@ -36,15 +36,24 @@ pub enum EffectKind {
 }
 
 impl EffectKind {
-    /// The kinds considered unless a model names others: the six recovered on
-    /// synthetic data by `tests/identify.rs` from rest. The rest are opt-in:
-    /// `eccentricity` and `tooth_defect` act once per gear revolution and were
-    /// validated on a spinning train only (from rest the gears turn a few radians;
-    /// left in by default a run-out took up the chaotic rattle left after a backlash
-    /// fit, a 62 um run-out with 27 % held-out gain; a defect costs one scan
-    /// simulation per tooth); `extra_mode` is recovered but costs 42 scan simulations
-    /// per inertia and round (see `tests/identify.rs`).
-    pub const DEFAULT: [EffectKind; 6] = [
+    /// The kinds considered unless a model names others: every kind the search can
+    /// place by itself (all but `parameter_scale`, whose path is the user's to name);
+    /// the added mode only where the residual points at one ([`EffectKind::gated`]).
+    pub const DEFAULT: [EffectKind; 9] = [
+        EffectKind::ViscousDamping,
+        EffectKind::CoulombFriction,
+        EffectKind::Backlash,
+        EffectKind::MeshStiffness,
+        EffectKind::ShaftStiffness,
+        EffectKind::TorqueRipple,
+        EffectKind::Eccentricity,
+        EffectKind::ToothDefect,
+        EffectKind::ExtraMode,
+    ];
+
+    /// The default catalogue until 2026-12-24: the six kinds recovered on synthetic
+    /// data from rest by `tests/identify.rs`, each of whose candidates is cheap.
+    pub const CORE: [EffectKind; 6] = [
         EffectKind::ViscousDamping,
         EffectKind::CoulombFriction,
         EffectKind::Backlash,
@@ -52,6 +61,15 @@ impl EffectKind {
         EffectKind::ShaftStiffness,
         EffectKind::TorqueRipple,
     ];
+
+    /// Whether the default catalogue screens this kind only where the residual
+    /// points at it: `extra_mode`, screened when a residual line that no rotation or
+    /// mesh order explains stands out (a missing mode shifts its neighbours, so the
+    /// line sits at or near a natural frequency). Its candidates cost 42 scan
+    /// simulations per inertia and round. Named in `kinds`, it is screened always.
+    pub fn gated(self) -> bool {
+        self == EffectKind::ExtraMode
+    }
 
     /// Every kind.
     pub const ALL: [EffectKind; 10] = [
@@ -163,8 +181,9 @@ pub struct IdentifySpec {
     /// (default 0.10; see the module doc).
     #[serde(default = "default_margin")]
     pub min_holdout_improvement: f64,
-    /// Effect kinds considered (default [`EffectKind::DEFAULT`]: the kinds validated on
-    /// synthetic data; `eccentricity`, `tooth_defect` and `extra_mode` must be named).
+    /// Effect kinds considered (default [`EffectKind::DEFAULT`]: every kind the search
+    /// places, the costly ones where the residual points at them; named here, every
+    /// listed kind is screened everywhere).
     #[serde(default)]
     pub kinds: Option<Vec<EffectKind>>,
     /// Residual samples per channel at most (the data are decimated to it for the
