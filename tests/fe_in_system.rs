@@ -272,7 +272,11 @@ fn a_rim_sector_master_carries_the_mesh_where_the_teeth_load_the_rim() {
 /// the same body) the run-up diverges; with the gear's term left to the FE body
 /// (`models/seed004_pair_fe_gear.toml`) and the mesh on a +-5 deg rim master it stays
 /// bounded. Measured: DF max 5.2e4 (thick) / 2.8e15 (thin) against 8.46 / 6.17; the
-/// bounds below (above 100, below 10) sit far from both.
+/// bounds below (above 100, below 10) were set before it was known that the bounded
+/// run is chaotic: over a 16-member round-off ensemble (docs/runup.md, "Chaos") its DF
+/// max ranges 5.9-10.2 (thick) and 6.2-8.8 (thin), so a machine whose round-off
+/// differs could see this run's thick-web DF above 10 (member 0, the run here, is
+/// 8.46). Bounded in every member; the full table diverges in every run tried.
 #[test]
 fn the_papers_damping_runs_bounded_once_the_gear_body_is_counted_once() {
     use gearflex::analysis::runup::run_modal;
