@@ -44,6 +44,61 @@ pub struct JobSummary {
     /// What the job left out, and why (for example a spectrogram of a run shorter
     /// than one STFT window); the CLI prints each as a `note:` line.
     pub notes: Vec<String>,
+    /// Set when the run-up is chaotic ([`twin_check`]); the CLI prints a `warning:`.
+    pub chaos: Option<Chaos>,
+}
+
+/// A run-up and its twin, whose applied loads are `1 + TWIN_STEP` times the model's,
+/// ending apart: the response amplifies round-off, so each number of the run is one
+/// sample (docs/runup.md, "Chaos"; `study::ensemble` gives the statistics).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Chaos {
+    /// Largest dynamic factor of the first mesh, the run and its twin [-].
+    pub df_max: (f64, f64),
+    /// Largest difference of the first mesh's drive-flank force between the two,
+    /// over the static mesh force [-].
+    pub force_difference: f64,
+}
+
+/// Relative change of the loads of the twin run of [`twin_check`] [-].
+pub const TWIN_STEP: f64 = 1e-9;
+
+/// Run the twin of a run-up that lost contact (a linear response cannot be chaotic)
+/// and compare: a response that is not chaotic moves by ~`TWIN_STEP` times its
+/// sensitivity, a chaotic one by order one (measured on the seed-004 thin web with
+/// seed 004's damping: 0.74 of the static force within 3000 steps;
+/// `tests/sparse_runup.rs`). `Some` when the first mesh's force differs by more than
+/// 1e-3 of the static force. Costs one more run-up, only after contact loss.
+pub fn twin_check(c: &Computed) -> Result<Option<Chaos>> {
+    if c.output.separated_steps == 0 || c.system.meshes.is_empty() {
+        return Ok(None);
+    }
+    let mut twin = c.system.clone();
+    for l in &mut twin.load {
+        *l *= 1.0 + TWIN_STEP;
+    }
+    let o = run_modal(&twin, &c.config, None)?;
+    let fs = c.output.static_force_n[0].abs().max(1e-300);
+    let force_difference = c.output.drive_force_n[0]
+        .iter()
+        .zip(&o.drive_force_n[0])
+        .map(|(a, b)| (a - b).abs() / fs)
+        .fold(0.0f64, f64::max);
+    if !(force_difference > 1e-3) {
+        return Ok(None);
+    }
+    let net: Vec<f64> = o.drive_force_n[0]
+        .iter()
+        .zip(&o.coast_force_n[0])
+        .map(|(d, c)| d - c)
+        .collect();
+    let twin_df = per_cycle(&o.mesh_position[0], &o.speed_rpm, &net, o.static_force_n[0])
+        .iter()
+        .fold(0.0f64, |m, c| m.max(c.dynamic_factor));
+    Ok(Some(Chaos {
+        df_max: (c.df_max().0, twin_df),
+        force_difference,
+    }))
 }
 
 impl JobSummary {
@@ -452,8 +507,10 @@ pub fn run_job_full(model: &ModelFile, out_dir: &Path, progress: &Reporter) -> R
         }
     }
     let (df_max, df_max_rpm) = c.df_max();
+    let chaos = twin_check(&c)?;
     let summary = JobSummary {
         notes,
+        chaos,
         case: model.name.clone(),
         steps,
         wall_s: wall,

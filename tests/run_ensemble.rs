@@ -84,3 +84,41 @@ fn ensemble_statistics_are_the_textbook_ones() {
     }
     .deterministic());
 }
+
+/// The run job's twin check (`job::twin_check`, a `warning:` of `gearflex run`): on
+/// the chaotic window a twin whose loads differ by 1e-9 ends far apart (measured 0.70
+/// of the static force); on the same window at beta 5e-6 s with the full table, which
+/// loses contact too, the twin is not flagged.
+#[test]
+fn the_run_job_flags_a_chaotic_run_up_and_not_a_deterministic_one() {
+    let window = |text: &str| {
+        text.replace("duration_s = 5.0", "duration_s = 0.03")
+            .replace("speed_start_rpm = 1000.0", "speed_start_rpm = 7800.0")
+            .replace("speed_end_rpm = 10000.0", "speed_end_rpm = 8100.0")
+    };
+    let dir = std::env::temp_dir().join(format!("gearflex_twin_{}", std::process::id()));
+    let run = |text: &str, case: &str| {
+        let model = ModelFile::parse(text, case).unwrap();
+        gearflex::job::run_job(&model, &dir.join(case), &gearflex::io::Reporter::silent()).unwrap()
+    };
+    let chaotic = run(&window(SEED004_FE_THIN_TOML), "chaotic");
+    assert!(chaotic.separated_fraction > 0.0);
+    let ch = chaotic.chaos.expect("the chaotic window flagged");
+    eprintln!("chaotic window: {ch:?}");
+    assert!(ch.force_difference > 1e-3, "{ch:?}");
+    assert_eq!(ch.df_max.0, chaotic.df_max);
+    let calm = run(
+        &window(
+            &SEED004_FE_THIN_TOML
+                .replace("rayleigh_beta_s = 1.5e-8", "rayleigh_beta_s = 5e-6")
+                .replace(SEED004_FE_TVMS_LINE, SEED004_TVMS_LINE),
+        ),
+        "calm",
+    );
+    assert!(
+        calm.separated_fraction > 0.0,
+        "the twin is run only after contact loss"
+    );
+    assert!(calm.chaos.is_none(), "{:?}", calm.chaos);
+    let _ = std::fs::remove_dir_all(&dir);
+}
