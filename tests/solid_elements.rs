@@ -374,6 +374,75 @@ fn natural_frequencies_match_calculix_on_the_same_mesh() {
     }
 }
 
+/// The built-in gear bodies against their converged free-free frequencies (issue 21
+/// item 2). Reference: CalculiX C3D20 on the generator's own bodies at three uniform
+/// refinements, element size h, h/2, h/3 (refine 1/2/3 with 36/72/108 elements
+/// around), extrapolated per mode by Richardson with the order observed from the
+/// three values (`tests/reference/calculix/make_convergence_reference.py` ->
+/// `ccx_convergence.json`). Checked: gearflex's default bodies are CalculiX's level 1
+/// to 1e-5 (the same mesh); every level lies above the extrapolate and closer to it
+/// than the last (a displacement method converges from above); the observed orders
+/// lie in (0.5, 5) (measured 0.84-2.45: the re-entrant edges where web meets rim and
+/// hub hold the rate well below hex20's smooth-field order, which is also why the
+/// extrapolate is an estimate, not a bound). **The target, within 1 % of the
+/// converged frequencies, is missed by the default bodies**: measured +0.18 to +3.80 %
+/// (thick) and +0.55 to +2.89 % (thin), pinned below at 3.85 % / 2.95 %; refine 2 / 72
+/// around is +0.03 to +1.65 % / +0.13 to +1.61 %, refine 3 / 108 +1.01 % / +1.15 % at
+/// most. Closing it needs a finer default body with its reduction cached or committed
+/// (README, "Limits").
+#[test]
+fn default_gear_bodies_against_the_converged_frequencies() {
+    let r = json("tests/reference/calculix/ccx_convergence.json");
+    for (name, web, pinned) in [("thick", Web::Thick, 0.0385), ("thin", Web::Thin, 0.0295)] {
+        let conv = arr(&r["webs"][name]["extrapolated_hz"]);
+        let order = arr(&r["webs"][name]["observed_order"]);
+        let levels: Vec<Vec<f64>> = r["webs"][name]["free_elastic_hz"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(arr)
+            .collect();
+        assert_eq!((conv.len(), levels.len()), (6, 3));
+        let mesh = seed004_gear_body(web, Resolution::default()).unwrap();
+        let asm = SolidAssembly::new(&mesh, &Isotropic::STEEL).unwrap();
+        let ours = to_hz(
+            &lowest_modes(&asm.stiffness, &asm.mass, 12)
+                .unwrap()
+                .eigenvalues,
+        );
+        let ours = &ours[6..12];
+        compare(ours, &levels[0], 1e-5, name);
+        let mut worst = 0.0f64;
+        for k in 0..6 {
+            assert!(
+                order[k] > 0.5 && order[k] < 5.0,
+                "{name} mode {k}: order {}",
+                order[k]
+            );
+            for l in 0..3 {
+                assert!(levels[l][k] > conv[k], "{name} level {l} mode {k}");
+                if l > 0 {
+                    assert!(levels[l][k] < levels[l - 1][k], "{name} level {l} mode {k}");
+                }
+            }
+            let gap = ours[k] / conv[k] - 1.0;
+            eprintln!(
+                "{name} elastic mode {}: default {:.2} Hz, converged {:.2} Hz ({:+.2} %), order {:.2}",
+                k + 1,
+                ours[k],
+                conv[k],
+                100.0 * gap,
+                order[k]
+            );
+            worst = worst.max(gap);
+        }
+        assert!(
+            worst < pinned,
+            "{name}: {worst:.4} above the converged frequencies"
+        );
+    }
+}
+
 /// Pattern once, values on update: a new material refills the same pattern; the
 /// stiffness scales with E, the mass with rho.
 #[test]
