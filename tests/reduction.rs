@@ -704,3 +704,67 @@ fn a_single_precision_factor_solves_to_double_precision() {
         assert!(err < 1e-9, "column {c}: {err}");
     }
 }
+
+/// How much stiffer than converged the default bodies may be at the gear node (the
+/// measured worst cases, thick / thin: 5.92 % (axial) / 8.48 % (axial), rounded up;
+/// the target is 2 %).
+const PINNED_STATICS: [f64; 2] = [0.0600, 0.0855];
+
+/// The default gear bodies' static compliance at the gear node against the converged
+/// one (issue 21 item 2; the statics half of `tests/solid_elements.rs`,
+/// `default_gear_bodies_against_the_converged_frequencies`). CalculiX on the
+/// generator's bodies at h, h/2, h/3 (`make_convergence_reference.py`): O2 tied by
+/// RBE2 to the base circle, B2_1 clamped, B2_2 held in translation, unit loads at O2;
+/// Richardson per quantity. Ours: the RBE2 Guyan reduction of the default body with
+/// the same supports (Guyan is exact for loads at the masters): CalculiX's level 1 to
+/// 2e-5, and stiffer than the converged body by the amounts printed, pinned below;
+/// the target (within 2 % of the converged statics) is missed where they exceed 2 %.
+#[test]
+fn default_gear_bodies_against_the_converged_statics() {
+    let r: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string("tests/reference/calculix/ccx_convergence.json").unwrap(),
+    )
+    .unwrap();
+    let num = |v: &serde_json::Value| v.as_f64().unwrap();
+    for (name, web, pinned) in [
+        ("thick", Web::Thick, PINNED_STATICS[0]),
+        ("thin", Web::Thin, PINNED_STATICS[1]),
+    ] {
+        let w = &r["webs"][name];
+        let mesh = seed004_gear_body(web, Resolution::default()).unwrap();
+        let asm = SolidAssembly::new(&mesh, &Isotropic::STEEL).unwrap();
+        let red = guyan(
+            &asm,
+            &mesh,
+            &masters(&mesh, CouplingKind::Rbe2, "base_circle"),
+        )
+        .unwrap();
+        // free: B2_2 rx ry rz, O2 ux..rz
+        let free = [9usize, 10, 11, 12, 13, 14, 15, 16, 17];
+        let kf = Matrix::from_fn(9, 9, |i, j| red.stiffness[(free[i], free[j])]);
+        let f = kf.partial_piv_lu().solve(Matrix::identity(9, 9));
+        let ours = [f[(3, 3)], f[(5, 5)], f[(8, 8)]];
+        let mut worst = 0.0f64;
+        for (k, what) in ["radial ux", "axial uz", "torsion rz"].iter().enumerate() {
+            let level1 = num(&w["o2_compliance"][0][k]);
+            let conv = num(&w["o2_compliance_extrapolated"][k]);
+            let order = num(&w["o2_compliance_order"][k]);
+            assert!(
+                (ours[k] / level1 - 1.0).abs() < 2e-5,
+                "{name} {what}: ours {} vs CalculiX {level1} on the same mesh",
+                ours[k]
+            );
+            // a displacement method is too stiff: its compliance converges from below
+            assert!(ours[k] < conv, "{name} {what}");
+            assert!(order > 0.3 && order < 6.0, "{name} {what}: order {order}");
+            let stiffer = conv / ours[k] - 1.0;
+            eprintln!(
+                "{name} {what}: compliance default {:.5e}, converged {conv:.5e}: the default is {:+.2} % stiff (order {order:.2})",
+                ours[k],
+                100.0 * stiffer
+            );
+            worst = worst.max(stiffer);
+        }
+        assert!(worst < pinned, "{name}: {worst:.4}");
+    }
+}
