@@ -87,12 +87,7 @@ pub fn twin_check(c: &Computed) -> Result<Option<Chaos>> {
     if !(force_difference > 1e-3) {
         return Ok(None);
     }
-    let net: Vec<f64> = o.drive_force_n[0]
-        .iter()
-        .zip(&o.coast_force_n[0])
-        .map(|(d, c)| d - c)
-        .collect();
-    let twin_df = per_cycle(&o.mesh_position[0], &o.speed_rpm, &net, o.static_force_n[0])
+    let twin_df = cycle_dynamic_factors(&o, 0)
         .iter()
         .fold(0.0f64, |m, c| m.max(c.dynamic_factor));
     Ok(Some(Chaos {
@@ -212,6 +207,17 @@ impl Computed {
     }
 }
 
+/// The dynamic factor of each mesh cycle of mesh `j` of a run: its net force (drive
+/// minus coast flank) over the static force at t = 0 ([`per_cycle`]).
+pub fn cycle_dynamic_factors(o: &RunOutput, j: usize) -> Vec<CycleDf> {
+    let net: Vec<f64> = o.drive_force_n[j]
+        .iter()
+        .zip(&o.coast_force_n[j])
+        .map(|(d, c)| d - c)
+        .collect();
+    per_cycle(&o.mesh_position[j], &o.speed_rpm, &net, o.static_force_n[j])
+}
+
 /// Assemble `model` and integrate its run-up, reporting the steps to `progress`.
 pub fn compute(model: &ModelFile, progress: &Reporter) -> Result<Computed> {
     let sys = GearSystem::build(model)?;
@@ -224,19 +230,7 @@ pub fn compute(model: &ModelFile, progress: &Reporter) -> Result<Computed> {
     let wall = t0.elapsed().as_secs_f64();
     progress.finish();
     let dynamic_factor = (0..sys.meshes.len())
-        .map(|j| {
-            let net: Vec<f64> = out.drive_force_n[j]
-                .iter()
-                .zip(&out.coast_force_n[j])
-                .map(|(d, c)| d - c)
-                .collect();
-            per_cycle(
-                &out.mesh_position[j],
-                &out.speed_rpm,
-                &net,
-                out.static_force_n[j],
-            )
-        })
+        .map(|j| cycle_dynamic_factors(&out, j))
         .collect();
     Ok(Computed {
         system: sys,

@@ -405,8 +405,9 @@ fn bad_trains_are_refused_with_the_culprit_named() {
 /// correction towards measured gears; against `c'` with it the gaps are +17 to +22 %,
 /// the bound below was set before that was measured). Every mesh within 15 %
 /// (measured -2.8 to -6.5 %), the table varying over the mesh cycle (single and
-/// double contact) and the same at 0.1x and 10x the torque it was computed at (the
-/// STE of unrelieved teeth is linear in the torque).
+/// double contact), and the same teeth computed at 0.1x and 10x the torque giving the
+/// same mean to 1e-9 (the STE of unrelieved teeth is linear in the torque, which the
+/// table's one torque row relies on).
 #[test]
 fn train_meshes_carry_the_potential_energy_stiffness_of_their_teeth() {
     use gearflex::tooth::involute::{GearSpec, PairSpec};
@@ -463,8 +464,24 @@ fn train_meshes_carry_the_potential_energy_stiffness_of_their_teeth() {
             .iter()
             .fold((f64::INFINITY, 0.0f64), |(a, b), &k| (a.min(k), b.max(k)));
         assert!(hi > 1.2 * lo, "{}: {lo} .. {hi}", m.name);
-        for f in [0.1, 10.0] {
-            assert!((m.table.mean_stiffness(f * t) / pe - 1.0).abs() < 1e-12);
+        // the one torque row holds at every load: the same teeth computed at 0.1x and
+        // 10x that torque give the same mean stiffness
+        let pf = gearflex::tooth::tables::standard_pair_file(
+            m.teeth[0],
+            m.teeth[1],
+            gear(0).module_m,
+            gear(0).pressure_angle_deg,
+            0.0,
+            b,
+        );
+        let (_, other) = pf.compute(&[0.1 * t, 10.0 * t]).unwrap();
+        for i in 0..2 {
+            let k = other.mean_stiffness(i);
+            assert!(
+                (k / pe - 1.0).abs() < 1e-9,
+                "{}: {k} at row {i} vs {pe}",
+                m.name
+            );
         }
     }
     for (name, gap) in &gaps {

@@ -15,6 +15,19 @@ pub use atomic::{plot_atomic, write_atomic, write_text_atomic};
 pub use progress::{Progress, Reporter};
 pub use toml_file::{load_toml, parse_toml};
 
+/// `x` in four significant digits for a table cell or a message: fixed below 1e7 in
+/// magnitude (`0.6990`, `102382`), in exponent form beyond (`3.515e21`).
+pub fn four_digits(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    if x.abs() >= 1e7 {
+        return format!("{x:.3e}");
+    }
+    let d = (3 - x.abs().log10().floor() as i32).max(0) as usize;
+    format!("{x:.d$}")
+}
+
 /// Refuse output that holds inf or NaN before it is written: `what` names the run, the
 /// error names the first column with a non-finite value and its row. A diverged run or
 /// an out-of-range load then exits with an error instead of writing a CSV of infs.
@@ -36,4 +49,16 @@ pub fn ensure_finite<'a>(
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn four_digits_keeps_four_significant_digits() {
+        assert_eq!(super::four_digits(0.69904), "0.6990");
+        assert_eq!(super::four_digits(14.5), "14.50");
+        assert_eq!(super::four_digits(102382.4), "102382");
+        assert_eq!(super::four_digits(3.5148e21), "3.515e21");
+        assert_eq!(super::four_digits(0.0), "0");
+    }
 }

@@ -112,20 +112,10 @@ pub fn analyse(o: &RunOutput, cfg: &RunConfig, torque: usize, radial: usize, z1:
             h4_track = tr.iter().map(|&(t, _, a)| (rpm_at(cfg, t), a)).collect();
         }
     }
-    let net: Vec<f64> = o.drive_force_n[0]
+    let dynamic_factor: Vec<(f64, f64)> = crate::job::cycle_dynamic_factors(o, 0)
         .iter()
-        .zip(&o.coast_force_n[0])
-        .map(|(d, c)| d - c)
+        .map(|c| (c.speed_rpm, c.dynamic_factor))
         .collect();
-    let dynamic_factor: Vec<(f64, f64)> = crate::signal::dynamic_factor::per_cycle(
-        &o.mesh_position[0],
-        &o.speed_rpm,
-        &net,
-        o.static_force_n[0],
-    )
-    .iter()
-    .map(|c| (c.speed_rpm, c.dynamic_factor))
-    .collect();
     let df_max = dynamic_factor.iter().fold(0.0f64, |m, c| m.max(c.1));
     Analysed {
         figures: RunFigures {

@@ -3,6 +3,7 @@
 //! web (Bruzzone & Rosso 2022, section 3, Figures 9-12).
 
 use crate::error::{Error, Result};
+use crate::io::four_digits;
 use crate::job::{run_job_full, JobResult};
 use crate::signal::plot::{campbell_plot, points_plot, NaturalSet};
 use crate::system::model::{ModelFile, SEED004_FE_THICK_TOML, SEED004_FE_THIN_TOML};
@@ -471,11 +472,11 @@ fn report_text(
                 s,
                 "{:<44} {:>18} {:>18} {:>14} {:>19} {:>19}",
                 name,
-                format!("{} +- {}", sig(ma), sig(sa / rn)),
-                format!("{} +- {}", sig(mb), sig(sb / rn)),
+                format!("{} +- {}", four_digits(ma), four_digits(sa / rn)),
+                format!("{} +- {}", four_digits(mb), four_digits(sb / rn)),
                 format!("{r:.3} +- {se:.3}"),
-                format!("{} - {}", sig(ra.0), sig(ra.1)),
-                format!("{} - {}", sig(rb.0), sig(rb.1)),
+                format!("{} - {}", four_digits(ra.0), four_digits(ra.1)),
+                format!("{} - {}", four_digits(rb.0), four_digits(rb.1)),
             );
         }
     }
@@ -534,15 +535,6 @@ fn report_text(
         )
     );
     s
-}
-
-/// `x` rounded to four significant digits, for a table cell.
-fn sig(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() {
-        return format!("{x}");
-    }
-    let d = (3 - x.abs().log10().floor() as i32).max(0) as usize;
-    format!("{x:.d$}")
 }
 
 /// Stiffness of the gear node O2 against clamped bearings B2_1, B2_2 when O2 is

@@ -56,7 +56,10 @@ pub fn runup(
                             "warning: case {}: the run-up is chaotic: a twin run whose loads differ by 1e-9 ends {} of the \
                              static mesh force apart, with DF max {} against {}; each number of this run is one sample \
                              (docs/runup.md, \"Chaos\"; the web study reports ensemble means)",
-                            s.case, Short(ch.force_difference), Short(ch.df_max.1), Short(ch.df_max.0)
+                            s.case,
+                            gearflex::io::four_digits(ch.force_difference),
+                            gearflex::io::four_digits(ch.df_max.1),
+                            gearflex::io::four_digits(ch.df_max.0)
                         );
                     }
                     lines.push(s.line());
@@ -350,17 +353,4 @@ pub fn train(
         &ys,
     )?;
     Ok(())
-}
-
-/// A number in four significant digits, fixed or (beyond 1e4) in exponent form.
-struct Short(f64);
-
-impl std::fmt::Display for Short {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        if self.0.abs() < 1e4 {
-            write!(f, "{:.3}", self.0)
-        } else {
-            write!(f, "{:.3e}", self.0)
-        }
-    }
 }
