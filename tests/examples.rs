@@ -291,3 +291,30 @@ fn an_unknown_flag_is_refused() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("unknown flag `--quikc`"));
 }
+
+#[test]
+fn train_housing_walls() {
+    let s = quick("train_housing_walls", &[]);
+    contains(&s, "max reserved mesh force", "train_housing_walls");
+    contains(&s, "simplified, tied", "train_housing_walls");
+    // Seed 002 Fig. 18: the thinner wall raises the maximum mesh force (+5 %, +6.5 %
+    // for 10 vs 50 mm). The complete model with its supports coupled through the FE
+    // housing must show that sign on both bearing sets (the size is reported, not
+    // pinned: README seed table, docs/housings.md).
+    for b in ["stiff", "soft"] {
+        let line = s
+            .lines()
+            .find(|l| l.trim_start().starts_with(b) && l.contains("complete, coupled"))
+            .unwrap_or_else(|| panic!("no coupled line for {b} bearings:\n{s}"));
+        let pct: f64 = line
+            .split(':')
+            .nth(1)
+            .and_then(|r| r.split_whitespace().next())
+            .and_then(|v| v.parse().ok())
+            .unwrap_or_else(|| panic!("cannot read the change in `{line}`"));
+        assert!(
+            pct > 0.0,
+            "{b} bearings: thin vs thick wall {pct} % (paper: +5 %)\n{s}"
+        );
+    }
+}

@@ -27,7 +27,7 @@ mod runs;
 pub use runs::ContactPath;
 
 /// The built-in models: the files under `models/`, by their stem.
-pub const BUILTIN: [(&str, &str); 13] = [
+pub const BUILTIN: [(&str, &str); 14] = [
     ("seed004", include_str!("../../models/seed004.toml")),
     (
         "seed004_fe_thick",
@@ -68,6 +68,10 @@ pub const BUILTIN: [(&str, &str); 13] = [
     (
         "parallel_train",
         include_str!("../../models/parallel_train.toml"),
+    ),
+    (
+        "parallel_train_housing",
+        include_str!("../../models/parallel_train_housing.toml"),
     ),
     (
         "identify_demo",

@@ -104,7 +104,7 @@ mod tests {
     fn every_committed_model_has_its_kind() {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("models");
         let expect = |f: &str| match f {
-            "parallel_train.toml" => ModelKind::Train,
+            "parallel_train.toml" | "parallel_train_housing.toml" => ModelKind::Train,
             "seed004_pair.toml" | "seed004_pair_tip_relief.toml" | "seed004_pair_fe_gear.toml" => {
                 ModelKind::Pair
             }

@@ -12,6 +12,9 @@
 //! * **Mass** (Eq. 2, `m_se = sum m_s`): the masses of the merged shafts add.
 //! * **Supports** (Eq. 6, merged bearing holes): the support stiffnesses of the merged
 //!   shafts add, in x and in y (each already bearing and housing in series, Eq. 5).
+//!   With an FE housing ([`super::housing`]) the option
+//!   [`MergedHoles::Housing`] ties the merged shafts together on the reduced housing
+//!   instead, so the housing compliance they share is kept (not in seed 002).
 //! * **Motor and connecting shafts** keep their stiffness; they now twist by
 //!   `theta_m - theta_A / rho_r` and `(rho_n / rho_{r+1}) theta_B - theta_L`, the
 //!   removed end shafts' angles referred to the bodies that replace them.
@@ -67,6 +70,20 @@ pub struct SimplifyOptions {
     /// extension of seed 002's principle 2, see the module docs); `false` is seed 002
     /// as written, with the supports only merged by Eq. 6.
     pub support_energy: bool,
+    /// How the merged shafts' supports combine.
+    pub merged_holes: MergedHoles,
+}
+
+/// How the supports of the shafts merged into one equivalent body combine.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum MergedHoles {
+    /// Seed 002 Eq. 6 as written: the supports add, `k_A = sum_s k_s`.
+    #[default]
+    Eq6,
+    /// Tied on the train's FE housing: the merged shafts move as one body on their
+    /// bearings and the reduced housing, every other shaft free
+    /// ([`super::housing::HousingSupports::tied_n_per_m`]); needs a `[housing]`.
+    Housing,
 }
 
 impl Default for SimplifyOptions {
@@ -75,6 +92,7 @@ impl Default for SimplifyOptions {
             reserved_mesh: None,
             energy_transmission: 1.0,
             support_energy: false,
+            merged_holes: MergedHoles::Eq6,
         }
     }
 }
@@ -107,24 +125,40 @@ pub fn simplified_model(train: &Train, opts: &SimplifyOptions) -> Result<Model> 
     }
     let r = reserved_index(train, opts)?;
     let sh = &train.shafts;
-    let merge = |range: std::ops::Range<usize>, rho_ref: f64, side: &str| -> Body {
+    let tied = |range: std::ops::Range<usize>| -> Result<[f64; 2]> {
+        match opts.merged_holes {
+            MergedHoles::Eq6 => {
+                Ok([0, 1].map(|d| range.clone().map(|s| sh[s].support_n_per_m[d]).sum()))
+            }
+            MergedHoles::Housing => {
+                let h = train.housing.as_ref().ok_or_else(|| {
+                    Error::param(
+                        "merged_holes",
+                        "`housing` merges the holes on the train's FE housing, but the train has no [housing] table",
+                    )
+                })?;
+                h.tied_n_per_m(&range.collect::<Vec<_>>())
+            }
+        }
+    };
+    let merge = |range: std::ops::Range<usize>, rho_ref: f64, side: &str| -> Result<Body> {
         let names: Vec<&str> = range.clone().map(|s| sh[s].name.as_str()).collect();
-        Body {
+        Ok(Body {
             name: format!("{side}[{}]", names.join("+")),
             mass_kg: range.clone().map(|s| sh[s].mass_kg).sum(),
             inertia_kg_m2: range
                 .clone()
                 .map(|s| sh[s].inertia_kg_m2 * (sh[s].speed_ratio / rho_ref).powi(2))
                 .sum(),
-            support_n_per_m: range.map(|s| sh[s].support_n_per_m).sum(),
+            support_n_per_m: tied(range)?,
             speed_ratio: rho_ref,
-        }
+        })
     };
     let rho_a = sh[r].speed_ratio;
     let rho_b = sh[r + 1].speed_ratio;
     let bodies = vec![
-        merge(0..r + 1, rho_a, "A"),
-        merge(r + 1..sh.len(), rho_b, "B"),
+        merge(0..r + 1, rho_a, "A")?,
+        merge(r + 1..sh.len(), rho_b, "B")?,
     ];
     let reserved = &train.meshes[r];
     let v_r = reserved.line_speed_m(sh);
@@ -150,9 +184,14 @@ pub fn simplified_model(train: &Train, opts: &SimplifyOptions) -> Result<Model> 
         let complete: f64 = load
             .iter()
             .zip(sh)
-            .map(|(p, s)| (p[0] * p[0] + p[1] * p[1]) / s.support_n_per_m)
+            .map(|(p, s)| p[0] * p[0] / s.support_n_per_m[0] + p[1] * p[1] / s.support_n_per_m[1])
             .sum();
-        let merged = 1.0 / bodies[0].support_n_per_m + 1.0 / bodies[1].support_n_per_m;
+        // unit reserved force along n on A and on B
+        let n = reserved.line_of_action;
+        let merged: f64 = bodies
+            .iter()
+            .map(|b| n[0] * n[0] / b.support_n_per_m[0] + n[1] * n[1] / b.support_n_per_m[1])
+            .sum();
         let dc = eta * (complete - merged);
         if dc > 0.0 {
             let mut t = crate::tooth::tvms::TvmsTable::constant(1.0 / dc);
@@ -176,9 +215,14 @@ pub fn simplified_model(train: &Train, opts: &SimplifyOptions) -> Result<Model> 
     Model::assemble(
         train,
         &format!(
-            "simplified (seed 002{}, reserved {})",
+            "simplified (seed 002{}{}, reserved {})",
             if opts.support_energy {
                 " + support energy"
+            } else {
+                ""
+            },
+            if opts.merged_holes == MergedHoles::Housing {
+                ", holes tied on the housing"
             } else {
                 ""
             },

@@ -32,6 +32,11 @@ pub struct TrainSpec {
     /// Damping ratios.
     #[serde(default)]
     pub damping: TrainDamping,
+    /// A solid FE housing around the gears, reduced to the bearing holes
+    /// ([`super::housing`]); omitted: each shaft's `housing_stiffness_n_per_m` (or a
+    /// rigid housing).
+    #[serde(default)]
+    pub housing: Option<super::housing::TrainHousingSpec>,
 }
 
 /// Induction motor, linear torque-speed line `T = T_r (w_s - w) / (w_s - w_r)`.

@@ -3,7 +3,8 @@
 
 use super::common::busy;
 use gearflex::error::Result;
-use gearflex::train::{compare, simplify::SimplifyOptions, Train, TrainSpec};
+use gearflex::train::simplify::{MergedHoles, SimplifyOptions};
+use gearflex::train::{compare, Train, TrainSpec};
 use std::path::{Path, PathBuf};
 
 /// Compare the complete and the simplified models of `train` (default: built in).
@@ -33,14 +34,27 @@ pub fn run(
         reserved_mesh: reserved.clone(),
         energy_transmission,
         support_energy: false,
+        merged_holes: MergedHoles::Eq6,
     };
-    let variants = [
+    let mut variants = vec![
         base.clone(),
         SimplifyOptions {
             support_energy: true,
-            ..base
+            ..base.clone()
         },
     ];
+    if let Some(h) = &t.housing {
+        println!(
+            "FE housing: {} nodes, {} hex20, {:.0} mm walls; holes merged by Eq. 6 and tied on the housing",
+            h.nodes,
+            h.elements,
+            h.geometry.wall_m * 1e3
+        );
+        variants.push(SimplifyOptions {
+            merged_holes: MergedHoles::Housing,
+            ..base
+        });
+    }
     let sc = compare::Scenario {
         duration_s,
         dt_s,
