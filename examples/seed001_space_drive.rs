@@ -1,22 +1,28 @@
 //! Seed 001's two-stage space drive as a torsional model (its Eqs. 1-8: motor, four
 //! gears, load, three shafts, two meshes with backlash) on the hybrid torsional
 //! simulation: start-up through the backlash under a constant motor torque, steady
-//! running at 0.10472 rad/s, and braking at 35 s with and without backlash. Prints the
-//! paper's numbers beside ours and writes `out/seed001_space_drive/` (CSV and plots).
+//! running at 0.10472 rad/s, and braking with and without backlash, first from steady
+//! running, then in the paper's own protocol (from rest, braking at 35 s; running on
+//! to 50 s for its steady fluctuation), with the load as one damped oscillator in
+//! closed form beside it. Prints the paper's numbers beside ours and writes
+//! `out/seed001_space_drive/` (CSV and plots).
 //!
 //! Run: `cargo run --release --example seed001_space_drive [model.toml]`
 //! (default `models/seed001_space_drive.toml`, whose header lists every assumption;
-//! about 40 s: four runs on two threads; Dormand-Prince steps at the tooth contacts'
-//! time scale, ~0.3 us, because it is the integrator that keeps the rattle through the
-//! backlash right; see docs/drivetrains.md). `--quick`: start-up 0.25 s,
-//! steady 0.5 s, 0.5 s after braking, into `out/quick/seed001_space_drive/`.
+//! about 7 min on two cores, most of it the protocol's 42 s and 50 s runs with
+//! backlash: Dormand-Prince steps at the tooth contacts' time scale, ~0.3 us, because
+//! it is the integrator that keeps the rattle through the backlash right; see
+//! docs/drivetrains.md). `--quick`: start-up 0.25 s, steady 0.5 s, 0.5 s after
+//! braking, the protocol braking at 0.2 s (numbers that only exercise the code), into
+//! `out/quick/seed001_space_drive/`.
 
 #[path = "common/args.rs"]
 mod args;
 
+use gearflex::integrate::implicit::TrapezoidSettings;
 use gearflex::signal::plot::{line_plot, Series};
 use gearflex::torsional::drive::DriveSpec;
-use gearflex::torsional::sim::{simulate, SimResult, SimSettings};
+use gearflex::torsional::sim::{simulate, Integrator, SimResult, SimSettings};
 use gearflex::torsional::TorsionalSpec;
 use std::path::PathBuf;
 
@@ -31,6 +37,12 @@ const AFTER_S: f64 = 6.5;
 const STEADY_S: f64 = 4.0;
 /// The start-up run [s] (`--quick`: 0.25 s, past the negative peak at 0.1948 s).
 const STARTUP_S: f64 = 1.0;
+/// The paper's protocol from rest: braking at [s] (`--quick`: 0.2 s) ...
+const PROTOCOL_BRAKE_S: f64 = 35.0;
+/// ... simulated after it [s] (`--quick`: 0.2 s) ...
+const PROTOCOL_AFTER_S: f64 = 7.0;
+/// ... and the run without braking [s] (the paper's 50 s; `--quick`: 0.4 s).
+const PROTOCOL_RUN_S: f64 = 50.0;
 
 /// A model in steady running at the paper's motor speed: every inertia at its
 /// kinematic speed (ratio 5 x 20), the meshes on their drive flanks, the motor on the
@@ -93,6 +105,60 @@ fn steady_state(
     Ok(s)
 }
 
+/// The paper's protocol (seed 001 section 4.3): the model file's state at rest (both
+/// meshes on their coast flanks), its constant torque replaced by the speed drive
+/// `step(time,0,0,0.01,0.10472) + step(time,35,0,35.01,-0.10472)` on the motor (our
+/// ramps are linear where ADAMS's STEP is cubic; over 0.01 s of a 7.7 s load period
+/// that is immaterial), braking at `brake_at_s` (None: running on). `backlash` false
+/// sets both backlashes to 0 and starts the teeth in contact, unstrained.
+fn paper_protocol(spec: &TorsionalSpec, backlash: bool, brake_at_s: Option<f64>) -> TorsionalSpec {
+    let mut s = spec.clone();
+    s.torques.clear();
+    s.drives.push(DriveSpec::Speed {
+        name: "servo".into(),
+        inertia: "motor".into(),
+        speed_rad_s: W0,
+        ramp_s: 0.01,
+        stiffness_nm_per_rad: 1e3,
+        damping_nm_s_per_rad: 0.14,
+        stop_at_s: brake_at_s,
+        stop_ramp_s: 0.01,
+    });
+    if !backlash {
+        for m in &mut s.meshes {
+            m.backlash_m = 0.0;
+        }
+        for j in &mut s.inertias {
+            j.initial_angle_rad = 0.0;
+        }
+    }
+    s
+}
+
+/// The load on its output shaft as one damped oscillator (no backlash; the gear side
+/// follows the motor's reference): the relative angle `e = theta_ref/i - theta_load`
+/// obeys `J e'' + c e' + k e = J a_ref(t)`, `a_ref` two rectangular pulses (the ramps
+/// up at 0 and down at `brake_s`, each `ramp_s` long) of `+-v / ramp_s`. Superposing
+/// the four step responses, `e'(t) = v / (ramp_s w_d) [g(t) - g(t - ramp_s) - g(t -
+/// brake_s) + g(t - brake_s - ramp_s)]` with `g(x) = exp(-sigma x) sin(w_d x)` for
+/// `x > 0`, `sigma = c / 2J`, `w_d = sqrt(k/J - sigma^2)`; the load speed is
+/// `v_ref(t) - e'(t)` [rad/s]. `j` [kg m^2], `k` [N m/rad], `c` [N m s/rad], `v` the
+/// load's steady speed [rad/s].
+fn load_oscillator_speed(t: f64, j: f64, k: f64, c: f64, v: f64, ramp_s: f64, brake_s: f64) -> f64 {
+    let sigma = c / (2.0 * j);
+    let wd = (k / j - sigma * sigma).sqrt();
+    let g = |x: f64| {
+        if x > 0.0 {
+            (-sigma * x).exp() * (wd * x).sin()
+        } else {
+            0.0
+        }
+    };
+    let r = |x: f64| (x / ramp_s).clamp(0.0, 1.0);
+    v * (r(t) - r(t - brake_s))
+        - v / (ramp_s * wd) * (g(t) - g(t - ramp_s) - g(t - brake_s) + g(t - brake_s - ramp_s))
+}
+
 /// The first time at which `x` exceeds `level`.
 fn first_above(t: &[f64], x: &[f64], level: f64) -> f64 {
     t.iter()
@@ -135,6 +201,11 @@ fn main() -> gearflex::error::Result<()> {
     } else {
         (STARTUP_S, STEADY_S, 1.0, AFTER_S)
     };
+    let (p_brake_s, p_after_s, p_run_s) = if args.quick {
+        (0.2, 0.2, 0.4)
+    } else {
+        (PROTOCOL_BRAKE_S, PROTOCOL_AFTER_S, PROTOCOL_RUN_S)
+    };
     let path = args.nth(0).map(PathBuf::from).unwrap_or_else(|| {
         PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/seed001_space_drive.toml")
     });
@@ -160,6 +231,38 @@ fn main() -> gearflex::error::Result<()> {
     }
     let with_spec = steady_state(&spec, true, 0.0, Some(BRAKE_S))?;
     let without_spec = steady_state(&spec, false, 0.0, Some(BRAKE_S))?;
+    // the paper's protocol: braking with and without backlash, and running on
+    let p_with = paper_protocol(&spec, true, Some(p_brake_s));
+    let p_without = paper_protocol(&spec, false, Some(p_brake_s));
+    let p_run = paper_protocol(&spec, true, None);
+    let p_run_without = paper_protocol(&spec, false, None);
+    // without backlash the teeth never separate and the implicit trapezoidal rule at
+    // 0.1 ms follows the 7.7 s load mode (checked against the closed form in
+    // tests/torsional_sim.rs); with backlash the rattle needs Dormand-Prince
+    let implicit = |duration_s: f64| {
+        let mut set = SimSettings::dopri(duration_s, 1e-3, 1e-6);
+        set.integrator = Integrator::Trapezoid(TrapezoidSettings {
+            h_s: 1e-4,
+            rtol: 1e-8,
+            atol: 1e-12,
+            ..TrapezoidSettings::default()
+        });
+        set
+    };
+    let protocol = std::thread::scope(|sc| {
+        let a = sc.spawn(|| {
+            timed(&|| {
+                simulate(
+                    &p_with,
+                    &SimSettings::dopri(p_brake_s + p_after_s, 1e-3, 1e-6),
+                )
+            })
+        });
+        let b = sc.spawn(|| timed(&|| simulate(&p_run, &SimSettings::dopri(p_run_s, 1e-3, 1e-6))));
+        let c = timed(&|| simulate(&p_without, &implicit(p_brake_s + p_after_s)));
+        let d = timed(&|| simulate(&p_run_without, &implicit(p_run_s)));
+        [a.join().unwrap(), b.join().unwrap(), c, d]
+    });
     let runs = std::thread::scope(|sc| {
         let a = sc.spawn(|| timed(&|| simulate(&spec, &SimSettings::dopri(startup_s, 1e-5, 1e-7))));
         let b = sc.spawn(|| {
@@ -189,7 +292,7 @@ fn main() -> gearflex::error::Result<()> {
         path.display()
     );
     println!(
-        "wall time {:.1} s, four runs on two threads (start-up {startup_s} s: {w_up:.1} s; steady {steady_s} s: {w_steady:.1} s; braking {} s: {w_with:.1} / {w_without:.1} s)",
+        "wall time {:.1} s in all; the steady start's four runs on two threads (start-up {startup_s} s: {w_up:.1} s; steady {steady_s} s: {w_steady:.1} s; braking {} s: {w_with:.1} / {w_without:.1} s)",
         wall.elapsed().as_secs_f64(),
         BRAKE_S + after_s
     );
@@ -363,12 +466,186 @@ fn main() -> gearflex::error::Result<()> {
         "  free coasting across both backlashes at 1.047e-3 rad/s [s]", "", lag
     );
 
+    // the paper's protocol
+    let [pw, pr, pwo, prwo] = protocol;
+    let ((pw, w_pw), (pr, w_pr), (pwo, w_pwo), (prwo, w_prwo)) = (pw?, pr?, pwo?, prwo?);
+    let v = W0 * spec.meshes[0].driver_base_radius_m / rb2 * rb3 / rb4;
+    // the one-oscillator reference: the load on the output shaft in series with the
+    // gear side referred to the load (shafts, meshes, servo), the load's own inertia
+    let (i1, i2) = (spec.meshes[0].driver_base_radius_m / rb2, rb3 / rb4);
+    let shaft = |name: &str| spec.shafts.iter().find(|x| x.name == name);
+    let (k_in, k_mid, k_out, c_out) = match (shaft("input"), shaft("intermediate"), shaft("output"))
+    {
+        (Some(a), Some(b), Some(c)) => (
+            a.stiffness_nm_per_rad,
+            b.stiffness_nm_per_rad,
+            c.stiffness_nm_per_rad,
+            c.damping_nm_s_per_rad,
+        ),
+        _ => {
+            return Err(gearflex::error::Error::ModelFile {
+                file: path.display().to_string(),
+                reason: "the paper's protocol needs the shafts input, intermediate and output"
+                    .into(),
+            })
+        }
+    };
+    let k_eff = 1.0
+        / (1.0 / k_out
+            + i2 * i2 / k_mid
+            + (i1 * i2).powi(2) / k_in
+            + (i1 * i2).powi(2) / 1e3
+            + 1.0 / (spec.meshes[1].stiffness_n_per_m * rb4 * rb4)
+            + i2 * i2 / (spec.meshes[0].stiffness_n_per_m * rb2 * rb2));
+    let j_load = spec.inertias[spec.inertias.len() - 1].inertia_kg_m2;
+    let period = 2.0 * std::f64::consts::PI * (j_load / k_eff).sqrt();
+    // the largest speed above the mean over the last load period of a run [%]
+    let above = |t: &[f64], w: &[f64], end: f64| {
+        let hi = t
+            .iter()
+            .zip(w)
+            .filter(|(t, _)| **t >= end - period && **t <= end)
+            .fold(f64::MIN, |m, (_, w)| m.max(*w));
+        100.0 * (hi / v - 1.0)
+    };
+    let closed_above = |c: f64, end: f64| {
+        let n = 2000;
+        let hi = (0..=n)
+            .map(|i| {
+                let t = end - period + period * i as f64 / n as f64;
+                load_oscillator_speed(t, j_load, k_eff, c, v, 0.01, f64::INFINITY)
+            })
+            .fold(f64::MIN, f64::max);
+        100.0 * (hi / v - 1.0)
+    };
+    // the output-shaft damping at which the closed form leaves the paper's 2.94 %
+    let (mut lo_c, mut hi_c) = (0.0, 50.0);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo_c + hi_c);
+        if closed_above(mid, p_run_s) > 2.94 {
+            lo_c = mid;
+        } else {
+            hi_c = mid;
+        }
+    }
+    println!(
+        "\nthe paper's protocol: from rest (teeth on their coast flanks), the motor's speed drive 0 -> {W0} rad/s over 0.01 s, braking at {p_brake_s} s over 0.01 s; output shaft {k_out} N m/rad, {c_out} N m s/rad (the model file's)"
+    );
+    println!(
+        "wall time: braking {} s with / without backlash {w_pw:.1} / {w_pwo:.1} s, running {p_run_s} s {w_pr:.1} / {w_prwo:.1} s",
+        p_brake_s + p_after_s
+    );
+    println!("{:<56} {:>12} {:>12}", "", "paper", "gearflex");
+    let rt = &pr.time_s;
+    println!(
+        "{:<56} {:>12} {:>12.2}",
+        format!("load speed above the mean, last period to {p_run_s} s [%]"),
+        "2.94",
+        above(rt, pr.column("speed:load")?, p_run_s)
+    );
+    println!(
+        "{:<56} {:>12} {:>12.2}",
+        "  without backlash [%]",
+        "",
+        above(&prwo.time_s, prwo.column("speed:load")?, p_run_s)
+    );
+    println!(
+        "{:<56} {:>12} {:>12.2}",
+        "  one damped oscillator, closed form [%]",
+        "",
+        closed_above(c_out, p_run_s)
+    );
+    println!(
+        "{:<56} {:>12} {:>12.3}",
+        "  output-shaft damping that leaves 2.94 % [N m s/rad]", "", hi_c
+    );
+    let mut p_peaks = Vec::new();
+    for (label, r, paper, value) in [
+        ("with backlash", &pw, "4.755", "-8.76e-4"),
+        ("without backlash", &pwo, "3.83", ""),
+    ] {
+        let (val, at) = min_in(
+            &r.time_s,
+            r.column("speed:load")?,
+            p_brake_s,
+            p_brake_s + p_after_s,
+        );
+        p_peaks.push(at);
+        println!(
+            "{:<56} {:>12} {:>12.3}",
+            format!("{label}: reverse peak, time after braking [s]"),
+            paper,
+            at - p_brake_s
+        );
+        println!("{:<56} {:>12} {:>12.3e}", "  value [rad/s]", value, val);
+    }
+    let (cv, ct) = (0..=20000)
+        .map(|i| {
+            let t = p_brake_s + p_after_s * i as f64 / 20000.0;
+            (
+                load_oscillator_speed(t, j_load, k_eff, c_out, v, 0.01, p_brake_s),
+                t,
+            )
+        })
+        .fold(
+            (f64::INFINITY, f64::NAN),
+            |m, x| if x.0 < m.0 { x } else { m },
+        );
+    println!(
+        "{:<56} {:>12} {:>12.3}",
+        "  one damped oscillator, closed form [s]",
+        "",
+        ct - p_brake_s
+    );
+    println!("{:<56} {:>12} {:>12.3e}", "  value [rad/s]", "", cv);
+    // how strongly that peak depends on the phase of the start-up ringing at braking:
+    // the closed form's reverse peak with the load's stiffness 5 % and 10 % off
+    let shifted: Vec<String> = [0.9, 0.95, 1.05, 1.1]
+        .iter()
+        .map(|f| {
+            let (_, t) = (0..=20000)
+                .map(|i| {
+                    let t = p_brake_s + p_after_s * i as f64 / 20000.0;
+                    (
+                        load_oscillator_speed(t, j_load, f * k_eff, c_out, v, 0.01, p_brake_s),
+                        t,
+                    )
+                })
+                .fold(
+                    (f64::INFINITY, f64::NAN),
+                    |m, x| if x.0 < m.0 { x } else { m },
+                );
+            format!("{:.2}", t - p_brake_s)
+        })
+        .collect();
+    println!(
+        "{:<56} {:>12} {:>12}",
+        "  closed form, stiffness x0.9/0.95/1.05/1.1 [s]",
+        "",
+        shifted.join("/")
+    );
+    println!(
+        "{:<56} {:>12.3} {:>12.3}",
+        "delay by the backlash [s]",
+        39.755 - 38.83,
+        p_peaks[0] - p_peaks[1]
+    );
+    println!(
+        "{:<56} {:>12} {:>12.1}",
+        format!("  start-up ringing left at braking, closed form [% of v]"),
+        "",
+        100.0 * (-c_out / (2.0 * j_load) * p_brake_s).exp()
+    );
+
     // files
     for (name, r) in [
         ("startup.csv", &up),
         ("steady.csv", &steady),
         ("braking_backlash.csv", &with),
         ("braking_no_backlash.csv", &without),
+        ("protocol_braking_backlash.csv", &pw),
+        ("protocol_braking_no_backlash.csv", &pwo),
+        ("protocol_running_backlash.csv", &pr),
     ] {
         let p = out.join(name);
         std::fs::write(&p, r.to_csv()).map_err(|e| gearflex::error::Error::Io {
@@ -402,6 +679,24 @@ fn main() -> gearflex::error::Result<()> {
                 label: "without backlash",
                 x: &without.time_s,
                 y: without.column("speed:load")?,
+            },
+        ],
+    )?;
+    line_plot(
+        &out.join("protocol_braking_load.png"),
+        &format!("the paper's protocol: from rest, braking at {p_brake_s} s: load speed"),
+        "time [s]",
+        "speed [rad/s]",
+        &[
+            Series {
+                label: "with backlash",
+                x: &pw.time_s,
+                y: pw.column("speed:load")?,
+            },
+            Series {
+                label: "without backlash",
+                x: &pwo.time_s,
+                y: pwo.column("speed:load")?,
             },
         ],
     )?;

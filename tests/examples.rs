@@ -258,6 +258,7 @@ fn seed001_space_drive() {
     let s = quick("seed001_space_drive", &[]);
     contains(&s, "gear 1 crosses the backlash", "seed001_space_drive");
     contains(&s, "braking from steady running", "seed001_space_drive");
+    contains(&s, "the paper's protocol: from rest", "seed001_space_drive");
 }
 
 #[test]

@@ -717,3 +717,98 @@ fn seed000_structured_jacobian_matches_differences() {
     println!("largest output deviation {:.2e} ({})", worst.0, worst.1);
     assert!(worst.0 < 1e-8, "{worst:?}");
 }
+
+#[test]
+fn seed001_protocol_without_backlash_is_the_damped_load_oscillator() {
+    // seed 001's drive from rest (the speed reference ramps to 0.10472 rad/s over
+    // 0.01 s, brakes at 6 s over 0.01 s) without backlash, on the implicit rule at
+    // 0.1 ms as the example's protocol runs it. Reference: the load as one damped
+    // oscillator on the output shaft in series with the gear side referred to it
+    // (J e'' + c e' + k e = J a_ref, e the load's lag behind the reference), solved by
+    // superposing the step responses of the four ramp corners
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/seed001_space_drive.toml");
+    let mut s = TorsionalSpec::load(&path).unwrap();
+    s.torques.clear();
+    for m in &mut s.meshes {
+        m.backlash_m = 0.0;
+    }
+    for j in &mut s.inertias {
+        j.initial_angle_rad = 0.0;
+    }
+    let (w0, ramp, brake, servo) = (0.10472, 0.01, 6.0, 1e3);
+    s.drives.push(gearflex::torsional::drive::DriveSpec::Speed {
+        name: "servo".into(),
+        inertia: "motor".into(),
+        speed_rad_s: w0,
+        ramp_s: ramp,
+        stiffness_nm_per_rad: servo,
+        damping_nm_s_per_rad: 0.14,
+        stop_at_s: Some(brake),
+        stop_ramp_s: ramp,
+    });
+    // to past the reverse peak, 3.6 s after braking
+    let mut set = SimSettings::dopri(10.0, 1e-3, 1e-6);
+    set.integrator = Integrator::Trapezoid(TrapezoidSettings {
+        h_s: 1e-4,
+        rtol: 1e-8,
+        atol: 1e-12,
+        ..TrapezoidSettings::default()
+    });
+    let r = simulate(&s, &set).unwrap();
+    let (m1, m2) = (&s.meshes[0], &s.meshes[1]);
+    let i1 = m1.driver_base_radius_m / m1.driven_base_radius_m;
+    let i2 = m2.driver_base_radius_m / m2.driven_base_radius_m;
+    let k = |n: usize| s.shafts[n].stiffness_nm_per_rad;
+    // series compliance at the load [rad/(N m)]: output shaft, the meshes, the
+    // intermediate and input shafts and the servo through the ratios
+    let flex = 1.0 / k(2)
+        + 1.0 / (m2.stiffness_n_per_m * m2.driven_base_radius_m.powi(2))
+        + i2 * i2 / (m1.stiffness_n_per_m * m1.driven_base_radius_m.powi(2))
+        + i2 * i2 / k(1)
+        + (i1 * i2).powi(2) * (1.0 / k(0) + 1.0 / servo);
+    let (j, kk, c, v) = (
+        s.inertias[5].inertia_kg_m2,
+        1.0 / flex,
+        s.shafts[2].damping_nm_s_per_rad,
+        w0 * i1 * i2,
+    );
+    let sigma = c / (2.0 * j);
+    let wd = (kk / j - sigma * sigma).sqrt();
+    let g = |x: f64| {
+        if x > 0.0 {
+            (-sigma * x).exp() * (wd * x).sin()
+        } else {
+            0.0
+        }
+    };
+    let reference = |t: f64| {
+        let up = |x: f64| (x / ramp).clamp(0.0, 1.0);
+        v * (up(t) - up(t - brake))
+            - v / (ramp * wd) * (g(t) - g(t - ramp) - g(t - brake) + g(t - brake - ramp))
+    };
+    let w = r.column("speed:load").unwrap();
+    let worst = r
+        .time_s
+        .iter()
+        .zip(w)
+        .map(|(t, w)| (w - reference(*t)).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        worst < 1e-3 * v,
+        "largest difference {:e} of {v:e} rad/s",
+        worst
+    );
+    // the reverse peak after braking: the paper's measure, on both
+    let peak =
+        |f: &dyn Fn(usize) -> f64| {
+            (0..r.time_s.len()).filter(|&i| r.time_s[i] > brake).fold(
+                (f64::INFINITY, 0.0),
+                |m, i| if f(i) < m.0 { (f(i), r.time_s[i]) } else { m },
+            )
+        };
+    let (ours, at) = peak(&|i| w[i]);
+    let (exact, at_exact) = peak(&|i| reference(r.time_s[i]));
+    assert!((at - at_exact).abs() <= 2e-3, "{at} vs {at_exact}");
+    assert!((ours - exact).abs() < 1e-3 * v, "{ours} vs {exact}");
+}
