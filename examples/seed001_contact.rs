@@ -320,16 +320,50 @@ fn main() -> gearflex::error::Result<()> {
             )?;
         }
         if all || what == "materials" {
-            println!("\nTable 4 materials (impact stiffness of pairs 1 and 2), steady run as above but 2 s, sd over 1-2 s:");
-            let combos = [
-                (4.7e9, 7.11e9),
-                (6.38e9, 7.11e9),
-                (3.73e9, 7.11e9),
-                (4.7e9, 9.65e9),
-                (4.7e9, 5.63e9),
-                (6.38e9, 9.65e9),
-                (3.73e9, 5.63e9),
+            // Table 4's seven combinations, each stage's impact stiffness from Eq. 12 on
+            // the materials of Table 1 (stainless steel E 2e11 Pa, nu 0.27; titanium
+            // alloy 1.1e11 Pa, 0.33) and the stage's pitch radii; the paper's printed
+            // values beside them (they follow from 204.9 / 115.1 GPa; docs/contact_path.md)
+            use gearflex::parts::impact::{hertz_impact_stiffness, Elastic};
+            let steel = Elastic {
+                youngs_modulus_pa: 2e11,
+                poisson: 0.27,
+            };
+            let ti = Elastic {
+                youngs_modulus_pa: 1.1e11,
+                poisson: 0.33,
+            };
+            let pairs = [
+                ("steel/Ti", steel, ti),
+                ("steel/steel", steel, steel),
+                ("Ti/Ti", ti, ti),
             ];
+            let table4 = [[4.7e9, 6.38e9, 3.73e9], [7.11e9, 9.65e9, 5.63e9]];
+            let k_eq12 = |stage: usize, pair: usize| {
+                let st = &base.stages[stage];
+                let r = |teeth: u32| 0.5 * st.module_m * teeth as f64;
+                hertz_impact_stiffness(
+                    r(st.pinion.teeth),
+                    r(st.gear.teeth),
+                    pairs[pair].1,
+                    pairs[pair].2,
+                )
+            };
+            println!("\nTable 4 materials, impact stiffness by Eq. 12 from E and nu (Table 1), steady run as above but 2 s, sd over 1-2 s:");
+            let table = [(0, 0), (1, 0), (2, 0), (0, 1), (0, 2), (1, 1), (2, 2)];
+            let mut combos = Vec::new();
+            for (p1, p2) in table {
+                combos.push((k_eq12(0, p1)?, k_eq12(1, p2)?));
+                println!(
+                    "  {} / {}: Eq. 12 {:.3e} / {:.3e}, Table 4 {:.3e} / {:.3e} N/m",
+                    pairs[p1].0,
+                    pairs[p2].0,
+                    combos.last().unwrap().0,
+                    combos.last().unwrap().1,
+                    table4[0][p1],
+                    table4[1][p2]
+                );
+            }
             for (i, (k1, k2)) in combos.iter().enumerate() {
                 let (c, s) = steady(*k1, *k2, 2.0)?;
                 let (_, _, sdc) = window_stats(&c.t_s, &c.speeds_rad_s[5], 1.0, 2.0);

@@ -721,3 +721,87 @@ fn the_model_api_runs_the_contact_path_as_the_engine_does() {
         .to_string();
     assert!(err.contains("contact path runs a drivetrain file"), "{err}");
 }
+
+#[test]
+fn seed001_eq12_gives_table4_from_the_materials() {
+    // seed 001 Eq. 12, k = 4/3 sqrt(R) E*, on Table 1's pitch radii and materials
+    // (stainless steel E 2e11 Pa, nu 0.27; titanium alloy 1.1e11 Pa, 0.33), against
+    // the paper's Table 4 (N/m, three digits): stage 1 steel/Ti 4.7e9, steel/steel
+    // 6.38e9, Ti/Ti 3.73e9; stage 2 7.11e9, 9.65e9, 5.63e9
+    use gearflex::parts::impact::{hertz_impact_stiffness, Elastic};
+    let steel = Elastic {
+        youngs_modulus_pa: 2e11,
+        poisson: 0.27,
+    };
+    let ti = Elastic {
+        youngs_modulus_pa: 1.1e11,
+        poisson: 0.33,
+    };
+    let stages = [
+        (2.25e-3, 11.25e-3, [4.7e9, 6.38e9, 3.73e9]),
+        (4.5e-3, 90e-3, [7.11e9, 9.65e9, 5.63e9]),
+    ];
+    // by hand: R = 1.875 / 4.2857 mm, E* = 7.8515e10 / 1.0786e11 / 6.1722e10 Pa
+    let by_hand = [
+        [4.5331e9, 6.2275e9, 3.5635e9],
+        [6.8534e9, 9.4151e9, 5.3875e9],
+    ];
+    let mut ours = [[0.0; 3]; 2];
+    for (s, (r1, r2, paper)) in stages.iter().enumerate() {
+        for (m, (a, b)) in [(steel, ti), (steel, steel), (ti, ti)]
+            .into_iter()
+            .enumerate()
+        {
+            let k = hertz_impact_stiffness(*r1, *r2, a, b).unwrap();
+            ours[s][m] = k;
+            assert!(
+                (k / by_hand[s][m] - 1.0).abs() < 1e-4,
+                "{k} vs {}",
+                by_hand[s][m]
+            );
+            // the printed moduli give 2.4-4.5 % less than Table 4 (measured: -3.55,
+            // -2.39, -4.47 / -3.61, -2.43, -4.31 %): the gap stays pinned
+            let gap = k / paper[m] - 1.0;
+            assert!(gap < -0.02 && gap > -0.046, "stage {s} pair {m}: {gap}");
+        }
+    }
+    // the geometry part of Eq. 12 is the paper's: stage 2 / stage 1 = sqrt(R2 / R1)
+    // for every material, as Table 4's ratios within their three digits
+    for m in 0..3 {
+        let paper = stages[1].2[m] / stages[0].2[m];
+        assert!((ours[1][m] / ours[0][m] / paper - 1.0).abs() < 2e-3, "{m}");
+    }
+    // the paper's moduli, read from its steel/steel and Ti/Ti stage-1 entries
+    // (204.9 and 115.1 GPa), give its other four entries within 0.2 %
+    let e_of = |k: f64, nu: f64| 2.0 * (1.0 - nu * nu) * k / (4.0 / 3.0 * (1.875e-3f64).sqrt());
+    let steel2 = Elastic {
+        youngs_modulus_pa: e_of(6.38e9, 0.27),
+        poisson: 0.27,
+    };
+    let ti2 = Elastic {
+        youngs_modulus_pa: e_of(3.73e9, 0.33),
+        poisson: 0.33,
+    };
+    for (r1, r2, k, a, b) in [
+        (2.25e-3, 11.25e-3, 4.7e9, steel2, ti2),
+        (4.5e-3, 90e-3, 7.11e9, steel2, ti2),
+        (4.5e-3, 90e-3, 9.65e9, steel2, steel2),
+        (4.5e-3, 90e-3, 5.63e9, ti2, ti2),
+    ] {
+        let ours = hertz_impact_stiffness(r1, r2, a, b).unwrap();
+        assert!((ours / k - 1.0).abs() < 2e-3, "{ours} vs {k}");
+    }
+    // bad constants are named
+    let bad = Elastic {
+        youngs_modulus_pa: 2e11,
+        poisson: 0.7,
+    };
+    let e = hertz_impact_stiffness(1e-3, 1e-3, steel, bad)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("second body.poisson"), "{e}");
+    let e = hertz_impact_stiffness(-1e-3, 1e-3, steel, ti)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("r1_m"), "{e}");
+}

@@ -96,6 +96,50 @@ impl ImpactLaw {
     }
 }
 
+/// One body's elastic constants for [`hertz_impact_stiffness`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Elastic {
+    /// Young's modulus E [Pa].
+    pub youngs_modulus_pa: f64,
+    /// Poisson's ratio nu [-].
+    pub poisson: f64,
+}
+
+/// The IMPACT stiffness of two cylinders in line contact by seed 001's Eq. 12,
+/// `k = 4/3 R^(1/2) E*` [N/m^1.5, the Hertz exponent e = 1.5], with the equivalent
+/// radius `R = r1 r2 / (r1 + r2)` [m] of the two pitch radii (as seed 001's Table 1
+/// lists them) and the contact modulus `1/E* = (1 - nu1^2)/E1 + (1 - nu2^2)/E2` [Pa].
+/// Errors name the radius or constant at fault.
+pub fn hertz_impact_stiffness(r1_m: f64, r2_m: f64, a: Elastic, b: Elastic) -> Result<f64> {
+    for (v, n) in [(r1_m, "r1_m"), (r2_m, "r2_m")] {
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(Error::param(
+                n,
+                format!("must be a positive radius [m], got {v}"),
+            ));
+        }
+    }
+    for (m, n) in [(a, "first body"), (b, "second body")] {
+        if !(m.youngs_modulus_pa > 0.0 && m.youngs_modulus_pa.is_finite()) {
+            return Err(Error::param(
+                format!("{n}.youngs_modulus_pa"),
+                format!("must be positive, got {}", m.youngs_modulus_pa),
+            ));
+        }
+        if !(m.poisson > -1.0 && m.poisson <= 0.5) {
+            return Err(Error::param(
+                format!("{n}.poisson"),
+                format!("must be in (-1, 0.5], got {}", m.poisson),
+            ));
+        }
+    }
+    let r = r1_m * r2_m / (r1_m + r2_m);
+    let e_star = 1.0
+        / ((1.0 - a.poisson * a.poisson) / a.youngs_modulus_pa
+            + (1.0 - b.poisson * b.poisson) / b.youngs_modulus_pa);
+    Ok(4.0 / 3.0 * r.sqrt() * e_star)
+}
+
 #[cfg(test)]
 mod tests {
     use super::ImpactLaw;
