@@ -9,7 +9,7 @@
 //!
 //! Run: `cargo run --release --example seed001_space_drive [model.toml]`
 //! (default `models/seed001_space_drive.toml`, whose header lists every assumption;
-//! about 7 min on two cores, most of it the protocol's 42 s and 50 s runs with
+//! about 6.5 min on two cores, most of it the protocol's 42 s and 50 s runs with
 //! backlash: Dormand-Prince steps at the tooth contacts' time scale, ~0.3 us, because
 //! it is the integrator that keeps the rattle through the backlash right; see
 //! docs/drivetrains.md). `--quick`: start-up 0.25 s, steady 0.5 s, 0.5 s after
@@ -357,6 +357,38 @@ fn main() -> gearflex::error::Result<()> {
         "",
         up.energy.residual_j() / up.energy.input_j
     );
+    // the motor inertia is not printed (the file's 1e-5 kg m^2 is assumed): the
+    // negative peak for other inertias, the torque scaled with J_m + J_1 so that gear
+    // 1 keeps the paper's free acceleration (and its 0.0387 s and 0.3381 rad/s)
+    let inertias = [2e-6, 3e-6, 4.3e-6, 6e-6];
+    let sweep: Vec<gearflex::error::Result<(f64, f64)>> = std::thread::scope(|sc| {
+        let handles: Vec<_> = inertias
+            .iter()
+            .map(|&jm| {
+                let spec = &spec;
+                sc.spawn(move || {
+                    let mut s = spec.clone();
+                    s.inertias[0].inertia_kg_m2 = jm;
+                    s.torques[0].torque_nm *= (jm + s.inertias[1].inertia_kg_m2) / j_m;
+                    let r = simulate(&s, &SimSettings::dopri(startup_s, 1e-5, 1e-7))?;
+                    let f = r.column("force:pair1")?;
+                    let hit = first_above(&r.time_s, f, 0.0);
+                    let w = smoothed(&r.time_s, r.column("speed:gear1")?, 2e-3);
+                    Ok(min_in(&r.time_s, &w, hit, startup_s))
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    for (jm, res) in inertias.iter().zip(sweep) {
+        let (v, at) = res?;
+        println!(
+            "{:<56} {:>12} {:>12}",
+            format!("  motor inertia {jm:.1e} kg m^2: peak [rad/s], at [s]"),
+            "-0.0878 0.1948",
+            format!("{v:.4} {at:.4}")
+        );
+    }
 
     // steady running
     let ts = &steady.time_s;
