@@ -696,41 +696,38 @@ fn main() -> gearflex::error::Result<()> {
             y: &g1s,
         }],
     )?;
-    line_plot(
-        &out.join("braking_load.png"),
+    // the load speed with and without backlash, one plot per braking case
+    let braking_plot = |file: &str, title: &str, with: &SimResult, without: &SimResult| {
+        line_plot(
+            &out.join(file),
+            title,
+            "time [s]",
+            "speed [rad/s]",
+            &[
+                Series {
+                    label: "with backlash",
+                    x: &with.time_s,
+                    y: with.column("speed:load")?,
+                },
+                Series {
+                    label: "without backlash",
+                    x: &without.time_s,
+                    y: without.column("speed:load")?,
+                },
+            ],
+        )
+    };
+    braking_plot(
+        "braking_load.png",
         "braking at 0.5 s: load speed",
-        "time [s]",
-        "speed [rad/s]",
-        &[
-            Series {
-                label: "with backlash",
-                x: &with.time_s,
-                y: with.column("speed:load")?,
-            },
-            Series {
-                label: "without backlash",
-                x: &without.time_s,
-                y: without.column("speed:load")?,
-            },
-        ],
+        &with,
+        &without,
     )?;
-    line_plot(
-        &out.join("protocol_braking_load.png"),
+    braking_plot(
+        "protocol_braking_load.png",
         &format!("the paper's protocol: from rest, braking at {p_brake_s} s: load speed"),
-        "time [s]",
-        "speed [rad/s]",
-        &[
-            Series {
-                label: "with backlash",
-                x: &pw.time_s,
-                y: pw.column("speed:load")?,
-            },
-            Series {
-                label: "without backlash",
-                x: &pwo.time_s,
-                y: pwo.column("speed:load")?,
-            },
-        ],
+        &pw,
+        &pwo,
     )?;
     println!("\nwrote {}", out.display());
     Ok(())
