@@ -44,6 +44,26 @@ const PROTOCOL_AFTER_S: f64 = 7.0;
 /// ... and the run without braking [s] (the paper's 50 s; `--quick`: 0.4 s).
 const PROTOCOL_RUN_S: f64 = 50.0;
 
+/// The motor's servo stiffness [N m/rad]: 1e4 rad/s on the 1e-5 kg m^2 motor ...
+const SERVO_NM_PER_RAD: f64 = 1e3;
+/// ... and its damping [N m s/rad], 0.7 of critical.
+const SERVO_NM_S_PER_RAD: f64 = 0.14;
+
+/// The paper's speed drive on the motor: 0 -> 0.10472 rad/s over `ramp_s` [s], with
+/// `brake_at_s` back to 0 over 0.01 s (its STEP functions), held by the servo.
+fn servo(ramp_s: f64, brake_at_s: Option<f64>) -> DriveSpec {
+    DriveSpec::Speed {
+        name: "servo".into(),
+        inertia: "motor".into(),
+        speed_rad_s: W0,
+        ramp_s,
+        stiffness_nm_per_rad: SERVO_NM_PER_RAD,
+        damping_nm_s_per_rad: SERVO_NM_S_PER_RAD,
+        stop_at_s: brake_at_s,
+        stop_ramp_s: 0.01,
+    }
+}
+
 /// A model in steady running at the paper's motor speed: every inertia at its
 /// kinematic speed (ratio 5 x 20), the meshes on their drive flanks, the motor on the
 /// speed drive (0.10472 rad/s from t = 0; with `brake_at_s`, back to 0 over 0.01 s,
@@ -58,18 +78,7 @@ fn steady_state(
 ) -> gearflex::error::Result<TorsionalSpec> {
     let mut s = spec.clone();
     s.torques.clear();
-    let servo_k = 1e3;
-    s.drives.push(DriveSpec::Speed {
-        name: "servo".into(),
-        inertia: "motor".into(),
-        speed_rad_s: W0,
-        ramp_s: 0.0,
-        // servo 1e4 rad/s on the 1e-5 kg m^2 motor, 0.7 of critical
-        stiffness_nm_per_rad: servo_k,
-        damping_nm_s_per_rad: 0.14,
-        stop_at_s: brake_at_s,
-        stop_ramp_s: 0.01,
-    });
+    s.drives.push(servo(0.0, brake_at_s));
     if !backlash {
         for m in &mut s.meshes {
             m.backlash_m = 0.0;
@@ -87,7 +96,11 @@ fn steady_state(
     let k = gearflex::linalg::Matrix::from_fn(n, n, |i, j| {
         model.stiffness[(i, j)]
             + model.mesh_stiffness[(i, j)]
-            + if i == 0 && j == 0 { servo_k } else { 0.0 }
+            + if i == 0 && j == 0 {
+                SERVO_NM_PER_RAD
+            } else {
+                0.0
+            }
     });
     let mut f = gearflex::linalg::Matrix::zeros(n, 1);
     f[(n - 1, 0)] = load_nm;
@@ -114,16 +127,7 @@ fn steady_state(
 fn paper_protocol(spec: &TorsionalSpec, backlash: bool, brake_at_s: Option<f64>) -> TorsionalSpec {
     let mut s = spec.clone();
     s.torques.clear();
-    s.drives.push(DriveSpec::Speed {
-        name: "servo".into(),
-        inertia: "motor".into(),
-        speed_rad_s: W0,
-        ramp_s: 0.01,
-        stiffness_nm_per_rad: 1e3,
-        damping_nm_s_per_rad: 0.14,
-        stop_at_s: brake_at_s,
-        stop_ramp_s: 0.01,
-    });
+    s.drives.push(servo(0.01, brake_at_s));
     if !backlash {
         for m in &mut s.meshes {
             m.backlash_m = 0.0;
@@ -526,7 +530,7 @@ fn main() -> gearflex::error::Result<()> {
         / (1.0 / k_out
             + i2 * i2 / k_mid
             + (i1 * i2).powi(2) / k_in
-            + (i1 * i2).powi(2) / 1e3
+            + (i1 * i2).powi(2) / SERVO_NM_PER_RAD
             + 1.0 / (spec.meshes[1].stiffness_n_per_m * rb4 * rb4)
             + i2 * i2 / (spec.meshes[0].stiffness_n_per_m * rb2 * rb2));
     let j_load = spec.inertias[spec.inertias.len() - 1].inertia_kg_m2;
