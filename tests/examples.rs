@@ -145,9 +145,10 @@ fn aalto_cross_validation() {
         }
         contains(
             &s,
-            "sum over the experiments not fitted",
+            "sum over the experiments not fitted: published",
             "aalto_cross_validation",
         );
+        contains(&s, "shrunk", "aalto_cross_validation");
     } else {
         contains(&s, "SKIPPED", "aalto_cross_validation");
     }
