@@ -191,6 +191,19 @@ fn identify_timing() {
 }
 
 #[test]
+fn identify_battery() {
+    // the quick size: the demo's null record and its drive ripple, 2 s at 5 kHz
+    let s = quick("identify_battery", &[]);
+    contains(&s, "none (demo)", "identify_battery");
+    contains(
+        &s,
+        "found 1 of 1 effects at the right place (0 at another kind or place, 0 missed); \
+         false alarms on null records: 0 of 1",
+        "identify_battery",
+    );
+}
+
+#[test]
 fn mixed_drivetrain() {
     let s = quick("mixed_drivetrain", &[]);
     contains(&s, "clutch closed: natural frequencies", "mixed_drivetrain");
