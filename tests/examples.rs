@@ -192,9 +192,10 @@ fn identify_timing() {
 
 #[test]
 fn identify_battery() {
-    // the quick size: the demo's null record and its drive ripple, 2 s at 5 kHz
+    // the quick size: the demo's drive ripple, 2 s at 5 kHz, found; the FE null record
+    // (Craig-Bampton data, Guyan model) with nothing added
     let s = quick("identify_battery", &[]);
-    contains(&s, "none (demo)", "identify_battery");
+    contains(&s, "none (FE, cb:40 data)", "identify_battery");
     contains(
         &s,
         "found 1 of 1 effects at the right place (0 at another kind or place, 0 missed); \

@@ -662,6 +662,28 @@ fn fe_system_model(nominal_b21: f64, nominal_c: f64, identify: &str) -> String {
     )
 }
 
+/// The search's `bearing_stiffness` at a bearing's name is the scale on that bearing's
+/// radial stiffness in the file (`structure.bearings.<name>.radial_n_per_m`), and a
+/// bearing the structure does not hold is named in the error.
+#[test]
+fn a_bearing_stiffness_effect_scales_the_named_bearing() {
+    use gearflex::identify::effects::{Effect, EffectKind};
+    let nominal = TorsionalSpec::parse(&fe_system_model(3.0e8, 400.0, ""), "fe.toml").unwrap();
+    let e = |loc: &str| Effect {
+        kind: EffectKind::BearingStiffness,
+        location: loc.into(),
+        parameters: vec![0.6],
+    };
+    let (path, value) = e("B2_1").path_change(&nominal).unwrap().unwrap();
+    assert_eq!(path, "structure.bearings.B2_1.radial_n_per_m");
+    assert_eq!(value.as_float(), Some(0.6 * 3.0e8));
+    let (_, value) = e("B1_2").path_change(&nominal).unwrap().unwrap();
+    assert_eq!(value.as_float(), Some(0.6 * 2.0e8));
+    let err = e("B9").path_change(&nominal).unwrap_err().to_string();
+    assert!(err.contains("B9"), "{err}");
+    assert!(EffectKind::DEFAULT.contains(&EffectKind::BearingStiffness));
+}
+
 /// Issue 20 item 1: identify calibrates a bearing stiffness and the mesh damping of an
 /// FE system model (a reduced FE gear body on bearings) from bearing-force channels.
 /// "Measured" data: the model with bearing `B2_1` at 0.6 of the file's radial

@@ -194,9 +194,9 @@ impl Effect {
                     ratio: 1.0,
                 });
             }
-            EffectKind::ParameterScale => {
+            EffectKind::ParameterScale | EffectKind::BearingStiffness => {
                 return Err(Error::param(
-                    format!("parameter_scale at `{loc}`"),
+                    format!("{} at `{loc}`", self.kind.name()),
                     "changes the model file by path: apply it with `effects::apply_all`, which re-reads the file",
                 ))
             }
@@ -204,13 +204,18 @@ impl Effect {
         Ok(())
     }
 
-    /// The change by path a `parameter_scale` makes: the path and its new value
+    /// The change by path a `parameter_scale` or a `bearing_stiffness` makes: the path
+    /// (for a bearing `structure.bearings.<name>.radial_n_per_m`) and its new value
     /// `scale x` the value in `spec`'s file; None for the other kinds.
     pub fn path_change(&self, spec: &TorsionalSpec) -> Result<Option<(String, toml::Value)>> {
-        if self.kind != EffectKind::ParameterScale {
-            return Ok(None);
-        }
-        let by = format!("parameter_scale at `{}`", self.location);
+        let path = match self.kind {
+            EffectKind::ParameterScale => self.location.clone(),
+            EffectKind::BearingStiffness => {
+                format!("structure.bearings.{}.radial_n_per_m", self.location)
+            }
+            _ => return Ok(None),
+        };
+        let by = format!("{} at `{}`", self.kind.name(), self.location);
         let scale = *self
             .parameters
             .first()
@@ -221,7 +226,7 @@ impl Effect {
                     format!("takes one finite scale, got {:?}", self.parameters),
                 )
             })?;
-        let v = match spec.value_at(&self.location)? {
+        let v = match spec.value_at(&path)? {
             toml::Value::Float(x) => x,
             toml::Value::Integer(i) => i as f64,
             other => {
@@ -231,7 +236,7 @@ impl Effect {
                 ))
             }
         };
-        Ok(Some((self.location.clone(), toml::Value::Float(v * scale))))
+        Ok(Some((path, toml::Value::Float(v * scale))))
     }
 
     /// The frequency it acts at [Hz], for a ripple or an added mode.
@@ -288,10 +293,7 @@ pub fn apply_all(
     } else {
         rebuild(file_spec.with_changes(&sets)?)?
     };
-    for e in effects
-        .iter()
-        .filter(|e| e.kind != EffectKind::ParameterScale)
-    {
+    for e in effects.iter().filter(|e| !e.kind.by_path()) {
         e.apply(&mut s)?;
     }
     Ok(s)

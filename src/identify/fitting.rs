@@ -65,7 +65,10 @@ impl Problem {
             EffectKind::Backlash => {
                 Bounds::new(vec![1e-5], vec![0.0], vec![1e-3], vec![1e-5]).with_grid(3e-6, 3e-4, 7)
             }
-            EffectKind::MeshStiffness | EffectKind::ShaftStiffness | EffectKind::ParameterScale => {
+            EffectKind::MeshStiffness
+            | EffectKind::ShaftStiffness
+            | EffectKind::BearingStiffness
+            | EffectKind::ParameterScale => {
                 Bounds::new(vec![1.0], vec![0.1], vec![10.0], vec![1.0]).with_grid(0.3, 3.0, 9)
             }
             EffectKind::Eccentricity => {

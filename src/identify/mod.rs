@@ -42,8 +42,9 @@
 //!    of the squared error (5 % of the rms) separates them;
 //! 5. repeats until nothing is accepted or `max_effects` are in, or until the
 //!    residual is within twice the model's own unpredictability (the change of its
-//!    outputs when the step is halved: chaos or integration error, which no effect
-//!    can explain), then refits
+//!    outputs when the step is halved, plus, with Guyan-reduced FE bodies, their
+//!    change when the bodies get 20 fixed-interface modes: chaos, integration or
+//!    reduction error, which no effect can explain), then refits
 //!    everything together and reports the error before and after.
 //!
 //! Residuals are scaled per channel by the channel's standard deviation on the

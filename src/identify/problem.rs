@@ -314,6 +314,48 @@ impl Problem {
         })
     }
 
+    /// The outputs of the model with `effects` whose Guyan-reduced FE bodies are
+    /// reduced by Craig-Bampton with `n_modes` fixed-interface modes instead, over the
+    /// whole record at the chosen step: the model's own reduction error, beside its
+    /// integration error. None when the model's structure has no Guyan-reduced body
+    /// built from a mesh.
+    pub fn simulate_with_body_modes(
+        &self,
+        effects: &[Effect],
+        n_modes: usize,
+    ) -> Result<Option<Vec<Vec<f64>>>> {
+        let Some(st) = &self.file_spec.structure else {
+            return Ok(None);
+        };
+        let sets: Vec<(String, toml::Value)> = st
+            .fe_bodies
+            .iter()
+            .filter(|b| b.reduced.is_none() && b.method == "guyan")
+            .map(|b| {
+                (
+                    format!("structure.fe_bodies.{}.method", b.name),
+                    toml::Value::String(format!("cb:{n_modes}")),
+                )
+            })
+            .collect();
+        if sets.is_empty() {
+            return Ok(None);
+        }
+        let finer_file = self.file_spec.with_changes(&sets)?;
+        let rebuild = |changed| {
+            with_inputs(
+                changed,
+                &self.file_spec,
+                &self.config,
+                &self.data,
+                self.step_s,
+            )
+        };
+        let finer = rebuild(finer_file.clone())?;
+        let s = super::effects::apply_all(&finer, &finer_file, effects, &rebuild)?;
+        Ok(Some(self.run(&s, self.data.time_s.len(), self.step_s)?))
+    }
+
     /// The output channels of the model with `effects`, at the data's times.
     pub fn simulate(&self, effects: &[Effect]) -> Result<Vec<Vec<f64>>> {
         self.simulate_samples(effects, self.data.time_s.len())

@@ -176,23 +176,41 @@ pub fn identify(
         let (ssr0, hold0) = (ssr(&r_train), ssr(&r_hold));
         // the model's own predictability: the same model at half the step
         let half = pb.simulate_at_step(&base, 0.5 * pb.step_s)?;
-        let floor = ssr(&r_train
-            .iter()
-            .zip(pb.residuals(&half, &pb.train))
-            .map(|(a, b)| a - b)
-            .collect::<Vec<_>>());
-        let (rms_res, rms_floor) = (
-            (ssr0 / r_train.len() as f64).sqrt(),
-            (floor / r_train.len() as f64).sqrt(),
-        );
+        let change = |other: &[Vec<f64>]| {
+            ssr(&r_train
+                .iter()
+                .zip(pb.residuals(other, &pb.train))
+                .map(|(a, b)| a - b)
+                .collect::<Vec<_>>())
+        };
+        let floor_step = change(&half);
+        // and its reduction: Guyan-reduced FE bodies against their Craig-Bampton
+        // reduction with BODY_CHECK_MODES modes (the reduction's error is as
+        // deterministic as the step's, and a parameter that absorbs it is no effect)
+        let floor_body = match pb.simulate_with_body_modes(&base, BODY_CHECK_MODES)? {
+            Some(finer) => change(&finer),
+            None => 0.0,
+        };
+        let per = |x: f64| (x / r_train.len() as f64).sqrt();
+        let (rms_res, rms_floor) = (per(ssr0), per(floor_step + floor_body));
         predictability.push([rms_res, rms_floor]);
         if rms_res < PREDICTABILITY_FACTOR * rms_floor {
             stop_reason = format!(
                 "the residual (rms {rms_res:.3e} of the channels' sd) is within \
                  {PREDICTABILITY_FACTOR} x the model's own unpredictability (rms {rms_floor:.3e}: the \
-                 change of its outputs when the step is halved): what is left cannot be \
-                 matched sample by sample (a chaotic response such as a rattling backlash, or \
-                 integration error), so no further effect is tried"
+                 change of its outputs when the step is halved, {:.3e}{}): what is left cannot be \
+                 matched sample by sample (a chaotic response such as a rattling backlash, \
+                 integration or reduction error), so no further effect is tried",
+                per(floor_step),
+                if floor_body > 0.0 {
+                    format!(
+                        ", and when its Guyan-reduced FE bodies get {BODY_CHECK_MODES} \
+                         fixed-interface modes, {:.3e}",
+                        per(floor_body)
+                    )
+                } else {
+                    String::new()
+                }
             );
             break;
         }
@@ -247,6 +265,22 @@ pub fn identify(
                     .collect(),
                 // a path is the user's to name (in `calibrate`)
                 EffectKind::ParameterScale => Vec::new(),
+                // every bearing of the structure whose file gives a radial stiffness
+                // (a bearing given otherwise has no number there to scale)
+                EffectKind::BearingStiffness => pb
+                    .file_spec
+                    .structure
+                    .iter()
+                    .flat_map(|m| m.bearings.iter())
+                    .filter(|b| {
+                        let path = format!("structure.bearings.{}.radial_n_per_m", b.name);
+                        matches!(
+                            pb.file_spec.value_at(&path),
+                            Ok(toml::Value::Float(_) | toml::Value::Integer(_))
+                        )
+                    })
+                    .map(|b| (b.name.clone(), 0.0))
+                    .collect(),
                 EffectKind::Eccentricity => pb
                     .spec
                     .inertias
@@ -587,6 +621,11 @@ pub fn identify(
 /// 0.05-0.10 of the sd, halving change 0.05-0.07), so an effect fitted there takes up
 /// chaos; the factor 2 leaves room for the scatter of both estimates.
 const PREDICTABILITY_FACTOR: f64 = 2.0;
+
+/// Fixed-interface modes given to a model's Guyan-reduced FE bodies for the
+/// reduction part of its own unpredictability (search step 5): what a Guyan body
+/// leaves out of the structure's response in the data's band.
+const BODY_CHECK_MODES: usize = 20;
 
 /// How far above the median of its residual spectrum a line must stand for the
 /// default catalogue to screen the added mode ([`EffectKind::gated`]). The top line of

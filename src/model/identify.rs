@@ -27,6 +27,11 @@ pub enum EffectKind {
     ToothDefect,
     /// A flexible mode the model lacks, hung on an inertia.
     ExtraMode,
+    /// Radial stiffness scale of a bearing of the model's `[structure]`
+    /// (`[[structure.bearings]]`, located by its name): the path
+    /// `structure.bearings.<name>.radial_n_per_m` times the scale. The search places it
+    /// at every bearing of a structure.
+    BearingStiffness,
     /// A scale on any number of the model file, named by its parameter path
     /// (`structure.bearings.B1_1.radial_n_per_m`,
     /// `structure.materials.steel.youngs_modulus_pa`; [`crate::model::path`]): how a
@@ -39,7 +44,7 @@ impl EffectKind {
     /// The kinds considered unless a model names others: every kind the search can
     /// place by itself (all but `parameter_scale`, whose path is the user's to name);
     /// the added mode only where the residual points at one ([`EffectKind::gated`]).
-    pub const DEFAULT: [EffectKind; 9] = [
+    pub const DEFAULT: [EffectKind; 10] = [
         EffectKind::ViscousDamping,
         EffectKind::CoulombFriction,
         EffectKind::Backlash,
@@ -49,6 +54,7 @@ impl EffectKind {
         EffectKind::Eccentricity,
         EffectKind::ToothDefect,
         EffectKind::ExtraMode,
+        EffectKind::BearingStiffness,
     ];
 
     /// The default catalogue until 2026-12-24: the six kinds recovered on synthetic
@@ -72,7 +78,7 @@ impl EffectKind {
     }
 
     /// Every kind.
-    pub const ALL: [EffectKind; 10] = [
+    pub const ALL: [EffectKind; 11] = [
         EffectKind::ViscousDamping,
         EffectKind::CoulombFriction,
         EffectKind::Backlash,
@@ -82,8 +88,18 @@ impl EffectKind {
         EffectKind::Eccentricity,
         EffectKind::ToothDefect,
         EffectKind::ExtraMode,
+        EffectKind::BearingStiffness,
         EffectKind::ParameterScale,
     ];
+
+    /// Whether it changes the model file by a parameter path (read again), not the
+    /// typed model: `parameter_scale` and `bearing_stiffness`.
+    pub fn by_path(self) -> bool {
+        matches!(
+            self,
+            EffectKind::ParameterScale | EffectKind::BearingStiffness
+        )
+    }
 
     /// The name used in model files and reports.
     pub fn name(self) -> &'static str {
@@ -97,6 +113,7 @@ impl EffectKind {
             EffectKind::Eccentricity => "eccentricity",
             EffectKind::ToothDefect => "tooth_defect",
             EffectKind::ExtraMode => "extra_mode",
+            EffectKind::BearingStiffness => "bearing_stiffness",
             EffectKind::ParameterScale => "parameter_scale",
         }
     }
@@ -123,9 +140,10 @@ impl EffectKind {
             EffectKind::ViscousDamping => &["c_nm_s_per_rad"],
             EffectKind::CoulombFriction => &["torque_nm"],
             EffectKind::Backlash => &["backlash_m"],
-            EffectKind::MeshStiffness | EffectKind::ShaftStiffness | EffectKind::ParameterScale => {
-                &["scale"]
-            }
+            EffectKind::MeshStiffness
+            | EffectKind::ShaftStiffness
+            | EffectKind::BearingStiffness
+            | EffectKind::ParameterScale => &["scale"],
             EffectKind::TorqueRipple => &["sin_amplitude_nm", "cos_amplitude_nm", "frequency_hz"],
             EffectKind::Eccentricity => &["sin_amplitude_m", "cos_amplitude_m"],
             EffectKind::ToothDefect => &["stiffness_loss", "entry_angle_rad"],
