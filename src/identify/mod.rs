@@ -53,6 +53,7 @@
 pub mod effects;
 pub mod equation_error;
 mod fitting;
+mod places;
 mod problem;
 pub mod report;
 pub mod residual;

@@ -3,7 +3,7 @@
 
 use super::effects::{Effect, EffectKind};
 use super::fitting::Bounds;
-use super::problem::{gear_teeth, ssr, Problem};
+use super::problem::{ssr, Problem};
 use super::{residual, CandidateScore, FoundEffect, Report, ReportSeries};
 use crate::error::{Error, Result};
 use crate::signal::bundle::Bundle;
@@ -244,75 +244,7 @@ pub fn identify(
         });
         let mut not_screened_round: Vec<String> = Vec::new();
         for kind in &kinds {
-            let locations: Vec<(String, f64)> = match kind {
-                EffectKind::ViscousDamping | EffectKind::CoulombFriction => pb
-                    .spec
-                    .inertias
-                    .iter()
-                    .map(|j| (j.name.clone(), 0.0))
-                    .collect(),
-                EffectKind::TorqueRipple => pb
-                    .spec
-                    .inertias
-                    .iter()
-                    .flat_map(|j| ripple_f.iter().map(move |f| (j.name.clone(), *f)))
-                    .collect(),
-                EffectKind::ExtraMode => pb
-                    .spec
-                    .inertias
-                    .iter()
-                    .map(|j| (j.name.clone(), 0.0))
-                    .collect(),
-                // a path is the user's to name (in `calibrate`)
-                EffectKind::ParameterScale => Vec::new(),
-                // every bearing of the structure whose file gives a radial stiffness
-                // (a bearing given otherwise has no number there to scale)
-                EffectKind::BearingStiffness => pb
-                    .file_spec
-                    .structure
-                    .iter()
-                    .flat_map(|m| m.bearings.iter())
-                    .filter(|b| {
-                        let path = format!("structure.bearings.{}.radial_n_per_m", b.name);
-                        matches!(
-                            pb.file_spec.value_at(&path),
-                            Ok(toml::Value::Float(_) | toml::Value::Integer(_))
-                        )
-                    })
-                    .map(|b| (b.name.clone(), 0.0))
-                    .collect(),
-                EffectKind::Eccentricity => pb
-                    .spec
-                    .inertias
-                    .iter()
-                    .filter(|j| {
-                        pb.spec
-                            .meshes
-                            .iter()
-                            .any(|m| m.driver == j.name || m.driven == j.name)
-                    })
-                    .map(|j| (j.name.clone(), 0.0))
-                    .collect(),
-                EffectKind::ToothDefect => pb
-                    .spec
-                    .inertias
-                    .iter()
-                    .filter(|j| gear_teeth(&pb.spec, &j.name).is_some())
-                    .map(|j| (j.name.clone(), 0.0))
-                    .collect(),
-                EffectKind::Backlash | EffectKind::MeshStiffness => pb
-                    .spec
-                    .meshes
-                    .iter()
-                    .map(|m| (m.name.clone(), 0.0))
-                    .collect(),
-                EffectKind::ShaftStiffness => pb
-                    .spec
-                    .shafts
-                    .iter()
-                    .map(|s| (s.name.clone(), 0.0))
-                    .collect(),
-            };
+            let locations: Vec<(String, f64)> = super::places::places(&pb, *kind, &ripple_f);
             let locations: Vec<(String, f64)> = if gating && kind.gated() && !unexplained_line {
                 for (loc, _) in locations {
                     not_screened_round.push(format!(
