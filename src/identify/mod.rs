@@ -18,7 +18,9 @@
 //!    ripples by two Levenberg-Marquardt iterations), fits the best three fully
 //!    ([`crate::calibrate::levenberg_marquardt`], clarabel trust-region steps), then
 //!    the next three whose screening alone gains `dBIC > 10` while none fitted passes
-//!    the acceptance tests (`search::full_fit_batches`), and
+//!    the acceptance tests (`search::full_fit_batches`), then every other place of
+//!    the best passing kind whose screening gains `dBIC > 10` (a grid's error is
+//!    alike at every place of a kind, so the screening cannot order the places), and
 //!    ranks them by the Bayesian information criterion gain on the training window,
 //!    `dBIC = N ln(SSR_0 / SSR_1) - k ln N` (N residuals, k parameters);
 //! 4. accepts the best only if `dBIC > 10` ("very strong" evidence on the Kass-Raftery

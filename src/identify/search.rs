@@ -399,6 +399,33 @@ pub fn identify(
                 break;
             }
         }
+        // the other places of the best passing kind compete on full fits too: the
+        // screening grid's error is alike at every place of a kind, so it cannot order
+        // the places (measured: a 0.2 N m friction at the flywheel screened fourth,
+        // behind a friction at the pinion that passed in the first batch; fitted fully,
+        // the flywheel's explains the test window 3-10 x better)
+        let best_kind = scores
+            .iter()
+            .filter(|s| passes(s))
+            .max_by(|a, b| a.delta_bic.total_cmp(&b.delta_bic))
+            .map(|s| s.effect.kind);
+        if let Some(kind) = best_kind {
+            let places: Vec<usize> = (0..screened.len())
+                .filter(|&i| {
+                    !fitted[i]
+                        && screened[i].0.kind == kind
+                        && screened_dbic[i] > ACCEPT_DELTA_BIC
+                })
+                .collect();
+            let more: Vec<CandidateScore> = places
+                .par_iter()
+                .filter_map(|&i| full_fit(&screened[i]))
+                .collect();
+            for &i in &places {
+                fitted[i] = true;
+            }
+            scores.extend(more);
+        }
         scores.sort_by(|a, b| b.delta_bic.total_cmp(&a.delta_bic));
         for (i, (e, b, cost)) in screened.iter().enumerate() {
             if fitted[i] {
