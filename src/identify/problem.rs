@@ -304,14 +304,20 @@ impl Problem {
     /// The model with `effects` added.
     pub fn model_with(&self, effects: &[Effect]) -> Result<TorsionalSpec> {
         super::effects::apply_all(&self.spec, &self.file_spec, effects, &|changed| {
-            with_inputs(
-                changed,
-                &self.file_spec,
-                &self.config,
-                &self.data,
-                self.step_s,
-            )
+            self.with_measured_inputs(changed)
         })
+    }
+
+    /// A model read again from its changed file, with the measured inputs added as
+    /// the loop's models have them.
+    fn with_measured_inputs(&self, changed: TorsionalSpec) -> Result<TorsionalSpec> {
+        with_inputs(
+            changed,
+            &self.file_spec,
+            &self.config,
+            &self.data,
+            self.step_s,
+        )
     }
 
     /// The outputs of the model with `effects` whose Guyan-reduced FE bodies are
@@ -342,17 +348,10 @@ impl Problem {
             return Ok(None);
         }
         let finer_file = self.file_spec.with_changes(&sets)?;
-        let rebuild = |changed| {
-            with_inputs(
-                changed,
-                &self.file_spec,
-                &self.config,
-                &self.data,
-                self.step_s,
-            )
-        };
-        let finer = rebuild(finer_file.clone())?;
-        let s = super::effects::apply_all(&finer, &finer_file, effects, &rebuild)?;
+        let finer = self.with_measured_inputs(finer_file.clone())?;
+        let s = super::effects::apply_all(&finer, &finer_file, effects, &|changed| {
+            self.with_measured_inputs(changed)
+        })?;
         Ok(Some(self.run(&s, self.data.time_s.len(), self.step_s)?))
     }
 

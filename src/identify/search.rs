@@ -412,9 +412,7 @@ pub fn identify(
         if let Some(kind) = best_kind {
             let places: Vec<usize> = (0..screened.len())
                 .filter(|&i| {
-                    !fitted[i]
-                        && screened[i].0.kind == kind
-                        && screened_dbic[i] > ACCEPT_DELTA_BIC
+                    !fitted[i] && screened[i].0.kind == kind && screened_dbic[i] > ACCEPT_DELTA_BIC
                 })
                 .collect();
             let more: Vec<CandidateScore> = places
