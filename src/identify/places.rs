@@ -11,7 +11,7 @@ use super::problem::{gear_teeth, Problem};
 /// `parameter_scale`, whose path is the user's to name (in `calibrate`).
 pub(super) fn places(pb: &Problem, kind: EffectKind, ripple_f: &[f64]) -> Vec<(String, f64)> {
     match kind {
-        EffectKind::ViscousDamping | EffectKind::CoulombFriction => pb
+        EffectKind::ViscousDamping | EffectKind::CoulombFriction | EffectKind::ExtraMode => pb
             .spec
             .inertias
             .iter()
@@ -22,12 +22,6 @@ pub(super) fn places(pb: &Problem, kind: EffectKind, ripple_f: &[f64]) -> Vec<(S
             .inertias
             .iter()
             .flat_map(|j| ripple_f.iter().map(move |f| (j.name.clone(), *f)))
-            .collect(),
-        EffectKind::ExtraMode => pb
-            .spec
-            .inertias
-            .iter()
-            .map(|j| (j.name.clone(), 0.0))
             .collect(),
         // a path is the user's to name (in `calibrate`)
         EffectKind::ParameterScale => Vec::new(),
